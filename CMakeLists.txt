@@ -1,0 +1,83 @@
+cmake_minimum_required(VERSION 3.25)
+project(palace VERSION 0.1.0 LANGUAGES C CXX
+  DESCRIPTION "Precision autonomous landing by vision: calibration, stereo, SLAD, tracking, MPE")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PALACE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PALACE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(PALACE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
+set(PALACE_SANITIZERS "" CACHE STRING
+  "Comma-separated sanitizers to build with, e.g. address,undefined (empty = none)")
+
+include(GNUInstallDirs)
+include(cmake/PalaceWarnings.cmake)
+include(cmake/PalaceSanitizers.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(Ceres 2.1 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Every palace library: palace_<name>, exported as palace::<name>.
+function(palace_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(palace_${name} ${ARG_SOURCES})
+  add_library(palace::${name} ALIAS palace_${name})
+  set_target_properties(palace_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(palace_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(palace_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  palace_set_warnings(palace_${name})
+  install(TARGETS palace_${name} EXPORT palaceTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+
+# Every palace command-line tool.
+function(palace_add_tool name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  palace_set_warnings(${name})
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+add_subdirectory(src)
+add_subdirectory(tools)
+
+# palace::palace: everything built so far, for find_package(palace) users.
+add_library(palace_palace INTERFACE)
+add_library(palace::palace ALIAS palace_palace)
+set_target_properties(palace_palace PROPERTIES EXPORT_NAME palace)
+target_link_libraries(palace_palace INTERFACE palace_core $<TARGET_NAME_IF_EXISTS:palace_calib>)
+install(TARGETS palace_palace EXPORT palaceTargets)
+
+install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/palaceConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/palaceConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/palaceConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(EXPORT palaceTargets NAMESPACE palace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/palaceConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/palaceConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace)
+
+if(PALACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+if(PALACE_BUILD_BENCHMARKS)
+  add_subdirectory(tools/bench)
+endif()

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages palace needs to build, test and run.
+# Idempotent: when every package is already present it exits without touching apt.
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config clang-format
+  # core numerics, vision, optimisation
+  libeigen3-dev libopencv-dev libopencv-contrib-dev libceres-dev
+  # file formats
+  libyaml-cpp-dev nlohmann-json3-dev libpng-dev
+  # messaging
+  liblcm-dev liblcm-bin
+  # rendering (simulator)
+  libegl-dev libgles-dev libgl-dev libosmesa6-dev libegl-mesa0 libgbm-dev
+  # drivers
+  libaravis-dev aravis-tools aravis-tools-cli libusb-1.0-0-dev libv4l-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # oracle for the CAHVOR tests (mrcal's Python bindings, needs /usr/bin/python3)
+  python3-mrcal python3-numpy
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update
+$SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

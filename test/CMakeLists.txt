@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(PALACE_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+  "The shared real-data folder (../shared/data beside the checkout)")
+
+# One GoogleTest executable per component: test/<component>/*_test.cpp.
+#   palace_add_test_suite(<component> LABELS unit ... DEPS ...)
+function(palace_add_test_suite component)
+  cmake_parse_arguments(ARG "" "" "LABELS;DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  set(exe palace_${component}_tests)
+  add_executable(${exe} ${sources})
+  target_link_libraries(${exe} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${exe} PRIVATE
+    PALACE_SHARED_DATA_DIR="${PALACE_SHARED_DATA_DIR}"
+    PALACE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    PALACE_TOOLS_DIR="$<TARGET_FILE_DIR:palace_cmod>")
+  palace_set_warnings(${exe})
+  gtest_discover_tests(${exe} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+palace_add_test_suite(core LABELS unit DEPS palace::core)
+palace_add_test_suite(camera LABELS unit DEPS palace::core)
+palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)

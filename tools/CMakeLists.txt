@@ -1,0 +1,1 @@
+palace_add_tool(palace_cmod SOURCES palace_cmod.cpp DEPS palace::core)

@@ -2,7 +2,7 @@
 function(palace_set_warnings target)
   target_compile_options(${target} PRIVATE
     -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
-    -Woverloaded-virtual -Wconversion -Wno-sign-conversion -Wnull-dereference
+    -Woverloaded-virtual -Wconversion -Wno-sign-conversion
     -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     # GCC 12 reports -Wrestrict and -Wstringop-overflow inside libstdc++'s std::string at

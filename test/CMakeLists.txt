@@ -27,3 +27,14 @@ endfunction()
 palace_add_test_suite(core LABELS unit DEPS palace::core)
 palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
+
+# Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,
+# which needs Debian's own /usr/bin/python3).
+find_program(PALACE_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT PALACE_DEBIAN_PYTHON)
+  message(FATAL_ERROR "/usr/bin/python3 not found: run scripts/install-deps.sh")
+endif()
+add_test(NAME camera.mrcal_oracle
+  COMMAND ${PALACE_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/camera/mrcal_oracle.py
+          $<TARGET_FILE:palace_cmod> ${CMAKE_CURRENT_BINARY_DIR}/mrcal_oracle)
+set_tests_properties(camera.mrcal_oracle PROPERTIES LABELS "integration;oracle" TIMEOUT 300)

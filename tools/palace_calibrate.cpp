@@ -1,0 +1,251 @@
+// palace_calibrate: stereo calibration from board images → CAHVOR models (thesis §2.1.1).
+#include <glob.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "palace/calib/board_detector.hpp"
+#include "palace/calib/calibration_report.hpp"
+#include "palace/calib/stereo_calibration.hpp"
+#include "palace/camera/model_io.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace palace;
+
+constexpr const char* kUsage = R"(usage: palace_calibrate --board SPEC --left GLOB --right GLOB -o DIR [options]
+
+Calibrates a stereo camera pair from images of a calibration board (thesis §2.1.1) and
+writes CAHVOR models of both cameras in the rig frame (the left camera's frame).
+
+required:
+  --board SPEC        dots:COLSxROWS:SPACING_M[:DIAMETER_M]  dot grid (dark dots on light)
+                      chess:COLSxROWS:SPACING_M             chessboard, inner corners
+  --left GLOB         left images (quote the glob), e.g. 'calib/left*.png'
+  --right GLOB        right images; paired with the left ones in sorted order
+  -o, --output DIR    output folder (created)
+
+options:
+  --light-dots        the dots are lighter than the board
+  --fit-optical-axis  also fit CAHVOR's O axis (alpha, beta); needs boards in every corner
+  --no-r2             fit only the first radial term (R1)
+  --min-views N       views with the board in both images needed (default 3)
+  --outlier-sigmas K  drop observations beyond K robust sigmas (default 5)
+  --threads N         solver threads (default: all cores)
+  -q, --quiet         no progress on stderr
+  -h, --help          this text
+
+outputs in DIR:
+  left.cahvor, right.cahvor       CAHVOR models (JPL text), rig frame
+  left.tsai.yaml, right.tsai.yaml the intermediate Tsai models (Table 2.1)
+  report.json                     rms_px (overall, per camera, per image), outliers,
+                                  baseline_m, focal lengths, principal points, 1-sigma
+  residuals.png                   residual vectors of every observation
+
+exit status: 0 calibrated, 1 bad input or calibration failure, 2 bad command line.
+)";
+
+int Fail(const std::string& message, int code = 1) {
+  std::cerr << "palace_calibrate: error: " << message << "\n";
+  return code;
+}
+
+std::vector<std::string> Glob(const std::string& pattern) {
+  glob_t g{};
+  std::vector<std::string> out;
+  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0) {
+    for (std::size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
+  }
+  globfree(&g);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct Args {
+  std::string board, left, right, output;
+  bool light_dots = false, quiet = false;
+  calib::CalibrationOptions options;
+};
+
+// Parses a positive integer option value; false on anything else.
+bool ParseInt(const std::string& s, int min_value, int* out) {
+  try {
+    std::size_t used = 0;
+    const int v = std::stoi(s, &used);
+    if (used != s.size() || v < min_value) return false;
+    *out = v;
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& k = args[i];
+    auto value = [&](std::string* out) {
+      if (i + 1 >= args.size()) return false;
+      *out = args[++i];
+      return true;
+    };
+    std::string v;
+    if (k == "-h" || k == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (k == "--board") {
+      if (!value(&a.board)) return Fail("--board needs a value", 2);
+    } else if (k == "--left") {
+      if (!value(&a.left)) return Fail("--left needs a value", 2);
+    } else if (k == "--right") {
+      if (!value(&a.right)) return Fail("--right needs a value", 2);
+    } else if (k == "-o" || k == "--output") {
+      if (!value(&a.output)) return Fail("-o needs a value", 2);
+    } else if (k == "--light-dots") {
+      a.light_dots = true;
+    } else if (k == "--fit-optical-axis") {
+      a.options.fit_optical_axis = true;
+    } else if (k == "--no-r2") {
+      a.options.fit_r2 = false;
+    } else if (k == "-q" || k == "--quiet") {
+      a.quiet = true;
+    } else if (k == "--min-views") {
+      if (!value(&v) || !ParseInt(v, 1, &a.options.min_stereo_views)) {
+        return Fail("--min-views needs a positive integer", 2);
+      }
+    } else if (k == "--threads") {
+      if (!value(&v) || !ParseInt(v, 1, &a.options.threads)) {
+        return Fail("--threads needs a positive integer", 2);
+      }
+    } else if (k == "--outlier-sigmas") {
+      if (!value(&v)) return Fail("--outlier-sigmas needs a value", 2);
+      try {
+        a.options.outlier_sigmas = std::stod(v);
+      } catch (...) {
+        a.options.outlier_sigmas = -1;
+      }
+      if (!(a.options.outlier_sigmas > 1)) return Fail("--outlier-sigmas must be > 1", 2);
+    } else {
+      return Fail("unknown argument '" + k + "' (see --help)", 2);
+    }
+  }
+  if (a.board.empty() || a.left.empty() || a.right.empty() || a.output.empty()) {
+    std::fputs(kUsage, stderr);
+    return Fail("--board, --left, --right and -o are required", 2);
+  }
+  auto board = calib::ParseBoardSpec(a.board);
+  if (!board) return Fail(board.error().message, 2);
+
+  const auto left_files = Glob(a.left);
+  const auto right_files = Glob(a.right);
+  if (left_files.empty()) return Fail("--left '" + a.left + "' matches no file");
+  if (right_files.empty()) return Fail("--right '" + a.right + "' matches no file");
+  if (left_files.size() != right_files.size()) {
+    return Fail("mismatched image sets: " + std::to_string(left_files.size()) +
+                " left images but " + std::to_string(right_files.size()) + " right images");
+  }
+
+  calib::StereoObservations obs;
+  obs.board = *board;
+  std::vector<calib::ViewNotes> notes;
+  calib::DetectorOptions detector;
+  detector.dark_dots = !a.light_dots;
+  std::string size_source;
+  for (std::size_t i = 0; i < left_files.size(); ++i) {
+    calib::StereoView view;
+    calib::ViewNotes note;
+    view.left_name = fs::path(left_files[i]).filename().string();
+    view.right_name = fs::path(right_files[i]).filename().string();
+    for (int side = 0; side < 2; ++side) {
+      const std::string& file = side == 0 ? left_files[i] : right_files[i];
+      const cv::Mat image = cv::imread(file, cv::IMREAD_GRAYSCALE);
+      if (image.empty()) return Fail(file + ": cannot read the image (missing or not an image)");
+      if (!obs.size.known()) {
+        obs.size = {image.cols, image.rows};
+        size_source = file;
+      } else if (image.cols != obs.size.width_px || image.rows != obs.size.height_px) {
+        return Fail(file + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                    " pixels, but " + size_source + " is " + std::to_string(obs.size.width_px) +
+                    "x" + std::to_string(obs.size.height_px) +
+                    ": all images must have one size");
+      }
+      auto detection = calib::DetectBoard(image, *board, detector);
+      auto& target = side == 0 ? view.left_px : view.right_px;
+      if (detection) {
+        target = detection->points_px;
+      } else {
+        (side == 0 ? note.left_note : note.right_note) = detection.error().message;
+        std::cerr << "palace_calibrate: warning: " << file << ": board not found, skipped ("
+                  << detection.error().message << ")\n";
+      }
+    }
+    if (!a.quiet) {
+      std::fprintf(stderr, "[%zu/%zu] %s: %s, %s: %s\n", i + 1, left_files.size(),
+                   view.left_name.c_str(), view.left_px ? "found" : "no board",
+                   view.right_name.c_str(), view.right_px ? "found" : "no board");
+    }
+    obs.views.push_back(std::move(view));
+    notes.push_back(std::move(note));
+  }
+
+  if (!a.quiet) std::fprintf(stderr, "solving...\n");
+  auto result = calib::CalibrateStereo(obs, a.options);
+  if (!result) return Fail(result.error().message);
+
+  std::error_code ec;
+  fs::create_directories(a.output, ec);
+  if (ec) return Fail("cannot create " + a.output + ": " + ec.message());
+  const fs::path out(a.output);
+  for (const auto& [model, name] : {std::pair{&result->left, "left.cahvor"},
+                                    std::pair{&result->right, "right.cahvor"}}) {
+    if (Status s = camera::WriteCameraModel(*model, (out / name).string()); !s) {
+      return Fail(s.error().message);
+    }
+  }
+  camera::TsaiModel left_tsai = result->left_camera.tsai;
+  if (Status s = camera::WriteCameraModel(left_tsai, (out / "left.tsai.yaml").string()); !s) {
+    return Fail(s.error().message);
+  }
+  if (Status s = camera::WriteCameraModel(result->right_camera.tsai,
+                                          (out / "right.tsai.yaml").string());
+      !s) {
+    return Fail(s.error().message);
+  }
+  {
+    std::ofstream report(out / "report.json");
+    report << calib::CalibrationReportJson(*result, obs, notes);
+    if (!report) return Fail("cannot write " + (out / "report.json").string());
+  }
+  if (!cv::imwrite((out / "residuals.png").string(), calib::DrawResidualVectors(*result, obs))) {
+    return Fail("cannot write " + (out / "residuals.png").string());
+  }
+
+  const auto& L = result->left_camera;
+  const auto& R = result->right_camera;
+  std::printf("palace_calibrate: %zu views, board %s\n", obs.views.size(),
+              calib::ToString(*board).c_str());
+  std::printf("  rms              %.4f px  (left %.4f, right %.4f)\n", result->rms_px, L.rms_px,
+              R.rms_px);
+  std::printf("  left  fx fy      %.3f %.3f px   cx cy %.3f %.3f px   R1 R2 %.5f %.5f\n",
+              L.intrinsics.fx_px, L.intrinsics.fy_px, L.intrinsics.cx_px, L.intrinsics.cy_px,
+              L.intrinsics.r1, L.intrinsics.r2);
+  std::printf("  right fx fy      %.3f %.3f px   cx cy %.3f %.3f px   R1 R2 %.5f %.5f\n",
+              R.intrinsics.fx_px, R.intrinsics.fy_px, R.intrinsics.cx_px, R.intrinsics.cy_px,
+              R.intrinsics.r1, R.intrinsics.r2);
+  std::printf("  baseline         %.2f mm (1-sigma %.2f mm)\n", result->baseline_m * 1e3,
+              result->baseline_sigma_m * 1e3);
+  std::printf("  outliers dropped %d\n", result->outliers_dropped);
+  std::printf("  wrote            %s/{left,right}.cahvor, report.json, residuals.png\n",
+              a.output.c_str());
+  return 0;
+}

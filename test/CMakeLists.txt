@@ -27,6 +27,8 @@ endfunction()
 palace_add_test_suite(core LABELS unit DEPS palace::core)
 palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
+palace_add_test_suite(tools LABELS integration DEPS opencv_imgcodecs opencv_core)
+add_dependencies(palace_tools_tests palace_cmod palace_calibrate)
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,
 # which needs Debian's own /usr/bin/python3).
@@ -38,3 +40,23 @@ add_test(NAME camera.mrcal_oracle
   COMMAND ${PALACE_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/camera/mrcal_oracle.py
           $<TARGET_FILE:palace_cmod> ${CMAKE_CURRENT_BINARY_DIR}/mrcal_oracle)
 set_tests_properties(camera.mrcal_oracle PROPERTIES LABELS "integration;oracle" TIMEOUT 300)
+
+# The installed CMake package works for a downstream project (find_package(palace)).
+set(_palace_consumer_flags "")
+if(PALACE_SANITIZERS)
+  set(_palace_consumer_flags
+    "-DCMAKE_CXX_FLAGS=-fsanitize=${PALACE_SANITIZERS}"
+    "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${PALACE_SANITIZERS}")
+endif()
+add_test(NAME package.install
+  COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${CMAKE_CURRENT_BINARY_DIR}/package_prefix)
+add_test(NAME package.find_package
+  COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/package
+          ${CMAKE_CURRENT_BINARY_DIR}/package_consumer
+          --build-generator ${CMAKE_GENERATOR}
+          --build-options -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/package_prefix ${_palace_consumer_flags}
+          --test-command palace_consumer)
+set_tests_properties(package.install PROPERTIES LABELS integration FIXTURES_SETUP palace_package)
+set_tests_properties(package.find_package PROPERTIES LABELS integration
+  FIXTURES_REQUIRED palace_package TIMEOUT 300)
+include(tools_compare.cmake)

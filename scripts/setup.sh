@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The set-up command: installs the Debian packages palace needs, builds it (Release), and runs
+# the main job on built-in defaults.
+#
+# Main job, for now (the foundation issue): calibrate a stereo rig end to end —
+#   1. render synthetic dot-board stereo images through a known rig (palace_render_board),
+#   2. calibrate them (palace_calibrate) and compare the result with the truth,
+#   3. calibrate OpenCV's real chessboard pairs in ../shared/data/calib, when present.
+# Outputs land in out/; the report is printed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+./scripts/install-deps.sh
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build/release -j "$(nproc)"
+
+bin=build/release/tools
+out=out/calibration
+mkdir -p "${out}"
+echo "=== rendering 20 synthetic dot-board stereo pairs (${out}/synthetic) ==="
+"${bin}/palace_render_board" -o "${out}/synthetic" --board dots:10x7:0.04 --views 20 --seed 1
+echo "=== calibrating them ==="
+"${bin}/palace_calibrate" --board dots:10x7:0.04 --left "${out}/synthetic/left_*.png" \
+  --right "${out}/synthetic/right_*.png" -o "${out}/synthetic_result" --quiet
+echo "truth:"
+"${bin}/palace_cmod" info "${out}/synthetic/truth_left.cahvor" | sed -n '3,4p;6p'
+echo "calibrated:"
+"${bin}/palace_cmod" info "${out}/synthetic_result/left.cahvor" | sed -n '3,4p;6p'
+
+if [ -d ../shared/data/calib ]; then
+  echo "=== calibrating OpenCV's 13 real chessboard pairs (../shared/data/calib) ==="
+  "${bin}/palace_calibrate" --board chess:9x6:0.025 --left '../shared/data/calib/left*.jpg' \
+    --right '../shared/data/calib/right*.jpg' -o "${out}/opencv_chessboard" --quiet
+fi
+echo "=== done: models, report.json and residuals.png under ${out}/ ==="

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The test command: builds palace twice and runs the whole ctest suite on each build —
+#   1. Release                                  (build/release)
+#   2. AddressSanitizer + UndefinedBehaviorSanitizer (build/asan)
+# and fails if either build or any test fails. Installs missing Debian packages first.
+#
+#   scripts/test.sh [ctest arguments...]     e.g. scripts/test.sh -L unit
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+./scripts/install-deps.sh
+jobs=$(nproc)
+
+run_suite() {
+  local name=$1
+  shift
+  echo "=== palace: ${name} build ==="
+  cmake -S . -B "build/${name}" -G Ninja "$@"
+  cmake --build "build/${name}" -j "${jobs}"
+  echo "=== palace: ${name} tests ==="
+  ctest --test-dir "build/${name}" --output-on-failure -j "${jobs}" --timeout 900 "${CTEST_ARGS[@]}"
+}
+
+CTEST_ARGS=("$@")
+run_suite release -DCMAKE_BUILD_TYPE=Release
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  run_suite asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPALACE_SANITIZERS=address,undefined \
+  -DPALACE_BUILD_BENCHMARKS=OFF
+echo "=== palace: Release and ASan+UBSan suites passed ==="

@@ -1,0 +1,149 @@
+// The command-line tools on bad input: a clear message naming the input, a non-zero exit,
+// never a crash.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+ToolRun Tool(const std::string& args, const std::string& stdin_text = "") {
+  const fs::path dir = fs::temp_directory_path() / ("palace_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path in = dir / "stdin.txt";
+  std::ofstream(in) << stdin_text;
+  const std::string cmd = std::string(PALACE_TOOLS_DIR) + "/" + args + " < " + in.string() + " 2>&1";
+  ToolRun r{-1, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    m_dir = fs::temp_directory_path() /
+            ("palace_cli_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(m_dir);
+    fs::create_directories(m_dir);
+  }
+  void TearDown() override { fs::remove_all(m_dir); }
+  std::string Path(const std::string& name) const { return (m_dir / name).string(); }
+  void Write(const std::string& name, const std::string& text) const {
+    std::ofstream(m_dir / name) << text;
+  }
+  fs::path m_dir;
+};
+
+constexpr const char* kGoodCahvor =
+    "Dimensions = 640 480\nC = 0 0 0\nA = 0 0 1\nH = 500 0 320\nV = 0 500 240\n"
+    "O = 0 0 1\nR = 0 -0.1 0\n";
+
+TEST_F(CliTest, CmodUsageErrors) {
+  EXPECT_EQ(Tool("palace_cmod").exit_code, 2);
+  const ToolRun help = Tool("palace_cmod --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("unproject MODEL"), std::string::npos);
+  const ToolRun unknown = Tool("palace_cmod frobnicate x.cahvor");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("unknown command 'frobnicate'"), std::string::npos);
+}
+
+TEST_F(CliTest, CmodMalformedModelNamesFileAndLine) {
+  Write("bad.cahvor", "C = 0 0 0\nA = 0 0 1\nH = 500 0\nV = 0 500 240\n");
+  const ToolRun r = Tool("palace_cmod info " + Path("bad.cahvor"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("bad.cahvor: line 3: 'H' needs 3"), std::string::npos) << r.output;
+  const ToolRun missing = Tool("palace_cmod info " + Path("absent.cahvor"));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find("absent.cahvor"), std::string::npos);
+}
+
+TEST_F(CliTest, CmodProjectUnprojectAndConvert) {
+  Write("m.cahvor", kGoodCahvor);
+  const ToolRun p = Tool("palace_cmod project " + Path("m.cahvor"), "0 0 5\n# note\n0 0 -1\n");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_EQ(p.output, "320 240\n# note\nnan nan\n");
+  const ToolRun u = Tool("palace_cmod unproject " + Path("m.cahvor"), "320 240\n");
+  ASSERT_EQ(u.exit_code, 0);
+  EXPECT_EQ(u.output, "0 0 1\n");
+  const ToolRun bad = Tool("palace_cmod project " + Path("m.cahvor"), "1 2\n");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("stdin line 1"), std::string::npos);
+  ASSERT_EQ(Tool("palace_cmod convert " + Path("m.cahvor") + " " + Path("m.yaml")).exit_code, 0);
+  const ToolRun from_yaml = Tool("palace_cmod project " + Path("m.yaml"), "0.5 0.2 5\n");
+  const ToolRun from_cahvor = Tool("palace_cmod project " + Path("m.cahvor"), "0.5 0.2 5\n");
+  EXPECT_EQ(from_yaml.output, from_cahvor.output);
+  const ToolRun to_cahv = Tool("palace_cmod convert " + Path("m.cahvor") + " " + Path("m.cahv"));
+  EXPECT_EQ(to_cahv.exit_code, 1);
+  EXPECT_NE(to_cahv.output.find("distortion moves pixels"), std::string::npos);
+  EXPECT_EQ(Tool("palace_cmod convert " + Path("m.cahvor") + " " + Path("m.png")).exit_code, 2);
+}
+
+TEST_F(CliTest, CalibrateUsageErrors) {
+  EXPECT_EQ(Tool("palace_calibrate --help").exit_code, 0);
+  EXPECT_EQ(Tool("palace_calibrate").exit_code, 2);
+  const ToolRun bad_board =
+      Tool("palace_calibrate --board dots:10:0.05 --left 'a*' --right 'b*' -o " + Path("o"));
+  EXPECT_EQ(bad_board.exit_code, 2);
+  EXPECT_NE(bad_board.output.find("dots:10:0.05"), std::string::npos) << bad_board.output;
+  EXPECT_EQ(Tool("palace_calibrate --board dots:10x7:0.05 --bogus").exit_code, 2);
+}
+
+TEST_F(CliTest, CalibrateBadImageSets) {
+  const std::string board = "--board dots:10x7:0.04 ";
+  // No file matches.
+  ToolRun r = Tool("palace_calibrate " + board + "--left '" + Path("nope*.png") + "' --right '" +
+               Path("nope*.png") + "' -o " + Path("out"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("matches no file"), std::string::npos);
+  // Mismatched counts.
+  const cv::Mat grey(480, 640, CV_8UC1, cv::Scalar(128));
+  for (const char* name : {"left_0.png", "left_1.png", "right_0.png"}) {
+    ASSERT_TRUE(cv::imwrite(Path(name), grey));
+  }
+  r = Tool("palace_calibrate " + board + "--left '" + Path("left_*.png") + "' --right '" +
+           Path("right_*.png") + "' -o " + Path("out"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("mismatched image sets: 2 left images but 1 right"), std::string::npos)
+      << r.output;
+  // An unreadable image.
+  Write("right_1.png", "this is not a PNG");
+  r = Tool("palace_calibrate " + board + "--left '" + Path("left_*.png") + "' --right '" +
+           Path("right_*.png") + "' -o " + Path("out"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("right_1.png: cannot read the image"), std::string::npos) << r.output;
+  // Images of different sizes.
+  ASSERT_TRUE(cv::imwrite(Path("right_1.png"), cv::Mat(240, 320, CV_8UC1, cv::Scalar(128))));
+  r = Tool("palace_calibrate " + board + "--left '" + Path("left_*.png") + "' --right '" +
+           Path("right_*.png") + "' -o " + Path("out"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("all images must have one size"), std::string::npos) << r.output;
+  // Boards found nowhere: warnings per image, then a clear failure.
+  ASSERT_TRUE(cv::imwrite(Path("right_1.png"), grey));
+  r = Tool("palace_calibrate " + board + "--left '" + Path("left_*.png") + "' --right '" +
+           Path("right_*.png") + "' -o " + Path("out"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("board not found, skipped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("both images of 0 view(s); at least 3"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("out/left.cahvor")));
+}
+
+}  // namespace

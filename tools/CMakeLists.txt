@@ -4,3 +4,4 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp) # TEMPGUARD
 palace_add_tool(${tool} SOURCES ${tool}.cpp DEPS palace::calib opencv_imgcodecs nlohmann_json::nlohmann_json)
 endif() # TEMPGUARD
 endforeach() # TEMPGUARD
+include(compare.cmake)

@@ -59,7 +59,7 @@ add_subdirectory(tools)
 add_library(palace_palace INTERFACE)
 add_library(palace::palace ALIAS palace_palace)
 set_target_properties(palace_palace PROPERTIES EXPORT_NAME palace)
-target_link_libraries(palace_palace INTERFACE palace_core $<TARGET_NAME_IF_EXISTS:palace_calib>)
+target_link_libraries(palace_palace INTERFACE palace_core palace_calib)
 install(TARGETS palace_palace EXPORT palaceTargets)
 
 install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

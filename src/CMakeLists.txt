@@ -6,9 +6,7 @@ palace_add_library(core
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
 file(GLOB PALACE_CALIB_SOURCES CONFIGURE_DEPENDS calib/*.cpp)
-if(PALACE_CALIB_SOURCES) # TEMPGUARD
 palace_add_library(calib
   SOURCES ${PALACE_CALIB_SOURCES}
   PUBLIC_DEPS palace_core opencv_core opencv_imgproc
   PRIVATE_DEPS Ceres::ceres opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
-endif() # TEMPGUARD

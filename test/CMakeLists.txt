@@ -21,13 +21,29 @@ function(palace_add_test_suite component)
     PALACE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     PALACE_TOOLS_DIR="$<TARGET_FILE_DIR:palace_cmod>")
   palace_set_warnings(${exe})
-  gtest_discover_tests(${exe} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  # Tests named SharedData* read ../shared/data: they run as one ctest entry per suite that
+  # carries the shared-data label as well.
+  gtest_discover_tests(${exe} TEST_FILTER "-SharedData*"
+    PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  set(has_shared_data FALSE)
+  foreach(source ${sources})
+    file(STRINGS ${source} hits REGEX "TEST(_F)?\\(SharedData")
+    if(hits)
+      set(has_shared_data TRUE)
+    endif()
+  endforeach()
+  if(has_shared_data)
+    add_test(NAME ${component}.shared_data COMMAND ${exe} --gtest_filter=SharedData*)
+    set_tests_properties(${component}.shared_data PROPERTIES LABELS "${ARG_LABELS};shared-data"
+      FAIL_REGULAR_EXPRESSION "0 tests from 0 test suites ran")
+  endif()
 endfunction()
 
 palace_add_test_suite(core LABELS unit DEPS palace::core)
 palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
 palace_add_test_suite(tools LABELS integration DEPS opencv_imgcodecs opencv_core)
+palace_add_test_suite(regression LABELS regression DEPS palace::calib)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate)
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,

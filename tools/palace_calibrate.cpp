@@ -20,7 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace palace;
 
-constexpr const char* kUsage = R"(usage: palace_calibrate --board SPEC --left GLOB --right GLOB -o DIR [options]
+constexpr const char* kUsage =
+    R"(usage: palace_calibrate --board SPEC --left GLOB --right GLOB -o DIR [options]
 
 Calibrates a stereo camera pair from images of a calibration board (thesis §2.1.1) and
 writes CAHVOR models of both cameras in the rig frame (the left camera's frame).
@@ -61,7 +62,8 @@ std::vector<std::string> Glob(const std::string& pattern) {
   glob_t g{};
   std::vector<std::string> out;
   if (::glob(pattern.c_str(), 0, nullptr, &g) == 0) {
-    for (std::size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
+    for (std::size_t i = 0; i < g.gl_pathc; ++i)
+      out.emplace_back(g.gl_pathv[i]);
   }
   globfree(&g);
   std::sort(out.begin(), out.end());
@@ -176,8 +178,7 @@ int main(int argc, char** argv) {
       } else if (image.cols != obs.size.width_px || image.rows != obs.size.height_px) {
         return Fail(file + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                     " pixels, but " + size_source + " is " + std::to_string(obs.size.width_px) +
-                    "x" + std::to_string(obs.size.height_px) +
-                    ": all images must have one size");
+                    "x" + std::to_string(obs.size.height_px) + ": all images must have one size");
       }
       auto detection = calib::DetectBoard(image, *board, detector);
       auto& target = side == 0 ? view.left_px : view.right_px;
@@ -206,8 +207,8 @@ int main(int argc, char** argv) {
   fs::create_directories(a.output, ec);
   if (ec) return Fail("cannot create " + a.output + ": " + ec.message());
   const fs::path out(a.output);
-  for (const auto& [model, name] : {std::pair{&result->left, "left.cahvor"},
-                                    std::pair{&result->right, "right.cahvor"}}) {
+  for (const auto& [model, name] :
+       {std::pair{&result->left, "left.cahvor"}, std::pair{&result->right, "right.cahvor"}}) {
     if (Status s = camera::WriteCameraModel(*model, (out / name).string()); !s) {
       return Fail(s.error().message);
     }
@@ -216,8 +217,8 @@ int main(int argc, char** argv) {
   if (Status s = camera::WriteCameraModel(left_tsai, (out / "left.tsai.yaml").string()); !s) {
     return Fail(s.error().message);
   }
-  if (Status s = camera::WriteCameraModel(result->right_camera.tsai,
-                                          (out / "right.tsai.yaml").string());
+  if (Status s =
+          camera::WriteCameraModel(result->right_camera.tsai, (out / "right.tsai.yaml").string());
       !s) {
     return Fail(s.error().message);
   }

@@ -80,15 +80,17 @@ int Info(const CameraModel& model, bool json) {
   if (json) {
     std::printf("{\n  \"model\": \"%s\",\n  \"width_px\": %d,\n  \"height_px\": %d,\n", type,
                 size.width_px, size.height_px);
-    std::printf("  \"hs_px\": %.12g,\n  \"hc_px\": %.12g,\n  \"vs_px\": %.12g,\n  \"vc_px\": "
-                "%.12g,\n  \"theta_rad\": %.12g,\n",
-                in.hs_px, in.hc_px, in.vs_px, in.vc_px, in.theta_rad);
+    std::printf(
+        "  \"hs_px\": %.12g,\n  \"hc_px\": %.12g,\n  \"vs_px\": %.12g,\n  \"vc_px\": "
+        "%.12g,\n  \"theta_rad\": %.12g,\n",
+        in.hs_px, in.hc_px, in.vs_px, in.vc_px, in.theta_rad);
     if (std::isfinite(hfov_deg)) {
       std::printf("  \"hfov_deg\": %.9g,\n  \"vfov_deg\": %.9g,\n", hfov_deg, vfov_deg);
     }
-    std::printf("  \"C\": %s,\n  \"A\": %s,\n  \"H\": %s,\n  \"V\": %s,\n  \"O\": %s,\n  \"R\": %s\n}\n",
-                Vec(m.C()).c_str(), Vec(m.A()).c_str(), Vec(m.H()).c_str(), Vec(m.V()).c_str(),
-                Vec(m.O()).c_str(), Vec(m.R()).c_str());
+    std::printf(
+        "  \"C\": %s,\n  \"A\": %s,\n  \"H\": %s,\n  \"V\": %s,\n  \"O\": %s,\n  \"R\": %s\n}\n",
+        Vec(m.C()).c_str(), Vec(m.A()).c_str(), Vec(m.H()).c_str(), Vec(m.V()).c_str(),
+        Vec(m.O()).c_str(), Vec(m.R()).c_str());
     return 0;
   }
   std::printf("model        %s\n", type);
@@ -150,7 +152,8 @@ int ForEachLine(int numbers_per_line, Fn fn) {
       continue;
     }
     std::istringstream in(line);
-    for (auto& x : v) in >> x;
+    for (auto& x : v)
+      in >> x;
     std::string extra;
     if (in.fail() || (in >> extra)) {
       return Fail("stdin line " + std::to_string(line_number) + ": expected " +
@@ -170,8 +173,8 @@ int main(int argc, char** argv) {
     return args.empty() ? 2 : 0;
   }
   const std::string& command = args[0];
-  const bool known = command == "info" || command == "convert" || command == "project" ||
-                     command == "unproject";
+  const bool known =
+      command == "info" || command == "convert" || command == "project" || command == "unproject";
   if (!known) return Fail("unknown command '" + command + "' (see --help)", 2);
   if (args.size() < 2) return Fail(command + ": missing MODEL (see --help)", 2);
   auto model = palace::camera::ReadCameraModel(args[1]);

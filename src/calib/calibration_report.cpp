@@ -11,14 +11,18 @@ namespace {
 using nlohmann::json;
 
 // NaN is not JSON: write null for it.
-json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json Number(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
 
-json Vector(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json Vector(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
 
 json CameraJson(const CameraResult& c) {
   const auto& k = c.intrinsics;
-  json t = {{"fx_px", c.tsai.fx_px}, {"fy_px", c.tsai.fy_px},   {"cx_px", c.tsai.cx_px},
-            {"cy_px", c.tsai.cy_px}, {"kappa", c.tsai.kappa},   {"rms_px", Number(c.tsai_rms_px)}};
+  json t = {{"fx_px", c.tsai.fx_px}, {"fy_px", c.tsai.fy_px}, {"cx_px", c.tsai.cx_px},
+            {"cy_px", c.tsai.cy_px}, {"kappa", c.tsai.kappa}, {"rms_px", Number(c.tsai_rms_px)}};
   return {{"model", "CAHVOR"},
           {"fx_px", k.fx_px},
           {"fy_px", k.fy_px},
@@ -49,8 +53,7 @@ double NiceBelow(double x) {
 
 }  // namespace
 
-std::string CalibrationReportJson(const StereoCalibrationResult& r,
-                                  const StereoObservations& obs,
+std::string CalibrationReportJson(const StereoCalibrationResult& r, const StereoObservations& obs,
                                   const std::vector<ViewNotes>& notes) {
   json per_image = json::array();
   for (std::size_t i = 0; i < obs.views.size(); ++i) {
@@ -72,16 +75,17 @@ std::string CalibrationReportJson(const StereoCalibrationResult& r,
   for (const auto& res : r.residuals) {
     if (!res.outlier) continue;
     const StereoView& v = obs.views[static_cast<std::size_t>(res.view)];
-    outliers.push_back({{"image", res.camera == CameraSide::kLeft ? v.left_name : v.right_name},
-                        {"camera", res.camera == CameraSide::kLeft ? "left" : "right"},
-                        {"feature", res.feature},
-                        {"observed_px", json::array({res.observed_px.x(), res.observed_px.y()})},
-                        {"residual_px", json::array({Number(res.residual_px.x()),
-                                                     Number(res.residual_px.y())})}});
+    outliers.push_back(
+        {{"image", res.camera == CameraSide::kLeft ? v.left_name : v.right_name},
+         {"camera", res.camera == CameraSide::kLeft ? "left" : "right"},
+         {"feature", res.feature},
+         {"observed_px", json::array({res.observed_px.x(), res.observed_px.y()})},
+         {"residual_px", json::array({Number(res.residual_px.x()), Number(res.residual_px.y())})}});
   }
   const Eigen::AngleAxisd aa(r.T_left_from_right.R);
   json R = json::array();
-  for (int i = 0; i < 9; ++i) R.push_back(r.T_left_from_right.R(i / 3, i % 3));
+  for (int i = 0; i < 9; ++i)
+    R.push_back(r.T_left_from_right.R(i / 3, i % 3));
   const auto& L = r.left_camera.intrinsics;
   const auto& Rt = r.right_camera.intrinsics;
   json j = {
@@ -99,7 +103,9 @@ std::string CalibrationReportJson(const StereoCalibrationResult& r,
        {{"left", json::array({L.cx_px, L.cy_px})}, {"right", json::array({Rt.cx_px, Rt.cy_px})}}},
       {"cameras", {{"left", CameraJson(r.left_camera)}, {"right", CameraJson(r.right_camera)}}},
       {"T_left_from_right",
-       {{"R", R}, {"t_m", Vector(r.T_left_from_right.t)}, {"rotation_deg", aa.angle() * 180 / kPi}}},
+       {{"R", R},
+        {"t_m", Vector(r.T_left_from_right.t)},
+        {"rotation_deg", aa.angle() * 180 / kPi}}},
       {"views_used",
        std::count_if(r.views.begin(), r.views.end(),
                      [](const ViewResult& v) { return v.used_left || v.used_right; })},

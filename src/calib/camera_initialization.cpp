@@ -64,8 +64,8 @@ Expected<CameraInitialization> InitializeCamera(
   try {
     // Zhang-style closed-form focal length from the views' homographies, centre at the
     // image centre.
-    K = cv::initCameraMatrix2D(object_points, image_points,
-                               cv::Size(size.width_px, size.height_px), 1.0);
+    K = cv::initCameraMatrix2D(object_points, image_points, cv::Size(size.width_px, size.height_px),
+                               1.0);
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kNumericalFailure,
                      camera_name + " camera: initial intrinsics failed: " + e.what());
@@ -89,9 +89,9 @@ Expected<CameraInitialization> InitializeCamera(
       ok = false;
     }
     if (!ok || tvec.at<double>(2) <= 0) {
-      return MakeError(ErrorCode::kNumericalFailure,
-                       camera_name + " camera: no board pose for view " +
-                           std::to_string(view_of[k]));
+      return MakeError(
+          ErrorCode::kNumericalFailure,
+          camera_name + " camera: no board pose for view " + std::to_string(view_of[k]));
     }
     for (int j = 0; j < 3; ++j) {
       poses[k][static_cast<std::size_t>(j)] = rvec.at<double>(j);
@@ -122,10 +122,9 @@ Expected<CameraInitialization> InitializeCamera(
   for (std::size_t k = 0; k < object_points.size(); ++k) {
     const auto& pts = *per_view_px[static_cast<std::size_t>(view_of[k])];
     for (std::size_t j = 0; j < pts.size(); ++j) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<TsaiFeatureCost, 2, 5, 6>(
-              new TsaiFeatureCost(pts[j], board_points[j])),
-          new ceres::HuberLoss(1.0), tsai, poses[k].data());
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TsaiFeatureCost, 2, 5, 6>(
+                                   new TsaiFeatureCost(pts[j], board_points[j])),
+                               new ceres::HuberLoss(1.0), tsai, poses[k].data());
     }
   }
   ceres::Solver::Options options;

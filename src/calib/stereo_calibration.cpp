@@ -61,7 +61,7 @@ struct Observation {
   int view;
   CameraSide camera;
   int feature;
-  Eigen::Vector2d observed_px;  // as detected
+  Eigen::Vector2d observed_px;                        // as detected
   Eigen::Vector2d bias_px = Eigen::Vector2d::Zero();  // dot-centroid perspective bias
   bool outlier = false;
 };
@@ -119,10 +119,9 @@ SolveOutput SolveJoint(Parameters* p, const std::vector<Observation>& obs,
     double* pose = p->T_left_from_board[static_cast<std::size_t>(o.view)].data();
     ceres::LossFunction* loss = robust ? new ceres::HuberLoss(1.0) : nullptr;
     if (o.camera == CameraSide::kLeft) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<internal::LeftFeatureCost, 2, 9, 6>(
-              new internal::LeftFeatureCost(target, pb)),
-          loss, p->left.data(), pose);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::LeftFeatureCost, 2, 9, 6>(
+                                   new internal::LeftFeatureCost(target, pb)),
+                               loss, p->left.data(), pose);
       used_left = true;
     } else {
       problem.AddResidualBlock(
@@ -141,15 +140,17 @@ SolveOutput SolveJoint(Parameters* p, const std::vector<Observation>& obs,
   options.function_tolerance = 1e-12;
   options.parameter_tolerance = 1e-12;
   options.gradient_tolerance = 1e-14;
-  options.num_threads =
-      opt.threads > 0 ? opt.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  options.num_threads = opt.threads > 0
+                            ? opt.threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   SolveOutput out;
   ceres::Solve(options, &problem, &out.summary);
 
   if (covariance && out.summary.IsSolutionUsable()) {
     ceres::Covariance::Options cov_options;
-    cov_options.algorithm_type = ceres::DENSE_SVD;
-    cov_options.null_space_rank = -1;
+    // SPARSE_QR: the problem has no gauge freedom (the board poses live in the left camera's
+    // frame), so the Jacobian has full column rank and needs no SVD.
+    cov_options.algorithm_type = ceres::SPARSE_QR;
     cov_options.num_threads = options.num_threads;
     ceres::Covariance cov(cov_options);
     std::vector<std::pair<const double*, const double*>> blocks = {
@@ -159,7 +160,8 @@ SolveOutput SolveJoint(Parameters* p, const std::vector<Observation>& obs,
     if (cov.Compute(blocks, &problem)) {
       // Scale by the residual variance: the covariance of a least-squares fit assumes unit
       // measurement noise.
-      const int dof = out.summary.num_residuals_reduced - out.summary.num_effective_parameters_reduced;
+      const int dof =
+          out.summary.num_residuals_reduced - out.summary.num_effective_parameters_reduced;
       const double s2 = dof > 0 ? 2.0 * out.summary.final_cost / dof : kNaN;
       Eigen::Matrix<double, 9, 9, Eigen::RowMajor> c9;
       Eigen::Matrix<double, 6, 6, Eigen::RowMajor> c6;
@@ -239,12 +241,13 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
   int stereo_views = 0;
   for (int i = 0; i < n_views; ++i) {
     const StereoView& v = obs_in.views[static_cast<std::size_t>(i)];
-    for (const auto* pts : {v.left_px ? &*v.left_px : nullptr, v.right_px ? &*v.right_px : nullptr}) {
+    for (const auto* pts :
+         {v.left_px ? &*v.left_px : nullptr, v.right_px ? &*v.right_px : nullptr}) {
       if (pts == nullptr) continue;
       if (pts->size() != n_features) {
         return MakeError(ErrorCode::kInvalidArgument,
-                         "view " + std::to_string(i) + " (" + v.left_name + "): " +
-                             std::to_string(pts->size()) + " features, the board has " +
+                         "view " + std::to_string(i) + " (" + v.left_name +
+                             "): " + std::to_string(pts->size()) + " features, the board has " +
                              std::to_string(n_features));
       }
       for (const auto& q : *pts) {
@@ -264,8 +267,9 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
                          " view(s); at least " + std::to_string(opt.min_stereo_views) +
                          " are needed");
   }
-  const int threads =
-      opt.threads > 0 ? opt.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = opt.threads > 0
+                          ? opt.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
   // Stage 1: each camera alone, up to its Tsai model.
   auto left_init = internal::InitializeCamera(left_px, board_points, obs_in.size, threads, "left");
@@ -329,12 +333,13 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
             board_points[static_cast<std::size_t>(o.feature)], radius);
       }
     }
-    for (auto& o : obs) o.outlier = false;
+    for (auto& o : obs)
+      o.outlier = false;
     const SolveOutput robust = SolveJoint(&p, obs, board_points, opt, true, false);
     iterations += static_cast<int>(robust.summary.iterations.size());
     if (!robust.summary.IsSolutionUsable()) {
-      return MakeError(ErrorCode::kNumericalFailure, "calibration solve failed: " +
-                                                         robust.summary.message);
+      return MakeError(ErrorCode::kNumericalFailure,
+                       "calibration solve failed: " + robust.summary.message);
     }
     std::vector<double> norms;
     std::vector<double> all_norms(obs.size(), 0.0);
@@ -345,12 +350,13 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
       norms.push_back(all_norms[k]);
     }
     const double gate = std::max(opt.outlier_sigmas * RobustSigma(norms), opt.min_outlier_px);
-    for (std::size_t k = 0; k < obs.size(); ++k) obs[k].outlier = all_norms[k] > gate;
+    for (std::size_t k = 0; k < obs.size(); ++k)
+      obs[k].outlier = all_norms[k] > gate;
     solved = SolveJoint(&p, obs, board_points, opt, false, round + 1 == rounds);
     iterations += static_cast<int>(solved.summary.iterations.size());
     if (!solved.summary.IsSolutionUsable()) {
-      return MakeError(ErrorCode::kNumericalFailure, "calibration solve failed: " +
-                                                         solved.summary.message);
+      return MakeError(ErrorCode::kNumericalFailure,
+                       "calibration solve failed: " + solved.summary.message);
     }
   }
 
@@ -359,8 +365,7 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
   const RigidTransform T_right_from_left = PoseFromArray(p.T_right_from_left.data());
   r.T_left_from_right = T_right_from_left.Inverse();
   r.baseline_m = r.T_left_from_right.t.norm();
-  const Eigen::Vector3d t(p.T_right_from_left[3], p.T_right_from_left[4],
-                          p.T_right_from_left[5]);
+  const Eigen::Vector3d t(p.T_right_from_left[3], p.T_right_from_left[4], p.T_right_from_left[5]);
   // |t| of T_right_from_left equals the baseline; its σ along t's direction.
   const Eigen::Vector3d u = t.normalized();
   const Eigen::Matrix3d cov_t = solved.cov_extrinsics.bottomRightCorner<3, 3>();
@@ -393,8 +398,8 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
     res.camera = o.camera;
     res.feature = o.feature;
     res.observed_px = o.observed_px;
-    res.residual_px = ok ? Eigen::Vector2d(o.observed_px - o.bias_px - q)
-                         : Eigen::Vector2d::Constant(kNaN);
+    res.residual_px =
+        ok ? Eigen::Vector2d(o.observed_px - o.bias_px - q) : Eigen::Vector2d::Constant(kNaN);
     res.outlier = o.outlier || !ok;
     r.residuals.push_back(res);
     if (res.outlier) {

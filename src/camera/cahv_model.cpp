@@ -8,11 +8,13 @@
 namespace palace::camera {
 namespace {
 
-bool AllFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
+bool AllFinite(const Eigen::Vector3d& v) {
+  return v.allFinite();
+}
 
 std::string Describe(const Eigen::Vector3d& v) {
-  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " +
-         std::to_string(v.z()) + ")";
+  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) +
+         ")";
 }
 
 }  // namespace
@@ -90,8 +92,8 @@ bool CahvModel::Unproject(const Eigen::Vector2d& q, Ray* ray,
   ray->origin = m_C;
   ray->direction = d / n;
   if (dv_dq != nullptr) {
-    return UnitRayJacobian(CahvProjectionJacobian(m_A, m_H, m_V, ray->direction),
-                           ray->direction, dv_dq);
+    return UnitRayJacobian(CahvProjectionJacobian(m_A, m_H, m_V, ray->direction), ray->direction,
+                           dv_dq);
   }
   return true;
 }

@@ -27,11 +27,9 @@ CahvorIntrinsics CahvorIntrinsics::FromArray(const double* in) {
 }
 
 CahvorModel CahvorModel::FromIntrinsics(const CahvorIntrinsics& in,
-                                        const RigidTransform& T_frame_from_camera,
-                                        ImageSize size) {
+                                        const RigidTransform& T_frame_from_camera, ImageSize size) {
   const CahvModel cahv = CahvModel::FromPinhole(in.fx_px, in.fy_px, in.cx_px, in.cy_px,
-                                                T_frame_from_camera.R, T_frame_from_camera.t,
-                                                size);
+                                                T_frame_from_camera.R, T_frame_from_camera.t, size);
   const Eigen::Vector3d O_camera(std::sin(in.alpha_rad) * std::cos(in.beta_rad),
                                  std::sin(in.beta_rad),
                                  std::cos(in.alpha_rad) * std::cos(in.beta_rad));
@@ -84,8 +82,7 @@ Status CahvorModel::Validate() const {
                      "O must be a unit vector, but |O| = " + std::to_string(m_O.norm()));
   }
   if (!(m_O.dot(A()) > 0)) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "O points away from the image (O·A <= 0)");
+    return MakeError(ErrorCode::kInvalidArgument, "O points away from the image (O·A <= 0)");
   }
   if (!(1.0 + m_R(0) > 0)) {
     return MakeError(ErrorCode::kInvalidArgument,
@@ -108,8 +105,7 @@ bool CahvorModel::Project(const Eigen::Vector3d& p, Eigen::Vector2d* q,
     const double tau = lambda.squaredNorm() / (omega * omega);
     const double mu = m_R(0) + tau * (m_R(1) + tau * m_R(2));
     const double dmu_dtau = m_R(1) + 2.0 * tau * m_R(2);
-    const Eigen::Vector3d dtau_dd =
-        2.0 * lambda / (omega * omega) - 2.0 * tau / omega * m_O;
+    const Eigen::Vector3d dtau_dd = 2.0 * lambda / (omega * omega) - 2.0 * tau / omega * m_O;
     const Eigen::Matrix3d dd_dd = (1.0 + mu) * Eigen::Matrix3d::Identity() -
                                   mu * m_O * m_O.transpose() +
                                   dmu_dtau * lambda * dtau_dd.transpose();

@@ -89,10 +89,10 @@ Expected<CahvModel> CahvorToCahv(const CahvorModel& model, double max_error_px) 
     }
   }
   if (worst > max_error_px) {
-    return MakeError(ErrorCode::kUnsupported,
-                     "the model's distortion moves pixels by up to " + std::to_string(worst) +
-                         " px; dropping O and R would lose it (limit " +
-                         std::to_string(max_error_px) + " px)");
+    return MakeError(ErrorCode::kUnsupported, "the model's distortion moves pixels by up to " +
+                                                  std::to_string(worst) +
+                                                  " px; dropping O and R would lose it (limit " +
+                                                  std::to_string(max_error_px) + " px)");
   }
   return cahv;
 }

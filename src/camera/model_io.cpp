@@ -72,7 +72,8 @@ std::string EndsWithLower(const std::string& path) {
   const auto dot = path.find_last_of('.');
   if (dot == std::string::npos) return "";
   std::string ext = path.substr(dot);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char& c : ext)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
 }
 
@@ -89,8 +90,8 @@ Expected<Eigen::Vector3d> YamlVector3(const YAML::Node& node, const std::string&
     try {
       out(i) = v[static_cast<std::size_t>(i)].as<double>();
     } catch (const YAML::Exception&) {
-      return MakeError(ErrorCode::kParseError, "'" + key + "' element " + std::to_string(i) +
-                                                   " is not a number");
+      return MakeError(ErrorCode::kParseError,
+                       "'" + key + "' element " + std::to_string(i) + " is not a number");
     }
     if (!std::isfinite(out(i))) {
       return MakeError(ErrorCode::kParseError, "'" + key + "' is not finite");
@@ -136,7 +137,8 @@ Status CheckKeys(const YAML::Node& node, const std::set<std::string>& allowed) {
     const std::string key = kv.first.as<std::string>();
     if (!allowed.count(key)) {
       std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      for (const auto& a : allowed)
+        list += (list.empty() ? "" : ", ") + a;
       return MakeError(ErrorCode::kParseError,
                        "unknown key '" + key + "' (expected one of: " + list + ")");
     }
@@ -145,8 +147,8 @@ Status CheckKeys(const YAML::Node& node, const std::set<std::string>& allowed) {
 }
 
 void EmitVector(YAML::Emitter& out, const char* key, const Eigen::Vector3d& v) {
-  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v.x() << v.y()
-      << v.z() << YAML::EndSeq;
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z()
+      << YAML::EndSeq;
 }
 
 Expected<CameraModel> ParseYamlNode(const YAML::Node& root) {
@@ -177,9 +179,9 @@ Expected<CameraModel> ParseYamlNode(const YAML::Node& root) {
     return CameraModel(CahvorModel(cahv, *O, *R));
   }
   if (type == "TSAI") {
-    PALACE_RETURN_IF_ERROR(CheckKeys(
-        root, {"model", "dimensions", "fx_px", "fy_px", "skew_px", "cx_px", "cy_px", "kappa",
-               "R_camera_from_world", "t_camera_from_world_m"}));
+    PALACE_RETURN_IF_ERROR(
+        CheckKeys(root, {"model", "dimensions", "fx_px", "fy_px", "skew_px", "cx_px", "cy_px",
+                         "kappa", "R_camera_from_world", "t_camera_from_world_m"}));
     TsaiModel t;
     t.size = *size;
     const struct {
@@ -217,9 +219,12 @@ Expected<CameraModel> ParseYamlNode(const YAML::Node& root) {
 
 const char* ModelTypeName(const CameraModel& model) {
   switch (model.index()) {
-    case 0: return "TSAI";
-    case 1: return "CAHV";
-    default: return "CAHVOR";
+    case 0:
+      return "TSAI";
+    case 1:
+      return "CAHV";
+    default:
+      return "CAHVOR";
   }
 }
 
@@ -267,10 +272,9 @@ Expected<CameraModel> ParseJplText(const std::string& text, const std::string& s
     const auto numbers = ParseNumbers(line.substr(eq + 1), it->second);
     const std::string where = source_name + ": line " + std::to_string(line_number);
     if (!numbers) {
-      return MakeError(ErrorCode::kParseError, where + ": '" + key + "' needs " +
-                                                   std::to_string(it->second) +
-                                                   " finite numbers, got '" +
-                                                   Trim(line.substr(eq + 1)) + "'");
+      return MakeError(ErrorCode::kParseError,
+                       where + ": '" + key + "' needs " + std::to_string(it->second) +
+                           " finite numbers, got '" + Trim(line.substr(eq + 1)) + "'");
     }
     if (values.count(key)) {
       return MakeError(ErrorCode::kParseError, where + ": '" + key + "' given twice");
@@ -374,8 +378,8 @@ std::string ToYaml(const CameraModel& model) {
   out << YAML::Key << "model" << YAML::Value << ModelTypeName(model);
   const ImageSize size = ModelSize(model);
   if (size.known()) {
-    out << YAML::Key << "dimensions" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << size.width_px << size.height_px << YAML::EndSeq;
+    out << YAML::Key << "dimensions" << YAML::Value << YAML::Flow << YAML::BeginSeq << size.width_px
+        << size.height_px << YAML::EndSeq;
   }
   if (const auto* t = std::get_if<TsaiModel>(&model)) {
     out << YAML::Key << "fx_px" << YAML::Value << t->fx_px;
@@ -385,7 +389,8 @@ std::string ToYaml(const CameraModel& model) {
     out << YAML::Key << "cy_px" << YAML::Value << t->cy_px;
     out << YAML::Key << "kappa" << YAML::Value << t->kappa;
     out << YAML::Key << "R_camera_from_world" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (int i = 0; i < 9; ++i) out << t->T_camera_from_world.R(i / 3, i % 3);
+    for (int i = 0; i < 9; ++i)
+      out << t->T_camera_from_world.R(i / 3, i % 3);
     out << YAML::EndSeq;
     EmitVector(out, "t_camera_from_world_m", t->T_camera_from_world.t);
   } else {

@@ -8,7 +8,9 @@
 namespace palace::camera {
 namespace {
 
-Eigen::Vector3d TsaiPolynomial(double kappa) { return {0.0, kappa, 0.0}; }
+Eigen::Vector3d TsaiPolynomial(double kappa) {
+  return {0.0, kappa, 0.0};
+}
 
 }  // namespace
 
@@ -24,16 +26,15 @@ Status TsaiModel::Validate() const {
     }
   }
   if (!(fx_px > 0) || !(fy_px > 0)) {
-    return MakeError(ErrorCode::kInvalidArgument, "focal lengths must be positive (fx_px = " +
-                                                      std::to_string(fx_px) + ", fy_px = " +
-                                                      std::to_string(fy_px) + ")");
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "focal lengths must be positive (fx_px = " + std::to_string(fx_px) +
+                         ", fy_px = " + std::to_string(fy_px) + ")");
   }
   const Eigen::Matrix3d& R = T_camera_from_world.R;
   if (!R.allFinite() || !T_camera_from_world.t.allFinite()) {
     return MakeError(ErrorCode::kInvalidArgument, "pose is not finite");
   }
-  if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-      R.determinant() < 0) {
+  if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "R_camera_from_world is not a proper rotation matrix");
   }
@@ -57,8 +58,8 @@ bool TsaiModel::Project(const Eigen::Vector3d& p_world, Eigen::Vector2d* q,
     Eigen::Matrix2d dq_dxd;
     dq_dxd << fx_px, skew_px, 0.0, fy_px;
     // x_u = x_d (1 + κ |x_d|²)  ⇒  dx_u/dx_d = (1 + κ r_d²) I + 2 κ x_d x_dᵀ.
-    const Eigen::Matrix2d dxu_dxd =
-        (1.0 + kappa * r_d * r_d) * Eigen::Matrix2d::Identity() + 2.0 * kappa * x_d * x_d.transpose();
+    const Eigen::Matrix2d dxu_dxd = (1.0 + kappa * r_d * r_d) * Eigen::Matrix2d::Identity() +
+                                    2.0 * kappa * x_d * x_d.transpose();
     Eigen::Matrix<double, 2, 3> dxu_dp;
     dxu_dp << 1.0 / p.z(), 0.0, -p.x() / (p.z() * p.z()),  //
         0.0, 1.0 / p.z(), -p.y() / (p.z() * p.z());

@@ -4,13 +4,20 @@ namespace palace {
 
 const char* ToString(ErrorCode code) {
   switch (code) {
-    case ErrorCode::kInvalidArgument: return "invalid argument";
-    case ErrorCode::kNotFound: return "not found";
-    case ErrorCode::kParseError: return "parse error";
-    case ErrorCode::kIoError: return "i/o error";
-    case ErrorCode::kNumericalFailure: return "numerical failure";
-    case ErrorCode::kUnsupported: return "unsupported";
-    case ErrorCode::kInsufficientData: return "insufficient data";
+    case ErrorCode::kInvalidArgument:
+      return "invalid argument";
+    case ErrorCode::kNotFound:
+      return "not found";
+    case ErrorCode::kParseError:
+      return "parse error";
+    case ErrorCode::kIoError:
+      return "i/o error";
+    case ErrorCode::kNumericalFailure:
+      return "numerical failure";
+    case ErrorCode::kUnsupported:
+      return "unsupported";
+    case ErrorCode::kInsufficientData:
+      return "insufficient data";
   }
   return "unknown error";
 }

@@ -11,7 +11,11 @@ TimeUs Now(clockid_t clock) {
 }
 }  // namespace
 
-TimeUs MonotonicNowUs() { return Now(CLOCK_MONOTONIC); }
-TimeUs WallClockNowUs() { return Now(CLOCK_REALTIME); }
+TimeUs MonotonicNowUs() {
+  return Now(CLOCK_MONOTONIC);
+}
+TimeUs WallClockNowUs() {
+  return Now(CLOCK_REALTIME);
+}
 
 }  // namespace palace

@@ -11,7 +11,8 @@ namespace {
 struct TruthRig {
   camera::CahvorIntrinsics left{521.0, 519.5, 323.0, 237.5, 0, 0, 0, -0.11, 0.025};
   camera::CahvorIntrinsics right{524.0, 522.0, 316.5, 243.0, 0, 0, 0, -0.09, 0.015};
-  RigidTransform T_left_from_right{RotY(DegToRad(0.8)) * RotX(DegToRad(-0.4)), {0.30, 0.004, -0.002}};
+  RigidTransform T_left_from_right{RotY(DegToRad(0.8)) * RotX(DegToRad(-0.4)),
+                                   {0.30, 0.004, -0.002}};
 };
 
 // Board poses spread over the image, tilted up to ~35° about varied axes, 0.55–1.1 m away,
@@ -19,7 +20,8 @@ struct TruthRig {
 std::vector<RigidTransform> Poses(const TruthRig& rig, const BoardSpec& board, int n,
                                   std::mt19937& rng) {
   const auto left = camera::CahvorModel::FromIntrinsics(rig.left, {}, {640, 480});
-  const auto right = camera::CahvorModel::FromIntrinsics(rig.right, rig.T_left_from_right, {640, 480});
+  const auto right =
+      camera::CahvorModel::FromIntrinsics(rig.right, rig.T_left_from_right, {640, 480});
   std::uniform_real_distribution<double> tilt(-0.6, 0.6), spin(-0.3, 0.3), dist(0.55, 1.1),
       off(-0.35, 0.35);
   std::vector<RigidTransform> poses;
@@ -48,7 +50,8 @@ StereoObservations Observe(const TruthRig& rig, const BoardSpec& board,
                            const std::vector<RigidTransform>& poses, double sigma_px,
                            std::mt19937& rng) {
   const auto left = camera::CahvorModel::FromIntrinsics(rig.left, {}, {640, 480});
-  const auto right = camera::CahvorModel::FromIntrinsics(rig.right, rig.T_left_from_right, {640, 480});
+  const auto right =
+      camera::CahvorModel::FromIntrinsics(rig.right, rig.T_left_from_right, {640, 480});
   std::normal_distribution<double> noise(0.0, sigma_px);
   StereoObservations obs{board, {640, 480}, {}};
   for (const auto& T : poses) {
@@ -67,7 +70,9 @@ StereoObservations Observe(const TruthRig& rig, const BoardSpec& board,
   return obs;
 }
 
-BoardSpec Board() { return *ParseBoardSpec("chess:10x7:0.04"); }
+BoardSpec Board() {
+  return *ParseBoardSpec("chess:10x7:0.04");
+}
 
 TEST(StereoCalibration, RecoversTheRigFromNoisyObservations) {
   // 0.2 px RMS centroid noise: a 2D error of RMS length 0.2 px, σ = 0.2/√2 per axis.
@@ -80,7 +85,7 @@ TEST(StereoCalibration, RecoversTheRigFromNoisyObservations) {
   EXPECT_LE(r->rms_px, 0.25);
   EXPECT_NEAR(r->rms_px, 0.2, 0.02);
   for (const auto& [got, truth] : {std::pair{r->left_camera.intrinsics, rig.left},
-                                  std::pair{r->right_camera.intrinsics, rig.right}}) {
+                                   std::pair{r->right_camera.intrinsics, rig.right}}) {
     EXPECT_NEAR(got.fx_px, truth.fx_px, 1e-3 * truth.fx_px);
     EXPECT_NEAR(got.fy_px, truth.fy_px, 1e-3 * truth.fy_px);
     EXPECT_NEAR(got.cx_px, truth.cx_px, 0.5);
@@ -110,7 +115,8 @@ TEST(StereoCalibration, DropsGrossOutliers) {
   EXPECT_EQ(r->outliers_dropped, 2);
   EXPECT_LT(r->rms_px, 0.2);
   int flagged = 0;
-  for (const auto& res : r->residuals) flagged += res.outlier;
+  for (const auto& res : r->residuals)
+    flagged += res.outlier;
   EXPECT_EQ(flagged, 2);
 }
 
@@ -119,7 +125,8 @@ TEST(StereoCalibration, RefusesTooFewViews) {
   const TruthRig rig;
   const BoardSpec board = Board();
   auto obs = Observe(rig, board, Poses(rig, board, 5, rng), 0.1, rng);
-  for (int i = 0; i < 3; ++i) obs.views[static_cast<std::size_t>(i)].right_px.reset();
+  for (int i = 0; i < 3; ++i)
+    obs.views[static_cast<std::size_t>(i)].right_px.reset();
   auto r = CalibrateStereo(obs);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::kInsufficientData);
@@ -132,8 +139,8 @@ TEST(StereoCalibration, RefusesDegenerateParallelBoards) {
   const BoardSpec board = Board();
   std::vector<RigidTransform> poses;
   for (int i = 0; i < 6; ++i) {
-    poses.push_back({Eigen::Matrix3d::Identity(),
-                     {-0.1 + 0.03 * i, -0.1 + 0.01 * i, 0.8 + 0.02 * i}});
+    poses.push_back(
+        {Eigen::Matrix3d::Identity(), {-0.1 + 0.03 * i, -0.1 + 0.01 * i, 0.8 + 0.02 * i}});
   }
   auto r = CalibrateStereo(Observe(rig, board, poses, 0.1, rng));
   ASSERT_FALSE(r);

@@ -72,7 +72,7 @@ TEST(CahvorModel, ProjectionJacobianMatchesNumeric) {
 TEST(CahvorModel, UnprojectionJacobianMatchesNumeric) {
   const CahvorModel m = TestModel();
   for (const Eigen::Vector2d& q : {Eigen::Vector2d(320, 240), Eigen::Vector2d(5, 7),
-                                  Eigen::Vector2d(630, 470), Eigen::Vector2d(100, 400)}) {
+                                   Eigen::Vector2d(630, 470), Eigen::Vector2d(100, 400)}) {
     Ray ray;
     Eigen::Matrix<double, 3, 2> J;
     ASSERT_TRUE(m.Unproject(q, &ray, &J));
@@ -150,14 +150,16 @@ TEST(SharedDataCahvor, MatchesMrcalPublishedProjections) {
   CahvorIntrinsics in9;
   const char* keys[] = {"fx", "fy", "cx", "cy", "alpha", "beta", "r0", "r1", "r2"};
   double values[9];
-  for (int i = 0; i < 9; ++i) values[i] = k[keys[i]].get<double>();
+  for (int i = 0; i < 9; ++i)
+    values[i] = k[keys[i]].get<double>();
   in9 = CahvorIntrinsics::FromArray(values);
   const CahvorModel m = CahvorModel::FromIntrinsics(in9, {});
   for (std::size_t i = 0; i < j["points_camera_frame"].size(); ++i) {
     const auto& p = j["points_camera_frame"][i];
     const auto& e = j["expected_pixels"][i];
     Eigen::Vector2d q;
-    ASSERT_TRUE(m.Project(Eigen::Vector3d(p[0].get<double>(), p[1].get<double>(), p[2].get<double>()), &q));
+    ASSERT_TRUE(
+        m.Project(Eigen::Vector3d(p[0].get<double>(), p[1].get<double>(), p[2].get<double>()), &q));
     EXPECT_NEAR(q.x(), e[0].get<double>(), 1e-6);
     EXPECT_NEAR(q.y(), e[1].get<double>(), 1e-6);
   }
@@ -180,7 +182,9 @@ TEST(SharedDataCahvor, MatchesDerivedNavcamProjections) {
     for (const auto& c : entry["cases"]) {
       Eigen::Vector2d q;
       const auto& x = c["xyz"];
-      ASSERT_TRUE(m.Project(Eigen::Vector3d(x[0].get<double>(), x[1].get<double>(), x[2].get<double>()), &q)) << name;
+      ASSERT_TRUE(m.Project(
+          Eigen::Vector3d(x[0].get<double>(), x[1].get<double>(), x[2].get<double>()), &q))
+          << name;
       EXPECT_NEAR(q.x(), c["pixel_cahvor"][0].get<double>(), 1e-5) << name;
       EXPECT_NEAR(q.y(), c["pixel_cahvor"][1].get<double>(), 1e-5) << name;
       ++checked;

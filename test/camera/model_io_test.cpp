@@ -130,8 +130,8 @@ TEST(ModelIo, MissingFileAndUnknownExtension) {
 }
 
 TEST(SharedDataModelIo, ReadsMrcalCahvFiles) {
-  for (const char* name : {"mrcal_figueroa_splined-0.scale0.6.cahvor",
-                           "mrcal_figueroa_splined-1.scale0.6.cahvor"}) {
+  for (const char* name :
+       {"mrcal_figueroa_splined-0.scale0.6.cahvor", "mrcal_figueroa_splined-1.scale0.6.cahvor"}) {
     auto m = ReadCameraModel(SharedCahvor(name));
     ASSERT_TRUE(m) << m.error().message;
     ASSERT_TRUE(std::holds_alternative<CahvModel>(*m)) << name;

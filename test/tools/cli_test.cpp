@@ -23,13 +23,15 @@ ToolRun Tool(const std::string& args, const std::string& stdin_text = "") {
   fs::create_directories(dir);
   const fs::path in = dir / "stdin.txt";
   std::ofstream(in) << stdin_text;
-  const std::string cmd = std::string(PALACE_TOOLS_DIR) + "/" + args + " < " + in.string() + " 2>&1";
+  const std::string cmd =
+      std::string(PALACE_TOOLS_DIR) + "/" + args + " < " + in.string() + " 2>&1";
   ToolRun r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
   char buf[4096];
   std::size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0)
+    r.output.append(buf, n);
   const int status = pclose(p);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return r;
@@ -111,7 +113,7 @@ TEST_F(CliTest, CalibrateBadImageSets) {
   const std::string board = "--board dots:10x7:0.04 ";
   // No file matches.
   ToolRun r = Tool("palace_calibrate " + board + "--left '" + Path("nope*.png") + "' --right '" +
-               Path("nope*.png") + "' -o " + Path("out"));
+                   Path("nope*.png") + "' -o " + Path("out"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("matches no file"), std::string::npos);
   // Mismatched counts.

@@ -37,7 +37,8 @@ std::vector<Eigen::Vector2d> Pixels() {
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(0, 639), v(0, 479);
   std::vector<Eigen::Vector2d> q(kPoints);
-  for (auto& x : q) x = Eigen::Vector2d(u(rng), v(rng));
+  for (auto& x : q)
+    x = Eigen::Vector2d(u(rng), v(rng));
   return q;
 }
 
@@ -121,7 +122,8 @@ BENCHMARK(BM_TsaiProject);
 void BM_OpenCvProjectPoints(benchmark::State& state) {
   const auto pts = Points();
   std::vector<cv::Point3d> object;
-  for (const auto& p : pts) object.emplace_back(p.x(), p.y(), p.z());
+  for (const auto& p : pts)
+    object.emplace_back(p.x(), p.y(), p.z());
   const cv::Matx33d K(520, 0, 322, 0, 519, 238, 0, 0, 1);
   const std::vector<double> dist = {-0.11, 0.025, 0, 0, 0};
   const cv::Vec3d rvec(0, 0, 0), tvec(0, 0, 0);
@@ -137,7 +139,8 @@ BENCHMARK(BM_OpenCvProjectPoints);
 void BM_OpenCvUndistortPoints(benchmark::State& state) {
   const auto pix = Pixels();
   std::vector<cv::Point2d> image;
-  for (const auto& q : pix) image.emplace_back(q.x(), q.y());
+  for (const auto& q : pix)
+    image.emplace_back(q.x(), q.y());
   const cv::Matx33d K(520, 0, 322, 0, 519, 238, 0, 0, 1);
   const std::vector<double> dist = {-0.11, 0.025, 0, 0, 0};
   std::vector<cv::Point2d> out;

@@ -17,9 +17,9 @@ enum class BoardType { kDots, kChessboard };
 
 struct BoardSpec {
   BoardType type = BoardType::kDots;
-  int cols = 0;             // features per row (dots, or inner corners for a chessboard)
-  int rows = 0;             // features per column
-  double spacing_m = 0.0;   // centre-to-centre (dots) or square size (chessboard), metres
+  int cols = 0;            // features per row (dots, or inner corners for a chessboard)
+  int rows = 0;            // features per column
+  double spacing_m = 0.0;  // centre-to-centre (dots) or square size (chessboard), metres
   // Dot diameter as a fraction of spacing; used by the renderer and the detector's size
   // gate and by the perspective-bias correction of dot centroids.
   double dot_diameter_ratio = 0.4;

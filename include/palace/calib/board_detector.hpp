@@ -20,6 +20,14 @@ struct DetectorOptions {
   // Dots darker than the board (true) or lighter (false); dark dots on white is the default,
   // as on the thesis's board.
   bool dark_dots = true;
+  // Chessboards whose colouring tells a half turn apart (cols + rows odd; square boards with
+  // an odd side also tell quarter turns apart): order them so that the square between
+  // features 0, 1, cols and cols + 1 is dark, as OpenCV does, before applying the image rule
+  // of DetectBoard to whatever choice remains. Feature 0 is then the same physical corner in
+  // every view whatever the board's rotation, where the image rule alone is ambiguous for a
+  // board turned by about 90 degrees; a board held upside down then has feature 0 at the
+  // image's bottom-right. False: the image rule alone, as for dots.
+  bool chessboard_colour_order = true;
 };
 
 // Detects the board in an 8-bit single-channel image. For dots: sub-pixel intensity-weighted

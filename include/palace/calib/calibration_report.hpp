@@ -12,7 +12,7 @@ namespace palace::calib {
 
 // What the tool knows about each view beyond the observations: why a board was not used.
 struct ViewNotes {
-  std::string left_note;   // empty when the board was found
+  std::string left_note;  // empty when the board was found
   std::string right_note;
 };
 

@@ -39,8 +39,7 @@ class CahvorModel {
   // The model of a camera with these intrinsics whose camera frame is T_frame_from_camera in
   // the model's frame (so C = T.t).
   static CahvorModel FromIntrinsics(const CahvorIntrinsics& intrinsics,
-                                    const RigidTransform& T_frame_from_camera,
-                                    ImageSize size = {});
+                                    const RigidTransform& T_frame_from_camera, ImageSize size = {});
 
   // The inverse of FromIntrinsics: intrinsics and camera pose. Fails (kUnsupported) when H
   // and V are not orthogonal after removing A (a skewed imager), which the intrinsics

@@ -6,7 +6,7 @@
 namespace palace::camera {
 
 struct Ray {
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();     // metres, in the model's frame
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();      // metres, in the model's frame
   Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  // unit length
 };
 

@@ -25,7 +25,7 @@ struct TsaiModel {
   double skew_px = 0;  // Table 2.1's Sx: the K(0,1) term of eq. 2.1
   double cx_px = 0;    // centre of radial distortion = principal point (Table 2.1 Cx, Cy)
   double cy_px = 0;
-  double kappa = 0;    // κ, per squared normalised radius (dimensionless)
+  double kappa = 0;  // κ, per squared normalised radius (dimensionless)
   // Table 2.1's R_X..R_Z, T_X..T_Z: p_camera = R p_world + t.
   RigidTransform T_camera_from_world;
   ImageSize size;

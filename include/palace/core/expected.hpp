@@ -16,13 +16,13 @@ namespace palace {
 
 // What went wrong, coarsely, so that callers can branch without parsing messages.
 enum class ErrorCode {
-  kInvalidArgument,  // a value the caller passed is out of its domain (NaN, negative size, ...)
-  kNotFound,         // a file, board or feature that should be there is not
-  kParseError,       // a file or string is malformed; the message names the line or field
-  kIoError,          // a read or write failed at the operating-system level
-  kNumericalFailure, // an iteration did not converge or a system is singular
-  kUnsupported,      // a valid input that this implementation does not handle
-  kInsufficientData, // too few observations for a well-posed estimate
+  kInvalidArgument,   // a value the caller passed is out of its domain (NaN, negative size, ...)
+  kNotFound,          // a file, board or feature that should be there is not
+  kParseError,        // a file or string is malformed; the message names the line or field
+  kIoError,           // a read or write failed at the operating-system level
+  kNumericalFailure,  // an iteration did not converge or a system is singular
+  kUnsupported,       // a valid input that this implementation does not handle
+  kInsufficientData,  // too few observations for a well-posed estimate
 };
 
 // Short lower-case name of an error code, for messages and JSON.
@@ -55,9 +55,9 @@ class [[nodiscard]] Expected {
  public:
   static_assert(!std::is_same_v<T, Error>, "Expected<Error> is ambiguous");
 
-  Expected(const T& value) : m_state(std::in_place_index<0>, value) {}  // NOLINT
+  Expected(const T& value) : m_state(std::in_place_index<0>, value) {}        // NOLINT
   Expected(T&& value) : m_state(std::in_place_index<0>, std::move(value)) {}  // NOLINT
-  Expected(Unexpected unexpected)  // NOLINT
+  Expected(Unexpected unexpected)                                             // NOLINT
       : m_state(std::in_place_index<1>, std::move(unexpected.error)) {}
   Expected(Error error) : m_state(std::in_place_index<1>, std::move(error)) {}  // NOLINT
 
@@ -97,7 +97,7 @@ class [[nodiscard]] Status {
  public:
   Status() = default;
   Status(Unexpected unexpected) : m_ok(false), m_error(std::move(unexpected.error)) {}  // NOLINT
-  Status(Error error) : m_ok(false), m_error(std::move(error)) {}  // NOLINT
+  Status(Error error) : m_ok(false), m_error(std::move(error)) {}                       // NOLINT
 
   static Status Ok() { return Status(); }
   bool ok() const { return m_ok; }
@@ -116,8 +116,8 @@ class [[nodiscard]] Status {
 }  // namespace palace
 
 // Returns the error of an Expected/Status expression from the enclosing function.
-#define PALACE_RETURN_IF_ERROR(expr)                        \
-  do {                                                      \
-    auto&& palace_status_ = (expr);                         \
-    if (!palace_status_) return palace_status_.error();     \
+#define PALACE_RETURN_IF_ERROR(expr)                    \
+  do {                                                  \
+    auto&& palace_status_ = (expr);                     \
+    if (!palace_status_) return palace_status_.error(); \
   } while (false)

@@ -51,7 +51,11 @@ struct RigidTransform {
 };
 
 inline constexpr double kPi = 3.14159265358979323846;
-constexpr double DegToRad(double deg) { return deg * (kPi / 180.0); }
-constexpr double RadToDeg(double rad) { return rad * (180.0 / kPi); }
+constexpr double DegToRad(double deg) {
+  return deg * (kPi / 180.0);
+}
+constexpr double RadToDeg(double rad) {
+  return rad * (180.0 / kPi);
+}
 
 }  // namespace palace

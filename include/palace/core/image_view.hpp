@@ -26,8 +26,8 @@ class ImageView {
 
   // A view of const pixels converts implicitly from a view of mutable ones.
   template <typename Other>
-    requires(std::is_same_v<const Other, Pixel> && !std::is_same_v<Other, Pixel>)
-  ImageView(const ImageView<Other>& other)  // NOLINT
+  requires(std::is_same_v<const Other, Pixel> && !std::is_same_v<Other, Pixel>)
+      ImageView(const ImageView<Other>& other)  // NOLINT
       : m_data(other.data()),
         m_width(other.width()),
         m_height(other.height()),
@@ -64,14 +64,14 @@ class Image {
  public:
   Image() = default;
   Image(int width_px, int height_px, Pixel fill = Pixel{})
-      : m_width(width_px), m_height(height_px),
+      : m_width(width_px),
+        m_height(height_px),
         m_pixels(static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px), fill) {}
 
   void Resize(int width_px, int height_px, Pixel fill = Pixel{}) {
     m_width = width_px;
     m_height = height_px;
-    m_pixels.assign(static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px),
-                    fill);
+    m_pixels.assign(static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px), fill);
   }
   int width() const { return m_width; }
   int height() const { return m_height; }

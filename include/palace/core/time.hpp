@@ -18,7 +18,9 @@ inline constexpr TimeUs kMicrosecondsPerSecond = 1'000'000;
 constexpr TimeUs SecondsToUs(double t_s) {
   return static_cast<TimeUs>(t_s * 1e6 + (t_s >= 0 ? 0.5 : -0.5));
 }
-constexpr double UsToSeconds(TimeUs t_us) { return static_cast<double>(t_us) * 1e-6; }
+constexpr double UsToSeconds(TimeUs t_us) {
+  return static_cast<double>(t_us) * 1e-6;
+}
 
 // Now on CLOCK_MONOTONIC, in microseconds. Never jumps; the clock of every onboard timestamp.
 TimeUs MonotonicNowUs();

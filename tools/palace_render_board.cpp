@@ -39,6 +39,9 @@ options:
   --board SPEC         board, TYPE:COLSxROWS:SPACING_M[:DOT_DIAMETER_M]
                        (default dots:10x7:0.04, 16 mm dots)
   --views N            stereo views to render (default 20)
+  --corner-views N     views per camera (0..4, default 4) with the board deep in one of that
+                       camera's image corners, where it need not be visible to the other
+                       camera (thesis §2.1.1 step 1: distortion is observable only there)
   --seed N             seed of the poses and the noise, 0..4294967295 (default 1)
   --left MODEL         left camera model (.cahvor/.cahv/.cmod/.yaml); with --right.
   --right MODEL        right camera model, in the same frame as the left one.
@@ -51,10 +54,11 @@ options:
 
 Writes DIR/left_NN.png and DIR/right_NN.png per view, DIR/truth_left.cahvor and
 DIR/truth_right.cahvor (the models used), and DIR/truth.json: the board, both models (C, A,
-H, V, O, R and intrinsics), the baseline, and per view the pose T_left_from_board (the
+H, V, O, R and intrinsics), the baseline, and per view its kind (stereo, left_corner,
+right_corner; corner views come after the stereo views), the pose T_left_from_board (the
 models' frame from the board frame: R row-major, t in metres) and the true pixel of every
-feature in each image (the model's projection of its board point; pixel (0, 0) is the centre
-of the top-left pixel). The same arguments give byte-identical files.
+feature in each image (the model's projection of its board point, which may lie outside the
+other camera's image in a corner view; pixel (0, 0) is the centre of the top-left pixel). The same arguments give byte-identical files.
 
 Exit status: 0 success, 1 failure (unreadable model, board that does not fit, write error),
 2 bad command line.
@@ -80,6 +84,7 @@ struct Arguments {
   std::string output;
   std::string board = "dots:10x7:0.04";
   int views = 20;
+  int corner_views = 4;
   std::uint32_t seed = 1;
   std::string left_model;
   std::string right_model;
@@ -94,9 +99,9 @@ std::optional<int> ParseArguments(int argc, char** argv, Arguments& args) {
       std::cout << kUsage;
       return 0;
     }
-    static const char* const kValued[] = {"-o",      "--output",     "--board", "--views",
-                                          "--seed",  "--left",       "--right", "--blur",
-                                          "--noise", "--supersample"};
+    static const char* const kValued[] = {
+        "-o",     "--output", "--board", "--views", "--corner-views", "--seed",
+        "--left", "--right",  "--blur",  "--noise", "--supersample"};
     if (std::find(std::begin(kValued), std::end(kValued), arg) == std::end(kValued)) {
       return Fail("unknown option: " + arg, kExitUsage);
     }
@@ -112,6 +117,11 @@ std::optional<int> ParseArguments(int argc, char** argv, Arguments& args) {
     } else if (arg == "--views") {
       if (!ParseNumber(value, args.views) || args.views < 1 || args.views > 10000) {
         return bad("a count in 1..10000");
+      }
+    } else if (arg == "--corner-views") {
+      if (!ParseNumber(value, args.corner_views) || args.corner_views < 0 ||
+          args.corner_views > 4) {
+        return bad("a count in 0..4");
       }
     } else if (arg == "--seed") {
       if (!ParseNumber(value, args.seed)) return bad("an integer in 0..4294967295");
@@ -244,11 +254,25 @@ int Run(const Arguments& args) {
     if (!written) return Fail(written.error().message);
   }
 
-  const int digits = std::max(2, static_cast<int>(std::to_string(args.views - 1).size()));
+  // Stereo views first, then each camera's corner views.
+  std::vector<std::pair<RigidTransform, const char*>> all_views;
+  for (const auto& T : poses)
+    all_views.emplace_back(T, "stereo");
+  for (int camera = 0; camera < 2; ++camera) {
+    const auto corner = palace::calib::GenerateCornerPoses(camera == 0 ? rig.left : rig.right,
+                                                           *spec, args.seed + 1 + camera);
+    for (std::size_t k = 0; k < corner.size() && static_cast<int>(k) < args.corner_views; ++k) {
+      all_views.emplace_back(corner[k], camera == 0 ? "left_corner" : "right_corner");
+    }
+  }
+  const int total = static_cast<int>(all_views.size());
+  const int digits = std::max(2, static_cast<int>(std::to_string(total - 1).size()));
   nlohmann::json views = nlohmann::json::array();
-  for (int v = 0; v < args.views; ++v) {
-    const RigidTransform& T = poses[static_cast<std::size_t>(v)];
-    nlohmann::json view = {{"index", v}, {"T_left_from_board", PoseJson(T)}};
+  for (int v = 0; v < total; ++v) {
+    const RigidTransform& T = all_views[static_cast<std::size_t>(v)].first;
+    nlohmann::json view = {{"index", v},
+                           {"kind", all_views[static_cast<std::size_t>(v)].second},
+                           {"T_left_from_board", PoseJson(T)}};
     for (int camera = 0; camera < 2; ++camera) {
       const bool left = camera == 0;
       const auto& renderer = left ? *left_renderer : *right_renderer;
@@ -270,7 +294,7 @@ int Run(const Arguments& args) {
           PixelsJson(palace::calib::ProjectBoardFeatures(renderer.model(), T, *spec));
     }
     views.push_back(std::move(view));
-    std::cerr << "rendered " << (v + 1) << "/" << args.views << "\n";
+    std::cerr << "rendered " << (v + 1) << "/" << total << "\n";
   }
 
   // The right camera relative to the left, from the models' camera frames.

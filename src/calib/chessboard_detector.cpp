@@ -1,5 +1,5 @@
-// Chessboard detection: OpenCV's quad-based detector and corner refinement, with the
-// sector-based detector as a fallback for views the first one misses.
+// Chessboard detection: OpenCV's quad-based detector, with the sector-based detector as a
+// fallback for views the first one misses, then corner refinement.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -49,30 +49,32 @@ Expected<std::vector<Eigen::Vector2d>> DetectChessboardCorners(const cv::Mat& im
   const cv::Size pattern(spec.cols, spec.rows);
   const std::size_t count = static_cast<std::size_t>(spec.feature_count());
   std::vector<cv::Point2f> corners;
-  if (cv::findChessboardCorners(image_u8, pattern, corners,
-                                cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE) &&
-      corners.size() == count) {
-    // The refinement window must stay inside the corner's own four squares: about a third
-    // of the shortest corner spacing (OpenCV's customary 11x11 at about 15 px squares),
-    // capped at 17x17: larger windows gain little and reach further into lens distortion.
-    const double spacing = MinCornerSpacing(corners, spec.cols, spec.rows);
-    const int half = std::clamp(static_cast<int>(std::floor(0.35 * spacing)), 2, 8);
-    cv::cornerSubPix(image_u8, corners, cv::Size(half, half), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 30, 1e-3));
-    return ToEigen(corners);
-  }
-  // The sector-based detector copes with blur, noise and strong perspective better, and its
-  // corners are already sub-pixel.
-  corners.clear();
-  if (cv::findChessboardCornersSB(
+  // The fast check is essential, not an optimisation: without it the quad search takes
+  // minutes on a textured megapixel image that shows no board.
+  bool found =
+      cv::findChessboardCorners(
           image_u8, pattern, corners,
-          cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY) &&
-      corners.size() == count) {
-    return ToEigen(corners);
+          cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK) &&
+      corners.size() == count;
+  if (!found) {
+    // The sector-based detector copes with blur, noise and strong perspective better.
+    corners.clear();
+    found = cv::findChessboardCornersSB(image_u8, pattern, corners, cv::CALIB_CB_NORMALIZE_IMAGE) &&
+            corners.size() == count;
   }
-  return MakeError(ErrorCode::kNotFound, "no " + std::to_string(spec.cols) + "x" +
-                                             std::to_string(spec.rows) +
-                                             " chessboard (inner corners) found in the image");
+  if (!found) {
+    return MakeError(ErrorCode::kNotFound, "no " + std::to_string(spec.cols) + "x" +
+                                               std::to_string(spec.rows) +
+                                               " chessboard (inner corners) found in the image");
+  }
+  // The refinement window must stay inside the corner's own four squares: about a third of
+  // the shortest corner spacing (OpenCV's customary 11x11 at about 15 px squares), capped at
+  // 17x17: larger windows gain little and reach further into lens distortion.
+  const double spacing = MinCornerSpacing(corners, spec.cols, spec.rows);
+  const int half = std::clamp(static_cast<int>(std::floor(0.35 * spacing)), 2, 8);
+  cv::cornerSubPix(image_u8, corners, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 30, 1e-3));
+  return ToEigen(corners);
 }
 
 }  // namespace palace::calib::internal

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command: builds palace twice and runs the whole ctest suite on each build —
 #   1. Release                                  (build/release)
-#   2. AddressSanitizer + UndefinedBehaviorSanitizer (build/asan)
+#   2. AddressSanitizer + UndefinedBehaviorSanitizer (build/asan; -O1 -g1, asserts on, to keep
+#      the build short on a 2-core machine)
 # and fails if either build or any test fails. Installs missing Debian packages first.
 #
 #   scripts/test.sh [ctest arguments...]     e.g. scripts/test.sh -L unit
@@ -24,6 +25,6 @@ run_suite() {
 CTEST_ARGS=("$@")
 run_suite release -DCMAKE_BUILD_TYPE=Release
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  run_suite asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPALACE_SANITIZERS=address,undefined \
-  -DPALACE_BUILD_BENCHMARKS=OFF
+  run_suite asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+  -DPALACE_SANITIZERS=address,undefined -DPALACE_BUILD_BENCHMARKS=OFF
 echo "=== palace: Release and ASan+UBSan suites passed ==="

@@ -23,6 +23,12 @@ Status ValidateSpec(const BoardSpec& spec) {
                      "board " + ToString(spec) + ": needs at least " + std::to_string(min_side) +
                          "x" + std::to_string(min_side) + (dots ? " dots" : " inner corners"));
   }
+  // As ParseBoardSpec: far beyond any printable board, and cols * rows stays an int.
+  constexpr int kMaxSide = 1000;
+  if (spec.cols > kMaxSide || spec.rows > kMaxSide) {
+    return MakeError(ErrorCode::kInvalidArgument, "board " + ToString(spec) + ": at most " +
+                                                      std::to_string(kMaxSide) + " per side");
+  }
   if (!std::isfinite(spec.spacing_m) || spec.spacing_m <= 0.0) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "board " + ToString(spec) + ": spacing must be positive and finite");

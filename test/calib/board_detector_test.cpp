@@ -652,6 +652,7 @@ TEST(DetectBoard, RejectsAnInvalidSpec) {
   spec = Dots(10, 7, 1.2);
   EXPECT_EQ(DetectBoard(image, spec).error().code, ErrorCode::kInvalidArgument);
   EXPECT_EQ(DetectBoard(image, Chess(2, 6)).error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(DetectBoard(image, Dots(100000, 100000)).error().code, ErrorCode::kInvalidArgument);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -33,7 +33,8 @@ struct DetectorOptions {
 // Detects the board in an 8-bit single-channel image. For dots: sub-pixel intensity-weighted
 // centroids, ordered into the grid. For chessboards: corners refined to sub-pixel.
 // Ordering is made consistent between views of a stereo rig: feature 0 is the one nearest the
-// image's top-left, rows run along image +x as far as the view allows.
+// image's top-left, rows run along image +x as far as the view allows (chessboards: see
+// chessboard_colour_order, which fixes feature 0 to a physical corner first).
 // Returns kNotFound (with the reason) when the whole board is not visible, kInvalidArgument
 // for an empty or non-8-bit image.
 Expected<BoardDetection> DetectBoard(const cv::Mat& image_u8, const BoardSpec& spec,

@@ -12,7 +12,6 @@
 // family as palace's CAHVOR with r0 = 0 and O = A. Every RMS in the table is palace's
 // definition, sqrt(mean over both cameras' observations of |residual|²); for OpenCV it is
 // recomputed here with projectPoints, next to the value stereoCalibrate returned.
-#include <glob.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -34,6 +33,7 @@
 
 #include "palace/calib/board.hpp"
 #include "palace/calib/board_detector.hpp"
+#include "palace/calib/image_set.hpp"
 #include "palace/calib/stereo_calibration.hpp"
 
 namespace {
@@ -86,18 +86,6 @@ failure or a failed target, 2 bad command line.
 int Fail(const std::string& message, int code = 1) {
   std::cerr << "palace_calib_compare: error: " << message << "\n";
   return code;
-}
-
-std::vector<std::string> Glob(const std::string& pattern) {
-  glob_t g{};
-  std::vector<std::string> out;
-  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0) {
-    for (std::size_t i = 0; i < g.gl_pathc; ++i)
-      out.emplace_back(g.gl_pathv[i]);
-  }
-  globfree(&g);
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 double MsSince(Clock::time_point start) {
@@ -495,13 +483,12 @@ int Run(int argc, char** argv) {
         2);
   }
 
-  const auto left_files = Glob(a.left);
-  const auto right_files = Glob(a.right);
-  if (left_files.empty()) return Fail("--left '" + a.left + "' matches no file");
-  if (right_files.empty()) return Fail("--right '" + a.right + "' matches no file");
-  if (left_files.size() != right_files.size()) {
-    return Fail("mismatched image sets: " + std::to_string(left_files.size()) +
-                " left images but " + std::to_string(right_files.size()) + " right images");
+  auto pairs = calib::FindStereoImagePairs(a.left, a.right);
+  if (!pairs) return Fail(pairs.error().message);
+  std::vector<std::string> left_files, right_files;
+  for (const auto& [l, r] : *pairs) {
+    left_files.push_back(l);
+    right_files.push_back(r);
   }
 
   // Load every image once; both methods see the same pixels.
@@ -511,18 +498,10 @@ int Run(int argc, char** argv) {
   std::string size_source;
   for (std::size_t i = 0; i < view_count; ++i) {
     for (int side = 0; side < 2; ++side) {
-      const std::string& file = side == 0 ? left_files[i] : right_files[i];
-      cv::Mat image = cv::imread(file, cv::IMREAD_GRAYSCALE);
-      if (image.empty()) return Fail(file + ": cannot read the image (missing or not an image)");
-      if (!size.known()) {
-        size = {image.cols, image.rows};
-        size_source = file;
-      } else if (image.cols != size.width_px || image.rows != size.height_px) {
-        return Fail(file + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                    " pixels, but " + size_source + " is " + std::to_string(size.width_px) + "x" +
-                    std::to_string(size.height_px) + ": all images must have one size");
-      }
-      images[side].push_back(std::move(image));
+      auto image = calib::ReadCalibrationImage(side == 0 ? left_files[i] : right_files[i], &size,
+                                               &size_source);
+      if (!image) return Fail(image.error().message);
+      images[side].push_back(std::move(*image));
     }
   }
   const cv::Size cv_size(size.width_px, size.height_px);
@@ -539,19 +518,19 @@ int Run(int argc, char** argv) {
   {
     const auto start = Clock::now();
     for (std::size_t i = 0; i < view_count; ++i) {
-      calib::StereoView view;
+      calib::ViewNotes notes;
+      calib::StereoView view =
+          calib::DetectStereoView(images[0][i], images[1][i], *board, {}, &notes);
       view.left_name = left_files[i];
       view.right_name = right_files[i];
       for (int side = 0; side < 2; ++side) {
-        auto detection = calib::DetectBoard(images[side][i], *board);
-        auto& target = side == 0 ? view.left_px : view.right_px;
-        if (detection) {
-          target = detection->points_px;
+        const std::string& note = side == 0 ? notes.left_note : notes.right_note;
+        if (note.empty()) {
           ++palace_found[side];
         } else if (!a.quiet) {
           std::cerr << "palace_calib_compare: warning: palace: "
                     << (side == 0 ? left_files[i] : right_files[i])
-                    << ": board not found, skipped (" << detection.error().message << ")\n";
+                    << ": board not found, skipped (" << note << ")\n";
         }
       }
       obs.views.push_back(std::move(view));

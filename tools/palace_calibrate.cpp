@@ -1,6 +1,4 @@
 // palace_calibrate: stereo calibration from board images → CAHVOR models (thesis §2.1.1).
-#include <glob.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +10,7 @@
 
 #include "palace/calib/board_detector.hpp"
 #include "palace/calib/calibration_report.hpp"
+#include "palace/calib/image_set.hpp"
 #include "palace/calib/stereo_calibration.hpp"
 #include "palace/camera/model_io.hpp"
 
@@ -56,18 +55,6 @@ exit status: 0 calibrated, 1 bad input or calibration failure, 2 bad command lin
 int Fail(const std::string& message, int code = 1) {
   std::cerr << "palace_calibrate: error: " << message << "\n";
   return code;
-}
-
-std::vector<std::string> Glob(const std::string& pattern) {
-  glob_t g{};
-  std::vector<std::string> out;
-  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0) {
-    for (std::size_t i = 0; i < g.gl_pathc; ++i)
-      out.emplace_back(g.gl_pathv[i]);
-  }
-  globfree(&g);
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 struct Args {
@@ -148,50 +135,35 @@ int main(int argc, char** argv) {
   auto board = calib::ParseBoardSpec(a.board);
   if (!board) return Fail(board.error().message, 2);
 
-  const auto left_files = Glob(a.left);
-  const auto right_files = Glob(a.right);
-  if (left_files.empty()) return Fail("--left '" + a.left + "' matches no file");
-  if (right_files.empty()) return Fail("--right '" + a.right + "' matches no file");
-  if (left_files.size() != right_files.size()) {
-    return Fail("mismatched image sets: " + std::to_string(left_files.size()) +
-                " left images but " + std::to_string(right_files.size()) + " right images");
-  }
+  auto pairs = calib::FindStereoImagePairs(a.left, a.right);
+  if (!pairs) return Fail(pairs.error().message);
 
+  // One view at a time, so that memory does not grow with the number of images.
   calib::StereoObservations obs;
   obs.board = *board;
   std::vector<calib::ViewNotes> notes;
   calib::DetectorOptions detector;
   detector.dark_dots = !a.light_dots;
   std::string size_source;
-  for (std::size_t i = 0; i < left_files.size(); ++i) {
-    calib::StereoView view;
+  for (std::size_t i = 0; i < pairs->size(); ++i) {
+    const auto& [left_file, right_file] = (*pairs)[i];
+    auto left = calib::ReadCalibrationImage(left_file, &obs.size, &size_source);
+    if (!left) return Fail(left.error().message);
+    auto right = calib::ReadCalibrationImage(right_file, &obs.size, &size_source);
+    if (!right) return Fail(right.error().message);
     calib::ViewNotes note;
-    view.left_name = fs::path(left_files[i]).filename().string();
-    view.right_name = fs::path(right_files[i]).filename().string();
-    for (int side = 0; side < 2; ++side) {
-      const std::string& file = side == 0 ? left_files[i] : right_files[i];
-      const cv::Mat image = cv::imread(file, cv::IMREAD_GRAYSCALE);
-      if (image.empty()) return Fail(file + ": cannot read the image (missing or not an image)");
-      if (!obs.size.known()) {
-        obs.size = {image.cols, image.rows};
-        size_source = file;
-      } else if (image.cols != obs.size.width_px || image.rows != obs.size.height_px) {
-        return Fail(file + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                    " pixels, but " + size_source + " is " + std::to_string(obs.size.width_px) +
-                    "x" + std::to_string(obs.size.height_px) + ": all images must have one size");
-      }
-      auto detection = calib::DetectBoard(image, *board, detector);
-      auto& target = side == 0 ? view.left_px : view.right_px;
-      if (detection) {
-        target = detection->points_px;
-      } else {
-        (side == 0 ? note.left_note : note.right_note) = detection.error().message;
-        std::cerr << "palace_calibrate: warning: " << file << ": board not found, skipped ("
-                  << detection.error().message << ")\n";
+    calib::StereoView view = calib::DetectStereoView(*left, *right, *board, detector, &note);
+    view.left_name = fs::path(left_file).filename().string();
+    view.right_name = fs::path(right_file).filename().string();
+    for (const auto& [file, text] :
+         {std::pair{&left_file, &note.left_note}, std::pair{&right_file, &note.right_note}}) {
+      if (!text->empty()) {
+        std::cerr << "palace_calibrate: warning: " << *file << ": board not found, skipped ("
+                  << *text << ")\n";
       }
     }
     if (!a.quiet) {
-      std::fprintf(stderr, "[%zu/%zu] %s: %s, %s: %s\n", i + 1, left_files.size(),
+      std::fprintf(stderr, "[%zu/%zu] %s: %s, %s: %s\n", i + 1, pairs->size(),
                    view.left_name.c_str(), view.left_px ? "found" : "no board",
                    view.right_name.c_str(), view.right_px ? "found" : "no board");
     }

@@ -5,16 +5,11 @@
 #include <string>
 #include <vector>
 
+#include "palace/calib/image_set.hpp"
 #include "palace/calib/stereo_calibration.hpp"
 #include "palace/core/expected.hpp"
 
 namespace palace::calib {
-
-// What the tool knows about each view beyond the observations: why a board was not used.
-struct ViewNotes {
-  std::string left_note;  // empty when the board was found
-  std::string right_note;
-};
 
 // report.json. Keys (a contract for scripts): rms_px, rms_left_px, rms_right_px, per_image
 // (per view: left, right, left_found, right_found, rms_left_px, rms_right_px, notes),

@@ -17,15 +17,15 @@ cmake --build build/release -j "$(nproc)"
 bin=build/release/tools
 out=out/calibration
 mkdir -p "${out}"
-echo "=== rendering 20 synthetic dot-board stereo pairs (${out}/synthetic) ==="
+echo "=== rendering 20 synthetic dot-board stereo pairs and 8 corner views (${out}/synthetic) ==="
 "${bin}/palace_render_board" -o "${out}/synthetic" --board dots:10x7:0.04 --views 20 --seed 1
 echo "=== calibrating them ==="
 "${bin}/palace_calibrate" --board dots:10x7:0.04 --left "${out}/synthetic/left_*.png" \
   --right "${out}/synthetic/right_*.png" -o "${out}/synthetic_result" --quiet
 echo "truth:"
-"${bin}/palace_cmod" info "${out}/synthetic/truth_left.cahvor" | sed -n '3,4p;6p'
+"${bin}/palace_cmod" info "${out}/synthetic/truth_left.cahvor" | sed -n '3,4p'
 echo "calibrated:"
-"${bin}/palace_cmod" info "${out}/synthetic_result/left.cahvor" | sed -n '3,4p;6p'
+"${bin}/palace_cmod" info "${out}/synthetic_result/left.cahvor" | sed -n '3,4p'
 
 if [ -d ../shared/data/calib ]; then
   echo "=== calibrating OpenCV's 13 real chessboard pairs (../shared/data/calib) ==="

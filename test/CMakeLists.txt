@@ -5,9 +5,11 @@ set(PALACE_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
   "The shared real-data folder (../shared/data beside the checkout)")
 
 # One GoogleTest executable per component: test/<component>/*_test.cpp.
-#   palace_add_test_suite(<component> LABELS unit ... DEPS ...)
+#   palace_add_test_suite(<component> LABELS unit ... DEPS ... [WHOLE])
+# WHOLE: one ctest entry runs the whole executable, for suites whose tests share an expensive
+# SetUpTestSuite (rendering) that a process per test would repeat.
 function(palace_add_test_suite component)
-  cmake_parse_arguments(ARG "" "" "LABELS;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "WHOLE" "" "LABELS;DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cpp)
   if(NOT sources)
     return()
@@ -21,6 +23,11 @@ function(palace_add_test_suite component)
     PALACE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     PALACE_TOOLS_DIR="$<TARGET_FILE_DIR:palace_cmod>")
   palace_set_warnings(${exe})
+  if(ARG_WHOLE)
+    add_test(NAME ${component} COMMAND ${exe})
+    set_tests_properties(${component} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 1200)
+    return()
+  endif()
   # Tests named SharedData* read ../shared/data: they run as one ctest entry per suite that
   # carries the shared-data label as well.
   gtest_discover_tests(${exe} TEST_FILTER "-SharedData*"
@@ -43,7 +50,7 @@ palace_add_test_suite(core LABELS unit DEPS palace::core)
 palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
 palace_add_test_suite(tools LABELS integration DEPS opencv_imgcodecs opencv_core)
-palace_add_test_suite(regression LABELS regression DEPS palace::calib)
+palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate)
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,

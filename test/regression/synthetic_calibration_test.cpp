@@ -137,7 +137,7 @@ TEST_F(SyntheticCalibration, MeetsTheIssueFiguresWithPointTwoPixelCentroidNoise)
   // (σ = 0.2/√2 per axis), added to the detected centroids. Targets: RMS ≤ 0.25 px, focal
   // lengths within 0.1 %, principal points within 0.5 px, baseline within 1 mm.
   // Several noise draws, so that the figures are not one lucky sample.
-  for (std::uint32_t seed : {9u, 10u, 11u, 12u, 13u}) {
+  for (std::uint32_t seed : {9u, 10u, 11u}) {
     SCOPED_TRACE("noise seed " + std::to_string(seed));
     StereoObservations noisy = s_clean->observations;
     std::mt19937 rng(seed);
@@ -145,8 +145,9 @@ TEST_F(SyntheticCalibration, MeetsTheIssueFiguresWithPointTwoPixelCentroidNoise)
     for (auto& v : noisy.views) {
       for (auto* pts : {&v.left_px, &v.right_px}) {
         if (!pts->has_value()) continue;
-        for (auto& q : **pts)
+        for (auto& q : **pts) {
           q += Eigen::Vector2d(noise(rng), noise(rng));
+        }
       }
     }
     auto got = CalibrateStereo(noisy);

@@ -171,3 +171,30 @@ TEST(DotCentroidBias, ZeroFaceOnAtTheCentreAndGrowsWithTilt) {
 
 }  // namespace
 }  // namespace palace::calib
+
+namespace palace::calib {
+namespace {
+
+TEST(StereoCalibration, FitsTheDistortionAxisWhenAsked) {
+  // A lens whose distortion axis is tilted 0.5° from the optical axis (O ≠ A).
+  std::mt19937 rng(21);
+  TruthRig rig;
+  rig.left.alpha_rad = DegToRad(0.5);
+  rig.left.beta_rad = DegToRad(-0.3);
+  const BoardSpec board = Board();
+  const auto obs = Observe(rig, board, Poses(rig, board, 30, rng), 0.05, rng);
+  CalibrationOptions options;
+  options.fit_optical_axis = true;
+  auto r = CalibrateStereo(obs, options);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_LT(r->rms_px, 0.075);  // noise σ 0.05 px per axis: 0.071 px RMS length
+  EXPECT_NEAR(r->left_camera.intrinsics.alpha_rad, rig.left.alpha_rad, DegToRad(0.2));
+  EXPECT_NEAR(r->left_camera.intrinsics.beta_rad, rig.left.beta_rad, DegToRad(0.2));
+  // Without the axis the same data fits measurably worse.
+  auto fixed = CalibrateStereo(obs);
+  ASSERT_TRUE(fixed);
+  EXPECT_GT(fixed->rms_px, r->rms_px);
+}
+
+}  // namespace
+}  // namespace palace::calib

@@ -1,5 +1,6 @@
 // Regression: calibration end to end on rendered dot-board images with exact truth
-// (render → detect → calibrate), against the foundation issue's figures.
+// (render → detect → calibrate), against the foundation issue's figures: requirements C1–C5 of
+// docs/calibration.md.
 #include <gtest/gtest.h>
 
 #include <random>

@@ -9,6 +9,12 @@ function(palace_set_warnings target)
     # -O3 for plain concatenations (GCC bug 105329); the warnings are false positives.
     target_compile_options(${target} PRIVATE -Wno-restrict -Wno-stringop-overflow)
   endif()
+  if(PALACE_SANITIZERS AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # Sanitizer instrumentation defeats GCC's flow analysis: -Wmaybe-uninitialized then fires
+    # on std::optional<std::vector> members (GCC bugs 80635, 105562). The Release build keeps
+    # the warning.
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(PALACE_WARNINGS_AS_ERRORS)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

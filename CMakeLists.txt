@@ -53,13 +53,14 @@ function(palace_add_tool name)
 endfunction()
 
 add_subdirectory(src)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 # palace::palace: everything built so far, for find_package(palace) users.
 add_library(palace_palace INTERFACE)
 add_library(palace::palace ALIAS palace_palace)
 set_target_properties(palace_palace PROPERTIES EXPORT_NAME palace)
-target_link_libraries(palace_palace INTERFACE palace_core palace_calib)
+target_link_libraries(palace_palace INTERFACE palace_core palace_calib palace_sim)
 install(TARGETS palace_palace EXPORT palaceTargets)
 
 install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,6 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Mesa's GL stack (loaded by palace::sim) keeps one-off allocations until exit; LeakSanitizer
+# must not blame palace for them.
+set(PALACE_TEST_ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+
 set(PALACE_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
   "The shared real-data folder (../shared/data beside the checkout)")
 
@@ -31,7 +35,8 @@ function(palace_add_test_suite component)
   # Tests named SharedData* read ../shared/data: they run as one ctest entry per suite that
   # carries the shared-data label as well.
   gtest_discover_tests(${exe} TEST_FILTER "-SharedData*"
-    PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${PALACE_TEST_ENVIRONMENT}"
+    DISCOVERY_TIMEOUT 60)
   set(has_shared_data FALSE)
   foreach(source ${sources})
     file(STRINGS ${source} hits REGEX "TEST(_F)?\\(SharedData")
@@ -50,6 +55,7 @@ palace_add_test_suite(core LABELS unit DEPS palace::core)
 palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
 palace_add_test_suite(tools LABELS integration DEPS opencv_imgcodecs opencv_core)
+palace_add_test_suite(sim LABELS unit DEPS palace::sim)
 palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate)
 

@@ -25,6 +25,7 @@ function(palace_add_test_suite component)
   target_compile_definitions(${exe} PRIVATE
     PALACE_SHARED_DATA_DIR="${PALACE_SHARED_DATA_DIR}"
     PALACE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    PALACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PALACE_TOOLS_DIR="$<TARGET_FILE_DIR:palace_cmod>")
   palace_set_warnings(${exe})
   if(ARG_WHOLE)

@@ -56,7 +56,7 @@ palace_add_test_suite(core LABELS unit DEPS palace::core)
 palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
 palace_add_test_suite(tools LABELS integration DEPS opencv_imgcodecs opencv_core)
-palace_add_test_suite(sim LABELS unit DEPS palace::sim)
+palace_add_test_suite(sim LABELS unit DEPS palace::sim opencv_core)
 palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate)
 

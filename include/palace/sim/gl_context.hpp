@@ -76,7 +76,12 @@ Expected<GlBackend> ParseGlBackend(const std::string& text);
   X(PFNGLBUFFERDATAPROC, BufferData)                           \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)         \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray) \
-  X(PFNGLDRAWARRAYSPROC, DrawArrays)
+  X(PFNGLDRAWARRAYSPROC, DrawArrays)                           \
+  X(PFNGLDRAWBUFFERSPROC, DrawBuffers)                         \
+  X(PFNGLREADBUFFERPROC, ReadBuffer)                           \
+  X(PFNGLCLEARBUFFERFVPROC, ClearBufferfv)                     \
+  X(PFNGLUNIFORM1FPROC, Uniform1f)                             \
+  X(PFNGLUNIFORM3FPROC, Uniform3f)
 
 struct GlFunctions {
 #define PALACE_GL_DECLARE(type, name) type name = nullptr;

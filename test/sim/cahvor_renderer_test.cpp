@@ -1,0 +1,96 @@
+// The CAHVOR post-warp: rendered range against the analytic CAHVOR rays.
+#include "palace/sim/cahvor_renderer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "palace/core/frames.hpp"
+
+namespace palace::sim {
+namespace {
+
+// Barrel distortion with a slightly tilted axis, 12 m above the ground looking down.
+camera::CahvorModel DistortedDownwardCamera() {
+  RigidTransform T_world_from_camera;
+  T_world_from_camera.R.col(0) = Eigen::Vector3d(0, 1, 0);
+  T_world_from_camera.R.col(1) = Eigen::Vector3d(-1, 0, 0);
+  T_world_from_camera.R.col(2) = Eigen::Vector3d(0, 0, 1);
+  T_world_from_camera.t = Eigen::Vector3d(0.3, -0.2, -12.0);
+  return camera::CahvorModel::FromIntrinsics(
+      {520.0, 518.0, 321.3, 238.6, 0.003, -0.002, 0.0, -0.12, 0.03}, T_world_from_camera,
+      {640, 480});
+}
+
+TEST(CahvorRenderer, RangeFollowsTheDistortedRays) {
+  auto context = GlContext::Create();
+  ASSERT_TRUE(context) << context.error().message;
+  World world;
+  BoxSpec box;
+  box.center_ne_m = Eigen::Vector2d(1.0, 2.0);
+  box.heading_rad = DegToRad(30);
+  box.size_m = Eigen::Vector3d(1.2, 0.8, 0.5);
+  world.boxes.push_back(box);
+  const camera::CahvorModel cam = DistortedDownwardCamera();
+  auto renderer = CahvorRenderer::Create(context->get(), world, cam);
+  ASSERT_TRUE(renderer) << renderer.error().message;
+  // Barrel distortion widens the field: the linear image must be larger than the output.
+  EXPECT_GT((*renderer)->linear_size().width, 640);
+  auto view = (*renderer)->Render(cam);
+  ASSERT_TRUE(view) << view.error().message;
+
+  const Eigen::Vector2d along(std::cos(box.heading_rad), std::sin(box.heading_rad));
+  const Eigen::Vector2d across(-along.y(), along.x());
+  double worst_m = 0;
+  int checked = 0, misclassified = 0;
+  for (int y = 0; y < 480; ++y) {
+    for (int x = 0; x < 640; ++x) {
+      camera::Ray ray;
+      ASSERT_TRUE(cam.Unproject(Eigen::Vector2d(x, y), &ray));
+      const double rendered = static_cast<double>(view->range_m.at<float>(y, x));
+      const double s_top = (-box.size_m.z() - ray.origin.z()) / ray.direction.z();
+      const Eigen::Vector2d local =
+          (ray.origin + s_top * ray.direction).head<2>() - box.center_ne_m;
+      const double margin_px = std::min(0.5 * box.size_m.x() - std::abs(local.dot(along)),
+                                        0.5 * box.size_m.y() - std::abs(local.dot(across))) *
+                               519.0 / s_top;
+      const bool on_top = std::abs(rendered - s_top) < 0.01;
+      // Nearest-neighbour range across edges: exact classification beyond 0.75 px.
+      if (margin_px > 0.75) misclassified += on_top ? 0 : 1;
+      if (margin_px < -0.75) misclassified += on_top ? 1 : 0;
+      double expected = -1;
+      if (margin_px > 1.5) expected = s_top;
+      const double s_ground = -ray.origin.z() / ray.direction.z();
+      if (((ray.origin + s_ground * ray.direction).head<2>() - box.center_ne_m).norm() > 2.0) {
+        expected = s_ground;
+      }
+      if (expected > 0) {
+        worst_m = std::max(worst_m, std::abs(rendered - expected));
+        ++checked;
+      }
+    }
+  }
+  std::printf("post-warp: %d pixels checked, worst range error %.2e m\n", checked, worst_m);
+  EXPECT_GT(checked, 250000);
+  EXPECT_EQ(misclassified, 0);
+  EXPECT_LT(worst_m, 1e-3);
+}
+
+TEST(CahvorRenderer, RefusesAnotherCamerasIntrinsics) {
+  auto context = GlContext::Create();
+  ASSERT_TRUE(context);
+  const camera::CahvorModel cam = DistortedDownwardCamera();
+  auto renderer = CahvorRenderer::Create(context->get(), World{}, cam);
+  ASSERT_TRUE(renderer);
+  auto k = cam.ToIntrinsics();
+  ASSERT_TRUE(k);
+  k->first.fx_px += 10;
+  auto view =
+      (*renderer)->Render(camera::CahvorModel::FromIntrinsics(k->first, k->second, cam.size()));
+  ASSERT_FALSE(view);
+  EXPECT_NE(view.error().message.find("intrinsics differ"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace palace::sim

@@ -1,0 +1,54 @@
+// The laser rangefinder of the simulated aircraft (thesis §2.2 MPE assumption 1, §5.4): an
+// exact ray cast into the world, plus the Riegl LD90-3 class error model.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "palace/core/expected.hpp"
+#include "palace/sim/world.hpp"
+
+namespace palace::sim {
+
+// Exact ray casting against the same triangles the renderer draws.
+class WorldRayCaster {
+ public:
+  explicit WorldRayCaster(const World& world);
+  // Distance in metres along the unit direction from origin (NED) to the first surface, or
+  // nullopt when the ray leaves the world without hitting anything.
+  std::optional<double> Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
+  int triangle_count() const { return static_cast<int>(m_triangles.size()); }
+
+ private:
+  struct Triangle {
+    Eigen::Vector3d a, e1, e2;
+  };
+  std::vector<Triangle> m_triangles;
+};
+
+// Riegl LD90-3 class errors (thesis §5.4: ±5 cm accuracy, 3 cm noise): a per-unit bias drawn
+// once, uniform in ±accuracy, plus white Gaussian noise per measurement; no return beyond the
+// maximum range.
+struct RangefinderErrorModel {
+  double accuracy_m = 0.05;
+  double noise_sigma_m = 0.03;
+  double max_range_m = 150.0;
+};
+
+class SimulatedRangefinder {
+ public:
+  SimulatedRangefinder(const RangefinderErrorModel& model, std::uint32_t seed);
+  // A measurement of the true range: nullopt when out of range or nothing was hit.
+  std::optional<double> Measure(std::optional<double> true_range_m);
+  double bias_m() const { return m_bias_m; }
+
+ private:
+  RangefinderErrorModel m_model;
+  std::mt19937 m_rng;
+  double m_bias_m = 0;
+};
+
+}  // namespace palace::sim

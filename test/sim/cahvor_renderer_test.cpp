@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "palace/core/frames.hpp"
+#include "support/box_scene.hpp"
 
 namespace palace::sim {
 namespace {
@@ -26,12 +27,8 @@ camera::CahvorModel DistortedDownwardCamera() {
 TEST(CahvorRenderer, RangeFollowsTheDistortedRays) {
   auto context = GlContext::Create();
   ASSERT_TRUE(context) << context.error().message;
-  World world;
-  BoxSpec box;
-  box.center_ne_m = Eigen::Vector2d(1.0, 2.0);
-  box.heading_rad = DegToRad(30);
-  box.size_m = Eigen::Vector3d(1.2, 0.8, 0.5);
-  world.boxes.push_back(box);
+  const World world = test::OneBoxWorld();
+  const BoxSpec& box = world.boxes.front();
   const camera::CahvorModel cam = DistortedDownwardCamera();
   auto renderer = CahvorRenderer::Create(context->get(), world, cam);
   ASSERT_TRUE(renderer) << renderer.error().message;
@@ -40,8 +37,6 @@ TEST(CahvorRenderer, RangeFollowsTheDistortedRays) {
   auto view = (*renderer)->Render(cam);
   ASSERT_TRUE(view) << view.error().message;
 
-  const Eigen::Vector2d along(std::cos(box.heading_rad), std::sin(box.heading_rad));
-  const Eigen::Vector2d across(-along.y(), along.x());
   double worst_m = 0;
   int checked = 0, misclassified = 0;
   for (int y = 0; y < 480; ++y) {
@@ -49,22 +44,14 @@ TEST(CahvorRenderer, RangeFollowsTheDistortedRays) {
       camera::Ray ray;
       ASSERT_TRUE(cam.Unproject(Eigen::Vector2d(x, y), &ray));
       const double rendered = static_cast<double>(view->range_m.at<float>(y, x));
-      const double s_top = (-box.size_m.z() - ray.origin.z()) / ray.direction.z();
-      const Eigen::Vector2d local =
-          (ray.origin + s_top * ray.direction).head<2>() - box.center_ne_m;
-      const double margin_px = std::min(0.5 * box.size_m.x() - std::abs(local.dot(along)),
-                                        0.5 * box.size_m.y() - std::abs(local.dot(across))) *
-                               519.0 / s_top;
-      const bool on_top = std::abs(rendered - s_top) < 0.01;
+      const test::BoxRayTruth truth = test::AnalyseBoxRay(box, ray, 519.0);
+      const bool on_top = std::abs(rendered - truth.top_range_m) < 0.01;
       // Nearest-neighbour range across edges: exact classification beyond 0.75 px.
-      if (margin_px > 0.75) misclassified += on_top ? 0 : 1;
-      if (margin_px < -0.75) misclassified += on_top ? 1 : 0;
+      if (truth.margin_px > 0.75) misclassified += on_top ? 0 : 1;
+      if (truth.margin_px < -0.75) misclassified += on_top ? 1 : 0;
       double expected = -1;
-      if (margin_px > 1.5) expected = s_top;
-      const double s_ground = -ray.origin.z() / ray.direction.z();
-      if (((ray.origin + s_ground * ray.direction).head<2>() - box.center_ne_m).norm() > 2.0) {
-        expected = s_ground;
-      }
+      if (truth.margin_px > 1.5) expected = truth.top_range_m;
+      if (truth.ground_clear) expected = truth.ground_range_m;
       if (expected > 0) {
         worst_m = std::max(worst_m, std::abs(rendered - expected));
         ++checked;

@@ -6,22 +6,13 @@
 
 #include "palace/core/frames.hpp"
 #include "palace/sim/scene_renderer.hpp"
+#include "support/box_scene.hpp"
 
 namespace palace::sim {
 namespace {
 
-World BoxWorld() {
-  World world;
-  BoxSpec box;
-  box.center_ne_m = Eigen::Vector2d(1.0, 2.0);
-  box.heading_rad = DegToRad(30);
-  box.size_m = Eigen::Vector3d(1.2, 0.8, 0.5);
-  world.boxes.push_back(box);
-  return world;
-}
-
 TEST(WorldRayCaster, HitsTheBoxTopAndTheGroundExactly) {
-  const WorldRayCaster caster(BoxWorld());
+  const WorldRayCaster caster(test::OneBoxWorld());
   // Straight down onto the box top from 12 m: 11.5 m.
   auto top = caster.Cast({1.0, 2.0, -12.0}, {0, 0, 1});
   ASSERT_TRUE(top);

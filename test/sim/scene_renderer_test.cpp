@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "palace/core/frames.hpp"
+#include "support/box_scene.hpp"
 
 namespace palace::sim {
 namespace {
@@ -34,20 +35,14 @@ class SceneRendererTest : public ::testing::TestWithParam<GlBackend> {
 
 TEST_P(SceneRendererTest, BoxAtTwelveMetresMatchesTheAnalyticProjection) {
   // One 1.2 × 0.8 × 0.5 m box, turned 30°, seen from 12 m.
-  World world;
-  BoxSpec box;
-  box.center_ne_m = Eigen::Vector2d(1.0, 2.0);
-  box.heading_rad = DegToRad(30);
-  box.size_m = Eigen::Vector3d(1.2, 0.8, 0.5);
-  world.boxes.push_back(box);
+  const World world = test::OneBoxWorld();
+  const BoxSpec& box = world.boxes.front();
   auto renderer = SceneRenderer::Create(m_context.get(), world, 640, 480);
   ASSERT_TRUE(renderer) << renderer.error().message;
   const camera::CahvModel cam = DownwardCamera(12.0);
   auto view = (*renderer)->Render(cam);
   ASSERT_TRUE(view) << view.error().message;
 
-  const Eigen::Vector2d along(std::cos(box.heading_rad), std::sin(box.heading_rad));
-  const Eigen::Vector2d across(-along.y(), along.x());
   double worst_top_range_m = 0, worst_ground_range_m = 0;
   int top_pixels = 0, misclassified = 0;
   for (int y = 0; y < 480; ++y) {
@@ -55,28 +50,18 @@ TEST_P(SceneRendererTest, BoxAtTwelveMetresMatchesTheAnalyticProjection) {
       camera::Ray ray;
       ASSERT_TRUE(cam.Unproject(Eigen::Vector2d(x, y), &ray));
       const double rendered = static_cast<double>(view->range_m.at<float>(y, x));
-      // Where the ray through the pixel centre meets the top face's plane, D = −h.
-      const double s_top = (-box.size_m.z() - ray.origin.z()) / ray.direction.z();
-      const Eigen::Vector3d p_top = ray.origin + s_top * ray.direction;
-      const Eigen::Vector2d local = p_top.head<2>() - box.center_ne_m;
-      const double u = local.dot(along), v = local.dot(across);
-      // Distance to the top face's outline, in pixels (ground sample distance s / f).
-      const double margin_m =
-          std::min(0.5 * box.size_m.x() - std::abs(u), 0.5 * box.size_m.y() - std::abs(v));
-      const double margin_px = margin_m * 519.0 / s_top;
-      const bool on_top = std::abs(rendered - s_top) < 0.01;
-      if (margin_px > 0.05) {
+      const test::BoxRayTruth truth = test::AnalyseBoxRay(box, ray, 519.0);
+      const bool on_top = std::abs(rendered - truth.top_range_m) < 0.01;
+      if (truth.margin_px > 0.05) {
         ++top_pixels;
-        worst_top_range_m = std::max(worst_top_range_m, std::abs(rendered - s_top));
+        worst_top_range_m = std::max(worst_top_range_m, std::abs(rendered - truth.top_range_m));
         misclassified += on_top ? 0 : 1;
-      } else if (margin_px < -0.05) {
+      } else if (truth.margin_px < -0.05) {
         misclassified += on_top ? 1 : 0;
       }
-      // Ground well away from the box.
-      const double s_ground = -ray.origin.z() / ray.direction.z();
-      const Eigen::Vector3d p_ground = ray.origin + s_ground * ray.direction;
-      if ((p_ground.head<2>() - box.center_ne_m).norm() > 2.0) {
-        worst_ground_range_m = std::max(worst_ground_range_m, std::abs(rendered - s_ground));
+      if (truth.ground_clear) {
+        worst_ground_range_m =
+            std::max(worst_ground_range_m, std::abs(rendered - truth.ground_range_m));
       }
     }
   }

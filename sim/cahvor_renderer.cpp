@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "palace/sim/object_ids.hpp"
 
 namespace palace::sim {
 namespace {
@@ -26,8 +29,13 @@ Expected<std::unique_ptr<CahvorRenderer>> CahvorRenderer::Create(GlContext* cont
   std::unique_ptr<CahvorRenderer> r(new CahvorRenderer());
   r->m_model = model;
   const int w = model.size().width_px, h = model.size().height_px;
+  auto pose = model.ToIntrinsics();
+  if (!pose) return pose.error();
+  r->m_R_frame_from_camera = pose->second.R;
   r->m_map_x.create(h, w, CV_32FC1);
   r->m_map_y.create(h, w, CV_32FC1);
+  r->m_rays.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h),
+                   Eigen::Vector3d::Zero());
   double xmin = std::numeric_limits<double>::infinity(), ymin = xmin, xmax = -xmin, ymax = -xmin;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
@@ -38,6 +46,8 @@ Expected<std::unique_ptr<CahvorRenderer>> CahvorRenderer::Create(GlContext* cont
           model.cahv().Project(ray.origin + ray.direction, &q)) {
         mx = static_cast<float>(q.x());
         my = static_cast<float>(q.y());
+        r->m_rays[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                  static_cast<std::size_t>(x)] = ray.direction;
         xmin = std::min(xmin, q.x());
         xmax = std::max(xmax, q.x());
         ymin = std::min(ymin, q.y());
@@ -66,6 +76,7 @@ Expected<std::unique_ptr<CahvorRenderer>> CahvorRenderer::Create(GlContext* cont
   auto scene = SceneRenderer::Create(context, world, r->m_linear_w, r->m_linear_h);
   if (!scene) return scene.error();
   r->m_scene = std::move(*scene);
+  r->m_caster = std::make_unique<WorldRayCaster>(world);
   return r;
 }
 
@@ -86,31 +97,69 @@ Expected<RenderedView> CahvorRenderer::Render(const camera::CahvorModel& posed) 
   }
   auto linear = m_scene->Render(ShiftedCahv(posed.cahv(), m_x0, m_y0, m_linear_w, m_linear_h));
   if (!linear) return linear.error();
+  const Eigen::Matrix3d R_posed_from_model = b->second.R * m_R_frame_from_camera.transpose();
 
   const int w = m_model.size().width_px, h = m_model.size().height_px;
   RenderedView out;
   cv::remap(linear->grey_u8, out.grey_u8, m_map_x, m_map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
             cv::Scalar(0));
   out.range_m.create(h, w, CV_32FC1);
-  const cv::Mat& lr = linear->range_m;
+  out.object_id.create(h, w, CV_32SC1);
+  out.triangle_id.create(h, w, CV_32SC1);
+  out.point_ned.create(h, w, CV_32FC3);
+  const Eigen::Vector3d C = posed.C();
+  const cv::Mat& tri = linear->triangle_id;
+  m_inexact = 0;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
+      float range = std::numeric_limits<float>::infinity();
+      int object = kNoObject, triangle = -1;
+      constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+      cv::Vec3f point(kNan, kNan, kNan);
       const float mx = m_map_x.at<float>(y, x), my = m_map_y.at<float>(y, x);
-      float value = std::numeric_limits<float>::infinity();
       if (std::isfinite(mx)) {
+        const Eigen::Vector3d direction =
+            R_posed_from_model * m_rays[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                        static_cast<std::size_t>(x)];
         const int x0 = static_cast<int>(std::floor(mx)), y0 = static_cast<int>(std::floor(my));
-        const float fx = mx - static_cast<float>(x0), fy = my - static_cast<float>(y0);
-        const float r00 = lr.at<float>(y0, x0), r10 = lr.at<float>(y0, x0 + 1);
-        const float r01 = lr.at<float>(y0 + 1, x0), r11 = lr.at<float>(y0 + 1, x0 + 1);
-        const float lo = std::min({r00, r10, r01, r11}), hi = std::max({r00, r10, r01, r11});
-        if (std::isfinite(hi) && hi - lo <= 0.01f * lo) {
-          value = (r00 * (1 - fx) + r10 * fx) * (1 - fy) + (r01 * (1 - fx) + r11 * fx) * fy;
-        } else {
-          value =
-              lr.at<float>(static_cast<int>(std::lround(my)), static_cast<int>(std::lround(mx)));
+        // The 2×2 neighbourhood first, then 4×4 (the map keeps two pixels of margin).
+        std::optional<RayHit> hit;
+        bool any_surface = false;
+        for (int half = 0; half <= 1 && !hit; ++half) {
+          int candidates[16];
+          int n = 0;
+          for (int yy = y0 - half; yy <= y0 + 1 + half; ++yy) {
+            for (int xx = x0 - half; xx <= x0 + 1 + half; ++xx) {
+              const int t = tri.at<int>(yy, xx);
+              if (t < 0) continue;
+              any_surface = true;
+              if (std::find(candidates, candidates + n, t) == candidates + n) candidates[n++] = t;
+            }
+          }
+          hit = m_caster->CastAmong(C, direction, candidates, n);
+        }
+        if (hit) {
+          range = static_cast<float>(hit->range_m);
+          object = hit->object_id;
+          triangle = hit->triangle;
+          const Eigen::Vector3d p = C + hit->range_m * direction;
+          point = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                            static_cast<float>(p.z()));
+        } else if (any_surface) {
+          const int xn = static_cast<int>(std::lround(mx)), yn = static_cast<int>(std::lround(my));
+          range = linear->range_m.at<float>(yn, xn);
+          object = linear->object_id.at<int>(yn, xn);
+          triangle = tri.at<int>(yn, xn);
+          const Eigen::Vector3d p = C + static_cast<double>(range) * direction;
+          point = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                            static_cast<float>(p.z()));
+          ++m_inexact;
         }
       }
-      out.range_m.at<float>(y, x) = value;
+      out.range_m.at<float>(y, x) = range;
+      out.object_id.at<int>(y, x) = object;
+      out.triangle_id.at<int>(y, x) = triangle;
+      out.point_ned.at<cv::Vec3f>(y, x) = point;
     }
   }
   return out;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "palace/sim/object_ids.hpp"
 #include "scene_mesh.hpp"
 
 namespace palace::sim {
@@ -21,33 +22,41 @@ layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in float albedo;
 layout(location = 3) in float material;
+layout(location = 4) in float object_id;
 uniform mat4 world_to_clip;
 out vec3 v_position;
 out vec3 v_normal;
 out float v_albedo;
 flat out int v_material;
+flat out int v_object;
 void main() {
   v_position = position;
   v_normal = normal;
   v_albedo = albedo;
   v_material = int(material + 0.5);
+  v_object = int(object_id + 0.5);
   gl_Position = world_to_clip * vec4(position, 1.0);
 }
 )";
 
 // Asphalt: value noise over five octaves, 2 cm to 1.6 m, hashed from integer cells (so the
-// texture is the same wherever the camera is: stereo needs a world-fixed texture).
+// texture is the same wherever the camera is: stereo needs a world-fixed texture). An octave
+// whose wavelength is under ~2 pixel footprints would alias (a camera's pixels integrate it
+// away), so it fades to its mean as the footprint grows: the analytic form of supersampling.
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 v_position;
 in vec3 v_normal;
 in float v_albedo;
 flat in int v_material;
+flat in int v_object;
 uniform vec3 camera_centre;
 uniform vec3 to_sun;
 uniform float light_level;
 uniform float texture_seed;
 layout(location = 0) out float grey;
 layout(location = 1) out float range_m;
+layout(location = 2) out int object_id;
+layout(location = 3) out int triangle_id;
 
 uint Hash(uvec2 c) {
   uint h = c.x * 0x8da6b343u ^ c.y * 0xd8163841u ^ floatBitsToUint(texture_seed) * 0xcb1ab31fu;
@@ -63,11 +72,12 @@ float ValueNoise(vec2 p) {
   float a = Cell(c), b = Cell(c + ivec2(1, 0)), d = Cell(c + ivec2(0, 1)), e = Cell(c + ivec2(1, 1));
   return mix(mix(a, b, w.x), mix(d, e, w.x), w.y);
 }
-float Asphalt(vec2 ne) {
+float Asphalt(vec2 ne, float footprint) {
   float t = 0.0, amplitude = 0.5, total = 0.0;
   float wavelength = 1.6;
   for (int k = 0; k < 5; ++k) {
-    t += amplitude * ValueNoise(ne / wavelength + vec2(17.0 * float(k)));
+    float keep = 1.0 - smoothstep(0.35, 0.7, footprint / wavelength);
+    t += amplitude * mix(0.5, ValueNoise(ne / wavelength + vec2(17.0 * float(k))), keep);
     total += amplitude;
     amplitude *= 0.8;
     wavelength *= 0.35;
@@ -75,14 +85,18 @@ float Asphalt(vec2 ne) {
   return 0.55 + 0.9 * (t / total - 0.5);
 }
 void main() {
+  vec2 ne = v_position.xy + v_position.z;
+  float footprint = max(length(dFdx(ne)), length(dFdy(ne)));
   float texture_value = 1.0;
-  if (v_material == 0 || v_material == 3) texture_value = Asphalt(v_position.xy + v_position.z);
-  if (v_material == 2) texture_value = 0.95 + 0.1 * Asphalt(v_position.xy * 3.0);
+  if (v_material == 0 || v_material == 3) texture_value = Asphalt(ne, footprint);
+  if (v_material == 2) texture_value = 0.95 + 0.1 * Asphalt(v_position.xy * 3.0, 3.0 * footprint);
   vec3 n = normalize(v_normal);
   float lambert = abs(dot(n, to_sun));
   float shade = 0.35 + 0.65 * lambert;
   grey = clamp(v_albedo * texture_value * shade * light_level * 1.6, 0.0, 1.0);
   range_m = length(v_position - camera_centre);
+  object_id = v_object;
+  triangle_id = gl_PrimitiveID;
 }
 )";
 
@@ -104,11 +118,13 @@ Expected<GLuint> Compile(const GlFunctions& gl, GLenum type, const char* source)
 }  // namespace
 
 struct SceneRenderer::Gl {
-  GLuint program = 0, vao = 0, vbo = 0, fbo = 0, grey_rb = 0, range_rb = 0, depth_rb = 0;
+  GLuint program = 0, vao = 0, vbo = 0, fbo = 0, grey_rb = 0, range_rb = 0, object_rb = 0,
+         triangle_rb = 0, depth_rb = 0;
   GLint world_to_clip = -1, camera_centre = -1, to_sun = -1, light_level = -1, seed = -1;
   float texture_seed = 0;
   std::vector<unsigned char> grey;
   std::vector<float> range;
+  std::vector<int> object, triangle;
 };
 
 Expected<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(GlContext* context,
@@ -165,7 +181,8 @@ Expected<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(GlContext* contex
   } attributes[] = {{0, 3, offsetof(internal::Vertex, position)},
                     {1, 3, offsetof(internal::Vertex, normal)},
                     {2, 1, offsetof(internal::Vertex, albedo)},
-                    {3, 1, offsetof(internal::Vertex, material)}};
+                    {3, 1, offsetof(internal::Vertex, material)},
+                    {4, 1, offsetof(internal::Vertex, object_id)}};
   for (const auto& a : attributes) {
     gl.VertexAttribPointer(a.index, a.size, GL_FLOAT, GL_FALSE, stride,
                            reinterpret_cast<const void*>(a.offset));
@@ -180,6 +197,8 @@ Expected<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(GlContext* contex
     GLenum attachment;
   } targets[] = {{&g.grey_rb, GL_R8, GL_COLOR_ATTACHMENT0},
                  {&g.range_rb, GL_R32F, GL_COLOR_ATTACHMENT1},
+                 {&g.object_rb, GL_R32I, GL_COLOR_ATTACHMENT2},
+                 {&g.triangle_rb, GL_R32I, GL_COLOR_ATTACHMENT3},
                  {&g.depth_rb, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT}};
   for (const auto& t : targets) {
     gl.GenRenderbuffers(1, t.rb);
@@ -188,10 +207,12 @@ Expected<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(GlContext* contex
     gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, t.attachment, GL_RENDERBUFFER, *t.rb);
   }
   if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    return MakeError(ErrorCode::kUnsupported, "the grey + range framebuffer is incomplete");
+    return MakeError(ErrorCode::kUnsupported, "the grey + range + id framebuffer is incomplete");
   }
   g.grey.resize(static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px));
   g.range.resize(g.grey.size());
+  g.object.resize(g.grey.size());
+  g.triangle.resize(g.grey.size());
   if (gl.GetError() != GL_NO_ERROR) {
     return MakeError(ErrorCode::kUnsupported, "OpenGL error while setting up the renderer");
   }
@@ -202,7 +223,8 @@ SceneRenderer::~SceneRenderer() {
   if (!m_gl || m_context == nullptr || !m_context->MakeCurrent()) return;
   const GlFunctions& gl = m_context->gl();
   gl.DeleteFramebuffers(1, &m_gl->fbo);
-  for (GLuint* rb : {&m_gl->grey_rb, &m_gl->range_rb, &m_gl->depth_rb})
+  for (GLuint* rb :
+       {&m_gl->grey_rb, &m_gl->range_rb, &m_gl->object_rb, &m_gl->triangle_rb, &m_gl->depth_rb})
     gl.DeleteRenderbuffers(1, rb);
   gl.DeleteBuffers(1, &m_gl->vbo);
   gl.DeleteVertexArrays(1, &m_gl->vao);
@@ -238,8 +260,9 @@ Expected<RenderedView> SceneRenderer::Render(const camera::CahvModel& camera) {
 
   const double az = m_lighting.sun_azimuth_rad, el = m_lighting.sun_elevation_rad;
   gl.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-  const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-  gl.DrawBuffers(2, buffers);
+  const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
+                            GL_COLOR_ATTACHMENT3};
+  gl.DrawBuffers(4, buffers);
   gl.Viewport(0, 0, m_width, m_height);
   gl.Enable(GL_DEPTH_TEST);
   gl.DepthFunc(GL_LESS);
@@ -247,6 +270,9 @@ Expected<RenderedView> SceneRenderer::Render(const camera::CahvModel& camera) {
   const float sky[] = {kSkyRange, 0.0f, 0.0f, 0.0f};
   gl.ClearBufferfv(GL_COLOR, 0, black);
   gl.ClearBufferfv(GL_COLOR, 1, sky);
+  const GLint none[] = {kNoObject, 0, 0, 0};
+  gl.ClearBufferiv(GL_COLOR, 2, none);
+  gl.ClearBufferiv(GL_COLOR, 3, none);
   gl.Clear(GL_DEPTH_BUFFER_BIT);
   gl.UseProgram(g.program);
   gl.UniformMatrix4fv(g.world_to_clip, 1, GL_FALSE, Mf.data());
@@ -264,15 +290,23 @@ Expected<RenderedView> SceneRenderer::Render(const camera::CahvModel& camera) {
   gl.ReadPixels(0, 0, m_width, m_height, GL_RED, GL_UNSIGNED_BYTE, g.grey.data());
   gl.ReadBuffer(GL_COLOR_ATTACHMENT1);
   gl.ReadPixels(0, 0, m_width, m_height, GL_RED, GL_FLOAT, g.range.data());
+  gl.ReadBuffer(GL_COLOR_ATTACHMENT2);
+  gl.ReadPixels(0, 0, m_width, m_height, GL_RED_INTEGER, GL_INT, g.object.data());
+  gl.ReadBuffer(GL_COLOR_ATTACHMENT3);
+  gl.ReadPixels(0, 0, m_width, m_height, GL_RED_INTEGER, GL_INT, g.triangle.data());
   if (gl.GetError() != GL_NO_ERROR)
     return MakeError(ErrorCode::kUnsupported, "OpenGL error in Render");
 
   // GL rows run bottom-up; palace's top-down.
-  RenderedView out{cv::Mat(m_height, m_width, CV_8UC1), cv::Mat(m_height, m_width, CV_32FC1)};
+  RenderedView out{cv::Mat(m_height, m_width, CV_8UC1), cv::Mat(m_height, m_width, CV_32FC1),
+                   cv::Mat(m_height, m_width, CV_32SC1), cv::Mat(m_height, m_width, CV_32SC1),
+                   cv::Mat()};
   const auto w = static_cast<std::size_t>(m_width);
   for (int y = 0; y < m_height; ++y) {
     const std::size_t src = static_cast<std::size_t>(m_height - 1 - y) * w;
     std::copy_n(g.grey.data() + src, w, out.grey_u8.ptr<unsigned char>(y));
+    std::copy_n(g.object.data() + src, w, out.object_id.ptr<int>(y));
+    std::copy_n(g.triangle.data() + src, w, out.triangle_id.ptr<int>(y));
     float* range_row = out.range_m.ptr<float>(y);
     for (std::size_t x = 0; x < w; ++x) {
       const float r = g.range[src + x];

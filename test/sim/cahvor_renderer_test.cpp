@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "palace/core/frames.hpp"
+#include "palace/sim/object_ids.hpp"
 #include "support/box_scene.hpp"
 
 namespace palace::sim {
@@ -37,31 +38,40 @@ TEST(CahvorRenderer, RangeFollowsTheDistortedRays) {
   auto view = (*renderer)->Render(cam);
   ASSERT_TRUE(view) << view.error().message;
 
+  const int box_id = FirstObjectId(world, ObjectKind::kBox);
   double worst_m = 0;
-  int checked = 0, misclassified = 0;
+  int checked = 0, misclassified = 0, edge_pixels = 0;
   for (int y = 0; y < 480; ++y) {
     for (int x = 0; x < 640; ++x) {
       camera::Ray ray;
       ASSERT_TRUE(cam.Unproject(Eigen::Vector2d(x, y), &ray));
       const double rendered = static_cast<double>(view->range_m.at<float>(y, x));
+      const int object = view->object_id.at<int>(y, x);
       const test::BoxRayTruth truth = test::AnalyseBoxRay(box, ray, 519.0);
       const bool on_top = std::abs(rendered - truth.top_range_m) < 0.01;
-      // Nearest-neighbour range across edges: exact classification beyond 0.75 px.
-      if (truth.margin_px > 0.75) misclassified += on_top ? 0 : 1;
-      if (truth.margin_px < -0.75) misclassified += on_top ? 1 : 0;
+      // Truth is cast along the exact CAHVOR ray: the edge is where the analytic outline is.
+      if (std::abs(truth.margin_px) < 2.0) ++edge_pixels;
+      if (truth.margin_px > 0.05) misclassified += on_top && object == box_id ? 0 : 1;
+      if (truth.margin_px < -0.05) misclassified += on_top ? 1 : 0;  // a side may show
       double expected = -1;
-      if (truth.margin_px > 1.5) expected = truth.top_range_m;
+      if (truth.margin_px > 0.05) expected = truth.top_range_m;
       if (truth.ground_clear) expected = truth.ground_range_m;
+      if (truth.ground_clear) misclassified += object == kGroundObject ? 0 : 1;
       if (expected > 0) {
         worst_m = std::max(worst_m, std::abs(rendered - expected));
         ++checked;
       }
     }
   }
-  std::printf("post-warp: %d pixels checked, worst range error %.2e m\n", checked, worst_m);
-  EXPECT_GT(checked, 250000);
+  std::printf(
+      "post-warp: %d pixels checked (%d within 2 px of the outline), worst range error "
+      "%.2e m, %d inexact\n",
+      checked, edge_pixels, worst_m, (*renderer)->inexact_pixels());
+  EXPECT_GT(checked, 280000);
+  EXPECT_GT(edge_pixels, 500);
   EXPECT_EQ(misclassified, 0);
-  EXPECT_LT(worst_m, 1e-3);
+  EXPECT_LT(worst_m, 1e-4);
+  EXPECT_EQ((*renderer)->inexact_pixels(), 0);
 }
 
 TEST(CahvorRenderer, RefusesAnotherCamerasIntrinsics) {

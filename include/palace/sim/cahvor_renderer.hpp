@@ -3,15 +3,18 @@
 // "post-warp" of thesis-style simulators, so that rectification downstream is exercised).
 //
 // For each output pixel q the ray is CahvorModel::Unproject(q) and its linear image position
-// is the CAHV projection of that ray; the warp tables are computed once per model. Grey is
-// interpolated bilinearly. Range is interpolated bilinearly where the four neighbours lie on
-// one surface (within 1 %) and taken from the nearest neighbour across depth edges, so it is
-// never a blend of foreground and background.
+// is the CAHV projection of that ray; the warp tables and the rays are computed once per
+// model. Grey is interpolated bilinearly. Truth is exact, not interpolated: the pixel's ray is
+// cast against the triangles that the four surrounding linear pixels saw (4×4 if none of
+// those is hit), so range, object id and the side of every depth edge are those of the
+// analytic CAHVOR ray, never a blend of foreground and background.
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include "palace/camera/cahvor_model.hpp"
+#include "palace/sim/rangefinder.hpp"
 #include "palace/sim/scene_renderer.hpp"
 
 namespace palace::sim {
@@ -30,12 +33,20 @@ class CahvorRenderer {
   const camera::CahvorModel& model() const { return m_model; }
   // Size of the intermediate linear image.
   cv::Size linear_size() const { return cv::Size(m_linear_w, m_linear_h); }
+  // Pixels of the last Render whose ray hit none of its candidate triangles and took the
+  // nearest linear pixel's truth instead (slivers thinner than a linear pixel).
+  int inexact_pixels() const { return m_inexact; }
+  const WorldRayCaster& ray_caster() const { return *m_caster; }
 
  private:
   CahvorRenderer() = default;
   camera::CahvorModel m_model;
   std::unique_ptr<SceneRenderer> m_scene;
-  cv::Mat m_map_x, m_map_y;   // CV_32FC1: output pixel → linear-image pixel (NaN: no ray)
+  cv::Mat m_map_x, m_map_y;  // CV_32FC1: output pixel → linear-image pixel (NaN: no ray)
+  std::vector<Eigen::Vector3d> m_rays;  // unit ray per output pixel, in m_model's frame
+  Eigen::Matrix3d m_R_frame_from_camera = Eigen::Matrix3d::Identity();  // m_model's pose
+  std::unique_ptr<WorldRayCaster> m_caster;
+  int m_inexact = 0;
   double m_x0 = 0, m_y0 = 0;  // linear-image origin in the model's CAHV pixel coordinates
   int m_linear_w = 0, m_linear_h = 0;
 };

@@ -80,6 +80,7 @@ Expected<GlBackend> ParseGlBackend(const std::string& text);
   X(PFNGLDRAWBUFFERSPROC, DrawBuffers)                         \
   X(PFNGLREADBUFFERPROC, ReadBuffer)                           \
   X(PFNGLCLEARBUFFERFVPROC, ClearBufferfv)                     \
+  X(PFNGLCLEARBUFFERIVPROC, ClearBufferiv)                     \
   X(PFNGLUNIFORM1FPROC, Uniform1f)                             \
   X(PFNGLUNIFORM3FPROC, Uniform3f)
 

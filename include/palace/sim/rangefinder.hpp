@@ -13,19 +13,37 @@
 
 namespace palace::sim {
 
-// Exact ray casting against the same triangles the renderer draws.
+// The first surface along a ray.
+struct RayHit {
+  double range_m = 0;  // along the unit direction
+  int triangle = -1;   // the scene triangle (the renderer's gl_PrimitiveID)
+  int object_id = -1;  // object_ids.hpp numbering
+};
+
+// Exact ray casting against the same triangles the renderer draws, in the same order.
 class WorldRayCaster {
  public:
   explicit WorldRayCaster(const World& world);
   // Distance in metres along the unit direction from origin (NED) to the first surface, or
   // nullopt when the ray leaves the world without hitting anything.
   std::optional<double> Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
+  // The first hit against every triangle.
+  std::optional<RayHit> CastHit(const Eigen::Vector3d& origin,
+                                const Eigen::Vector3d& direction) const;
+  // The first hit among the given triangles only (indices outside the scene are skipped):
+  // exact where the candidates are known, e.g. the triangles a rendered pixel's neighbours saw.
+  std::optional<RayHit> CastAmong(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                  const int* triangles, int count) const;
   int triangle_count() const { return static_cast<int>(m_triangles.size()); }
 
  private:
   struct Triangle {
     Eigen::Vector3d a, e1, e2;
+    int object_id;
   };
+  // Distance to t along the ray, or a negative number for a miss (Möller–Trumbore).
+  static double Intersect(const Triangle& t, const Eigen::Vector3d& origin,
+                          const Eigen::Vector3d& direction);
   std::vector<Triangle> m_triangles;
 };
 

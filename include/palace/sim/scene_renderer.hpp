@@ -21,8 +21,12 @@
 namespace palace::sim {
 
 struct RenderedView {
-  cv::Mat grey_u8;  // CV_8UC1, row 0 at the top
-  cv::Mat range_m;  // CV_32FC1, metres from C along each pixel's ray; +inf where sky
+  cv::Mat grey_u8;      // CV_8UC1, row 0 at the top
+  cv::Mat range_m;      // CV_32FC1, metres from C along each pixel's ray; +inf where sky
+  cv::Mat object_id;    // CV_32SC1, object_ids.hpp numbering; kNoObject where sky
+  cv::Mat triangle_id;  // CV_32SC1, the scene triangle seen (WorldRayCaster's index); −1 sky
+  cv::Mat point_ned;    // CV_32FC3, the surface point seen, world NED metres; NaN where sky.
+                        // Filled by CahvorRenderer (exact ray hits); SceneRenderer leaves it empty.
 };
 
 class SceneRenderer {

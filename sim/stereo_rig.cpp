@@ -1,0 +1,130 @@
+#include "palace/sim/stereo_rig.hpp"
+
+#include <cmath>
+
+#include "palace/camera/model_io.hpp"
+
+namespace palace::sim {
+namespace {
+
+std::string Format(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+StereoRig DefaultStereoRig() {
+  const camera::ImageSize size{640, 480};
+  camera::CahvorIntrinsics left;
+  left.fx_px = 520.0;
+  left.fy_px = 520.0;
+  left.cx_px = 319.5;
+  left.cy_px = 239.5;
+  left.r1 = -0.05;
+  left.r2 = 0.01;
+  camera::CahvorIntrinsics right = left;
+  right.cx_px = 321.0;
+  right.cy_px = 238.0;
+  right.r1 = -0.048;
+  RigidTransform T_rig_from_right;
+  T_rig_from_right.R = RotY(DegToRad(0.2)) * RotX(DegToRad(-0.1));
+  T_rig_from_right.t = Eigen::Vector3d(1.0, 0.0, 0.0);
+  StereoRig rig;
+  rig.left = camera::CahvorModel::FromIntrinsics(left, RigidTransform{}, size);
+  rig.right = camera::CahvorModel::FromIntrinsics(right, T_rig_from_right, size);
+  return rig;
+}
+
+Expected<StereoRig> ReadStereoRig(const std::string& left_path, const std::string& right_path,
+                                  double camera_pitch_rad) {
+  PALACE_RETURN_IF_ERROR(ValidateCameraPitch(camera_pitch_rad));
+  StereoRig rig;
+  rig.camera_pitch_rad = camera_pitch_rad;
+  for (auto [path, model] :
+       {std::pair{&left_path, &rig.left}, std::pair{&right_path, &rig.right}}) {
+    auto m = camera::ReadCahvorModel(*path);
+    if (!m) return m.error();
+    if (!m->size().known())
+      return MakeError(ErrorCode::kInvalidArgument, *path + ": the model has no image size");
+    *model = *m;
+  }
+  if (rig.left.size().width_px != rig.right.size().width_px ||
+      rig.left.size().height_px != rig.right.size().height_px) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     right_path + ": image size differs from the left model's");
+  }
+  const Eigen::Vector3d b = rig.right.C() - rig.left.C();
+  const Eigen::Vector3d x_left = rig.left.H() - rig.left.H().dot(rig.left.A()) * rig.left.A();
+  if (b.norm() < 1e-3 || b.normalized().dot(x_left.normalized()) < std::cos(DegToRad(30))) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     right_path + ": the cameras are not side by side (baseline " +
+                         Format(b.norm()) + " m, not along the left camera's x axis)");
+  }
+  return rig;
+}
+
+Status ValidatePose(const VehiclePose& pose) {
+  const char* names[3] = {"N", "E", "D"};
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(pose.p_inertial_m(i)))
+      return MakeError(ErrorCode::kInvalidArgument,
+                       std::string("pose: ") + names[i] + " must be finite");
+  }
+  const double angles[3] = {pose.attitude.roll_rad, pose.attitude.pitch_rad, pose.attitude.yaw_rad};
+  const char* angle_names[3] = {"roll", "pitch", "yaw"};
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(angles[i]))
+      return MakeError(ErrorCode::kInvalidArgument,
+                       std::string("pose: ") + angle_names[i] + " must be finite");
+    if (i < 2 && std::abs(angles[i]) >= DegToRad(90))
+      return MakeError(ErrorCode::kInvalidArgument, std::string("pose: |") + angle_names[i] +
+                                                        "| must be below 90 deg, got " +
+                                                        Format(RadToDeg(angles[i])));
+  }
+  if (pose.p_inertial_m.z() >= 0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "pose: D = " + Format(pose.p_inertial_m.z()) +
+                         " m is at or below the ground (D = 0; heights are negative D)");
+  }
+  return Status::Ok();
+}
+
+Status ValidateCameraPitch(double camera_pitch_rad) {
+  if (!std::isfinite(camera_pitch_rad) || std::abs(camera_pitch_rad) > DegToRad(90) + 1e-12) {
+    return MakeError(ErrorCode::kInvalidArgument, "camera pitch must be in [-90, 90] deg, got " +
+                                                      Format(RadToDeg(camera_pitch_rad)));
+  }
+  return Status::Ok();
+}
+
+RigidTransform TBodyFromRig(const StereoRig& rig) {
+  RigidTransform T;
+  T.R = RBodyFromCamera(rig.camera_pitch_rad);
+  // The rod's centre, halfway between the cameras, at rod_center_body_m.
+  const Eigen::Vector3d center_rig = 0.5 * (rig.left.C() + rig.right.C());
+  T.t = rig.rod_center_body_m - T.R * center_rig;
+  return T;
+}
+
+RigidTransform TInertialFromBody(const VehiclePose& pose) {
+  return {RInertialFromBody(pose.attitude), pose.p_inertial_m};
+}
+
+camera::CahvorModel TransformModel(const camera::CahvorModel& m, const RigidTransform& T) {
+  const camera::CahvModel cahv(T * m.C(), T.R * m.A(), T.R * m.H(), T.R * m.V(), m.size());
+  return camera::CahvorModel(cahv, T.R * m.O(), m.R());
+}
+
+PosedRig PoseRig(const StereoRig& rig, const VehiclePose& pose) {
+  const RigidTransform T = TInertialFromBody(pose) * TBodyFromRig(rig);
+  PosedRig out;
+  out.left = TransformModel(rig.left, T);
+  out.right = TransformModel(rig.right, T);
+  out.laser_origin_ned_m = out.left.C();
+  out.laser_direction_ned = out.left.A().normalized();
+  return out;
+}
+
+}  // namespace palace::sim

@@ -39,10 +39,12 @@ void main() {
 }
 )";
 
-// Asphalt: value noise over five octaves, 2 cm to 1.6 m, hashed from integer cells (so the
+// Asphalt: value noise over seven octaves, 2.5 cm to 1.6 m, hashed from integer cells (so the
 // texture is the same wherever the camera is: stereo needs a world-fixed texture). An octave
-// whose wavelength is under ~2 pixel footprints would alias (a camera's pixels integrate it
-// away), so it fades to its mean as the footprint grows: the analytic form of supersampling.
+// whose cells are smaller than a pixel's footprint would alias — differently in the two
+// cameras, which stereo would see as noise — where a camera's pixels integrate it away, so it
+// fades to its mean as the footprint grows from ½ to 1 cell: the analytic form of
+// supersampling.
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 v_position;
 in vec3 v_normal;
@@ -75,14 +77,14 @@ float ValueNoise(vec2 p) {
 float Asphalt(vec2 ne, float footprint) {
   float t = 0.0, amplitude = 0.5, total = 0.0;
   float wavelength = 1.6;
-  for (int k = 0; k < 5; ++k) {
-    float keep = 1.0 - smoothstep(0.35, 0.7, footprint / wavelength);
+  for (int k = 0; k < 7; ++k) {
+    float keep = 1.0 - smoothstep(0.5, 1.0, footprint / wavelength);
     t += amplitude * mix(0.5, ValueNoise(ne / wavelength + vec2(17.0 * float(k))), keep);
     total += amplitude;
-    amplitude *= 0.8;
-    wavelength *= 0.35;
+    amplitude *= 0.85;
+    wavelength *= 0.5;
   }
-  return 0.55 + 0.9 * (t / total - 0.5);
+  return 0.55 + 1.3 * (t / total - 0.5);
 }
 void main() {
   vec2 ne = v_position.xy + v_position.z;
@@ -93,7 +95,7 @@ void main() {
   vec3 n = normalize(v_normal);
   float lambert = abs(dot(n, to_sun));
   float shade = 0.35 + 0.65 * lambert;
-  grey = clamp(v_albedo * texture_value * shade * light_level * 1.6, 0.0, 1.0);
+  grey = clamp(v_albedo * texture_value * shade * light_level * 2.2, 0.0, 1.0);
   range_m = length(v_position - camera_centre);
   object_id = v_object;
   triangle_id = gl_PrimitiveID;

@@ -1,0 +1,55 @@
+// One simulated stereo frame: both CAHVOR cameras of the rig rendered at a vehicle pose, with
+// per-pixel truth, the laser's true and measured range, and sensor effects on the images.
+// What palace_render writes and what the simulator's camera process will publish.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "palace/sim/cahvor_renderer.hpp"
+#include "palace/sim/gl_context.hpp"
+#include "palace/sim/rangefinder.hpp"
+#include "palace/sim/sensor_model.hpp"
+#include "palace/sim/stereo_rig.hpp"
+#include "palace/sim/world.hpp"
+
+namespace palace::sim {
+
+struct StereoFrame {
+  PosedRig rig;              // both models and the laser axis in the inertial frame
+  RenderedView left, right;  // grey with sensor effects applied; truth is noise-free
+  std::optional<double> laser_true_m, laser_measured_m;  // nullopt: no return
+};
+
+class StereoRenderer {
+ public:
+  struct Options {
+    GlBackend backend = GlBackend::kAuto;
+    SensorModel sensor;
+    RangefinderErrorModel laser;
+    std::uint64_t seed = 1;  // sensor noise and laser errors; the same seed, the same frames
+  };
+  static Expected<std::unique_ptr<StereoRenderer>> Create(const World& world, const StereoRig& rig,
+                                                          const Options& options);
+
+  // frame_index seeds this frame's sensor noise, so frames can be rendered in any order.
+  Expected<StereoFrame> Render(const VehiclePose& pose, std::uint64_t frame_index);
+
+  const StereoRig& rig() const { return m_rig; }
+  std::string gl_renderer() const { return m_context->renderer(); }
+  int triangle_count() const { return m_caster->triangle_count(); }
+  double laser_bias_m() const { return m_rangefinder->bias_m(); }
+
+ private:
+  StereoRenderer() = default;
+  StereoRig m_rig;
+  Options m_options;
+  std::unique_ptr<GlContext> m_context;
+  std::unique_ptr<CahvorRenderer> m_left, m_right;
+  std::unique_ptr<WorldRayCaster> m_caster;
+  std::unique_ptr<SimulatedRangefinder> m_rangefinder;
+};
+
+}  // namespace palace::sim

@@ -1,0 +1,48 @@
+#include "palace/sim/stereo_renderer.hpp"
+
+namespace palace::sim {
+
+Expected<std::unique_ptr<StereoRenderer>> StereoRenderer::Create(const World& world,
+                                                                 const StereoRig& rig,
+                                                                 const Options& options) {
+  PALACE_RETURN_IF_ERROR(ValidateWorld(world));
+  PALACE_RETURN_IF_ERROR(ValidateSensorModel(options.sensor));
+  PALACE_RETURN_IF_ERROR(ValidateCameraPitch(rig.camera_pitch_rad));
+  std::unique_ptr<StereoRenderer> r(new StereoRenderer());
+  r->m_rig = rig;
+  r->m_options = options;
+  auto context = GlContext::Create(options.backend);
+  if (!context) return context.error();
+  r->m_context = std::move(*context);
+  auto left = CahvorRenderer::Create(r->m_context.get(), world, rig.left);
+  if (!left) return left.error().WithContext("left camera");
+  auto right = CahvorRenderer::Create(r->m_context.get(), world, rig.right);
+  if (!right) return right.error().WithContext("right camera");
+  r->m_left = std::move(*left);
+  r->m_right = std::move(*right);
+  r->m_caster = std::make_unique<WorldRayCaster>(world);
+  r->m_rangefinder = std::make_unique<SimulatedRangefinder>(
+      options.laser, static_cast<std::uint32_t>(options.seed * 2654435761u + 17u));
+  return r;
+}
+
+Expected<StereoFrame> StereoRenderer::Render(const VehiclePose& pose, std::uint64_t frame_index) {
+  PALACE_RETURN_IF_ERROR(ValidatePose(pose));
+  StereoFrame frame;
+  frame.rig = PoseRig(m_rig, pose);
+  auto left = m_left->Render(frame.rig.left);
+  if (!left) return left.error().WithContext("left camera");
+  auto right = m_right->Render(frame.rig.right);
+  if (!right) return right.error().WithContext("right camera");
+  frame.left = std::move(*left);
+  frame.right = std::move(*right);
+  // Independent noise per camera and frame, from one seed.
+  const std::uint64_t base = m_options.seed * 0x9E3779B97F4A7C15ull + frame_index * 2;
+  ApplySensorModel(m_options.sensor, base, &frame.left.grey_u8);
+  ApplySensorModel(m_options.sensor, base + 1, &frame.right.grey_u8);
+  frame.laser_true_m = m_caster->Cast(frame.rig.laser_origin_ned_m, frame.rig.laser_direction_ned);
+  frame.laser_measured_m = m_rangefinder->Measure(frame.laser_true_m);
+  return frame;
+}
+
+}  // namespace palace::sim

@@ -1,8 +1,10 @@
 #include "palace/sim/cahvor_renderer.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
@@ -81,6 +83,12 @@ Expected<std::unique_ptr<CahvorRenderer>> CahvorRenderer::Create(GlContext* cont
 }
 
 Expected<RenderedView> CahvorRenderer::Render(const camera::CahvorModel& posed) {
+  RenderedView view;
+  PALACE_RETURN_IF_ERROR(RenderInto(posed, &view));
+  return view;
+}
+
+Status CahvorRenderer::RenderInto(const camera::CahvorModel& posed, RenderedView* out) {
   PALACE_RETURN_IF_ERROR(posed.Validate());
   // Same intrinsics, any pose: compare the camera-frame forms.
   auto a = m_model.ToIntrinsics();
@@ -95,74 +103,90 @@ Expected<RenderedView> CahvorRenderer::Render(const camera::CahvorModel& posed) 
                        "the posed camera's intrinsics differ from the renderer's model");
     }
   }
-  auto linear = m_scene->Render(ShiftedCahv(posed.cahv(), m_x0, m_y0, m_linear_w, m_linear_h));
-  if (!linear) return linear.error();
+  PALACE_RETURN_IF_ERROR(m_scene->RenderInto(
+      ShiftedCahv(posed.cahv(), m_x0, m_y0, m_linear_w, m_linear_h), &m_linear));
   const Eigen::Matrix3d R_posed_from_model = b->second.R * m_R_frame_from_camera.transpose();
 
   const int w = m_model.size().width_px, h = m_model.size().height_px;
-  RenderedView out;
-  cv::remap(linear->grey_u8, out.grey_u8, m_map_x, m_map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+  cv::remap(m_linear.grey_u8, out->grey_u8, m_map_x, m_map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
             cv::Scalar(0));
-  out.range_m.create(h, w, CV_32FC1);
-  out.object_id.create(h, w, CV_32SC1);
-  out.triangle_id.create(h, w, CV_32SC1);
-  out.point_ned.create(h, w, CV_32FC3);
+  out->range_m.create(h, w, CV_32FC1);
+  out->object_id.create(h, w, CV_32SC1);
+  out->triangle_id.create(h, w, CV_32SC1);
+  out->point_ned.create(h, w, CV_32FC3);
   const Eigen::Vector3d C = posed.C();
-  const cv::Mat& tri = linear->triangle_id;
-  m_inexact = 0;
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      float range = std::numeric_limits<float>::infinity();
-      int object = kNoObject, triangle = -1;
-      constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
-      cv::Vec3f point(kNan, kNan, kNan);
-      const float mx = m_map_x.at<float>(y, x), my = m_map_y.at<float>(y, x);
-      if (std::isfinite(mx)) {
-        const Eigen::Vector3d direction =
-            R_posed_from_model * m_rays[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                                        static_cast<std::size_t>(x)];
-        const int x0 = static_cast<int>(std::floor(mx)), y0 = static_cast<int>(std::floor(my));
-        // The 2×2 neighbourhood first, then 4×4 (the map keeps two pixels of margin).
-        std::optional<RayHit> hit;
-        bool any_surface = false;
-        for (int half = 0; half <= 1 && !hit; ++half) {
-          int candidates[16];
-          int n = 0;
-          for (int yy = y0 - half; yy <= y0 + 1 + half; ++yy) {
-            for (int xx = x0 - half; xx <= x0 + 1 + half; ++xx) {
-              const int t = tri.at<int>(yy, xx);
-              if (t < 0) continue;
-              any_surface = true;
-              if (std::find(candidates, candidates + n, t) == candidates + n) candidates[n++] = t;
-            }
-          }
-          hit = m_caster->CastAmong(C, direction, candidates, n);
-        }
-        if (hit) {
-          range = static_cast<float>(hit->range_m);
-          object = hit->object_id;
-          triangle = hit->triangle;
-          const Eigen::Vector3d p = C + hit->range_m * direction;
-          point = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                            static_cast<float>(p.z()));
-        } else if (any_surface) {
-          const int xn = static_cast<int>(std::lround(mx)), yn = static_cast<int>(std::lround(my));
-          range = linear->range_m.at<float>(yn, xn);
-          object = linear->object_id.at<int>(yn, xn);
-          triangle = tri.at<int>(yn, xn);
-          const Eigen::Vector3d p = C + static_cast<double>(range) * direction;
-          point = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                            static_cast<float>(p.z()));
-          ++m_inexact;
-        }
+  std::atomic<int> inexact{0};
+  // Rows are independent; the two halves of the image run on two threads.
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    int local_inexact = 0;
+    for (int y = rows.start; y < rows.end; ++y) {
+      const float* map_x = m_map_x.ptr<float>(y);
+      const float* map_y = m_map_y.ptr<float>(y);
+      float* range_row = out->range_m.ptr<float>(y);
+      int* object_row = out->object_id.ptr<int>(y);
+      int* triangle_row = out->triangle_id.ptr<int>(y);
+      cv::Vec3f* point_row = out->point_ned.ptr<cv::Vec3f>(y);
+      const Eigen::Vector3d* rays = m_rays.data() + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        const TruthSample t =
+            Truth(map_x[x], map_y[x], C, R_posed_from_model * rays[x], &local_inexact);
+        range_row[x] = t.range_m;
+        object_row[x] = t.object_id;
+        triangle_row[x] = t.triangle;
+        point_row[x] = t.point;
       }
-      out.range_m.at<float>(y, x) = range;
-      out.object_id.at<int>(y, x) = object;
-      out.triangle_id.at<int>(y, x) = triangle;
-      out.point_ned.at<cv::Vec3f>(y, x) = point;
     }
+    inexact += local_inexact;
+  });
+  m_inexact = inexact.load();
+  return Status::Ok();
+}
+
+CahvorRenderer::TruthSample CahvorRenderer::Truth(float mx, float my, const Eigen::Vector3d& C,
+                                                  const Eigen::Vector3d& direction,
+                                                  int* inexact) const {
+  constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+  TruthSample t{std::numeric_limits<float>::infinity(), kNoObject, -1, {kNan, kNan, kNan}};
+  if (!std::isfinite(mx)) return t;
+  const cv::Mat& tri = m_linear.triangle_id;
+  const int x0 = static_cast<int>(std::floor(mx)), y0 = static_cast<int>(std::floor(my));
+  // The 2×2 neighbourhood first, then 4×4 (the map keeps two pixels of margin).
+  std::optional<RayHit> hit;
+  bool any_surface = false;
+  for (int half = 0; half <= 1 && !hit; ++half) {
+    int candidates[16];
+    int n = 0;
+    for (int yy = y0 - half; yy <= y0 + 1 + half; ++yy) {
+      const int* row = tri.ptr<int>(yy);
+      for (int xx = x0 - half; xx <= x0 + 1 + half; ++xx) {
+        const int id = row[xx];
+        if (id < 0) continue;
+        any_surface = true;
+        if (std::find(candidates, candidates + n, id) == candidates + n) candidates[n++] = id;
+      }
+    }
+    hit = m_caster->CastAmong(C, direction, candidates, n);
   }
-  return out;
+  double range = 0;
+  if (hit) {
+    range = hit->range_m;
+    t.object_id = hit->object_id;
+    t.triangle = hit->triangle;
+  } else if (any_surface) {
+    // A sliver thinner than a linear pixel: the nearest linear pixel's truth.
+    const int xn = static_cast<int>(std::lround(mx)), yn = static_cast<int>(std::lround(my));
+    range = static_cast<double>(m_linear.range_m.at<float>(yn, xn));
+    t.object_id = m_linear.object_id.at<int>(yn, xn);
+    t.triangle = tri.at<int>(yn, xn);
+    ++*inexact;
+  } else {
+    return t;
+  }
+  t.range_m = static_cast<float>(range);
+  const Eigen::Vector3d p = C + range * direction;
+  t.point =
+      cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+  return t;
 }
 
 }  // namespace palace::sim

@@ -234,6 +234,12 @@ SceneRenderer::~SceneRenderer() {
 }
 
 Expected<RenderedView> SceneRenderer::Render(const camera::CahvModel& camera) {
+  RenderedView view;
+  PALACE_RETURN_IF_ERROR(RenderInto(camera, &view));
+  return view;
+}
+
+Status SceneRenderer::RenderInto(const camera::CahvModel& camera, RenderedView* out) {
   PALACE_RETURN_IF_ERROR(camera.Validate());
   if (camera.size().width_px != m_width || camera.size().height_px != m_height) {
     return MakeError(ErrorCode::kInvalidArgument,
@@ -300,22 +306,24 @@ Expected<RenderedView> SceneRenderer::Render(const camera::CahvModel& camera) {
     return MakeError(ErrorCode::kUnsupported, "OpenGL error in Render");
 
   // GL rows run bottom-up; palace's top-down.
-  RenderedView out{cv::Mat(m_height, m_width, CV_8UC1), cv::Mat(m_height, m_width, CV_32FC1),
-                   cv::Mat(m_height, m_width, CV_32SC1), cv::Mat(m_height, m_width, CV_32SC1),
-                   cv::Mat()};
+  out->grey_u8.create(m_height, m_width, CV_8UC1);
+  out->range_m.create(m_height, m_width, CV_32FC1);
+  out->object_id.create(m_height, m_width, CV_32SC1);
+  out->triangle_id.create(m_height, m_width, CV_32SC1);
+  out->point_ned.release();
   const auto w = static_cast<std::size_t>(m_width);
   for (int y = 0; y < m_height; ++y) {
     const std::size_t src = static_cast<std::size_t>(m_height - 1 - y) * w;
-    std::copy_n(g.grey.data() + src, w, out.grey_u8.ptr<unsigned char>(y));
-    std::copy_n(g.object.data() + src, w, out.object_id.ptr<int>(y));
-    std::copy_n(g.triangle.data() + src, w, out.triangle_id.ptr<int>(y));
-    float* range_row = out.range_m.ptr<float>(y);
+    std::copy_n(g.grey.data() + src, w, out->grey_u8.ptr<unsigned char>(y));
+    std::copy_n(g.object.data() + src, w, out->object_id.ptr<int>(y));
+    std::copy_n(g.triangle.data() + src, w, out->triangle_id.ptr<int>(y));
+    float* range_row = out->range_m.ptr<float>(y);
     for (std::size_t x = 0; x < w; ++x) {
       const float r = g.range[src + x];
       range_row[x] = r >= 0.5f * kSkyRange ? std::numeric_limits<float>::infinity() : r;
     }
   }
-  return out;
+  return Status::Ok();
 }
 
 }  // namespace palace::sim

@@ -27,22 +27,27 @@ Expected<std::unique_ptr<StereoRenderer>> StereoRenderer::Create(const World& wo
 }
 
 Expected<StereoFrame> StereoRenderer::Render(const VehiclePose& pose, std::uint64_t frame_index) {
-  PALACE_RETURN_IF_ERROR(ValidatePose(pose));
   StereoFrame frame;
-  frame.rig = PoseRig(m_rig, pose);
-  auto left = m_left->Render(frame.rig.left);
-  if (!left) return left.error().WithContext("left camera");
-  auto right = m_right->Render(frame.rig.right);
-  if (!right) return right.error().WithContext("right camera");
-  frame.left = std::move(*left);
-  frame.right = std::move(*right);
+  PALACE_RETURN_IF_ERROR(RenderInto(pose, frame_index, &frame));
+  return frame;
+}
+
+Status StereoRenderer::RenderInto(const VehiclePose& pose, std::uint64_t frame_index,
+                                  StereoFrame* frame) {
+  PALACE_RETURN_IF_ERROR(ValidatePose(pose));
+  frame->rig = PoseRig(m_rig, pose);
+  if (Status st = m_left->RenderInto(frame->rig.left, &frame->left); !st)
+    return st.error().WithContext("left camera");
+  if (Status st = m_right->RenderInto(frame->rig.right, &frame->right); !st)
+    return st.error().WithContext("right camera");
   // Independent noise per camera and frame, from one seed.
   const std::uint64_t base = m_options.seed * 0x9E3779B97F4A7C15ull + frame_index * 2;
-  ApplySensorModel(m_options.sensor, base, &frame.left.grey_u8);
-  ApplySensorModel(m_options.sensor, base + 1, &frame.right.grey_u8);
-  frame.laser_true_m = m_caster->Cast(frame.rig.laser_origin_ned_m, frame.rig.laser_direction_ned);
-  frame.laser_measured_m = m_rangefinder->Measure(frame.laser_true_m);
-  return frame;
+  ApplySensorModel(m_options.sensor, base, &frame->left.grey_u8);
+  ApplySensorModel(m_options.sensor, base + 1, &frame->right.grey_u8);
+  frame->laser_true_m =
+      m_caster->Cast(frame->rig.laser_origin_ned_m, frame->rig.laser_direction_ned);
+  frame->laser_measured_m = m_rangefinder->Measure(frame->laser_true_m);
+  return Status::Ok();
 }
 
 }  // namespace palace::sim

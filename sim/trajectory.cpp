@@ -200,7 +200,8 @@ Expected<Trajectory> GlideSlopeTrajectory(const GlideOptions& o) {
   const double length = (b - a).norm(), dt = 1.0 / o.rate_hz;
   TurbulenceGenerator turbulence(o.turbulence, dt, o.seed);
   Trajectory out;
-  const int frames = static_cast<int>(std::floor(length / o.speed_mps / dt + 1e-9)) + 1;
+  // The last frame is at the final height exactly.
+  const int frames = static_cast<int>(std::ceil(length / o.speed_mps / dt - 1e-9)) + 1;
   for (int i = 0; i < frames; ++i) {
     const double s = std::min(1.0, i * dt * o.speed_mps / length);
     VehiclePose nominal;

@@ -349,10 +349,12 @@ Status RenderSequence(const Settings& s, StereoRenderer* renderer, const Traject
          "laser_measured_m,track_u,track_v,track_visible\n";
   int visible_frames = 0;
   const auto t0 = std::chrono::steady_clock::now();
+  StereoFrame storage;  // reused: no per-frame allocation of the images
+  StereoFrame* frame = &storage;
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
     const auto& sample = trajectory[i];
-    auto frame = renderer->Render(sample.pose, i);
-    if (!frame) return frame.error().WithContext("frame " + std::to_string(i));
+    if (Status st = renderer->RenderInto(sample.pose, i, frame); !st)
+      return st.error().WithContext("frame " + std::to_string(i));
     char name[32];
     std::snprintf(name, sizeof(name), "%06zu_", i);
     PALACE_RETURN_IF_ERROR(

@@ -29,6 +29,8 @@ class CahvorRenderer {
   // Renders through the model. The camera may move between calls: pose is C, A, H, V, O of
   // `posed`, whose intrinsics (in its own camera frame) must equal the model's.
   Expected<RenderedView> Render(const camera::CahvorModel& posed);
+  // The same into existing images: no allocation once they have the right size (per-frame use).
+  Status RenderInto(const camera::CahvorModel& posed, RenderedView* view);
 
   const camera::CahvorModel& model() const { return m_model; }
   // Size of the intermediate linear image.
@@ -39,9 +41,18 @@ class CahvorRenderer {
   const WorldRayCaster& ray_caster() const { return *m_caster; }
 
  private:
+  struct TruthSample {
+    float range_m;
+    int object_id, triangle;
+    cv::Vec3f point;
+  };
   CahvorRenderer() = default;
+  // The exact truth of one output pixel whose linear-image position is (mx, my).
+  TruthSample Truth(float mx, float my, const Eigen::Vector3d& C, const Eigen::Vector3d& direction,
+                    int* inexact) const;
   camera::CahvorModel m_model;
   std::unique_ptr<SceneRenderer> m_scene;
+  RenderedView m_linear;     // the last linear render, reused
   cv::Mat m_map_x, m_map_y;  // CV_32FC1: output pixel → linear-image pixel (NaN: no ray)
   std::vector<Eigen::Vector3d> m_rays;  // unit ray per output pixel, in m_model's frame
   Eigen::Matrix3d m_R_frame_from_camera = Eigen::Matrix3d::Identity();  // m_model's pose

@@ -41,6 +41,8 @@ class SceneRenderer {
   // Renders the world through a CAHV camera whose vectors are in the world (NED) frame.
   // The model's size must equal the renderer's. near/far clip: 0.05 m and 2000 m.
   Expected<RenderedView> Render(const camera::CahvModel& camera);
+  // The same into existing images: no allocation once they have the right size (per-frame use).
+  Status RenderInto(const camera::CahvModel& camera, RenderedView* view);
 
   int triangle_count() const { return m_triangles; }
 

@@ -36,6 +36,8 @@ class StereoRenderer {
 
   // frame_index seeds this frame's sensor noise, so frames can be rendered in any order.
   Expected<StereoFrame> Render(const VehiclePose& pose, std::uint64_t frame_index);
+  // The same into an existing frame: its images are reused (no allocation after the first).
+  Status RenderInto(const VehiclePose& pose, std::uint64_t frame_index, StereoFrame* frame);
 
   const StereoRig& rig() const { return m_rig; }
   std::string gl_renderer() const { return m_context->renderer(); }

@@ -5,7 +5,8 @@
 # Main job, for now (the foundation issue): calibrate a stereo rig end to end —
 #   1. render synthetic dot-board stereo images through a known rig (palace_render_board),
 #   2. calibrate them (palace_calibrate) and compare the result with the truth,
-#   3. calibrate OpenCV's real chessboard pairs in ../shared/data/calib, when present.
+#   3. calibrate OpenCV's real chessboard pairs in ../shared/data/calib, when present,
+#   4. render the bundled parking lot with its ground truth (palace_render → out/render).
 # Outputs land in out/; the report is printed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,4 +33,7 @@ if [ -d ../shared/data/calib ]; then
   "${bin}/palace_calibrate" --board chess:9x6:0.025 --left '../shared/data/calib/left*.jpg' \
     --right '../shared/data/calib/right*.jpg' -o "${out}/opencv_chessboard" --quiet
 fi
+echo "=== rendering the bundled parking lot through the default stereo rig (out/render) ==="
+"${bin}/palace_render" -o out/render > /dev/null
+echo "left.png, right.png, range.pfm, truth.json and preview.png are in out/render/"
 echo "=== done: models, report.json and residuals.png under ${out}/ ==="

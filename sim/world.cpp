@@ -199,10 +199,30 @@ Expected<PatchSpec> ParsePatch(const MapReader& r) {
   return p;
 }
 
+Expected<ViewpointSpec> ParseViewpoint(const MapReader& r) {
+  PALACE_RETURN_IF_ERROR(
+      r.CheckKeys({"name", "position_ned_m", "attitude_deg", "camera_pitch_deg"}));
+  ViewpointSpec v;
+  const YAML::Node name = r.node()["name"];
+  if (!name) return r.Fail("name", "missing");
+  if (!name.IsScalar()) return r.Fail("name", "must be a string");
+  v.name = name.as<std::string>();
+  auto position = r.Numbers("position_ned_m", 3, std::nullopt, true, {});
+  if (!position) return position.error();
+  v.position_ned_m = *position;
+  auto attitude = r.Numbers("attitude_deg", 3, std::nullopt, false, Eigen::Vector3d::Zero());
+  if (!attitude) return attitude.error();
+  v.attitude = {DegToRad((*attitude)(0)), DegToRad((*attitude)(1)), DegToRad((*attitude)(2))};
+  auto pitch = r.Number("camera_pitch_deg", -60.0, -90.0, 90.0);
+  if (!pitch) return pitch.error();
+  v.camera_pitch_rad = DegToRad(*pitch);
+  return v;
+}
+
 Expected<World> ParseRoot(const YAML::Node& root) {
   const MapReader r(root, "");
-  PALACE_RETURN_IF_ERROR(r.CheckKeys(
-      {"name", "ground", "lighting", "lines", "curbs", "cars", "boxes", "ramps", "low_texture"}));
+  PALACE_RETURN_IF_ERROR(r.CheckKeys({"name", "ground", "lighting", "lines", "curbs", "cars",
+                                      "boxes", "ramps", "low_texture", "viewpoints"}));
   World w;
   if (root["name"]) w.name = root["name"].as<std::string>();
   if (const YAML::Node g = root["ground"]) {
@@ -246,6 +266,7 @@ Expected<World> ParseRoot(const YAML::Node& root) {
       &w.boxes));
   PALACE_RETURN_IF_ERROR(ReadList(root, "ramps", ParseRamp, &w.ramps));
   PALACE_RETURN_IF_ERROR(ReadList(root, "low_texture", ParsePatch, &w.low_texture));
+  PALACE_RETURN_IF_ERROR(ReadList(root, "viewpoints", ParseViewpoint, &w.viewpoints));
   return w;
 }
 
@@ -260,7 +281,68 @@ bool Inside(const GroundSpec& g, const Eigen::Vector2d& p) {
   return std::abs(p.x()) <= 0.5 * g.size_m.x() && std::abs(p.y()) <= 0.5 * g.size_m.y();
 }
 
+std::string FormatNumber(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// A viewpoint must be a pose the helicopter can hold above the ground; eq. 2.11's angles are
+// unique only for |pitch| < 90°, and a camera pitched past vertical would look backwards.
+Status ValidateViewpoint(const ViewpointSpec& v, const std::string& where) {
+  auto fail = [&](const std::string& field, const std::string& what) {
+    return MakeError(ErrorCode::kInvalidArgument, where + "." + field + ": " + what);
+  };
+  if (v.name.empty()) return fail("name", "must not be empty");
+  if (!v.position_ned_m.allFinite()) return fail("position_ned_m", "must be finite");
+  if (!(v.position_ned_m.z() < 0)) {
+    return fail("position_ned_m",
+                "D must be < 0 (above the ground), got " + FormatNumber(v.position_ned_m.z()));
+  }
+  // The 1e-9° tolerances: ±360° or ±90° written in degrees come back from radians a few ulps
+  // beyond.
+  const double roll_deg = RadToDeg(v.attitude.roll_rad);
+  const double pitch_deg = RadToDeg(v.attitude.pitch_rad);
+  const double yaw_deg = RadToDeg(v.attitude.yaw_rad);
+  if (!(std::abs(roll_deg) < 90.0)) {
+    return fail("attitude_deg", "roll must be in (-90, 90), got " + FormatNumber(roll_deg));
+  }
+  if (!(std::abs(pitch_deg) < 90.0)) {
+    return fail("attitude_deg", "pitch must be in (-90, 90), got " + FormatNumber(pitch_deg));
+  }
+  if (!(std::abs(yaw_deg) <= 360.0 + 1e-9)) {
+    return fail("attitude_deg", "yaw must be in [-360, 360], got " + FormatNumber(yaw_deg));
+  }
+  const double camera_pitch_deg = RadToDeg(v.camera_pitch_rad);
+  if (!(std::abs(camera_pitch_deg) <= 90.0 + 1e-9)) {
+    return fail("camera_pitch_deg", "must be in [-90, 90], got " + FormatNumber(camera_pitch_deg));
+  }
+  return Status::Ok();
+}
+
+Status ValidateViewpoints(const std::vector<ViewpointSpec>& viewpoints) {
+  for (std::size_t i = 0; i < viewpoints.size(); ++i) {
+    const std::string where = "viewpoints[" + std::to_string(i) + "]";
+    PALACE_RETURN_IF_ERROR(ValidateViewpoint(viewpoints[i], where));
+    for (std::size_t j = 0; j < i; ++j) {
+      if (viewpoints[j].name == viewpoints[i].name) {
+        return MakeError(ErrorCode::kInvalidArgument,
+                         where + ".name: duplicate name '" + viewpoints[i].name +
+                             "' (also viewpoints[" + std::to_string(j) + "])");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+const ViewpointSpec* FindViewpoint(const World& world, const std::string& name) {
+  for (const auto& v : world.viewpoints) {
+    if (v.name == name) return &v;
+  }
+  return nullptr;
+}
 
 Status ValidateWorld(const World& w) {
   if (!(w.ground.size_m.minCoeff() > 0) || w.ground.size_m.maxCoeff() > kHuge) {
@@ -300,7 +382,7 @@ Status ValidateWorld(const World& w) {
       return outside("low_texture", i, w.low_texture[i].center_ne_m);
     }
   }
-  return Status::Ok();
+  return ValidateViewpoints(w.viewpoints);
 }
 
 Expected<World> ParseWorld(const std::string& yaml_text, const std::string& source_name) {
@@ -383,6 +465,18 @@ std::string ToYaml(const World& w) {
     out << YAML::Key << "heading_deg" << YAML::Value << RadToDeg(p.heading_rad);
     EmitVector(out, "size_m", p.size_m);
     out << YAML::Key << "albedo" << YAML::Value << p.albedo << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "viewpoints" << YAML::Value << YAML::BeginSeq;
+  for (const auto& v : w.viewpoints) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << v.name;
+    EmitVector(out, "position_ned_m", v.position_ned_m);
+    EmitVector(out, "attitude_deg",
+               Eigen::Vector3d(RadToDeg(v.attitude.roll_rad), RadToDeg(v.attitude.pitch_rad),
+                               RadToDeg(v.attitude.yaw_rad)));
+    out << YAML::Key << "camera_pitch_deg" << YAML::Value << RadToDeg(v.camera_pitch_rad)
+        << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

@@ -30,7 +30,8 @@ function(palace_add_test_suite component)
   palace_set_warnings(${exe})
   if(ARG_WHOLE)
     add_test(NAME ${component} COMMAND ${exe})
-    set_tests_properties(${component} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 1200)
+    set_tests_properties(${component} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 1200
+      ENVIRONMENT "${PALACE_TEST_ENVIRONMENT}")
     return()
   endif()
   # Tests named SharedData* read ../shared/data: they run as one ctest entry per suite that
@@ -56,10 +57,12 @@ endfunction()
 palace_add_test_suite(core LABELS unit DEPS palace::core)
 palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
-palace_add_test_suite(tools LABELS integration DEPS opencv_imgcodecs opencv_core)
+palace_add_test_suite(tools LABELS integration
+  DEPS palace::core opencv_imgcodecs opencv_core nlohmann_json::nlohmann_json)
 palace_add_test_suite(sim LABELS unit DEPS palace::sim opencv_core)
-palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
-add_dependencies(palace_tools_tests palace_cmod palace_calibrate)
+palace_add_test_suite(regression LABELS regression DEPS palace::calib palace::sim WHOLE)
+add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
+  palace_trajectory)
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,
 # which needs Debian's own /usr/bin/python3).

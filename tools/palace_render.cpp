@@ -214,17 +214,19 @@ struct Settings {
   std::filesystem::path out_dir;
 };
 
-// The roomiest safe site of the truth grid, and its pixel in the left image if it is seen.
+// The truth summary: the grid, and the roomiest safe site that the left camera sees (the
+// safe pixel farthest from any hazard), which is what a perfect SLAD would choose.
 json SafeSiteSummary(const LandingTruth& truth, const ImageLandingTruth& image,
                      const StereoFrame& frame, std::optional<Eigen::Vector2d>* best_px) {
-  int br = -1, bc = -1;
+  int bx = -1, by = -1;
   float best = -1;
-  for (int r = 0; r < truth.safe.rows; ++r)
-    for (int c = 0; c < truth.safe.cols; ++c)
-      if (truth.safe.at<unsigned char>(r, c) && truth.distance_to_hazard_m.at<float>(r, c) > best) {
-        best = truth.distance_to_hazard_m.at<float>(r, c);
-        br = r;
-        bc = c;
+  for (int y = 0; y < image.safe_u8.rows; ++y)
+    for (int x = 0; x < image.safe_u8.cols; ++x)
+      if (image.safe_u8.at<unsigned char>(y, x) == 255 &&
+          image.distance_to_hazard_m.at<float>(y, x) > best) {
+        best = image.distance_to_hazard_m.at<float>(y, x);
+        bx = x;
+        by = y;
       }
   const int known =
       image.safe_u8.rows * image.safe_u8.cols - cv::countNonZero(image.safe_u8 == 128);
@@ -236,26 +238,21 @@ json SafeSiteSummary(const LandingTruth& truth, const ImageLandingTruth& image,
              {{"center_ne_m", {truth.grid.center_ne_m.x(), truth.grid.center_ne_m.y()}},
               {"size_m", truth.grid.size_m},
               {"cell_m", truth.grid.cell_m},
-              {"cells", truth.grid.cells()}}},
-            {"safe_cells", truth.safe_cells()},
+              {"cells", truth.grid.cells()},
+              {"safe_cells", truth.safe_cells()}}},
             {"safe_fraction_grid",
              static_cast<double>(truth.safe_cells()) / (truth.safe.rows * truth.safe.cols)},
+            {"safe_pixels", safe_px},
             {"safe_fraction_image", known > 0 ? static_cast<double>(safe_px) / known : 0.0},
-            {"any_safe_site", br >= 0}};
-  if (br >= 0) {
-    const Eigen::Vector2d ne = truth.CellCenter(br, bc);
-    json site = {{"ne_m", {ne.x(), ne.y()}},
-                 {"clearance_m", std::isfinite(best) ? json(best) : json(nullptr)}};
-    Eigen::Vector2d q;
-    const Eigen::Vector3d p(ne.x(), ne.y(), -truth.height_m.at<float>(br, bc));
-    if (frame.rig.left.Project(p, &q) && q.x() >= -0.5 && q.y() >= -0.5 &&
-        q.x() < frame.left.grey_u8.cols - 0.5 && q.y() < frame.left.grey_u8.rows - 0.5) {
-      site["pixel"] = {q.x(), q.y()};
-      *best_px = q;
-    } else {
-      site["pixel"] = nullptr;
-    }
-    j["roomiest_safe_site"] = site;
+            {"any_safe_site_in_view", bx >= 0}};
+  if (bx >= 0) {
+    const cv::Vec3f p = frame.left.point_ned.at<cv::Vec3f>(by, bx);
+    j["roomiest_safe_site"] = {{"pixel", {bx, by}},
+                               {"point_ned_m", {p[0], p[1], p[2]}},
+                               {"clearance_m", std::isfinite(best) ? json(best) : json(nullptr)}};
+    *best_px = Eigen::Vector2d(bx, by);
+  } else {
+    j["roomiest_safe_site"] = nullptr;
   }
   return j;
 }

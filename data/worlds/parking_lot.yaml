@@ -1,5 +1,8 @@
 # The default parking lot: two rows of 16 stalls, 30 cars, two adjacent stalls left empty (a safe area), the
 # 5-45 cm test boxes of thesis §4.1.2 on the open asphalt, a ramp and a low-texture patch.
+# Viewpoints: "nominal" hovers 12 m up between the south row and the boxes, heading west, cameras
+# 30° from vertical (§4.1.3): cars on the right, the 25-45 cm boxes on the left, open asphalt
+# between; "open_stalls" looks south at the two empty stalls of the north row.
 # Frame: inertial NED, ground at D = 0; positions are (north, east) metres.
 name: parking_lot
 ground: {size_m: [240, 240], texture_seed: 7, albedo: 0.35}
@@ -83,3 +86,6 @@ ramps:
   - {center_ne_m: [25, 10], heading_deg: 90, size_m: [8, 4], slope_deg: 10}
 low_texture:
   - {center_ne_m: [25, -10], size_m: [6, 6], albedo: 0.7}
+viewpoints:
+  - {name: nominal, position_ned_m: [-13, 16, -12], attitude_deg: [0, 0, -90], camera_pitch_deg: -60}
+  - {name: open_stalls, position_ned_m: [12.678, -5.4, -12], attitude_deg: [0, 0, 180], camera_pitch_deg: -60}

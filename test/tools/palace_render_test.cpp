@@ -107,7 +107,10 @@ TEST_F(RenderTool, SingleFrameOutputsAgreeWithEachOther) {
   const double laser = truth["laser"]["true_range_m"];
   // θc = −60° from 10 m: the optical axis meets the ground 10 / sin 60° away.
   EXPECT_NEAR(laser, 10.0 / std::sin(60.0 * M_PI / 180.0), 1e-3);
-  EXPECT_TRUE(truth["safe_site_truth"]["any_safe_site"].get<bool>());
+  EXPECT_TRUE(truth["safe_site_truth"]["any_safe_site_in_view"].get<bool>());
+  // The roomiest safe site seen is safe in safe.png and at least half a base from the box.
+  const auto site = truth["safe_site_truth"]["roomiest_safe_site"];
+  EXPECT_GT(site["clearance_m"].get<double>(), 1.5);
   EXPECT_EQ(truth["objects_in_view"][1]["kind"], "box");
   const cv::Mat safe = cv::imread(Path("one/safe.png"), cv::IMREAD_UNCHANGED);
   // The box's pixels are unsafe; the open ground far from it is safe.
@@ -117,6 +120,7 @@ TEST_F(RenderTool, SingleFrameOutputsAgreeWithEachOther) {
         EXPECT_EQ(safe.at<unsigned char>(y, x), 0);
       }
   EXPECT_GT(cv::countNonZero(safe == 255), 100000);
+  EXPECT_EQ(safe.at<unsigned char>(site["pixel"][1].get<int>(), site["pixel"][0].get<int>()), 255);
   for (const char* f : {"right.png", "preview.png", "left.cahvor", "right.cahvor",
                         "distance_to_hazard.pfm", "truth_grid_safe.png", "truth_grid_height.pfm"})
     EXPECT_TRUE(palace::test::fs::exists(Path(std::string("one/") + f))) << f;

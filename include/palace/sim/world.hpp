@@ -15,6 +15,8 @@
 //   boxes:    [{center_ne_m, heading_deg, size_m: [length, width, height], albedo}]
 //   ramps:    [{center_ne_m, heading_deg, size_m: [length, width], slope_deg, albedo}]
 //   low_texture: [{center_ne_m, heading_deg, size_m: [length, width], albedo}]   stereo holes
+//   viewpoints: [{name, position_ned_m: [n, e, d], attitude_deg: [roll, pitch, yaw],
+//                 camera_pitch_deg}]      named helicopter poses that reproduce a figure's view
 // Lists may be omitted (empty); ground and lighting have defaults.
 #pragma once
 
@@ -23,6 +25,7 @@
 #include <vector>
 
 #include "palace/core/expected.hpp"
+#include "palace/core/frames.hpp"
 
 namespace palace::sim {
 
@@ -72,6 +75,18 @@ struct PatchSpec {
   double albedo = 0.6;
 };
 
+// A named pose of the helicopter from which a scene is meant to be seen (a thesis figure's
+// camera). position_ned_m is the body reference point; attitude is eq. 2.11's body → inertial
+// rotation; camera_pitch_rad is θc of eq. 2.9 (−60°: the thesis's 30° from vertical).
+// File: name and position_ned_m are required, attitude_deg defaults to [0, 0, 0] and
+// camera_pitch_deg to −60.
+struct ViewpointSpec {
+  std::string name;
+  Eigen::Vector3d position_ned_m = Eigen::Vector3d::Zero();
+  EulerAngles attitude;
+  double camera_pitch_rad = DegToRad(-60.0);
+};
+
 struct World {
   std::string name;
   GroundSpec ground;
@@ -82,6 +97,7 @@ struct World {
   std::vector<BoxSpec> boxes;
   std::vector<RampSpec> ramps;
   std::vector<PatchSpec> low_texture;
+  std::vector<ViewpointSpec> viewpoints;
 };
 
 // Parses a world; source_name prefixes every message ("lot.yaml: cars[2].size_m: ...").
@@ -91,7 +107,11 @@ Expected<World> ReadWorld(const std::string& path);
 std::string ToYaml(const World& world);
 
 // Checks ranges and consistency (sizes positive, albedo and level in [0, 1], slopes below
-// 60°, objects inside the ground); the message names the field.
+// 60°, objects inside the ground; viewpoints above the ground (D < 0), uniquely and non-empty
+// named, |roll|, |pitch| < 90°, camera pitch in [−90°, 90°]); the message names the field.
 Status ValidateWorld(const World& world);
+
+// The viewpoint called `name`, or nullptr.
+const ViewpointSpec* FindViewpoint(const World& world, const std::string& name);
 
 }  // namespace palace::sim

@@ -1,0 +1,326 @@
+# made by: palace_world thesis fig2_6 -o thesis_fig2_6.yaml
+# Fig. 2.6: a typical simulated parking lot with a clear landing spot
+name: thesis_fig2_6
+ground:
+  size_m: [100, 100]
+  texture_seed: 238363353
+  albedo: 0.31
+lighting:
+  level: 0.8
+  sun_azimuth_deg: 134.988856533
+  sun_elevation_deg: 49.8473281764
+lines:
+  - {from_ne_m: [-20, -18.6905], to_ne_m: [-15.103, -18.6905], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -16.6785], to_ne_m: [-15.103, -16.6785], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -14.5605], to_ne_m: [-15.103, -14.5605], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -12.4515], to_ne_m: [-15.103, -12.4515], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -10.563], to_ne_m: [-15.103, -10.563], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -8.567], to_ne_m: [-15.103, -8.567], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -6.7335], to_ne_m: [-15.103, -6.7335], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -4.666], to_ne_m: [-15.103, -4.666], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -3.4185], to_ne_m: [-15.103, -3.4185], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -1.512], to_ne_m: [-15.103, -1.512], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 0.558], to_ne_m: [-15.103, 0.558], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 2.5395], to_ne_m: [-15.103, 2.5395], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 4.656], to_ne_m: [-15.103, 4.656], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 6.781], to_ne_m: [-15.103, 6.781], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 8.8605], to_ne_m: [-15.103, 8.8605], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 10.7315], to_ne_m: [-15.103, 10.7315], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 12.6695], to_ne_m: [-15.103, 12.6695], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 14.801], to_ne_m: [-15.103, 14.801], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 16.93], to_ne_m: [-15.103, 16.93], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -17.9655], to_ne_m: [-9.166, -17.9655], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -16.3505], to_ne_m: [-9.166, -16.3505], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -14.1585], to_ne_m: [-9.166, -14.1585], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -11.8355], to_ne_m: [-9.166, -11.8355], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -9.99], to_ne_m: [-9.166, -9.99], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -7.922], to_ne_m: [-9.166, -7.922], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -5.8105], to_ne_m: [-9.166, -5.8105], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -3.6635], to_ne_m: [-9.166, -3.6635], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, -1.5095], to_ne_m: [-9.166, -1.5095], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 0.5615], to_ne_m: [-9.166, 0.5615], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 2.5285], to_ne_m: [-9.166, 2.5285], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 4.87], to_ne_m: [-9.166, 4.87], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 7.0085], to_ne_m: [-9.166, 7.0085], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 8.347], to_ne_m: [-9.166, 8.347], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 10.301], to_ne_m: [-9.166, 10.301], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 12.1965], to_ne_m: [-9.166, 12.1965], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 13.581], to_ne_m: [-9.166, 13.581], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 15.4485], to_ne_m: [-9.166, 15.4485], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.803, 17.5555], to_ne_m: [-9.166, 17.5555], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -18.035], to_ne_m: [-3.385, -18.035], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -16.761], to_ne_m: [-3.385, -16.761], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -14.8685], to_ne_m: [-3.385, -14.8685], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -12.684], to_ne_m: [-3.385, -12.684], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -10.5665], to_ne_m: [-3.385, -10.5665], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -8.4565], to_ne_m: [-3.385, -8.4565], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -6.426], to_ne_m: [-3.385, -6.426], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -4.226], to_ne_m: [-3.385, -4.226], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -2.5575], to_ne_m: [-3.385, -2.5575], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, -0.73], to_ne_m: [-3.385, -0.73], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 1.153], to_ne_m: [-3.385, 1.153], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 3.127], to_ne_m: [-3.385, 3.127], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 5.2595], to_ne_m: [-3.385, 5.2595], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 7.137], to_ne_m: [-3.385, 7.137], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 9.0825], to_ne_m: [-3.385, 9.0825], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 10.9645], to_ne_m: [-3.385, 10.9645], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 12.9105], to_ne_m: [-3.385, 12.9105], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 14.929], to_ne_m: [-3.385, 14.929], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-7.866, 17.028], to_ne_m: [-3.385, 17.028], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -17.902], to_ne_m: [2.608, -17.902], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -15.92], to_ne_m: [2.608, -15.92], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -13.9015], to_ne_m: [2.608, -13.9015], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -11.9085], to_ne_m: [2.608, -11.9085], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -10.0695], to_ne_m: [2.608, -10.0695], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -7.9915], to_ne_m: [2.608, -7.9915], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -5.97], to_ne_m: [2.608, -5.97], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -3.7945], to_ne_m: [2.608, -3.7945], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -2.207], to_ne_m: [2.608, -2.207], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, -0.3115], to_ne_m: [2.608, -0.3115], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, 1.67], to_ne_m: [2.608, 1.67], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, 3.869], to_ne_m: [2.608, 3.869], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, 5.9545], to_ne_m: [2.608, 5.9545], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, 8.098], to_ne_m: [2.608, 8.098], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, 10.171], to_ne_m: [2.608, 10.171], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, 12.127], to_ne_m: [2.608, 12.127], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, 14.224], to_ne_m: [2.608, 14.224], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.085, 16.535], to_ne_m: [2.608, 16.535], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -18.0045], to_ne_m: [8.278, -18.0045], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -16.0695], to_ne_m: [8.278, -16.0695], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -13.972], to_ne_m: [8.278, -13.972], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -12.0685], to_ne_m: [8.278, -12.0685], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -10.2015], to_ne_m: [8.278, -10.2015], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -8.0815], to_ne_m: [8.278, -8.0815], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -5.882], to_ne_m: [8.278, -5.882], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -3.716], to_ne_m: [8.278, -3.716], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, -1.7045], to_ne_m: [8.278, -1.7045], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 0.239], to_ne_m: [8.278, 0.239], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 2.208], to_ne_m: [8.278, 2.208], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 4.1655], to_ne_m: [8.278, 4.1655], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 6.1095], to_ne_m: [8.278, 6.1095], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 8.3145], to_ne_m: [8.278, 8.3145], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 9.6895], to_ne_m: [8.278, 9.6895], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 11.735], to_ne_m: [8.278, 11.735], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 13.663], to_ne_m: [8.278, 13.663], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 15.867], to_ne_m: [8.278, 15.867], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.908, 18.0025], to_ne_m: [8.278, 18.0025], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -18.1345], to_ne_m: [13.957, -18.1345], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -16.0075], to_ne_m: [13.957, -16.0075], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -14.431], to_ne_m: [13.957, -14.431], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -12.3525], to_ne_m: [13.957, -12.3525], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -10.4595], to_ne_m: [13.957, -10.4595], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -8.4275], to_ne_m: [13.957, -8.4275], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -6.2885], to_ne_m: [13.957, -6.2885], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -4.4575], to_ne_m: [13.957, -4.4575], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -2.3935], to_ne_m: [13.957, -2.3935], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, -0.34], to_ne_m: [13.957, -0.34], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 1.554], to_ne_m: [13.957, 1.554], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 3.347], to_ne_m: [13.957, 3.347], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 5.2915], to_ne_m: [13.957, 5.2915], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 7.392], to_ne_m: [13.957, 7.392], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 9.525], to_ne_m: [13.957, 9.525], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 11.495], to_ne_m: [13.957, 11.495], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 12.754], to_ne_m: [13.957, 12.754], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 14.9575], to_ne_m: [13.957, 14.9575], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.578, 16.9385], to_ne_m: [13.957, 16.9385], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -17.9325], to_ne_m: [19.758, -17.9325], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -15.8245], to_ne_m: [19.758, -15.8245], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -13.878], to_ne_m: [19.758, -13.878], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -11.9545], to_ne_m: [19.758, -11.9545], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -9.7445], to_ne_m: [19.758, -9.7445], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -7.6385], to_ne_m: [19.758, -7.6385], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -5.633], to_ne_m: [19.758, -5.633], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -3.68], to_ne_m: [19.758, -3.68], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, -1.5555], to_ne_m: [19.758, -1.5555], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 0.394], to_ne_m: [19.758, 0.394], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 2.1635], to_ne_m: [19.758, 2.1635], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 3.37], to_ne_m: [19.758, 3.37], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 5.481], to_ne_m: [19.758, 5.481], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 7.586], to_ne_m: [19.758, 7.586], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 9.5565], to_ne_m: [19.758, 9.5565], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 11.506], to_ne_m: [19.758, 11.506], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 13.669], to_ne_m: [19.758, 13.669], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 15.682], to_ne_m: [19.758, 15.682], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [15.257, 17.615], to_ne_m: [19.758, 17.615], width_m: 0.1, albedo: 0.85}
+curbs:
+  []
+cars:
+  - {center_ne_m: [-17.5515, -17.706], heading_deg: 180, size_m: [4.897, 1.846, 1.39], albedo: 0.71}
+  - {center_ne_m: [-17.5515, -15.6265], heading_deg: 180, size_m: [4.897, 1.895, 1.52], albedo: 0.28}
+  - {center_ne_m: [-17.5515, -13.4775], heading_deg: 0, size_m: [4.897, 1.929, 1.44], albedo: 0.25}
+  - {center_ne_m: [-17.5515, -11.522], heading_deg: 180, size_m: [4.897, 1.736, 1.61], albedo: 0.49}
+  - {center_ne_m: [-17.5515, -9.548], heading_deg: 180, size_m: [4.897, 1.848, 1.43], albedo: 0.11}
+  - {center_ne_m: [-17.5515, -7.646], heading_deg: 180, size_m: [4.897, 1.728, 1.46], albedo: 0.73}
+  - {center_ne_m: [-17.5515, -5.701], heading_deg: 180, size_m: [4.897, 1.968, 1.78], albedo: 0.52}
+  - {center_ne_m: [-17.5515, -2.4775], heading_deg: 180, size_m: [4.897, 1.707, 1.48], albedo: 0.1}
+  - {center_ne_m: [-17.5515, -0.4725], heading_deg: 180, size_m: [4.897, 1.855, 1.76], albedo: 0.84}
+  - {center_ne_m: [-17.5515, 1.55], heading_deg: 180, size_m: [4.897, 1.778, 1.63], albedo: 0.75}
+  - {center_ne_m: [-17.5515, 3.6285], heading_deg: 0, size_m: [4.897, 1.977, 1.59], albedo: 0.45}
+  - {center_ne_m: [-17.5515, 5.692], heading_deg: 0, size_m: [4.897, 1.994, 1.39], albedo: 0.71}
+  - {center_ne_m: [-17.5515, 7.805], heading_deg: 180, size_m: [4.897, 1.864, 1.4], albedo: 0.46}
+  - {center_ne_m: [-17.5515, 9.8385], heading_deg: 0, size_m: [4.897, 1.709, 1.46], albedo: 0.18}
+  - {center_ne_m: [-17.5515, 11.6575], heading_deg: 180, size_m: [4.897, 1.775, 1.44], albedo: 0.57}
+  - {center_ne_m: [-17.5515, 13.7665], heading_deg: 180, size_m: [4.897, 1.945, 1.49], albedo: 0.58}
+  - {center_ne_m: [-17.5515, 15.835], heading_deg: 180, size_m: [4.897, 1.944, 1.4], albedo: 0.78}
+  - {center_ne_m: [-17.5515, 18.0265], heading_deg: 0, size_m: [4.897, 1.947, 1.64], albedo: 0.37}
+  - {center_ne_m: [-11.4845, -19.0305], heading_deg: 0, size_m: [4.637, 1.939, 1.72], albedo: 0.24}
+  - {center_ne_m: [-11.4845, -15.2765], heading_deg: 0, size_m: [4.637, 1.987, 1.59], albedo: 0.77}
+  - {center_ne_m: [-11.4845, -10.891], heading_deg: 0, size_m: [4.637, 1.73, 1.67], albedo: 0.48}
+  - {center_ne_m: [-11.4845, -8.96], heading_deg: 0, size_m: [4.637, 1.988, 1.38], albedo: 0.11}
+  - {center_ne_m: [-11.4845, -6.899], heading_deg: 0, size_m: [4.637, 1.958, 1.48], albedo: 0.46}
+  - {center_ne_m: [-11.4845, -4.7235], heading_deg: 180, size_m: [4.637, 1.955, 1.52], albedo: 0.43}
+  - {center_ne_m: [-11.4845, 1.515], heading_deg: 0, size_m: [4.637, 1.8, 1.59], albedo: 0.79}
+  - {center_ne_m: [-11.4845, 5.918], heading_deg: 180, size_m: [4.637, 1.928, 1.63], albedo: 0.64}
+  - {center_ne_m: [-11.4845, 11.2565], heading_deg: 180, size_m: [4.637, 1.803, 1.48], albedo: 0.57}
+  - {center_ne_m: [-11.4845, 14.5465], heading_deg: 0, size_m: [4.637, 1.719, 1.65], albedo: 0.16}
+  - {center_ne_m: [-11.4845, 16.462], heading_deg: 0, size_m: [4.637, 1.942, 1.47], albedo: 0.25}
+  - {center_ne_m: [-5.6255, -19.039], heading_deg: 0, size_m: [4.481, 1.922, 1.63], albedo: 0.23}
+  - {center_ne_m: [-5.6255, -15.8365], heading_deg: 180, size_m: [4.481, 1.709, 1.74], albedo: 0.37}
+  - {center_ne_m: [-5.6255, -13.771], heading_deg: 0, size_m: [4.481, 1.968, 1.35], albedo: 0.41}
+  - {center_ne_m: [-5.6255, -11.636], heading_deg: 180, size_m: [4.481, 1.89, 1.4], albedo: 0.82}
+  - {center_ne_m: [-5.6255, -9.4735], heading_deg: 0, size_m: [4.481, 1.937, 1.67], albedo: 0.26}
+  - {center_ne_m: [-5.6255, -7.4675], heading_deg: 180, size_m: [4.481, 1.881, 1.56], albedo: 0.67}
+  - {center_ne_m: [-5.6255, -5.326], heading_deg: 0, size_m: [4.481, 1.998, 1.69], albedo: 0.42}
+  - {center_ne_m: [-5.6255, -1.6375], heading_deg: 0, size_m: [4.481, 1.723, 1.37], albedo: 0.31}
+  - {center_ne_m: [-5.6255, 0.189], heading_deg: 0, size_m: [4.481, 1.746, 1.46], albedo: 0.46}
+  - {center_ne_m: [-5.6255, 2.1425], heading_deg: 180, size_m: [4.481, 1.797, 1.8], albedo: 0.42}
+  - {center_ne_m: [-5.6255, 4.19], heading_deg: 0, size_m: [4.481, 1.954, 1.62], albedo: 0.75}
+  - {center_ne_m: [-5.6255, 6.211], heading_deg: 0, size_m: [4.481, 1.718, 1.59], albedo: 0.59}
+  - {center_ne_m: [-5.6255, 8.112], heading_deg: 0, size_m: [4.481, 1.816, 1.69], albedo: 0.18}
+  - {center_ne_m: [-5.6255, 10.0215], heading_deg: 180, size_m: [4.481, 1.753, 1.42], albedo: 0.51}
+  - {center_ne_m: [-5.6255, 11.9515], heading_deg: 180, size_m: [4.481, 1.841, 1.31], albedo: 0.32}
+  - {center_ne_m: [-5.6255, 13.894], heading_deg: 0, size_m: [4.481, 1.89, 1.44], albedo: 0.46}
+  - {center_ne_m: [-5.6255, 15.9995], heading_deg: 0, size_m: [4.481, 1.961, 1.69], albedo: 0.46}
+  - {center_ne_m: [-5.6255, 17.947], heading_deg: 0, size_m: [4.481, 1.742, 1.75], albedo: 0.62}
+  - {center_ne_m: [0.2615, -19.0155], heading_deg: 180, size_m: [4.693, 1.969, 1.38], albedo: 0.7}
+  - {center_ne_m: [0.2615, -16.8685], heading_deg: 0, size_m: [4.693, 1.809, 1.69], albedo: 0.8}
+  - {center_ne_m: [0.2615, -14.9415], heading_deg: 180, size_m: [4.693, 1.869, 1.77], albedo: 0.42}
+  - {center_ne_m: [0.2615, -11.001], heading_deg: 0, size_m: [4.693, 1.746, 1.63], albedo: 0.1}
+  - {center_ne_m: [0.2615, -9.034], heading_deg: 0, size_m: [4.693, 1.954, 1.7], albedo: 0.65}
+  - {center_ne_m: [0.2615, -6.9885], heading_deg: 180, size_m: [4.693, 1.875, 1.58], albedo: 0.55}
+  - {center_ne_m: [0.2615, -4.895], heading_deg: 0, size_m: [4.693, 1.988, 1.59], albedo: 0.47}
+  - {center_ne_m: [0.2615, 4.9545], heading_deg: 0, size_m: [4.693, 1.933, 1.66], albedo: 0.68}
+  - {center_ne_m: [0.2615, 6.9875], heading_deg: 0, size_m: [4.693, 1.999, 1.57], albedo: 0.22}
+  - {center_ne_m: [0.2615, 9.128], heading_deg: 180, size_m: [4.693, 1.838, 1.4], albedo: 0.1}
+  - {center_ne_m: [0.2615, 11.174], heading_deg: 0, size_m: [4.693, 1.758, 1.43], albedo: 0.77}
+  - {center_ne_m: [0.2615, 13.1675], heading_deg: 0, size_m: [4.693, 1.933, 1.59], albedo: 0.24}
+  - {center_ne_m: [0.2615, 17.5055], heading_deg: 180, size_m: [4.693, 1.805, 1.33], albedo: 0.23}
+  - {center_ne_m: [6.093, -19.0495], heading_deg: 0, size_m: [4.37, 1.901, 1.38], albedo: 0.25}
+  - {center_ne_m: [6.093, -17.0105], heading_deg: 0, size_m: [4.37, 1.799, 1.5], albedo: 0.43}
+  - {center_ne_m: [6.093, -15.0565], heading_deg: 0, size_m: [4.37, 1.943, 1.45], albedo: 0.44}
+  - {center_ne_m: [6.093, -13.005], heading_deg: 0, size_m: [4.37, 1.708, 1.45], albedo: 0.16}
+  - {center_ne_m: [6.093, -11.129], heading_deg: 180, size_m: [4.37, 1.714, 1.53], albedo: 0.64}
+  - {center_ne_m: [6.093, -9.1565], heading_deg: 0, size_m: [4.37, 1.949, 1.32], albedo: 0.37}
+  - {center_ne_m: [6.093, -6.994], heading_deg: 0, size_m: [4.37, 1.974, 1.34], albedo: 0.79}
+  - {center_ne_m: [6.093, 3.1755], heading_deg: 0, size_m: [4.37, 1.857, 1.56], albedo: 0.5}
+  - {center_ne_m: [6.093, 5.129], heading_deg: 0, size_m: [4.37, 1.804, 1.44], albedo: 0.31}
+  - {center_ne_m: [6.093, 10.726], heading_deg: 0, size_m: [4.37, 1.858, 1.71], albedo: 0.41}
+  - {center_ne_m: [6.093, 12.6795], heading_deg: 180, size_m: [4.37, 1.729, 1.35], albedo: 0.48}
+  - {center_ne_m: [6.093, 14.769], heading_deg: 0, size_m: [4.37, 1.974, 1.41], albedo: 0.77}
+  - {center_ne_m: [6.093, 16.942], heading_deg: 180, size_m: [4.37, 1.928, 1.4], albedo: 0.48}
+  - {center_ne_m: [11.7675, -19.095], heading_deg: 180, size_m: [4.379, 1.81, 1.46], albedo: 0.29}
+  - {center_ne_m: [11.7675, -17.1], heading_deg: 0, size_m: [4.379, 1.958, 1.72], albedo: 0.67}
+  - {center_ne_m: [11.7675, -13.391], heading_deg: 180, size_m: [4.379, 1.924, 1.33], albedo: 0.42}
+  - {center_ne_m: [11.7675, -11.4005], heading_deg: 180, size_m: [4.379, 1.751, 1.45], albedo: 0.38}
+  - {center_ne_m: [11.7675, -9.4665], heading_deg: 180, size_m: [4.379, 1.855, 1.45], albedo: 0.25}
+  - {center_ne_m: [11.7675, -7.339], heading_deg: 180, size_m: [4.379, 1.954, 1.75], albedo: 0.22}
+  - {center_ne_m: [11.7675, -3.4325], heading_deg: 180, size_m: [4.379, 1.927, 1.75], albedo: 0.49}
+  - {center_ne_m: [11.7675, -1.3545], heading_deg: 180, size_m: [4.379, 1.927, 1.7], albedo: 0.72}
+  - {center_ne_m: [11.7675, 0.6125], heading_deg: 0, size_m: [4.379, 1.803, 1.67], albedo: 0.55}
+  - {center_ne_m: [11.7675, 2.4505], heading_deg: 180, size_m: [4.379, 1.713, 1.45], albedo: 0.54}
+  - {center_ne_m: [11.7675, 4.3035], heading_deg: 180, size_m: [4.379, 1.833, 1.31], albedo: 0.82}
+  - {center_ne_m: [11.7675, 6.3335], heading_deg: 180, size_m: [4.379, 1.941, 1.73], albedo: 0.26}
+  - {center_ne_m: [11.7675, 8.476], heading_deg: 0, size_m: [4.379, 1.992, 1.59], albedo: 0.78}
+  - {center_ne_m: [11.7675, 10.503], heading_deg: 180, size_m: [4.379, 1.85, 1.78], albedo: 0.77}
+  - {center_ne_m: [11.7675, 13.8545], heading_deg: 180, size_m: [4.379, 1.957, 1.43], albedo: 0.67}
+  - {center_ne_m: [11.7675, 15.9605], heading_deg: 180, size_m: [4.379, 1.757, 1.55], albedo: 0.36}
+  - {center_ne_m: [11.7675, 18.028], heading_deg: 180, size_m: [4.379, 1.98, 1.71], albedo: 0.21}
+  - {center_ne_m: [17.5075, -19.016], heading_deg: 180, size_m: [4.501, 1.968, 1.76], albedo: 0.35}
+  - {center_ne_m: [17.5075, -16.8595], heading_deg: 0, size_m: [4.501, 1.947, 1.52], albedo: 0.25}
+  - {center_ne_m: [17.5075, -12.935], heading_deg: 0, size_m: [4.501, 1.75, 1.58], albedo: 0.28}
+  - {center_ne_m: [17.5075, -10.8605], heading_deg: 0, size_m: [4.501, 1.977, 1.37], albedo: 0.35}
+  - {center_ne_m: [17.5075, -8.665], heading_deg: 0, size_m: [4.501, 1.904, 1.34], albedo: 0.53}
+  - {center_ne_m: [17.5075, -6.6505], heading_deg: 0, size_m: [4.501, 1.827, 1.74], albedo: 0.55}
+  - {center_ne_m: [17.5075, -4.627], heading_deg: 0, size_m: [4.501, 1.804, 1.43], albedo: 0.83}
+  - {center_ne_m: [17.5075, -2.659], heading_deg: 0, size_m: [4.501, 1.952, 1.79], albedo: 0.34}
+  - {center_ne_m: [17.5075, -0.576], heading_deg: 180, size_m: [4.501, 1.704, 1.32], albedo: 0.3}
+  - {center_ne_m: [17.5075, 4.382], heading_deg: 180, size_m: [4.501, 1.952, 1.37], albedo: 0.28}
+  - {center_ne_m: [17.5075, 6.542], heading_deg: 0, size_m: [4.501, 1.876, 1.73], albedo: 0.17}
+  - {center_ne_m: [17.5075, 8.5955], heading_deg: 180, size_m: [4.501, 1.807, 1.71], albedo: 0.2}
+  - {center_ne_m: [17.5075, 10.5], heading_deg: 0, size_m: [4.501, 1.772, 1.69], albedo: 0.1}
+  - {center_ne_m: [17.5075, 12.592], heading_deg: 0, size_m: [4.501, 1.932, 1.67], albedo: 0.58}
+  - {center_ne_m: [17.5075, 14.709], heading_deg: 180, size_m: [4.501, 1.858, 1.59], albedo: 0.59}
+  - {center_ne_m: [17.5075, 16.636], heading_deg: 0, size_m: [4.501, 1.82, 1.31], albedo: 0.42}
+  - {center_ne_m: [17.5075, 18.535], heading_deg: 0, size_m: [4.501, 1.702, 1.62], albedo: 0.72}
+boxes:
+  - {center_ne_m: [-19.269, -19.376], heading_deg: 0, size_m: [1.462, 1.248, 0.79], albedo: 0.35}
+  - {center_ne_m: [-17.5515, -19.376], heading_deg: 0, size_m: [1.462, 1.248, 0.89], albedo: 0.54}
+  - {center_ne_m: [-15.834, -19.376], heading_deg: 0, size_m: [1.462, 1.248, 1.01], albedo: 0.51}
+  - {center_ne_m: [-19.207, -4.0605], heading_deg: 0, size_m: [1.586, 1.109, 0.78], albedo: 0.42}
+  - {center_ne_m: [-17.5515, -4.0605], heading_deg: 0, size_m: [1.586, 1.109, 0.95], albedo: 0.72}
+  - {center_ne_m: [-15.896, -4.0605], heading_deg: 0, size_m: [1.586, 1.109, 1.07], albedo: 0.77}
+  - {center_ne_m: [-12.6665, -17.1505], heading_deg: 0, size_m: [2.273, 1.439, 1.04], albedo: 0.41}
+  - {center_ne_m: [-10.3025, -17.1505], heading_deg: 0, size_m: [2.273, 1.439, 0.68], albedo: 0.49}
+  - {center_ne_m: [-12.6655, -12.9745], heading_deg: 0, size_m: [2.275, 2.119, 1.05], albedo: 0.81}
+  - {center_ne_m: [-10.3035, -12.9745], heading_deg: 0, size_m: [2.275, 2.119, 1.2], albedo: 0.51}
+  - {center_ne_m: [-12.684, -2.6005], heading_deg: 0, size_m: [2.238, 1.961, 0.86], albedo: 0.33}
+  - {center_ne_m: [-10.285, -2.6005], heading_deg: 0, size_m: [2.238, 1.961, 0.73], albedo: 0.45}
+  - {center_ne_m: [-13.0555, -0.4455], heading_deg: 0, size_m: [1.495, 1.907, 1], albedo: 0.41}
+  - {center_ne_m: [-11.4845, -0.4455], heading_deg: 0, size_m: [1.495, 1.907, 1.19], albedo: 0.57}
+  - {center_ne_m: [-9.9135, -0.4455], heading_deg: 0, size_m: [1.495, 1.907, 0.87], albedo: 0.72}
+  - {center_ne_m: [-12.672, 3.714], heading_deg: 0, size_m: [2.262, 2.144, 1.12], albedo: 0.81}
+  - {center_ne_m: [-10.297, 3.714], heading_deg: 0, size_m: [2.262, 2.144, 0.66], albedo: 0.39}
+  - {center_ne_m: [-12.6975, 7.712], heading_deg: 0, size_m: [2.211, 1.154, 0.88], albedo: 0.76}
+  - {center_ne_m: [-10.2715, 7.712], heading_deg: 0, size_m: [2.211, 1.154, 1.19], albedo: 0.73}
+  - {center_ne_m: [-13.0905, 9.326], heading_deg: 0, size_m: [1.425, 1.842, 1.18], albedo: 0.5}
+  - {center_ne_m: [-11.4845, 9.326], heading_deg: 0, size_m: [1.425, 1.842, 0.7], albedo: 0.57}
+  - {center_ne_m: [-9.8785, 9.326], heading_deg: 0, size_m: [1.425, 1.842, 0.47], albedo: 0.69}
+  - {center_ne_m: [-12.682, 12.855], heading_deg: 0, size_m: [2.242, 1.24, 0.82], albedo: 0.79}
+  - {center_ne_m: [-10.287, 12.855], heading_deg: 0, size_m: [2.242, 1.24, 0.94], albedo: 0.46}
+  - {center_ne_m: [-13.101, 18.667], heading_deg: 0, size_m: [1.404, 1.978, 0.87], albedo: 0.83}
+  - {center_ne_m: [-11.4845, 18.667], heading_deg: 0, size_m: [1.404, 1.978, 1.13], albedo: 0.81}
+  - {center_ne_m: [-9.868, 18.667], heading_deg: 0, size_m: [1.404, 1.978, 0.45], albedo: 0.4}
+  - {center_ne_m: [-7.1785, -17.4115], heading_deg: 0, size_m: [1.375, 1.161, 1.15], albedo: 0.58}
+  - {center_ne_m: [-5.6255, -17.4115], heading_deg: 0, size_m: [1.375, 1.161, 0.96], albedo: 0.69}
+  - {center_ne_m: [-4.0725, -17.4115], heading_deg: 0, size_m: [1.375, 1.161, 1.15], albedo: 0.45}
+  - {center_ne_m: [-6.806, -3.3705], heading_deg: 0, size_m: [2.12, 1.509, 0.69], albedo: 0.76}
+  - {center_ne_m: [-4.445, -3.3705], heading_deg: 0, size_m: [2.12, 1.509, 0.78], albedo: 0.76}
+  - {center_ne_m: [-1.374, -12.8695], heading_deg: 0, size_m: [1.422, 1.853, 0.74], albedo: 0.39}
+  - {center_ne_m: [0.2615, -12.8695], heading_deg: 0, size_m: [1.422, 1.853, 1.18], albedo: 0.79}
+  - {center_ne_m: [1.897, -12.8695], heading_deg: 0, size_m: [1.422, 1.853, 0.92], albedo: 0.42}
+  - {center_ne_m: [-1.389, -2.985], heading_deg: 0, size_m: [1.392, 1.406, 0.64], albedo: 0.85}
+  - {center_ne_m: [-1.382, 15.3905], heading_deg: 0, size_m: [1.406, 2.153, 1], albedo: 0.69}
+  - {center_ne_m: [0.2615, 15.3905], heading_deg: 0, size_m: [1.406, 2.153, 1.17], albedo: 0.58}
+  - {center_ne_m: [1.905, 15.3905], heading_deg: 0, size_m: [1.406, 2.153, 0.66], albedo: 0.48}
+  - {center_ne_m: [7.614, 1.2305], heading_deg: 0, size_m: [1.328, 1.877, 0.84], albedo: 0.4}
+  - {center_ne_m: [4.596, 7.1995], heading_deg: 0, size_m: [1.376, 2.023, 0.81], albedo: 0.86}
+  - {center_ne_m: [6.093, 7.1995], heading_deg: 0, size_m: [1.376, 2.023, 0.47], albedo: 0.88}
+  - {center_ne_m: [7.59, 7.1995], heading_deg: 0, size_m: [1.376, 2.023, 0.47], albedo: 0.73}
+  - {center_ne_m: [4.5515, 9], heading_deg: 0, size_m: [1.287, 1.164, 0.75], albedo: 0.33}
+  - {center_ne_m: [6.093, 9], heading_deg: 0, size_m: [1.287, 1.164, 1.03], albedo: 0.67}
+  - {center_ne_m: [7.6345, 9], heading_deg: 0, size_m: [1.287, 1.164, 0.98], albedo: 0.84}
+  - {center_ne_m: [4.5515, 18.918], heading_deg: 0, size_m: [1.287, 1.638, 0.46], albedo: 0.53}
+  - {center_ne_m: [6.093, 18.918], heading_deg: 0, size_m: [1.287, 1.638, 0.68], albedo: 0.75}
+  - {center_ne_m: [7.6345, 18.918], heading_deg: 0, size_m: [1.287, 1.638, 0.53], albedo: 0.81}
+  - {center_ne_m: [10.247, -15.2015], heading_deg: 0, size_m: [1.338, 1.385, 1.1], albedo: 0.78}
+  - {center_ne_m: [11.7675, -15.2015], heading_deg: 0, size_m: [1.338, 1.385, 0.79], albedo: 0.68}
+  - {center_ne_m: [13.288, -15.2015], heading_deg: 0, size_m: [1.338, 1.385, 0.9], albedo: 0.89}
+  - {center_ne_m: [10.228, -5.367], heading_deg: 0, size_m: [1.3, 1.696, 1.03], albedo: 0.65}
+  - {center_ne_m: [11.7675, -5.367], heading_deg: 0, size_m: [1.3, 1.696, 0.92], albedo: 0.9}
+  - {center_ne_m: [13.307, -5.367], heading_deg: 0, size_m: [1.3, 1.696, 0.82], albedo: 0.37}
+  - {center_ne_m: [10.6555, 12.097], heading_deg: 0, size_m: [2.155, 1.07, 0.54], albedo: 0.64}
+  - {center_ne_m: [12.8795, 12.097], heading_deg: 0, size_m: [2.155, 1.07, 0.44], albedo: 0.43}
+  - {center_ne_m: [16.353, -14.8545], heading_deg: 0, size_m: [2.192, 1.817, 0.91], albedo: 0.31}
+  - {center_ne_m: [18.662, -14.8545], heading_deg: 0, size_m: [2.192, 1.817, 0.48], albedo: 0.82}
+  - {center_ne_m: [15.9555, 1.319], heading_deg: 0, size_m: [1.397, 1.614, 1], albedo: 0.83}
+  - {center_ne_m: [17.5075, 1.319], heading_deg: 0, size_m: [1.397, 1.614, 0.53], albedo: 0.41}
+  - {center_ne_m: [19.0595, 1.319], heading_deg: 0, size_m: [1.397, 1.614, 0.47], albedo: 0.38}
+  - {center_ne_m: [15.959, 2.7675], heading_deg: 0, size_m: [1.404, 1.133, 0.93], albedo: 0.32}
+  - {center_ne_m: [17.5075, 2.7675], heading_deg: 0, size_m: [1.404, 1.133, 0.93], albedo: 0.42}
+  - {center_ne_m: [19.056, 2.7675], heading_deg: 0, size_m: [1.404, 1.133, 1.18], albedo: 0.41}
+ramps:
+  []
+low_texture:
+  []
+viewpoints:
+  - {name: nominal, position_ned_m: [-6.928, 0, -12], attitude_deg: [0, 0, 0], camera_pitch_deg: -60}

@@ -1,0 +1,474 @@
+# made by: palace_world thesis fig4_13 -o thesis_fig4_13.yaml
+# Fig. 4.13 (§4.1.3): obstacle field at 1.3 m spacing, no safe landing area
+name: thesis_fig4_13
+ground:
+  size_m: [100, 100]
+  texture_seed: 571061363
+  albedo: 0.34
+lighting:
+  level: 0.8
+  sun_azimuth_deg: 134.988856533
+  sun_elevation_deg: 49.8473281764
+lines:
+  - {from_ne_m: [-20, -18.484], to_ne_m: [-15.239, -18.484], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -17.2175], to_ne_m: [-15.239, -17.2175], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -15.503], to_ne_m: [-15.239, -15.503], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -13.6285], to_ne_m: [-15.239, -13.6285], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -11.707], to_ne_m: [-15.239, -11.707], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -10.35], to_ne_m: [-15.239, -10.35], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -8.412], to_ne_m: [-15.239, -8.412], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -6.5135], to_ne_m: [-15.239, -6.5135], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -4.637], to_ne_m: [-15.239, -4.637], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -3.054], to_ne_m: [-15.239, -3.054], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, -1.218], to_ne_m: [-15.239, -1.218], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 0.7525], to_ne_m: [-15.239, 0.7525], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 2.9205], to_ne_m: [-15.239, 2.9205], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 4.278], to_ne_m: [-15.239, 4.278], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 6.52], to_ne_m: [-15.239, 6.52], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 8.812], to_ne_m: [-15.239, 8.812], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 10.183], to_ne_m: [-15.239, 10.183], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 12.5005], to_ne_m: [-15.239, 12.5005], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 14.6735], to_ne_m: [-15.239, 14.6735], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 15.9385], to_ne_m: [-15.239, 15.9385], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-20, 17.078], to_ne_m: [-15.239, 17.078], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -18.3045], to_ne_m: [-9.385, -18.3045], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -16.777], to_ne_m: [-9.385, -16.777], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -15.51], to_ne_m: [-9.385, -15.51], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -13.418], to_ne_m: [-9.385, -13.418], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -12.0085], to_ne_m: [-9.385, -12.0085], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -9.714], to_ne_m: [-9.385, -9.714], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -8.2255], to_ne_m: [-9.385, -8.2255], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -6.832], to_ne_m: [-9.385, -6.832], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -5.146], to_ne_m: [-9.385, -5.146], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -3.3875], to_ne_m: [-9.385, -3.3875], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, -1.0715], to_ne_m: [-9.385, -1.0715], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 1.191], to_ne_m: [-9.385, 1.191], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 2.6835], to_ne_m: [-9.385, 2.6835], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 4.6445], to_ne_m: [-9.385, 4.6445], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 6.4905], to_ne_m: [-9.385, 6.4905], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 7.7885], to_ne_m: [-9.385, 7.7885], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 9.1455], to_ne_m: [-9.385, 9.1455], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 10.519], to_ne_m: [-9.385, 10.519], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 12.388], to_ne_m: [-9.385, 12.388], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 14.456], to_ne_m: [-9.385, 14.456], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 16.198], to_ne_m: [-9.385, 16.198], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-13.939, 18.349], to_ne_m: [-9.385, 18.349], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -18.606], to_ne_m: [-3.498, -18.606], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -16.394], to_ne_m: [-3.498, -16.394], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -14.443], to_ne_m: [-3.498, -14.443], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -13.0425], to_ne_m: [-3.498, -13.0425], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -11.7505], to_ne_m: [-3.498, -11.7505], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -10.36], to_ne_m: [-3.498, -10.36], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -8.214], to_ne_m: [-3.498, -8.214], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -6.135], to_ne_m: [-3.498, -6.135], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -4.535], to_ne_m: [-3.498, -4.535], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -2.5145], to_ne_m: [-3.498, -2.5145], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, -0.2515], to_ne_m: [-3.498, -0.2515], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 1.089], to_ne_m: [-3.498, 1.089], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 3.3255], to_ne_m: [-3.498, 3.3255], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 4.617], to_ne_m: [-3.498, 4.617], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 6.6315], to_ne_m: [-3.498, 6.6315], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 8.0245], to_ne_m: [-3.498, 8.0245], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 9.457], to_ne_m: [-3.498, 9.457], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 11.5655], to_ne_m: [-3.498, 11.5655], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 12.932], to_ne_m: [-3.498, 12.932], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 14.2255], to_ne_m: [-3.498, 14.2255], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 16.3465], to_ne_m: [-3.498, 16.3465], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-8.085, 18.5045], to_ne_m: [-3.498, 18.5045], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -18.5675], to_ne_m: [2.195, -18.5675], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -16.401], to_ne_m: [2.195, -16.401], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -15.047], to_ne_m: [2.195, -15.047], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -13.044], to_ne_m: [2.195, -13.044], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -11.6065], to_ne_m: [2.195, -11.6065], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -10.3195], to_ne_m: [2.195, -10.3195], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -8.9085], to_ne_m: [2.195, -8.9085], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -7.0385], to_ne_m: [2.195, -7.0385], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -5.7955], to_ne_m: [2.195, -5.7955], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -4.1815], to_ne_m: [2.195, -4.1815], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -2.314], to_ne_m: [2.195, -2.314], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, -0.6385], to_ne_m: [2.195, -0.6385], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 1.502], to_ne_m: [2.195, 1.502], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 3.4885], to_ne_m: [2.195, 3.4885], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 5.0875], to_ne_m: [2.195, 5.0875], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 6.612], to_ne_m: [2.195, 6.612], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 8.7335], to_ne_m: [2.195, 8.7335], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 10.931], to_ne_m: [2.195, 10.931], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 13.2775], to_ne_m: [2.195, 13.2775], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 15.0095], to_ne_m: [2.195, 15.0095], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [-2.198, 17.304], to_ne_m: [2.195, 17.304], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -18.892], to_ne_m: [7.817, -18.892], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -17.611], to_ne_m: [7.817, -17.611], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -15.3025], to_ne_m: [7.817, -15.3025], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -13.098], to_ne_m: [7.817, -13.098], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -11.8385], to_ne_m: [7.817, -11.8385], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -9.5845], to_ne_m: [7.817, -9.5845], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -7.711], to_ne_m: [7.817, -7.711], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -5.674], to_ne_m: [7.817, -5.674], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -4.208], to_ne_m: [7.817, -4.208], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -2.0265], to_ne_m: [7.817, -2.0265], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, -0.522], to_ne_m: [7.817, -0.522], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 1.36], to_ne_m: [7.817, 1.36], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 3.28], to_ne_m: [7.817, 3.28], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 4.502], to_ne_m: [7.817, 4.502], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 6.7315], to_ne_m: [7.817, 6.7315], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 8.0135], to_ne_m: [7.817, 8.0135], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 9.824], to_ne_m: [7.817, 9.824], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 11.3215], to_ne_m: [7.817, 11.3215], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 13.1385], to_ne_m: [7.817, 13.1385], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 14.8835], to_ne_m: [7.817, 14.8835], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [3.495, 16.6985], to_ne_m: [7.817, 16.6985], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -18.58], to_ne_m: [13.962, -18.58], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -16.206], to_ne_m: [13.962, -16.206], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -14.5305], to_ne_m: [13.962, -14.5305], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -12.7], to_ne_m: [13.962, -12.7], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -11.43], to_ne_m: [13.962, -11.43], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -10], to_ne_m: [13.962, -10], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -8.2125], to_ne_m: [13.962, -8.2125], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -6.5375], to_ne_m: [13.962, -6.5375], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -4.192], to_ne_m: [13.962, -4.192], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, -2.0885], to_ne_m: [13.962, -2.0885], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 0.289], to_ne_m: [13.962, 0.289], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 2.2365], to_ne_m: [13.962, 2.2365], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 4.5715], to_ne_m: [13.962, 4.5715], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 6.3435], to_ne_m: [13.962, 6.3435], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 8.5305], to_ne_m: [13.962, 8.5305], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 9.9155], to_ne_m: [13.962, 9.9155], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 11.696], to_ne_m: [13.962, 11.696], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 13.709], to_ne_m: [13.962, 13.709], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 15.104], to_ne_m: [13.962, 15.104], width_m: 0.1, albedo: 0.85}
+  - {from_ne_m: [9.117, 17.3105], to_ne_m: [13.962, 17.3105], width_m: 0.1, albedo: 0.85}
+curbs:
+  []
+cars:
+  []
+boxes:
+  - {center_ne_m: [-19.2325, -19.2645], heading_deg: 0, size_m: [1.535, 1.471, 0.91], albedo: 0.48}
+  - {center_ne_m: [-17.6195, -19.2645], heading_deg: 0, size_m: [1.535, 1.471, 0.72], albedo: 0.83}
+  - {center_ne_m: [-16.0065, -19.2645], heading_deg: 0, size_m: [1.535, 1.471, 0.82], albedo: 0.67}
+  - {center_ne_m: [-18.8485, -17.8485], heading_deg: 0, size_m: [2.303, 1.181, 0.95], albedo: 0.49}
+  - {center_ne_m: [-16.3905, -17.8485], heading_deg: 0, size_m: [2.303, 1.181, 0.79], albedo: 0.63}
+  - {center_ne_m: [-18.838, -16.3675], heading_deg: 0, size_m: [2.324, 1.619, 0.59], albedo: 0.79}
+  - {center_ne_m: [-16.401, -16.3675], heading_deg: 0, size_m: [2.324, 1.619, 1.19], albedo: 0.61}
+  - {center_ne_m: [-18.827, -14.5695], heading_deg: 0, size_m: [2.346, 1.757, 1.17], albedo: 0.73}
+  - {center_ne_m: [-16.412, -14.5695], heading_deg: 0, size_m: [2.346, 1.757, 0.83], albedo: 0.42}
+  - {center_ne_m: [-18.842, -12.695], heading_deg: 0, size_m: [2.316, 1.742, 0.88], albedo: 0.39}
+  - {center_ne_m: [-16.397, -12.695], heading_deg: 0, size_m: [2.316, 1.742, 0.42], albedo: 0.8}
+  - {center_ne_m: [-19.274, -11.0185], heading_deg: 0, size_m: [1.452, 1.143, 0.61], albedo: 0.4}
+  - {center_ne_m: [-17.6195, -11.0185], heading_deg: 0, size_m: [1.452, 1.143, 0.57], albedo: 0.4}
+  - {center_ne_m: [-15.965, -11.0185], heading_deg: 0, size_m: [1.452, 1.143, 1.1], albedo: 0.82}
+  - {center_ne_m: [-19.279, -9.393], heading_deg: 0, size_m: [1.442, 1.72, 0.8], albedo: 0.31}
+  - {center_ne_m: [-17.6195, -9.393], heading_deg: 0, size_m: [1.442, 1.72, 0.5], albedo: 0.4}
+  - {center_ne_m: [-15.96, -9.393], heading_deg: 0, size_m: [1.442, 1.72, 0.71], albedo: 0.58}
+  - {center_ne_m: [-18.8615, -7.459], heading_deg: 0, size_m: [2.277, 1.664, 1.14], albedo: 0.69}
+  - {center_ne_m: [-16.3775, -7.459], heading_deg: 0, size_m: [2.277, 1.664, 0.45], albedo: 0.53}
+  - {center_ne_m: [-19.2315, -5.5505], heading_deg: 0, size_m: [1.537, 1.699, 1.16], albedo: 0.77}
+  - {center_ne_m: [-17.6195, -5.5505], heading_deg: 0, size_m: [1.537, 1.699, 0.57], albedo: 0.89}
+  - {center_ne_m: [-16.0075, -5.5505], heading_deg: 0, size_m: [1.537, 1.699, 0.44], albedo: 0.72}
+  - {center_ne_m: [-18.8455, -3.8365], heading_deg: 0, size_m: [2.309, 1.473, 1.03], albedo: 0.72}
+  - {center_ne_m: [-16.3935, -3.8365], heading_deg: 0, size_m: [2.309, 1.473, 0.87], albedo: 0.79}
+  - {center_ne_m: [-19.2335, -2.167], heading_deg: 0, size_m: [1.533, 1.682, 0.81], albedo: 0.75}
+  - {center_ne_m: [-17.6195, -2.167], heading_deg: 0, size_m: [1.533, 1.682, 0.58], albedo: 0.52}
+  - {center_ne_m: [-16.0055, -2.167], heading_deg: 0, size_m: [1.533, 1.682, 0.9], albedo: 0.83}
+  - {center_ne_m: [-19.2915, -0.241], heading_deg: 0, size_m: [1.417, 1.738, 0.67], albedo: 0.72}
+  - {center_ne_m: [-17.6195, -0.241], heading_deg: 0, size_m: [1.417, 1.738, 0.43], albedo: 0.89}
+  - {center_ne_m: [-15.9475, -0.241], heading_deg: 0, size_m: [1.417, 1.738, 0.97], albedo: 0.58}
+  - {center_ne_m: [-19.29, 1.88], heading_deg: 0, size_m: [1.42, 2.006, 0.84], albedo: 0.36}
+  - {center_ne_m: [-17.6195, 1.88], heading_deg: 0, size_m: [1.42, 2.006, 0.77], albedo: 0.73}
+  - {center_ne_m: [-15.949, 1.88], heading_deg: 0, size_m: [1.42, 2.006, 0.8], albedo: 0.43}
+  - {center_ne_m: [-19.2915, 3.5695], heading_deg: 0, size_m: [1.417, 1.223, 0.87], albedo: 0.89}
+  - {center_ne_m: [-17.6195, 3.5695], heading_deg: 0, size_m: [1.417, 1.223, 0.9], albedo: 0.33}
+  - {center_ne_m: [-15.9475, 3.5695], heading_deg: 0, size_m: [1.417, 1.223, 1.02], albedo: 0.39}
+  - {center_ne_m: [-18.8565, 5.429], heading_deg: 0, size_m: [2.287, 2.108, 0.78], albedo: 0.78}
+  - {center_ne_m: [-16.3825, 5.429], heading_deg: 0, size_m: [2.287, 2.108, 1.05], albedo: 0.72}
+  - {center_ne_m: [-18.86, 7.6255], heading_deg: 0, size_m: [2.28, 2.137, 0.95], albedo: 0.36}
+  - {center_ne_m: [-16.379, 7.6255], heading_deg: 0, size_m: [2.28, 2.137, 1.1], albedo: 0.53}
+  - {center_ne_m: [-18.8425, 9.503], heading_deg: 0, size_m: [2.315, 1.146, 0.69], albedo: 0.64}
+  - {center_ne_m: [-16.3965, 9.503], heading_deg: 0, size_m: [2.315, 1.146, 0.82], albedo: 0.83}
+  - {center_ne_m: [-18.844, 11.368], heading_deg: 0, size_m: [2.312, 2.156, 1.13], albedo: 0.33}
+  - {center_ne_m: [-16.395, 11.368], heading_deg: 0, size_m: [2.312, 2.156, 0.6], albedo: 0.54}
+  - {center_ne_m: [-18.858, 13.593], heading_deg: 0, size_m: [2.284, 2.076, 0.98], albedo: 0.61}
+  - {center_ne_m: [-16.381, 13.593], heading_deg: 0, size_m: [2.284, 2.076, 1.04], albedo: 0.46}
+  - {center_ne_m: [-18.845, 15.2865], heading_deg: 0, size_m: [2.31, 1.141, 1.04], albedo: 0.65}
+  - {center_ne_m: [-16.394, 15.2865], heading_deg: 0, size_m: [2.31, 1.141, 0.95], albedo: 0.3}
+  - {center_ne_m: [-18.8305, 16.526], heading_deg: 0, size_m: [2.339, 1.012, 1.1], albedo: 0.48}
+  - {center_ne_m: [-16.4085, 16.526], heading_deg: 0, size_m: [2.339, 1.012, 0.44], albedo: 0.31}
+  - {center_ne_m: [-19.237, 17.956], heading_deg: 0, size_m: [1.526, 1.664, 0.49], albedo: 0.68}
+  - {center_ne_m: [-17.6195, 17.956], heading_deg: 0, size_m: [1.526, 1.664, 1.07], albedo: 0.59}
+  - {center_ne_m: [-16.002, 17.956], heading_deg: 0, size_m: [1.526, 1.664, 0.41], albedo: 0.76}
+  - {center_ne_m: [-12.8355, -19.19], heading_deg: 0, size_m: [2.207, 1.62, 0.97], albedo: 0.56}
+  - {center_ne_m: [-10.4885, -19.19], heading_deg: 0, size_m: [2.207, 1.62, 0.72], albedo: 0.74}
+  - {center_ne_m: [-13.2445, -17.5285], heading_deg: 0, size_m: [1.389, 1.401, 1.01], albedo: 0.8}
+  - {center_ne_m: [-11.662, -17.5285], heading_deg: 0, size_m: [1.389, 1.401, 0.72], albedo: 0.47}
+  - {center_ne_m: [-10.0795, -17.5285], heading_deg: 0, size_m: [1.389, 1.401, 1.17], albedo: 0.75}
+  - {center_ne_m: [-12.8525, -16.168], heading_deg: 0, size_m: [2.173, 1.116, 0.75], albedo: 0.68}
+  - {center_ne_m: [-10.4715, -16.168], heading_deg: 0, size_m: [2.173, 1.116, 0.93], albedo: 0.34}
+  - {center_ne_m: [-13.2145, -14.4405], heading_deg: 0, size_m: [1.449, 1.939, 1.01], albedo: 0.74}
+  - {center_ne_m: [-11.662, -14.4405], heading_deg: 0, size_m: [1.449, 1.939, 0.7], albedo: 0.55}
+  - {center_ne_m: [-10.1095, -14.4405], heading_deg: 0, size_m: [1.449, 1.939, 0.77], albedo: 0.6}
+  - {center_ne_m: [-12.8445, -12.7165], heading_deg: 0, size_m: [2.189, 1.297, 0.85], albedo: 0.88}
+  - {center_ne_m: [-10.4795, -12.7165], heading_deg: 0, size_m: [2.189, 1.297, 0.4], albedo: 0.54}
+  - {center_ne_m: [-12.846, -10.8595], heading_deg: 0, size_m: [2.186, 2.179, 0.92], albedo: 0.88}
+  - {center_ne_m: [-10.478, -10.8595], heading_deg: 0, size_m: [2.186, 2.179, 0.56], albedo: 0.87}
+  - {center_ne_m: [-13.227, -8.975], heading_deg: 0, size_m: [1.424, 1.366, 0.54], albedo: 0.77}
+  - {center_ne_m: [-11.662, -8.975], heading_deg: 0, size_m: [1.424, 1.366, 0.48], albedo: 0.33}
+  - {center_ne_m: [-10.097, -8.975], heading_deg: 0, size_m: [1.424, 1.366, 1.1], albedo: 0.53}
+  - {center_ne_m: [-12.8655, -7.5365], heading_deg: 0, size_m: [2.147, 1.245, 0.43], albedo: 0.61}
+  - {center_ne_m: [-10.4585, -7.5365], heading_deg: 0, size_m: [2.147, 1.245, 1.11], albedo: 0.54}
+  - {center_ne_m: [-13.2145, -6.0105], heading_deg: 0, size_m: [1.449, 1.479, 1.09], albedo: 0.6}
+  - {center_ne_m: [-11.662, -6.0105], heading_deg: 0, size_m: [1.449, 1.479, 1.03], albedo: 0.87}
+  - {center_ne_m: [-10.1095, -6.0105], heading_deg: 0, size_m: [1.449, 1.479, 0.81], albedo: 0.8}
+  - {center_ne_m: [-13.2035, -4.2505], heading_deg: 0, size_m: [1.471, 1.541, 0.53], albedo: 0.74}
+  - {center_ne_m: [-11.662, -4.2505], heading_deg: 0, size_m: [1.471, 1.541, 0.64], albedo: 0.35}
+  - {center_ne_m: [-10.1205, -4.2505], heading_deg: 0, size_m: [1.471, 1.541, 0.82], albedo: 0.4}
+  - {center_ne_m: [-12.8335, -2.2365], heading_deg: 0, size_m: [2.211, 2.117, 0.77], albedo: 0.51}
+  - {center_ne_m: [-10.4905, -2.2365], heading_deg: 0, size_m: [2.211, 2.117, 0.46], albedo: 0.45}
+  - {center_ne_m: [-12.849, 0.0765], heading_deg: 0, size_m: [2.18, 2.083, 1.02], albedo: 0.35}
+  - {center_ne_m: [-10.475, 0.0765], heading_deg: 0, size_m: [2.18, 2.083, 1.03], albedo: 0.32}
+  - {center_ne_m: [-13.2415, 1.91], heading_deg: 0, size_m: [1.395, 1.292, 0.41], albedo: 0.46}
+  - {center_ne_m: [-11.662, 1.91], heading_deg: 0, size_m: [1.395, 1.292, 0.73], albedo: 0.75}
+  - {center_ne_m: [-10.0825, 1.91], heading_deg: 0, size_m: [1.395, 1.292, 1.03], albedo: 0.76}
+  - {center_ne_m: [-12.85, 3.7075], heading_deg: 0, size_m: [2.178, 1.793, 0.48], albedo: 0.48}
+  - {center_ne_m: [-10.474, 3.7075], heading_deg: 0, size_m: [2.178, 1.793, 0.97], albedo: 0.5}
+  - {center_ne_m: [-12.8605, 5.539], heading_deg: 0, size_m: [2.157, 1.708, 0.53], albedo: 0.62}
+  - {center_ne_m: [-10.4635, 5.539], heading_deg: 0, size_m: [2.157, 1.708, 1.15], albedo: 0.58}
+  - {center_ne_m: [-12.864, 7.1295], heading_deg: 0, size_m: [2.15, 1.083, 0.73], albedo: 0.59}
+  - {center_ne_m: [-10.46, 7.1295], heading_deg: 0, size_m: [2.15, 1.083, 1.18], albedo: 0.85}
+  - {center_ne_m: [-13.2465, 8.4685], heading_deg: 0, size_m: [1.385, 1.125, 0.67], albedo: 0.81}
+  - {center_ne_m: [-11.662, 8.4685], heading_deg: 0, size_m: [1.385, 1.125, 0.68], albedo: 0.82}
+  - {center_ne_m: [-10.0775, 8.4685], heading_deg: 0, size_m: [1.385, 1.125, 1.13], albedo: 0.41}
+  - {center_ne_m: [-12.827, 9.856], heading_deg: 0, size_m: [2.224, 1.192, 1.19], albedo: 0.31}
+  - {center_ne_m: [-10.497, 9.856], heading_deg: 0, size_m: [2.224, 1.192, 0.58], albedo: 0.77}
+  - {center_ne_m: [-12.822, 11.429], heading_deg: 0, size_m: [2.234, 1.686, 0.8], albedo: 0.51}
+  - {center_ne_m: [-10.502, 11.429], heading_deg: 0, size_m: [2.234, 1.686, 1.1], albedo: 0.66}
+  - {center_ne_m: [-12.86, 13.4625], heading_deg: 0, size_m: [2.158, 1.917, 0.98], albedo: 0.69}
+  - {center_ne_m: [-10.464, 13.4625], heading_deg: 0, size_m: [2.158, 1.917, 1.12], albedo: 0.33}
+  - {center_ne_m: [-13.2595, 15.3195], heading_deg: 0, size_m: [1.359, 1.657, 0.45], albedo: 0.56}
+  - {center_ne_m: [-11.662, 15.3195], heading_deg: 0, size_m: [1.359, 1.657, 0.55], albedo: 0.68}
+  - {center_ne_m: [-10.0645, 15.3195], heading_deg: 0, size_m: [1.359, 1.657, 0.77], albedo: 0.8}
+  - {center_ne_m: [-12.8375, 17.2675], heading_deg: 0, size_m: [2.203, 2.039, 0.41], albedo: 0.48}
+  - {center_ne_m: [-10.4865, 17.2675], heading_deg: 0, size_m: [2.203, 2.039, 0.7], albedo: 0.73}
+  - {center_ne_m: [-12.8595, 19.083], heading_deg: 0, size_m: [2.159, 1.344, 0.7], albedo: 0.31}
+  - {center_ne_m: [-10.4645, 19.083], heading_deg: 0, size_m: [2.159, 1.344, 1.17], albedo: 0.46}
+  - {center_ne_m: [-6.9755, -19.329], heading_deg: 0, size_m: [2.219, 1.342, 1.19], albedo: 0.45}
+  - {center_ne_m: [-4.6075, -19.329], heading_deg: 0, size_m: [2.219, 1.342, 1.12], albedo: 0.37}
+  - {center_ne_m: [-7.3745, -17.497], heading_deg: 0, size_m: [1.421, 2.114, 0.49], albedo: 0.45}
+  - {center_ne_m: [-5.7915, -17.497], heading_deg: 0, size_m: [1.421, 2.114, 0.57], albedo: 0.31}
+  - {center_ne_m: [-4.2085, -17.497], heading_deg: 0, size_m: [1.421, 2.114, 0.93], albedo: 0.56}
+  - {center_ne_m: [-7.3665, -15.4295], heading_deg: 0, size_m: [1.437, 1.837, 0.88], albedo: 0.69}
+  - {center_ne_m: [-5.7915, -15.4295], heading_deg: 0, size_m: [1.437, 1.837, 0.52], albedo: 0.45}
+  - {center_ne_m: [-4.2165, -15.4295], heading_deg: 0, size_m: [1.437, 1.837, 0.9], albedo: 0.73}
+  - {center_ne_m: [-6.974, -13.7305], heading_deg: 0, size_m: [2.222, 1.289, 0.61], albedo: 0.34}
+  - {center_ne_m: [-4.609, -13.7305], heading_deg: 0, size_m: [2.222, 1.289, 1.18], albedo: 0.58}
+  - {center_ne_m: [-6.9925, -12.4215], heading_deg: 0, size_m: [2.185, 1.155, 1.11], albedo: 0.87}
+  - {center_ne_m: [-4.5905, -12.4215], heading_deg: 0, size_m: [2.185, 1.155, 0.96], albedo: 0.35}
+  - {center_ne_m: [-7.3445, -11.033], heading_deg: 0, size_m: [1.481, 1.248, 0.76], albedo: 0.66}
+  - {center_ne_m: [-5.7915, -11.033], heading_deg: 0, size_m: [1.481, 1.248, 0.58], albedo: 0.49}
+  - {center_ne_m: [-4.2385, -11.033], heading_deg: 0, size_m: [1.481, 1.248, 0.73], albedo: 0.34}
+  - {center_ne_m: [-6.9545, -9.318], heading_deg: 0, size_m: [2.261, 1.986, 0.63], albedo: 0.54}
+  - {center_ne_m: [-4.6285, -9.318], heading_deg: 0, size_m: [2.261, 1.986, 0.56], albedo: 0.7}
+  - {center_ne_m: [-6.977, -7.1625], heading_deg: 0, size_m: [2.216, 1.881, 0.77], albedo: 0.33}
+  - {center_ne_m: [-4.606, -7.1625], heading_deg: 0, size_m: [2.216, 1.881, 0.56], albedo: 0.49}
+  - {center_ne_m: [-7.358, -5.334], heading_deg: 0, size_m: [1.454, 1.428, 1.19], albedo: 0.77}
+  - {center_ne_m: [-5.7915, -5.334], heading_deg: 0, size_m: [1.454, 1.428, 0.94], albedo: 0.31}
+  - {center_ne_m: [-4.225, -5.334], heading_deg: 0, size_m: [1.454, 1.428, 0.96], albedo: 0.81}
+  - {center_ne_m: [-6.9905, -3.523], heading_deg: 0, size_m: [2.189, 1.854, 0.67], albedo: 0.37}
+  - {center_ne_m: [-4.5925, -3.523], heading_deg: 0, size_m: [2.189, 1.854, 0.88], albedo: 0.71}
+  - {center_ne_m: [-7.349, -1.3625], heading_deg: 0, size_m: [1.472, 2.141, 0.74], albedo: 0.54}
+  - {center_ne_m: [-5.7915, -1.3625], heading_deg: 0, size_m: [1.472, 2.141, 1], albedo: 0.31}
+  - {center_ne_m: [-4.234, -1.3625], heading_deg: 0, size_m: [1.472, 2.141, 1.17], albedo: 0.51}
+  - {center_ne_m: [-7.376, 0.406], heading_deg: 0, size_m: [1.418, 1.234, 1.14], albedo: 0.78}
+  - {center_ne_m: [-5.7915, 0.406], heading_deg: 0, size_m: [1.418, 1.234, 0.43], albedo: 0.58}
+  - {center_ne_m: [-4.207, 0.406], heading_deg: 0, size_m: [1.418, 1.234, 0.93], albedo: 0.84}
+  - {center_ne_m: [-7.377, 2.18], heading_deg: 0, size_m: [1.416, 2.05, 0.48], albedo: 0.8}
+  - {center_ne_m: [-5.7915, 2.18], heading_deg: 0, size_m: [1.416, 2.05, 0.63], albedo: 0.59}
+  - {center_ne_m: [-4.206, 2.18], heading_deg: 0, size_m: [1.416, 2.05, 0.82], albedo: 0.44}
+  - {center_ne_m: [-7.38, 3.9995], heading_deg: 0, size_m: [1.41, 1.107, 1.03], albedo: 0.45}
+  - {center_ne_m: [-5.7915, 3.9995], heading_deg: 0, size_m: [1.41, 1.107, 0.54], albedo: 0.79}
+  - {center_ne_m: [-4.203, 3.9995], heading_deg: 0, size_m: [1.41, 1.107, 1.18], albedo: 0.33}
+  - {center_ne_m: [-7.3665, 5.6155], heading_deg: 0, size_m: [1.437, 1.869, 1.18], albedo: 0.32}
+  - {center_ne_m: [-5.7915, 5.6155], heading_deg: 0, size_m: [1.437, 1.869, 1.18], albedo: 0.64}
+  - {center_ne_m: [-4.2165, 5.6155], heading_deg: 0, size_m: [1.437, 1.869, 0.86], albedo: 0.87}
+  - {center_ne_m: [-6.9885, 7.345], heading_deg: 0, size_m: [2.193, 1.264, 0.74], albedo: 0.35}
+  - {center_ne_m: [-4.5945, 7.345], heading_deg: 0, size_m: [2.193, 1.264, 0.66], albedo: 0.61}
+  - {center_ne_m: [-7.0015, 8.743], heading_deg: 0, size_m: [2.167, 1.342, 0.74], albedo: 0.49}
+  - {center_ne_m: [-4.5815, 8.743], heading_deg: 0, size_m: [2.167, 1.342, 0.89], albedo: 0.85}
+  - {center_ne_m: [-6.9625, 10.4685], heading_deg: 0, size_m: [2.245, 1.937, 1.11], albedo: 0.47}
+  - {center_ne_m: [-4.6205, 10.4685], heading_deg: 0, size_m: [2.245, 1.937, 0.63], albedo: 0.47}
+  - {center_ne_m: [-6.976, 12.2765], heading_deg: 0, size_m: [2.218, 1.165, 0.86], albedo: 0.76}
+  - {center_ne_m: [-4.607, 12.2765], heading_deg: 0, size_m: [2.218, 1.165, 1.19], albedo: 0.73}
+  - {center_ne_m: [-7.355, 13.5945], heading_deg: 0, size_m: [1.46, 1.179, 0.73], albedo: 0.68}
+  - {center_ne_m: [-5.7915, 13.5945], heading_deg: 0, size_m: [1.46, 1.179, 0.85], albedo: 0.64}
+  - {center_ne_m: [-4.228, 13.5945], heading_deg: 0, size_m: [1.46, 1.179, 0.99], albedo: 0.84}
+  - {center_ne_m: [-6.9815, 15.286], heading_deg: 0, size_m: [2.207, 2.038, 0.54], albedo: 0.82}
+  - {center_ne_m: [-4.6015, 15.286], heading_deg: 0, size_m: [2.207, 2.038, 0.68], albedo: 0.44}
+  - {center_ne_m: [-6.96, 17.399], heading_deg: 0, size_m: [2.25, 2.022, 0.5], albedo: 0.7}
+  - {center_ne_m: [-4.623, 17.399], heading_deg: 0, size_m: [2.25, 2.022, 0.93], albedo: 0.89}
+  - {center_ne_m: [-6.982, 19.288], heading_deg: 0, size_m: [2.206, 1.378, 1.18], albedo: 0.73}
+  - {center_ne_m: [-4.601, 19.288], heading_deg: 0, size_m: [2.206, 1.378, 1.01], albedo: 0.45}
+  - {center_ne_m: [-1.5325, -19.308], heading_deg: 0, size_m: [1.331, 1.384, 0.55], albedo: 0.47}
+  - {center_ne_m: [-0.0015, -19.308], heading_deg: 0, size_m: [1.331, 1.384, 0.91], albedo: 0.37}
+  - {center_ne_m: [1.5295, -19.308], heading_deg: 0, size_m: [1.331, 1.384, 0.7], albedo: 0.33}
+  - {center_ne_m: [-1.4955, -17.495], heading_deg: 0, size_m: [1.405, 2.048, 0.8], albedo: 0.4}
+  - {center_ne_m: [-0.0015, -17.495], heading_deg: 0, size_m: [1.405, 2.048, 0.78], albedo: 0.37}
+  - {center_ne_m: [1.4925, -17.495], heading_deg: 0, size_m: [1.405, 2.048, 0.42], albedo: 0.58}
+  - {center_ne_m: [-1.142, -15.7105], heading_deg: 0, size_m: [2.112, 1.241, 0.79], albedo: 0.89}
+  - {center_ne_m: [1.139, -15.7105], heading_deg: 0, size_m: [2.112, 1.241, 0.63], albedo: 0.73}
+  - {center_ne_m: [-1.14, -14.0805], heading_deg: 0, size_m: [2.116, 1.847, 0.94], albedo: 0.83}
+  - {center_ne_m: [1.137, -14.0805], heading_deg: 0, size_m: [2.116, 1.847, 0.54], albedo: 0.35}
+  - {center_ne_m: [-1.4915, -12.298], heading_deg: 0, size_m: [1.413, 1.266, 0.83], albedo: 0.67}
+  - {center_ne_m: [-0.0015, -12.298], heading_deg: 0, size_m: [1.413, 1.266, 0.86], albedo: 0.7}
+  - {center_ne_m: [1.4885, -12.298], heading_deg: 0, size_m: [1.413, 1.266, 0.67], albedo: 0.67}
+  - {center_ne_m: [-1.154, -10.954], heading_deg: 0, size_m: [2.088, 1.188, 1.08], albedo: 0.82}
+  - {center_ne_m: [1.151, -10.954], heading_deg: 0, size_m: [2.088, 1.188, 1.19], albedo: 0.41}
+  - {center_ne_m: [-1.508, -9.6435], heading_deg: 0, size_m: [1.38, 1.271, 1.17], albedo: 0.65}
+  - {center_ne_m: [-0.0015, -9.6435], heading_deg: 0, size_m: [1.38, 1.271, 1.01], albedo: 0.76}
+  - {center_ne_m: [1.505, -9.6435], heading_deg: 0, size_m: [1.38, 1.271, 0.96], albedo: 0.37}
+  - {center_ne_m: [-1.5335, -7.941], heading_deg: 0, size_m: [1.329, 1.736, 1.02], albedo: 0.75}
+  - {center_ne_m: [-0.0015, -7.941], heading_deg: 0, size_m: [1.329, 1.736, 0.42], albedo: 0.85}
+  - {center_ne_m: [1.5305, -7.941], heading_deg: 0, size_m: [1.329, 1.736, 0.83], albedo: 0.65}
+  - {center_ne_m: [-1.1635, -6.4635], heading_deg: 0, size_m: [2.069, 1.081, 0.96], albedo: 0.59}
+  - {center_ne_m: [1.1605, -6.4635], heading_deg: 0, size_m: [2.069, 1.081, 0.64], albedo: 0.77}
+  - {center_ne_m: [-1.163, -4.957], heading_deg: 0, size_m: [2.07, 1.422, 0.91], albedo: 0.32}
+  - {center_ne_m: [1.16, -4.957], heading_deg: 0, size_m: [2.07, 1.422, 0.54], albedo: 0.73}
+  - {center_ne_m: [-1.544, -3.2335], heading_deg: 0, size_m: [1.308, 1.767, 0.93], albedo: 0.56}
+  - {center_ne_m: [-0.0015, -3.2335], heading_deg: 0, size_m: [1.308, 1.767, 0.53], albedo: 0.35}
+  - {center_ne_m: [1.541, -3.2335], heading_deg: 0, size_m: [1.308, 1.767, 0.76], albedo: 0.71}
+  - {center_ne_m: [-1.546, -1.509], heading_deg: 0, size_m: [1.304, 1.538, 1.07], albedo: 0.35}
+  - {center_ne_m: [-0.0015, -1.509], heading_deg: 0, size_m: [1.304, 1.538, 0.97], albedo: 0.73}
+  - {center_ne_m: [1.543, -1.509], heading_deg: 0, size_m: [1.304, 1.538, 0.86], albedo: 0.58}
+  - {center_ne_m: [-1.5455, 0.434], heading_deg: 0, size_m: [1.305, 1.942, 0.62], albedo: 0.83}
+  - {center_ne_m: [-0.0015, 0.434], heading_deg: 0, size_m: [1.305, 1.942, 1.09], albedo: 0.4}
+  - {center_ne_m: [1.5425, 0.434], heading_deg: 0, size_m: [1.305, 1.942, 0.7], albedo: 0.5}
+  - {center_ne_m: [-1.145, 2.4835], heading_deg: 0, size_m: [2.106, 1.769, 1.11], albedo: 0.48}
+  - {center_ne_m: [1.142, 2.4835], heading_deg: 0, size_m: [2.106, 1.769, 1.16], albedo: 0.41}
+  - {center_ne_m: [-1.1295, 4.331], heading_deg: 0, size_m: [2.137, 1.444, 1.01], albedo: 0.6}
+  - {center_ne_m: [1.1265, 4.331], heading_deg: 0, size_m: [2.137, 1.444, 0.97], albedo: 0.71}
+  - {center_ne_m: [-1.528, 5.8135], heading_deg: 0, size_m: [1.34, 1.383, 1.14], albedo: 0.79}
+  - {center_ne_m: [-0.0015, 5.8135], heading_deg: 0, size_m: [1.34, 1.383, 0.81], albedo: 0.33}
+  - {center_ne_m: [1.525, 5.8135], heading_deg: 0, size_m: [1.34, 1.383, 1.16], albedo: 0.66}
+  - {center_ne_m: [-1.1355, 7.6725], heading_deg: 0, size_m: [2.125, 1.907, 1.16], albedo: 0.68}
+  - {center_ne_m: [1.1325, 7.6725], heading_deg: 0, size_m: [2.125, 1.907, 0.8], albedo: 0.85}
+  - {center_ne_m: [-1.528, 9.8285], heading_deg: 0, size_m: [1.34, 1.975, 0.63], albedo: 0.7}
+  - {center_ne_m: [-0.0015, 9.8285], heading_deg: 0, size_m: [1.34, 1.975, 0.79], albedo: 0.64}
+  - {center_ne_m: [1.525, 9.8285], heading_deg: 0, size_m: [1.34, 1.975, 0.64], albedo: 0.54}
+  - {center_ne_m: [-1.1175, 12.138], heading_deg: 0, size_m: [2.161, 2.184, 0.91], albedo: 0.79}
+  - {center_ne_m: [1.1145, 12.138], heading_deg: 0, size_m: [2.161, 2.184, 0.99], albedo: 0.61}
+  - {center_ne_m: [-1.156, 14.111], heading_deg: 0, size_m: [2.084, 1.572, 0.75], albedo: 0.82}
+  - {center_ne_m: [1.153, 14.111], heading_deg: 0, size_m: [2.084, 1.572, 0.9], albedo: 0.52}
+  - {center_ne_m: [-1.128, 16.1875], heading_deg: 0, size_m: [2.14, 2.131, 0.69], albedo: 0.4}
+  - {center_ne_m: [1.125, 16.1875], heading_deg: 0, size_m: [2.14, 2.131, 1.06], albedo: 0.56}
+  - {center_ne_m: [-1.5445, 18.34], heading_deg: 0, size_m: [1.307, 1.97, 0.71], albedo: 0.8}
+  - {center_ne_m: [-0.0015, 18.34], heading_deg: 0, size_m: [1.307, 1.97, 0.82], albedo: 0.48}
+  - {center_ne_m: [1.5415, 18.34], heading_deg: 0, size_m: [1.307, 1.97, 0.91], albedo: 0.72}
+  - {center_ne_m: [4.131, -19.47], heading_deg: 0, size_m: [1.272, 1.06, 1.03], albedo: 0.48}
+  - {center_ne_m: [5.656, -19.47], heading_deg: 0, size_m: [1.272, 1.06, 0.71], albedo: 0.56}
+  - {center_ne_m: [7.181, -19.47], heading_deg: 0, size_m: [1.272, 1.06, 1.13], albedo: 0.69}
+  - {center_ne_m: [4.5135, -18.2875], heading_deg: 0, size_m: [2.037, 1.113, 0.54], albedo: 0.36}
+  - {center_ne_m: [6.7985, -18.2875], heading_deg: 0, size_m: [2.037, 1.113, 0.51], albedo: 0.61}
+  - {center_ne_m: [4.157, -16.4435], heading_deg: 0, size_m: [1.324, 2.095, 0.77], albedo: 0.85}
+  - {center_ne_m: [5.656, -16.4435], heading_deg: 0, size_m: [1.324, 2.095, 0.89], albedo: 0.8}
+  - {center_ne_m: [7.155, -16.4435], heading_deg: 0, size_m: [1.324, 2.095, 0.98], albedo: 0.4}
+  - {center_ne_m: [4.5345, -14.215], heading_deg: 0, size_m: [2.079, 1.988, 0.63], albedo: 0.58}
+  - {center_ne_m: [6.7775, -14.215], heading_deg: 0, size_m: [2.079, 1.988, 0.93], albedo: 0.35}
+  - {center_ne_m: [4.161, -12.4605], heading_deg: 0, size_m: [1.332, 1.029, 0.79], albedo: 0.47}
+  - {center_ne_m: [5.656, -12.4605], heading_deg: 0, size_m: [1.332, 1.029, 0.9], albedo: 0.63}
+  - {center_ne_m: [7.151, -12.4605], heading_deg: 0, size_m: [1.332, 1.029, 1.12], albedo: 0.38}
+  - {center_ne_m: [4.529, -10.722], heading_deg: 0, size_m: [2.068, 2.018, 1.07], albedo: 0.76}
+  - {center_ne_m: [6.783, -10.722], heading_deg: 0, size_m: [2.068, 2.018, 1.14], albedo: 0.49}
+  - {center_ne_m: [4.514, -8.6195], heading_deg: 0, size_m: [2.038, 1.673, 0.56], albedo: 0.59}
+  - {center_ne_m: [6.798, -8.6195], heading_deg: 0, size_m: [2.038, 1.673, 0.53], albedo: 0.82}
+  - {center_ne_m: [4.5415, -6.7125], heading_deg: 0, size_m: [2.093, 1.853, 1.15], albedo: 0.7}
+  - {center_ne_m: [6.7705, -6.7125], heading_deg: 0, size_m: [2.093, 1.853, 1.09], albedo: 0.65}
+  - {center_ne_m: [4.5395, -4.936], heading_deg: 0, size_m: [2.089, 1.252, 0.86], albedo: 0.33}
+  - {center_ne_m: [6.7725, -4.936], heading_deg: 0, size_m: [2.089, 1.252, 0.53], albedo: 0.77}
+  - {center_ne_m: [4.1775, -3.1265], heading_deg: 0, size_m: [1.365, 1.959, 0.56], albedo: 0.78}
+  - {center_ne_m: [5.656, -3.1265], heading_deg: 0, size_m: [1.365, 1.959, 0.4], albedo: 0.57}
+  - {center_ne_m: [7.1345, -3.1265], heading_deg: 0, size_m: [1.365, 1.959, 0.97], albedo: 0.49}
+  - {center_ne_m: [4.5435, -1.277], heading_deg: 0, size_m: [2.097, 1.258, 0.79], albedo: 0.47}
+  - {center_ne_m: [6.7685, -1.277], heading_deg: 0, size_m: [2.097, 1.258, 0.53], albedo: 0.73}
+  - {center_ne_m: [4.1455, 0.4385], heading_deg: 0, size_m: [1.301, 1.669, 0.47], albedo: 0.84}
+  - {center_ne_m: [5.656, 0.4385], heading_deg: 0, size_m: [1.301, 1.669, 0.53], albedo: 0.81}
+  - {center_ne_m: [7.1665, 0.4385], heading_deg: 0, size_m: [1.301, 1.669, 1.09], albedo: 0.39}
+  - {center_ne_m: [4.5175, 2.3085], heading_deg: 0, size_m: [2.045, 1.723, 1], albedo: 0.8}
+  - {center_ne_m: [6.7945, 2.3085], heading_deg: 0, size_m: [2.045, 1.723, 0.65], albedo: 0.38}
+  - {center_ne_m: [4.5165, 3.9275], heading_deg: 0, size_m: [2.043, 1.075, 0.74], albedo: 0.9}
+  - {center_ne_m: [6.7955, 3.9275], heading_deg: 0, size_m: [2.043, 1.075, 0.95], albedo: 0.51}
+  - {center_ne_m: [4.546, 5.613], heading_deg: 0, size_m: [2.102, 2.148, 1.15], albedo: 0.63}
+  - {center_ne_m: [6.766, 5.613], heading_deg: 0, size_m: [2.102, 2.148, 0.62], albedo: 0.71}
+  - {center_ne_m: [4.5575, 7.3515], heading_deg: 0, size_m: [2.125, 1.151, 0.76], albedo: 0.87}
+  - {center_ne_m: [6.7545, 7.3515], heading_deg: 0, size_m: [2.125, 1.151, 0.74], albedo: 0.54}
+  - {center_ne_m: [4.132, 8.9085], heading_deg: 0, size_m: [1.274, 1.617, 0.61], albedo: 0.32}
+  - {center_ne_m: [5.656, 8.9085], heading_deg: 0, size_m: [1.274, 1.617, 0.91], albedo: 0.43}
+  - {center_ne_m: [7.18, 8.9085], heading_deg: 0, size_m: [1.274, 1.617, 0.86], albedo: 0.63}
+  - {center_ne_m: [4.1345, 10.563], heading_deg: 0, size_m: [1.279, 1.264, 0.41], albedo: 0.8}
+  - {center_ne_m: [5.656, 10.563], heading_deg: 0, size_m: [1.279, 1.264, 0.76], albedo: 0.76}
+  - {center_ne_m: [7.1775, 10.563], heading_deg: 0, size_m: [1.279, 1.264, 1.04], albedo: 0.48}
+  - {center_ne_m: [4.5425, 12.2755], heading_deg: 0, size_m: [2.095, 1.655, 0.95], albedo: 0.36}
+  - {center_ne_m: [6.7695, 12.2755], heading_deg: 0, size_m: [2.095, 1.655, 0.81], albedo: 0.34}
+  - {center_ne_m: [4.154, 13.97], heading_deg: 0, size_m: [1.318, 1.592, 0.65], albedo: 0.68}
+  - {center_ne_m: [5.656, 13.97], heading_deg: 0, size_m: [1.318, 1.592, 0.83], albedo: 0.84}
+  - {center_ne_m: [7.158, 13.97], heading_deg: 0, size_m: [1.318, 1.592, 0.71], albedo: 0.48}
+  - {center_ne_m: [4.1485, 15.822], heading_deg: 0, size_m: [1.307, 1.642, 1.12], albedo: 0.59}
+  - {center_ne_m: [5.656, 15.822], heading_deg: 0, size_m: [1.307, 1.642, 0.75], albedo: 0.67}
+  - {center_ne_m: [7.1635, 15.822], heading_deg: 0, size_m: [1.307, 1.642, 0.92], albedo: 0.86}
+  - {center_ne_m: [4.1475, 17.71], heading_deg: 0, size_m: [1.305, 1.912, 0.4], albedo: 0.79}
+  - {center_ne_m: [5.656, 17.71], heading_deg: 0, size_m: [1.305, 1.912, 0.54], albedo: 0.68}
+  - {center_ne_m: [7.1645, 17.71], heading_deg: 0, size_m: [1.305, 1.912, 0.74], albedo: 0.73}
+  - {center_ne_m: [9.897, -19.3435], heading_deg: 0, size_m: [1.56, 1.313, 0.75], albedo: 0.6}
+  - {center_ne_m: [11.5395, -19.3435], heading_deg: 0, size_m: [1.56, 1.313, 0.94], albedo: 0.77}
+  - {center_ne_m: [13.182, -19.3435], heading_deg: 0, size_m: [1.56, 1.313, 0.64], albedo: 0.83}
+  - {center_ne_m: [9.8645, -17.3785], heading_deg: 0, size_m: [1.495, 2.189, 0.49], albedo: 0.57}
+  - {center_ne_m: [11.5395, -17.3785], heading_deg: 0, size_m: [1.495, 2.189, 0.7], albedo: 0.59}
+  - {center_ne_m: [13.2145, -17.3785], heading_deg: 0, size_m: [1.495, 2.189, 0.62], albedo: 0.48}
+  - {center_ne_m: [9.8835, -15.36], heading_deg: 0, size_m: [1.533, 1.536, 1.18], albedo: 0.45}
+  - {center_ne_m: [11.5395, -15.36], heading_deg: 0, size_m: [1.533, 1.536, 0.46], albedo: 0.62}
+  - {center_ne_m: [13.1955, -15.36], heading_deg: 0, size_m: [1.533, 1.536, 0.51], albedo: 0.39}
+  - {center_ne_m: [10.2675, -13.618], heading_deg: 0, size_m: [2.301, 1.702, 0.72], albedo: 0.8}
+  - {center_ne_m: [12.8115, -13.618], heading_deg: 0, size_m: [2.301, 1.702, 1.14], albedo: 0.61}
+  - {center_ne_m: [10.281, -12.048], heading_deg: 0, size_m: [2.328, 1.17, 0.88], albedo: 0.6}
+  - {center_ne_m: [12.798, -12.048], heading_deg: 0, size_m: [2.328, 1.17, 0.96], albedo: 0.31}
+  - {center_ne_m: [10.3015, -10.7255], heading_deg: 0, size_m: [2.369, 1.343, 0.85], albedo: 0.56}
+  - {center_ne_m: [12.7775, -10.7255], heading_deg: 0, size_m: [2.369, 1.343, 1.04], albedo: 0.43}
+  - {center_ne_m: [10.2995, -9.104], heading_deg: 0, size_m: [2.365, 1.684, 0.49], albedo: 0.73}
+  - {center_ne_m: [12.7795, -9.104], heading_deg: 0, size_m: [2.365, 1.684, 0.93], albedo: 0.51}
+  - {center_ne_m: [10.2695, -7.3905], heading_deg: 0, size_m: [2.305, 1.545, 0.65], albedo: 0.59}
+  - {center_ne_m: [12.8095, -7.3905], heading_deg: 0, size_m: [2.305, 1.545, 1.17], albedo: 0.76}
+  - {center_ne_m: [10.278, -5.3845], heading_deg: 0, size_m: [2.322, 2.145, 1.11], albedo: 0.71}
+  - {center_ne_m: [12.801, -5.3845], heading_deg: 0, size_m: [2.322, 2.145, 0.49], albedo: 0.34}
+  - {center_ne_m: [9.882, -3.145], heading_deg: 0, size_m: [1.53, 1.854, 0.84], albedo: 0.89}
+  - {center_ne_m: [11.5395, -3.145], heading_deg: 0, size_m: [1.53, 1.854, 0.94], albedo: 0.56}
+  - {center_ne_m: [13.197, -3.145], heading_deg: 0, size_m: [1.53, 1.854, 0.92], albedo: 0.37}
+  - {center_ne_m: [9.859, -0.8635], heading_deg: 0, size_m: [1.484, 2.191, 0.7], albedo: 0.34}
+  - {center_ne_m: [11.5395, -0.8635], heading_deg: 0, size_m: [1.484, 2.191, 1.19], albedo: 0.59}
+  - {center_ne_m: [13.22, -0.8635], heading_deg: 0, size_m: [1.484, 2.191, 1.14], albedo: 0.89}
+  - {center_ne_m: [9.8405, 1.2485], heading_deg: 0, size_m: [1.447, 1.805, 0.42], albedo: 0.42}
+  - {center_ne_m: [11.5395, 1.2485], heading_deg: 0, size_m: [1.447, 1.805, 1.03], albedo: 0.84}
+  - {center_ne_m: [13.2385, 1.2485], heading_deg: 0, size_m: [1.447, 1.805, 1.1], albedo: 0.49}
+  - {center_ne_m: [9.865, 3.3875], heading_deg: 0, size_m: [1.496, 2.131, 0.7], albedo: 0.85}
+  - {center_ne_m: [11.5395, 3.3875], heading_deg: 0, size_m: [1.496, 2.131, 1.16], albedo: 0.52}
+  - {center_ne_m: [13.214, 3.3875], heading_deg: 0, size_m: [1.496, 2.131, 1.07], albedo: 0.72}
+  - {center_ne_m: [9.86, 5.4885], heading_deg: 0, size_m: [1.486, 1.597, 1.02], albedo: 0.34}
+  - {center_ne_m: [11.5395, 5.4885], heading_deg: 0, size_m: [1.486, 1.597, 0.62], albedo: 0.57}
+  - {center_ne_m: [13.219, 5.4885], heading_deg: 0, size_m: [1.486, 1.597, 0.64], albedo: 0.46}
+  - {center_ne_m: [10.2945, 7.428], heading_deg: 0, size_m: [2.355, 2.056, 0.54], albedo: 0.69}
+  - {center_ne_m: [12.7845, 7.428], heading_deg: 0, size_m: [2.355, 2.056, 0.52], albedo: 0.63}
+  - {center_ne_m: [9.8475, 9.2155], heading_deg: 0, size_m: [1.461, 1.221, 0.65], albedo: 0.56}
+  - {center_ne_m: [11.5395, 9.2155], heading_deg: 0, size_m: [1.461, 1.221, 0.79], albedo: 0.62}
+  - {center_ne_m: [13.2315, 9.2155], heading_deg: 0, size_m: [1.461, 1.221, 0.9], albedo: 0.7}
+  - {center_ne_m: [10.308, 10.818], heading_deg: 0, size_m: [2.382, 1.626, 0.72], albedo: 0.34}
+  - {center_ne_m: [12.771, 10.818], heading_deg: 0, size_m: [2.382, 1.626, 1.17], albedo: 0.79}
+  - {center_ne_m: [10.266, 12.679], heading_deg: 0, size_m: [2.298, 1.836, 0.58], albedo: 0.76}
+  - {center_ne_m: [12.813, 12.679], heading_deg: 0, size_m: [2.298, 1.836, 0.44], albedo: 0.75}
+  - {center_ne_m: [10.3045, 14.4375], heading_deg: 0, size_m: [2.375, 1.233, 0.79], albedo: 0.4}
+  - {center_ne_m: [12.7745, 14.4375], heading_deg: 0, size_m: [2.375, 1.233, 0.69], albedo: 0.85}
+  - {center_ne_m: [9.8465, 16.209], heading_deg: 0, size_m: [1.459, 2.11, 0.9], albedo: 0.72}
+  - {center_ne_m: [11.5395, 16.209], heading_deg: 0, size_m: [1.459, 2.11, 0.45], albedo: 0.8}
+  - {center_ne_m: [13.2325, 16.209], heading_deg: 0, size_m: [1.459, 2.11, 1.03], albedo: 0.75}
+  - {center_ne_m: [10.296, 18.0915], heading_deg: 0, size_m: [2.358, 1.469, 1.14], albedo: 0.45}
+  - {center_ne_m: [12.783, 18.0915], heading_deg: 0, size_m: [2.358, 1.469, 1.03], albedo: 0.74}
+ramps:
+  []
+low_texture:
+  []
+viewpoints:
+  - {name: nominal, position_ned_m: [-6.928, 0, -12], attitude_deg: [0, 0, 0], camera_pitch_deg: -60}

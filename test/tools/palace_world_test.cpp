@@ -1,0 +1,150 @@
+// palace_world: exit codes, messages that name the input, and files its own check accepts.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct WorldToolRun {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+WorldToolRun PalaceWorld(const std::string& args) {
+  const std::string cmd = std::string(PALACE_TOOLS_DIR) + "/palace_world " + args + " 2>&1";
+  WorldToolRun r{-1, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0)
+    r.output.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+bool Has(const WorldToolRun& r, const std::string& text) {
+  return r.output.find(text) != std::string::npos;
+}
+
+class PalaceWorldTool : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    m_dir = fs::temp_directory_path() /
+            ("palace_world_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(m_dir);
+    fs::create_directories(m_dir);
+  }
+  void TearDown() override { fs::remove_all(m_dir); }
+  std::string Path(const std::string& name) const { return (m_dir / name).string(); }
+  fs::path m_dir;
+};
+
+TEST_F(PalaceWorldTool, HelpAndUsageErrors) {
+  const WorldToolRun help = PalaceWorld("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_TRUE(Has(help, "generate [options] -o FILE")) << help.output;
+  for (const char* command : {"generate", "thesis", "check"}) {
+    const WorldToolRun r = PalaceWorld(std::string(command) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << command;
+    EXPECT_TRUE(Has(r, std::string("usage: palace_world ") + command)) << r.output;
+  }
+  EXPECT_EQ(PalaceWorld("").exit_code, 2);
+  const WorldToolRun unknown = PalaceWorld("frobnicate");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_TRUE(Has(unknown, "unknown command 'frobnicate'"));
+}
+
+TEST_F(PalaceWorldTool, BadGenerateOptionsExit2NamingTheOption) {
+  const std::string out = " -o " + Path("lot.yaml");
+  struct Case {
+    std::string args, message;
+  };
+  for (const Case& c : {Case{"--bogus 1" + out, "unknown option '--bogus'"},
+                        Case{out.substr(1) + " --seed", "--seed needs a value"},
+                        Case{"--seed -3" + out, "--seed needs an integer"},
+                        Case{"--spacing-m wide" + out, "--spacing-m needs a finite number"},
+                        Case{"--spacing-m 2 --spacing-pct 90" + out, "not both"},
+                        Case{"--safe-areas 9" + out, "safe_areas: must be in [0, 6], got 9"},
+                        Case{"--lighting 2" + out, "lighting_level: must be in [0, 1]"},
+                        Case{"--safe-diameter-m 1" + out, "safe_area_diameter_m"},
+                        Case{"--seed 3", "missing -o FILE"}}) {
+    const WorldToolRun r = PalaceWorld("generate " + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.output;
+    EXPECT_TRUE(Has(r, c.message)) << c.args << ": " << r.output;
+    EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << "one line: " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(Path("lot.yaml")));
+}
+
+TEST_F(PalaceWorldTool, GenerateWritesAFileThatCheckAccepts) {
+  const WorldToolRun gen = PalaceWorld(
+      "generate --seed 5 --safe-areas 2 --spacing-pct 110 --field-m 40 --lighting 0.6 -o " +
+      Path("lot.yaml"));
+  ASSERT_EQ(gen.exit_code, 0) << gen.output;
+  EXPECT_TRUE(Has(gen, "\"seed\": 5")) << gen.output;
+  EXPECT_TRUE(Has(gen, "\"largest_gap_m\": 3.3")) << gen.output;
+  EXPECT_TRUE(Has(gen, "\"center_ne_m\"")) << gen.output;
+  EXPECT_TRUE(Has(gen, "\"cars\"")) << gen.output;
+  std::ifstream in(Path("lot.yaml"));
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first,
+            "# made by: palace_world generate --seed 5 --safe-areas 2 --spacing-pct 110 "
+            "--field-m 40 --lighting 0.6 -o lot.yaml");
+  const WorldToolRun check = PalaceWorld("check " + Path("lot.yaml"));
+  ASSERT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_TRUE(Has(check, "\"lighting_level\": 0.6")) << check.output;
+  EXPECT_TRUE(Has(check, "\"nominal\"")) << check.output;
+  // Same seed, same file.
+  ASSERT_EQ(PalaceWorld("generate --seed 5 --safe-areas 2 --spacing-pct 110 --field-m 40 "
+                        "--lighting 0.6 -o " +
+                        Path("again.yaml"))
+                .exit_code,
+            0);
+  std::stringstream a, b;
+  a << std::ifstream(Path("lot.yaml")).rdbuf();
+  b << std::ifstream(Path("again.yaml")).rdbuf();
+  EXPECT_EQ(a.str().substr(a.str().find('\n')), b.str().substr(b.str().find('\n')));
+}
+
+TEST_F(PalaceWorldTool, ThesisScenesListAndWrite) {
+  const WorldToolRun list = PalaceWorld("thesis --list");
+  ASSERT_EQ(list.exit_code, 0);
+  for (const char* name : {"fig2_6", "fig4_4", "fig4_11", "fig4_13", "fig4_14"})
+    EXPECT_TRUE(Has(list, name)) << list.output;
+  ASSERT_EQ(PalaceWorld("thesis fig4_4 -o " + Path("f.yaml")).exit_code, 0);
+  EXPECT_EQ(PalaceWorld("check " + Path("f.yaml")).exit_code, 0);
+  const WorldToolRun bad = PalaceWorld("thesis fig9_9 -o " + Path("g.yaml"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(Has(bad, "unknown thesis scene 'fig9_9'")) << bad.output;
+  EXPECT_EQ(PalaceWorld("thesis fig4_4").exit_code, 2);
+}
+
+TEST_F(PalaceWorldTool, CheckRefusesABadFileNamingTheField) {
+  std::ofstream(Path("bad.yaml")) << "name: bad\nviewpoints:\n"
+                                     "  - {name: low, position_ned_m: [0, 0, 3]}\n";
+  const WorldToolRun r = PalaceWorld("check " + Path("bad.yaml"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Has(r, "bad.yaml: viewpoints[0].position_ned_m: D must be < 0")) << r.output;
+  std::ofstream(Path("typo.yaml")) << "cars:\n  - {center_ne_m: [0, 0], colour: red}\n";
+  const WorldToolRun typo = PalaceWorld("check " + Path("typo.yaml"));
+  EXPECT_EQ(typo.exit_code, 1);
+  EXPECT_TRUE(Has(typo, "cars[0].colour: unknown field")) << typo.output;
+  const WorldToolRun missing = PalaceWorld("check " + Path("absent.yaml"));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_TRUE(Has(missing, "absent.yaml")) << missing.output;
+  EXPECT_EQ(PalaceWorld("check").exit_code, 2);
+}
+
+}  // namespace

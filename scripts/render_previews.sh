@@ -13,7 +13,8 @@ mkdir -p docs/images
 for world in data/worlds/*.yaml; do
   scene=$(basename "${world}" .yaml)
   echo "rendering ${scene}"
-  "${bin}/palace_render" --world "${world}" -o "${out}/${scene}" > /dev/null 2>&1
+  "${bin}/palace_render" --world "${world}" --preview-scale 0.75 -o "${out}/${scene}" \
+    > /dev/null 2>&1
   cp "${out}/${scene}/left.png" "docs/images/${scene}.png"
 done
 cp "${out}/parking_lot/preview.png" docs/images/parking_lot_truth.png

@@ -60,6 +60,8 @@ safe-landing truth:
   --truth-cell M        grid cell (default 0.1)
 other:
   --gl-backend auto|egl|osmesa   (default auto; also PALACE_GL_BACKEND)
+  --preview-scale F     size of preview.png relative to the two images side by side
+                        (default 1)
   -o, --output DIR      output folder (created)
   -h, --help
 
@@ -211,6 +213,7 @@ struct Settings {
   StereoRenderer::Options options;
   LanderSpec lander;
   double truth_cell_m = 0.1;
+  double preview_scale = 1.0;
   std::filesystem::path out_dir;
 };
 
@@ -302,8 +305,10 @@ Status RenderSingle(const Settings& s, StereoRenderer* renderer, const VehiclePo
     PALACE_RETURN_IF_ERROR(WriteFloatMap(dir / "truth_grid_height.pfm", truth->height_m));
     truth_json = SafeSiteSummary(*truth, image_truth, *frame, &best_px);
   }
-  PALACE_RETURN_IF_ERROR(
-      WritePng(dir / "preview.png", Preview(*frame, image_truth.safe_u8, best_px)));
+  cv::Mat preview = Preview(*frame, image_truth.safe_u8, best_px);
+  if (s.preview_scale < 1.0)
+    cv::resize(preview, preview, cv::Size(), s.preview_scale, s.preview_scale, cv::INTER_AREA);
+  PALACE_RETURN_IF_ERROR(WritePng(dir / "preview.png", preview));
   const double height_m = -pose.p_inertial_m.z();
   json j = {{"world", s.world_path},
             {"pose", PoseJson(pose)},
@@ -425,7 +430,7 @@ int Run(int argc, char** argv) {
       argc, argv,
       {"world", "pose", "view", "trajectory", "track-point", "camera-pitch", "left-model",
        "right-model", "exposure", "noise-sigma", "seed", "lander-base", "max-slope",
-       "max-roughness", "truth-cell", "gl-backend", "output"},
+       "max-roughness", "truth-cell", "gl-backend", "preview-scale", "output"},
       {"help", "frame-truth"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
@@ -456,7 +461,9 @@ int Run(int argc, char** argv) {
   auto slope = args.Number("max-slope", 15, 0.1, 59);
   auto rough = args.Number("max-roughness", 0.15, 0.005, 5);
   auto cell = args.Number("truth-cell", 0.1, 0.01, 1);
-  for (const auto* e : {&camera_pitch, &exposure, &noise, &seed, &base, &slope, &rough, &cell})
+  auto preview_scale = args.Number("preview-scale", 1, 0.1, 1);
+  for (const auto* e :
+       {&camera_pitch, &exposure, &noise, &seed, &base, &slope, &rough, &cell, &preview_scale})
     if (!*e) return Fail(e->error().message, 2);
   auto backend = ParseGlBackend(args.Get("gl-backend", "auto"));
   if (!backend) return Fail(backend.error().message, 2);
@@ -509,6 +516,7 @@ int Run(int argc, char** argv) {
   s.options.seed = static_cast<std::uint64_t>(*seed);
   s.lander = {*base, DegToRad(*slope), *rough};
   s.truth_cell_m = *cell;
+  s.preview_scale = *preview_scale;
   s.out_dir = args.Get("output");
   std::error_code ec;
   std::filesystem::create_directories(s.out_dir, ec);

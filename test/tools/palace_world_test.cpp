@@ -1,7 +1,5 @@
 // palace_world: exit codes, messages that name the input, and files its own check accepts.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -9,46 +7,21 @@
 #include <sstream>
 #include <string>
 
+#include "support/tool_run.hpp"
+
 namespace {
 
-namespace fs = std::filesystem;
-
-struct WorldToolRun {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using palace::test::Tool;
+using WorldToolRun = palace::test::ToolRun;
+using PalaceWorldTool = palace::test::CliTest;
 
 WorldToolRun PalaceWorld(const std::string& args) {
-  const std::string cmd = std::string(PALACE_TOOLS_DIR) + "/palace_world " + args + " 2>&1";
-  WorldToolRun r{-1, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0)
-    r.output.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
+  return Tool("palace_world " + args);
 }
 
 bool Has(const WorldToolRun& r, const std::string& text) {
   return r.output.find(text) != std::string::npos;
 }
-
-class PalaceWorldTool : public ::testing::Test {
- protected:
-  void SetUp() override {
-    m_dir = fs::temp_directory_path() /
-            ("palace_world_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(m_dir);
-    fs::create_directories(m_dir);
-  }
-  void TearDown() override { fs::remove_all(m_dir); }
-  std::string Path(const std::string& name) const { return (m_dir / name).string(); }
-  fs::path m_dir;
-};
 
 TEST_F(PalaceWorldTool, HelpAndUsageErrors) {
   const WorldToolRun help = PalaceWorld("--help");
@@ -84,7 +57,7 @@ TEST_F(PalaceWorldTool, BadGenerateOptionsExit2NamingTheOption) {
     EXPECT_TRUE(Has(r, c.message)) << c.args << ": " << r.output;
     EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << "one line: " << r.output;
   }
-  EXPECT_FALSE(fs::exists(Path("lot.yaml")));
+  EXPECT_FALSE(palace::test::fs::exists(Path("lot.yaml")));
 }
 
 TEST_F(PalaceWorldTool, GenerateWritesAFileThatCheckAccepts) {

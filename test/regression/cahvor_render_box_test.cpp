@@ -1,14 +1,13 @@
 // Regression (issue 3): a box at 12 m rendered through a distorted CAHVOR camera — every
 // pixel more than 0.05 px from the analytic outline on the right side of it, range within
 // 1e-4 m of the analytic CAHVOR ray (the issue asks ≤ 0.05 px and ≤ 1 mm).
-#include "palace/sim/cahvor_renderer.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
 #include "palace/core/frames.hpp"
+#include "palace/sim/cahvor_renderer.hpp"
 #include "palace/sim/object_ids.hpp"
 #include "support/box_scene.hpp"
 

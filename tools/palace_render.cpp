@@ -51,6 +51,7 @@ camera rig:
                         CAHVOR/CAHV models in the rig frame (default: built-in 640x480 rig,
                         1 m baseline, fx 520 px, mild barrel distortion)
 sensors:
+  --lighting LEVEL      scene lighting 0..1, the thesis's 0-100 % (default: the world's)
   --exposure GAIN       image gain (default 1)
   --noise-sigma DN      Gaussian read noise in 8-bit levels (default 0)
   --seed N              seed of sensor noise and laser errors (default 1)
@@ -242,7 +243,8 @@ json SafeSiteSummary(const LandingTruth& truth, const ImageLandingTruth& image,
               {"size_m", truth.grid.size_m},
               {"cell_m", truth.grid.cell_m},
               {"cells", truth.grid.cells()},
-              {"safe_cells", truth.safe_cells()}}},
+              {"safe_cells", truth.safe_cells()},
+              {"best_clearance_m", truth.best_clearance_m()}}},
             {"safe_fraction_grid",
              static_cast<double>(truth.safe_cells()) / (truth.safe.rows * truth.safe.cols)},
             {"safe_pixels", safe_px},
@@ -326,6 +328,7 @@ Status RenderSingle(const Settings& s, StereoRenderer* renderer, const VehiclePo
              {{"true_range_m", OptionalNumber(frame->laser_true_m)},
               {"measured_range_m", OptionalNumber(frame->laser_measured_m)},
               {"bias_m", renderer->laser_bias_m()}}},
+            {"lighting_level", s.world.lighting.level},
             {"sensor",
              {{"exposure_gain", s.options.sensor.exposure_gain},
               {"noise_sigma_dn", s.options.sensor.noise_sigma_dn},
@@ -428,8 +431,8 @@ std::string DefaultWorld() {
 int Run(int argc, char** argv) {
   auto parsed = tools::CliArgs::Parse(
       argc, argv,
-      {"world", "pose", "view", "trajectory", "track-point", "camera-pitch", "left-model",
-       "right-model", "exposure", "noise-sigma", "seed", "lander-base", "max-slope",
+      {"world", "lighting", "pose", "view", "trajectory", "track-point", "camera-pitch",
+       "left-model", "right-model", "exposure", "noise-sigma", "seed", "lander-base", "max-slope",
        "max-roughness", "truth-cell", "gl-backend", "preview-scale", "output"},
       {"help", "frame-truth"});
   if (!parsed) return Fail(parsed.error().message, 2);
@@ -462,8 +465,9 @@ int Run(int argc, char** argv) {
   auto rough = args.Number("max-roughness", 0.15, 0.005, 5);
   auto cell = args.Number("truth-cell", 0.1, 0.01, 1);
   auto preview_scale = args.Number("preview-scale", 1, 0.1, 1);
-  for (const auto* e :
-       {&camera_pitch, &exposure, &noise, &seed, &base, &slope, &rough, &cell, &preview_scale})
+  auto lighting = args.Number("lighting", s.world.lighting.level, 0, 1);
+  for (const auto* e : {&camera_pitch, &exposure, &noise, &seed, &base, &slope, &rough, &cell,
+                        &preview_scale, &lighting})
     if (!*e) return Fail(e->error().message, 2);
   auto backend = ParseGlBackend(args.Get("gl-backend", "auto"));
   if (!backend) return Fail(backend.error().message, 2);
@@ -517,6 +521,7 @@ int Run(int argc, char** argv) {
   s.lander = {*base, DegToRad(*slope), *rough};
   s.truth_cell_m = *cell;
   s.preview_scale = *preview_scale;
+  s.world.lighting.level = *lighting;
   s.out_dir = args.Get("output");
   std::error_code ec;
   std::filesystem::create_directories(s.out_dir, ec);

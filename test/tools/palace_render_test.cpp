@@ -70,6 +70,7 @@ TEST_F(RenderTool, ImpossiblePosesAndBadWorldsNameTheField) {
   EXPECT_NE(bad.output.find("ground.colour"), std::string::npos) << bad.output;
   const ToolRun pitch = Render("--view hover --camera-pitch -120", "e");
   EXPECT_EQ(pitch.exit_code, 2);
+  EXPECT_EQ(Render("--view hover --lighting 1.5", "g").exit_code, 2);
   const ToolRun view = Render("--view nowhere", "f");
   EXPECT_EQ(view.exit_code, 1);
   EXPECT_NE(view.output.find("no viewpoint named 'nowhere'"), std::string::npos);
@@ -129,11 +130,15 @@ TEST_F(RenderTool, SingleFrameOutputsAgreeWithEachOther) {
 TEST_F(RenderTool, SameSeedSameBytes) {
   ASSERT_EQ(Render("--view hover --noise-sigma 3 --seed 5", "a").exit_code, 0);
   ASSERT_EQ(Render("--view hover --noise-sigma 3 --seed 5", "b").exit_code, 0);
-  ASSERT_EQ(Render("--view hover --noise-sigma 3 --seed 6", "c").exit_code, 0);
+  ASSERT_EQ(Render("--view hover --noise-sigma 3 --seed 6 --lighting 0.5", "c").exit_code, 0);
   for (const char* f : {"left.png", "right.png", "range.pfm", "object_id.png", "safe.png"}) {
     EXPECT_EQ(ReadFile(Path(std::string("a/") + f)), ReadFile(Path(std::string("b/") + f))) << f;
   }
   EXPECT_NE(ReadFile(Path("a/left.png")), ReadFile(Path("c/left.png")));
+  // Half the light, about half the grey level.
+  const double full = cv::mean(cv::imread(Path("a/left.png"), cv::IMREAD_GRAYSCALE))[0];
+  const double half = cv::mean(cv::imread(Path("c/left.png"), cv::IMREAD_GRAYSCALE))[0];
+  EXPECT_NEAR(half / full, 0.5, 0.05);
   EXPECT_EQ(ReadFile(Path("a/range.pfm")), ReadFile(Path("c/range.pfm")));  // truth is noise-free
 }
 

@@ -2,30 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <sstream>
+
+#include "deterministic_random.hpp"
 
 namespace palace::sim {
 namespace {
 
-// Random numbers from raw mt19937 output only: the engine's sequence is fixed by the standard,
-// the std distributions are not, and scenes must be identical everywhere.
-class Rng {
- public:
-  explicit Rng(std::uint32_t seed) : m_engine(seed) {}
-  std::uint32_t Bits() { return static_cast<std::uint32_t>(m_engine()); }
-  // Uniform in [0, 1) with 32-bit resolution.
-  double Unit() { return Bits() * (1.0 / 4294967296.0); }
-  double Uniform(double lo, double hi) { return lo + (hi - lo) * Unit(); }
-  // Uniform in {0, ..., n − 1} (multiply-shift; n ≤ 2^31).
-  int Below(int n) {
-    return static_cast<int>((static_cast<std::uint64_t>(Bits()) * static_cast<std::uint64_t>(n)) >>
-                            32);
-  }
-
- private:
-  std::mt19937 m_engine;
-};
+using Rng = internal::DeterministicRandom;
 
 // x rounded to 1/per_unit (division last, so 0.175 comes out as the double nearest 0.175).
 double Round(double x, double per_unit) {

@@ -22,7 +22,7 @@ Status ValidateSensorModel(const SensorModel& sensor) {
 
 void ApplySensorModel(const SensorModel& sensor, std::uint64_t seed, cv::Mat* grey_u8) {
   if (sensor.exposure_gain == 1.0 && sensor.noise_sigma_dn == 0.0) return;
-  internal::DeterministicRandom random(seed);
+  internal::DeterministicRandom random(internal::MixSeed(seed, 0));
   for (int y = 0; y < grey_u8->rows; ++y) {
     unsigned char* row = grey_u8->ptr<unsigned char>(y);
     for (int x = 0; x < grey_u8->cols; ++x) {

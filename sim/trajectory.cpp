@@ -38,7 +38,7 @@ class GaussMarkov {
 class TurbulenceGenerator {
  public:
   TurbulenceGenerator(const Turbulence& t, double dt_s, std::uint64_t seed)
-      : m_random(seed),
+      : m_random(internal::MixSeed(seed, 0)),
         m_position{GaussMarkov(t.level * t.position_sigma_m, t.position_tau_s, dt_s),
                    GaussMarkov(t.level * t.position_sigma_m, t.position_tau_s, dt_s),
                    GaussMarkov(0.5 * t.level * t.position_sigma_m, t.position_tau_s, dt_s)},

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <ostream>
 
 #include "palace/core/frames.hpp"
 #include "palace/sim/world.hpp"
@@ -122,6 +123,11 @@ struct BadViewpoint {
   const char* yaml;
   const char* message;
 };
+
+// Printed by the expected message, so test names do not show pointer bytes.
+void PrintTo(const BadViewpoint& c, std::ostream* os) {
+  *os << c.message;
+}
 
 class ViewpointErrors : public ::testing::TestWithParam<BadViewpoint> {};
 

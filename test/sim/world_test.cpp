@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <ostream>
+
 #include "palace/core/frames.hpp"
 
 namespace palace::sim {
@@ -47,6 +49,11 @@ struct BadWorld {
   const char* yaml;
   const char* message;
 };
+
+// Printed by the expected message, so test names do not show pointer bytes.
+void PrintTo(const BadWorld& c, std::ostream* os) {
+  *os << c.message;
+}
 
 class WorldErrors : public ::testing::TestWithParam<BadWorld> {};
 

@@ -27,18 +27,21 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
-# Every palace library: palace_<name>, exported as palace::<name>.
+# Every palace library: target palace_lib_<name> (tools own the palace_<name> names), used and
+# exported as palace::<name>, built as libpalace_<name>.
 function(palace_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
-  add_library(palace_${name} ${ARG_SOURCES})
-  add_library(palace::${name} ALIAS palace_${name})
-  set_target_properties(palace_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
-  target_include_directories(palace_${name} PUBLIC
+  set(target palace_lib_${name})
+  add_library(${target} ${ARG_SOURCES})
+  add_library(palace::${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME palace_${name}
+    POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(palace_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  palace_set_warnings(palace_${name})
-  install(TARGETS palace_${name} EXPORT palaceTargets
+  target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  palace_set_warnings(${target})
+  install(TARGETS ${target} EXPORT palaceTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
@@ -60,7 +63,7 @@ add_subdirectory(tools)
 add_library(palace_palace INTERFACE)
 add_library(palace::palace ALIAS palace_palace)
 set_target_properties(palace_palace PROPERTIES EXPORT_NAME palace)
-target_link_libraries(palace_palace INTERFACE palace_core palace_calib palace_sim)
+target_link_libraries(palace_palace INTERFACE palace::core palace::calib palace::stereo palace::sim)
 install(TARGETS palace_palace EXPORT palaceTargets)
 
 install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -8,5 +8,11 @@ palace_add_library(core
 file(GLOB PALACE_CALIB_SOURCES CONFIGURE_DEPENDS calib/*.cpp)
 palace_add_library(calib
   SOURCES ${PALACE_CALIB_SOURCES}
-  PUBLIC_DEPS palace_core opencv_core opencv_imgproc
+  PUBLIC_DEPS palace::core opencv_core opencv_imgproc
   PRIVATE_DEPS Ceres::ceres opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
+
+file(GLOB PALACE_STEREO_SOURCES CONFIGURE_DEPENDS stereo/*.cpp)
+palace_add_library(stereo
+  SOURCES ${PALACE_STEREO_SOURCES}
+  PUBLIC_DEPS palace::core opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_calib3d Threads::Threads)

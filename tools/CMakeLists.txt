@@ -10,3 +10,5 @@ foreach(tool palace_render palace_trajectory)
     DEPS palace::sim opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
   target_compile_definitions(${tool} PRIVATE PALACE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endforeach()
+palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
+  DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)

@@ -9,3 +9,10 @@ add_executable(palace_bench_render render_bench.cpp)
 target_link_libraries(palace_bench_render PRIVATE palace::sim benchmark::benchmark)
 target_compile_definitions(palace_bench_render PRIVATE PALACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 palace_set_warnings(palace_bench_render)
+
+add_executable(palace_bench_stereo stereo_bench.cpp)
+target_link_libraries(palace_bench_stereo PRIVATE palace::stereo opencv_calib3d opencv_imgcodecs
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(palace_bench_stereo PRIVATE
+  PALACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+palace_set_warnings(palace_bench_stereo)

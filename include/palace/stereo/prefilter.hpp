@@ -1,0 +1,31 @@
+// Prefiltering (thesis §2.1.2, step two): removes the brightness differences between the two
+// cameras (exposure, vignetting) that block matching would otherwise mistake for structure.
+//
+//   LoG (default)  Laplacian of Gaussian, σ = sigma_px: a band-pass that keeps texture.
+//   bilateral      image − bilateral(image): subtracts an edge-preserving local mean, so depth
+//                  edges keep their contrast.
+// The output is 8-bit, 128 + the response clipped to ±cap (as OpenCV's prefilter cap), which is
+// what the matcher's SAD works on.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "palace/core/expected.hpp"
+
+namespace palace::stereo {
+
+enum class PrefilterKind { kLaplacianOfGaussian, kBilateral };
+
+struct PrefilterOptions {
+  PrefilterKind kind = PrefilterKind::kLaplacianOfGaussian;
+  double sigma_px = 1.0;        // LoG Gaussian σ; bilateral spatial σ is 4× this
+  double bilateral_range = 20;  // bilateral σ in grey levels
+  int cap = 31;                 // response clip, 1..127
+  double gain = 2.0;            // response scale before clipping
+};
+
+Status ValidatePrefilter(const PrefilterOptions& options);
+// grey: CV_8UC1. out: CV_8UC1 of the same size.
+Status Prefilter(const cv::Mat& grey, const PrefilterOptions& options, cv::Mat* out);
+
+}  // namespace palace::stereo

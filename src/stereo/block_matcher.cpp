@@ -1,0 +1,260 @@
+#include "palace/stereo/block_matcher.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <thread>
+
+namespace palace::stereo {
+namespace {
+
+// The disparity axis is stored reversed, k = D − 1 − d, so that for a left pixel x the right
+// pixels x − d are the contiguous run Rp[x + 1 + k] of the right row padded with D bytes on the
+// left: every inner loop below runs over contiguous k and vectorises. target_clones builds an
+// AVX2 and a baseline (SSE2) version of each kernel and picks one at load time.
+#define PALACE_VECTOR_KERNEL __attribute__((target_clones("avx2", "default")))
+
+// colsum[x·D + k] ± |L[x] − Rp[x + 1 + k]| for one image row.
+PALACE_VECTOR_KERNEL void AccumulateRow(std::uint16_t* __restrict colsum,
+                                        const std::uint8_t* __restrict left,
+                                        const std::uint8_t* __restrict right_padded, int width,
+                                        int D, bool add) {
+  for (int x = 0; x < width; ++x) {
+    std::uint16_t* __restrict c = colsum + static_cast<std::ptrdiff_t>(x) * D;
+    const std::uint8_t* __restrict r = right_padded + x + 1;
+    const int l = left[x];
+    if (add) {
+      for (int k = 0; k < D; ++k)
+        c[k] = static_cast<std::uint16_t>(c[k] + std::abs(l - r[k]));
+    } else {
+      for (int k = 0; k < D; ++k)
+        c[k] = static_cast<std::uint16_t>(c[k] - std::abs(l - r[k]));
+    }
+  }
+}
+
+// Window sums along the row: cost[x] = Σ colsum[x − r … x + r] for r ≤ x < width − r.
+PALACE_VECTOR_KERNEL void WindowSums(const std::uint16_t* __restrict colsum, int width, int D,
+                                     int r, std::uint16_t* __restrict cost) {
+  std::uint16_t* __restrict first = cost + static_cast<std::ptrdiff_t>(r) * D;
+  for (int k = 0; k < D; ++k)
+    first[k] = 0;
+  for (int x = 0; x <= 2 * r; ++x) {
+    const std::uint16_t* __restrict c = colsum + static_cast<std::ptrdiff_t>(x) * D;
+    for (int k = 0; k < D; ++k)
+      first[k] = static_cast<std::uint16_t>(first[k] + c[k]);
+  }
+  for (int x = r + 1; x < width - r; ++x) {
+    const std::uint16_t* __restrict prev = cost + static_cast<std::ptrdiff_t>(x - 1) * D;
+    const std::uint16_t* __restrict add = colsum + static_cast<std::ptrdiff_t>(x + r) * D;
+    const std::uint16_t* __restrict sub = colsum + static_cast<std::ptrdiff_t>(x - r - 1) * D;
+    std::uint16_t* __restrict out = cost + static_cast<std::ptrdiff_t>(x) * D;
+    for (int k = 0; k < D; ++k)
+      out[k] = static_cast<std::uint16_t>(prev[k] + add[k] - sub[k]);
+  }
+}
+
+// The right image's best match for every right pixel, as (cost << 8) | d, from the left costs.
+PALACE_VECTOR_KERNEL void RightBest(const std::uint16_t* __restrict cost, int width, int D, int r,
+                                    std::uint32_t* __restrict right_best) {
+  for (int x = 0; x < width; ++x)
+    right_best[x] = 0xffffffffu;
+  for (int x = r; x < width - r; ++x) {
+    const int k_min = std::max(0, D - 1 - (x - r));
+    const std::uint16_t* __restrict c = cost + static_cast<std::ptrdiff_t>(x) * D;
+    std::uint32_t* __restrict rb = right_best + (x - D + 1);
+    for (int k = k_min; k < D; ++k) {
+      const std::uint32_t packed =
+          (static_cast<std::uint32_t>(c[k]) << 8) | static_cast<std::uint32_t>(D - 1 - k);
+      rb[k] = std::min(rb[k], packed);
+    }
+  }
+}
+
+// Per pixel of the row: the best k (lowest cost; packed (cost << 8) | k so one vector min gives
+// both, lowest k on ties) and the best cost at least two disparities away from it, for the
+// uniqueness test.
+PALACE_VECTOR_KERNEL void WinnerTakeAll(const std::uint16_t* __restrict cost, int width, int D,
+                                        int r, std::int32_t* __restrict best_k,
+                                        std::uint32_t* __restrict best,
+                                        std::uint32_t* __restrict second) {
+  for (int x = r; x < width - r; ++x) {
+    const int k_min = std::max(0, D - 1 - (x - r));
+    const std::uint16_t* __restrict c = cost + static_cast<std::ptrdiff_t>(x) * D;
+    std::uint32_t packed_min = 0xffffffffu;
+    for (int k = k_min; k < D; ++k)
+      packed_min = std::min(
+          packed_min, (static_cast<std::uint32_t>(c[k]) << 8) | static_cast<std::uint32_t>(k));
+    const int bk = static_cast<int>(packed_min & 0xffu);
+    std::uint32_t runner_up = 0xffffffffu;
+    for (int k = k_min; k < D; ++k) {
+      const std::uint32_t v = (k >= bk - 1 && k <= bk + 1) ? 0xffffffffu : c[k];
+      runner_up = std::min(runner_up, v);
+    }
+    best_k[x] = bk;
+    best[x] = packed_min >> 8;
+    second[x] = runner_up;
+  }
+}
+
+}  // namespace
+
+Status ValidateBlockMatch(const BlockMatchOptions& o) {
+  auto fail = [](const std::string& m) {
+    return MakeError(ErrorCode::kInvalidArgument, "block matching: " + m);
+  };
+  if (o.max_disparity < 16 || o.max_disparity > 256 || o.max_disparity % 16 != 0)
+    return fail("max disparity must be a multiple of 16 in [16, 256], got " +
+                std::to_string(o.max_disparity));
+  if (o.window_px < 3 || o.window_px > 15 || o.window_px % 2 == 0)
+    return fail("window must be odd, 3..15 px, got " + std::to_string(o.window_px));
+  if (o.uniqueness_pct < 0 || o.uniqueness_pct > 100) return fail("uniqueness must be 0..100 %");
+  if (o.texture_threshold < 0 || o.texture_threshold > 127)
+    return fail("texture threshold must be 0..127");
+  if (o.speckle_window_px < 0 || !(o.speckle_range_px >= 0))
+    return fail("speckle window and range must be >= 0");
+  if (o.threads < 1 || o.threads > 64) return fail("threads must be 1..64");
+  return Status::Ok();
+}
+
+Expected<BlockMatcher> BlockMatcher::Create(const BlockMatchOptions& options) {
+  PALACE_RETURN_IF_ERROR(ValidateBlockMatch(options));
+  BlockMatcher m;
+  m.m_options = options;
+  return m;
+}
+
+void BlockMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin, int y_end,
+                               std::vector<unsigned short>* colsum_buffer,
+                               std::vector<unsigned>* right_best_buffer,
+                               std::vector<unsigned short>* cost_buffer, cv::Mat* disparity) const {
+  const int W = left.cols, D = m_options.max_disparity, r = m_options.window_px / 2;
+  std::uint16_t* colsum = colsum_buffer->data();
+  std::uint16_t* cost = cost_buffer->data();
+  std::uint32_t* right_best = right_best_buffer->data();
+  std::vector<std::uint8_t> padded(static_cast<std::size_t>(W + D + 1), 0);
+  std::vector<std::int32_t> best_k_row(static_cast<std::size_t>(W));
+  std::vector<std::uint32_t> best_row(static_cast<std::size_t>(W)), second_row(best_row);
+  auto accumulate = [&](int y, bool add) {
+    std::copy_n(right.ptr<std::uint8_t>(y), W, padded.data() + D);
+    AccumulateRow(colsum, left.ptr<std::uint8_t>(y), padded.data(), W, D, add);
+  };
+  std::fill(colsum_buffer->begin(), colsum_buffer->end(), 0);
+  for (int y = y_begin - r; y <= y_begin + r; ++y)
+    accumulate(y, true);
+  const float threshold_sum = static_cast<float>(m_options.texture_threshold) *
+                              static_cast<float>((2 * r + 1) * (2 * r + 1));
+  const std::uint32_t u = static_cast<std::uint32_t>(100 + m_options.uniqueness_pct);
+  constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+  for (int y = y_begin; y < y_end; ++y) {
+    if (y > y_begin) {
+      accumulate(y + r, true);
+      accumulate(y - r - 1, false);
+    }
+    WindowSums(colsum, W, D, r, cost);
+    if (m_options.lr_max_diff_px >= 0) RightBest(cost, W, D, r, right_best);
+    float* out = disparity->ptr<float>(y);
+    const float* texture = m_texture.ptr<float>(y);
+    for (int x = 0; x < W; ++x)
+      out[x] = kNan;
+    WinnerTakeAll(cost, W, D, r, best_k_row.data(), best_row.data(), second_row.data());
+    for (int x = r; x < W - r; ++x) {
+      if (texture[x] < threshold_sum) continue;
+      const int k_min = std::max(0, D - 1 - (x - r));
+      const std::uint16_t* c = cost + static_cast<std::ptrdiff_t>(x) * D;
+      const int best_k = best_k_row[static_cast<std::size_t>(x)];
+      const std::uint32_t best = best_row[static_cast<std::size_t>(x)];
+      const std::uint32_t second = second_row[static_cast<std::size_t>(x)];
+      if (second * 100u <= best * u) continue;  // not unique
+      const int d = D - 1 - best_k;
+      if (m_options.lr_max_diff_px >= 0) {
+        const int dr = static_cast<int>(right_best[x - d] & 0xffu);
+        if (std::abs(dr - d) > m_options.lr_max_diff_px) continue;
+      }
+      float sub = 0;
+      if (best_k > k_min && best_k < D - 1) {
+        // Equiangular fit: c(d − 1) is at k + 1, c(d + 1) at k − 1.
+        const float cm = c[best_k + 1], c0 = c[best_k], cp = c[best_k - 1];
+        const float denom = 2.0f * (std::max(cm, cp) - c0);
+        if (denom > 0) sub = (cm - cp) / denom;
+      }
+      out[x] = static_cast<float>(d) + sub;
+    }
+  }
+}
+
+Status BlockMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity) {
+  if (left.empty() || right.empty())
+    return MakeError(ErrorCode::kInvalidArgument, "block matching: an image is empty");
+  if (left.type() != CV_8UC1 || right.type() != CV_8UC1)
+    return MakeError(ErrorCode::kInvalidArgument, "block matching: images must be 8-bit grey");
+  if (left.size() != right.size())
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "block matching: left is " + std::to_string(left.cols) + "x" +
+                         std::to_string(left.rows) + ", right " + std::to_string(right.cols) + "x" +
+                         std::to_string(right.rows));
+  const int W = left.cols, H = left.rows, D = m_options.max_disparity;
+  const int r = m_options.window_px / 2;
+  if (W < 2 * r + 2 || H < 2 * r + 2)
+    return MakeError(ErrorCode::kInvalidArgument, "block matching: images smaller than the window");
+  disparity->create(H, W, CV_32FC1);
+  disparity->setTo(std::numeric_limits<float>::quiet_NaN());
+  // Texture: window sum of |response − 128|.
+  cv::Mat magnitude;
+  cv::absdiff(left, cv::Scalar(128), magnitude);
+  cv::boxFilter(magnitude, m_texture, CV_32F, cv::Size(2 * r + 1, 2 * r + 1), cv::Point(-1, -1),
+                false, cv::BORDER_REPLICATE);
+
+  const int bands = std::min(m_options.threads, std::max(1, (H - 2 * r) / 16));
+  const auto row_values = static_cast<std::size_t>(W) * static_cast<std::size_t>(D);
+  m_colsum.resize(static_cast<std::size_t>(bands));
+  m_cost.resize(static_cast<std::size_t>(bands));
+  m_right_best.resize(static_cast<std::size_t>(bands));
+  for (int b = 0; b < bands; ++b) {
+    m_colsum[static_cast<std::size_t>(b)].resize(row_values);
+    m_cost[static_cast<std::size_t>(b)].resize(row_values);
+    m_right_best[static_cast<std::size_t>(b)].resize(static_cast<std::size_t>(W + D));
+  }
+  auto band = [&](int b) {
+    const int rows = H - 2 * r;
+    const int y0 = r + rows * b / bands, y1 = r + rows * (b + 1) / bands;
+    const auto i = static_cast<std::size_t>(b);
+    ComputeBand(left, right, y0, y1, &m_colsum[i], &m_right_best[i], &m_cost[i], disparity);
+  };
+  if (bands == 1) {
+    band(0);
+  } else {
+    std::vector<std::thread> workers;
+    for (int b = 1; b < bands; ++b)
+      workers.emplace_back(band, b);
+    band(0);
+    for (auto& t : workers)
+      t.join();
+  }
+
+  if (m_options.speckle_window_px > 0) {
+    // OpenCV's speckle filter on fixed-point disparity (× 16), invalid = −16.
+    m_fixed.create(H, W, CV_16SC1);
+    for (int y = 0; y < H; ++y) {
+      const float* d = disparity->ptr<float>(y);
+      short* f = m_fixed.ptr<short>(y);
+      for (int x = 0; x < W; ++x)
+        f[x] = std::isnan(d[x]) ? short{-16} : static_cast<short>(std::lround(16.0f * d[x]));
+    }
+    cv::filterSpeckles(m_fixed, -16, m_options.speckle_window_px,
+                       std::round(16.0 * m_options.speckle_range_px));
+    for (int y = 0; y < H; ++y) {
+      float* d = disparity->ptr<float>(y);
+      const short* f = m_fixed.ptr<short>(y);
+      for (int x = 0; x < W; ++x)
+        if (f[x] == -16) d[x] = std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace palace::stereo

@@ -1,0 +1,44 @@
+#include "palace/stereo/disparity_pipeline.hpp"
+
+#include <chrono>
+
+namespace palace::stereo {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Expected<RectifiedDisparity> RectifiedDisparity::Create(const DisparityOptions& options) {
+  PALACE_RETURN_IF_ERROR(ValidatePrefilter(options.prefilter));
+  auto matcher = BlockMatcher::Create(options.match);
+  if (!matcher) return matcher.error();
+  RectifiedDisparity d(std::move(*matcher));
+  d.m_options = options;
+  return d;
+}
+
+Status RectifiedDisparity::Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity,
+                                   StageTimes* times) {
+  if (left.empty() || right.empty())
+    return MakeError(ErrorCode::kInvalidArgument, "stereo: an image is empty");
+  if (left.size() != right.size() || left.type() != right.type())
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "stereo: the left and right images differ in size or type");
+  const auto t0 = std::chrono::steady_clock::now();
+  PALACE_RETURN_IF_ERROR(Prefilter(left, m_options.prefilter, &m_left));
+  PALACE_RETURN_IF_ERROR(Prefilter(right, m_options.prefilter, &m_right));
+  const double prefilter_ms = MsSince(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_left, m_right, disparity));
+  if (times) {
+    times->prefilter_ms = prefilter_ms;
+    times->disparity_ms = MsSince(t1);
+    times->total_ms = MsSince(t0);
+  }
+  return Status::Ok();
+}
+
+}  // namespace palace::stereo

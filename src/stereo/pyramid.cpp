@@ -1,0 +1,36 @@
+#include "palace/stereo/pyramid.hpp"
+
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+namespace palace::stereo {
+
+Expected<cv::Mat> PyramidReduce(const cv::Mat& image, int level) {
+  if (image.empty()) return MakeError(ErrorCode::kInvalidArgument, "pyramid: the image is empty");
+  if (level < 0 || level > kMaxPyramidLevel)
+    return MakeError(ErrorCode::kInvalidArgument, "pyramid: level must be 0.." +
+                                                      std::to_string(kMaxPyramidLevel) + ", got " +
+                                                      std::to_string(level));
+  cv::Mat out = image;
+  for (int i = 0; i < level; ++i) {
+    cv::Mat next;
+    cv::pyrDown(out, next);
+    out = next;
+  }
+  return out;
+}
+
+camera::CahvorModel ModelAtLevel(const camera::CahvorModel& model, int level) {
+  camera::CahvorModel m = model;
+  for (int i = 0; i < level; ++i) {
+    const auto& c = m.cahv();
+    camera::ImageSize size = c.size();
+    if (size.known()) size = {(size.width_px + 1) / 2, (size.height_px + 1) / 2};
+    const camera::CahvModel half(c.C(), c.A(), 0.5 * (c.H() - 0.5 * c.A()),
+                                 0.5 * (c.V() - 0.5 * c.A()), size);
+    m = camera::CahvorModel(half, m.O(), m.R());
+  }
+  return m;
+}
+
+}  // namespace palace::stereo

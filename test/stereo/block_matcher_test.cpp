@@ -1,0 +1,90 @@
+#include "palace/stereo/block_matcher.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "palace/stereo/prefilter.hpp"
+
+namespace palace::stereo {
+namespace {
+
+// A textured right image and the left image it would see shifted by `disparity` pixels
+// (left x ↔ right x − d), with a flat (untextured) square in the middle.
+void ShiftedPair(double disparity, cv::Mat* left, cv::Mat* right) {
+  cv::Mat noise(240, 320, CV_8UC1);
+  cv::theRNG().state = 42;
+  cv::randu(noise, 0, 255);
+  cv::GaussianBlur(noise, *right, cv::Size(), 1.2);
+  cv::Mat map_x(240, 320, CV_32FC1), map_y(240, 320, CV_32FC1);
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) {
+      map_x.at<float>(y, x) = static_cast<float>(x - disparity);
+      map_y.at<float>(y, x) = static_cast<float>(y);
+    }
+  cv::remap(*right, *left, map_x, map_y, cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  (*left)(cv::Rect(200, 100, 40, 40)).setTo(120);
+  (*right)(cv::Rect(200 - static_cast<int>(disparity), 100, 40, 40)).setTo(120);
+}
+
+TEST(BlockMatcher, FindsASubPixelShiftAndLeavesFlatAreasAsHoles) {
+  cv::Mat left, right;
+  ShiftedPair(12.3, &left, &right);
+  cv::Mat fl, fr;
+  ASSERT_TRUE(Prefilter(left, PrefilterOptions{}, &fl));
+  ASSERT_TRUE(Prefilter(right, PrefilterOptions{}, &fr));
+  for (int threads : {1, 2}) {
+    BlockMatchOptions o;
+    o.max_disparity = 32;
+    o.threads = threads;
+    auto matcher = BlockMatcher::Create(o);
+    ASSERT_TRUE(matcher);
+    cv::Mat disparity;
+    ASSERT_TRUE(matcher->Compute(fl, fr, &disparity));
+    double sum = 0, worst = 0;
+    int valid = 0, interior = 0, flat_valid = 0;
+    for (int y = 10; y < 230; ++y) {
+      for (int x = 50; x < 310; ++x) {
+        const bool flat = x >= 206 && x < 234 && y >= 106 && y < 134;
+        const double d = static_cast<double>(disparity.at<float>(y, x));
+        if (flat) {
+          flat_valid += std::isnan(d) ? 0 : 1;
+          continue;
+        }
+        if (x >= 190 && x < 250 && y >= 90 && y < 150) continue;  // the flat square's edges
+        ++interior;
+        if (std::isnan(d)) continue;
+        ++valid;
+        sum += d - 12.3;
+        worst = std::max(worst, std::abs(d - 12.3));
+      }
+    }
+    EXPECT_GT(valid, 0.95 * interior) << threads;
+    EXPECT_LT(std::abs(sum / valid), 0.05) << threads;  // no bias
+    EXPECT_LT(worst, 0.5) << threads;
+    EXPECT_EQ(flat_valid, 0) << threads;  // untextured: holes, never guesses
+  }
+}
+
+TEST(BlockMatcher, RefusesBadOptionsAndInputs) {
+  BlockMatchOptions o;
+  o.max_disparity = 100;
+  auto a = BlockMatcher::Create(o);
+  ASSERT_FALSE(a);
+  EXPECT_NE(a.error().message.find("multiple of 16"), std::string::npos);
+  o = BlockMatchOptions{};
+  o.window_px = 8;
+  EXPECT_FALSE(BlockMatcher::Create(o));
+  auto m = BlockMatcher::Create(BlockMatchOptions{});
+  ASSERT_TRUE(m);
+  cv::Mat d;
+  EXPECT_FALSE(m->Compute(cv::Mat(), cv::Mat(), &d));
+  auto size = m->Compute(cv::Mat(100, 100, CV_8UC1), cv::Mat(100, 90, CV_8UC1), &d);
+  ASSERT_FALSE(size);
+  EXPECT_NE(size.error().message.find("100x100"), std::string::npos);
+  EXPECT_FALSE(m->Compute(cv::Mat(100, 100, CV_32FC1), cv::Mat(100, 100, CV_32FC1), &d));
+}
+
+}  // namespace
+}  // namespace palace::stereo

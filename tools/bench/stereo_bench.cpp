@@ -1,0 +1,257 @@
+// palace_bench_stereo: stereo accuracy on the Middlebury pairs of ../shared/data/stereo and
+// speed at 640×480, palace against OpenCV StereoBM and StereoSGBM in one run (issue 4).
+//
+// Accuracy, per pair and averaged: density (estimated / ground-truth pixels), bad-1 and bad-2
+// among the pixels each method estimated, and bad-2 over all ground-truth pixels with holes
+// counted as errors. Disparity range per pair: the ground truth's maximum rounded up to 16.
+// Speed: the same 640×480 pair (Motorcycle, cropped), 96 disparities, one thread, median of
+// repeated runs; ratios to StereoBM.
+//
+//   palace_bench_stereo [--data DIR] [--json FILE] [--repeats N]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "palace/core/pfm.hpp"
+#include "palace/stereo/disparity_pipeline.hpp"
+
+namespace {
+
+using json = nlohmann::json;
+
+struct Pair {
+  std::string name, left, right, truth;
+  double scale;      // 8-bit truth: d = value / scale; 0 for the float PFM
+  std::string mask;  // optional: 255 = evaluate
+};
+
+const std::vector<Pair> kPairs = {
+    {"tsukuba", "tsukuba/tsukuba_l.png", "tsukuba/tsukuba_r.png", "tsukuba/groundtruth.png", 16,
+     "tsukuba/nonocc.png"},
+    {"cones", "cones/im2.png", "cones/im6.png", "cones/disp2.png", 4, ""},
+    {"teddy", "teddy/im2.png", "teddy/im6.png", "teddy/disp2.pgm", 4, ""},
+    {"Cloth3", "Cloth3/view1.png", "Cloth3/view5.png", "Cloth3/disp1.png", 2, ""},
+    {"Motorcycle", "Motorcycle/motorcycle_left.png", "Motorcycle/motorcycle_right.png",
+     "Motorcycle/disp0GT_derived.pfm", 0, ""},
+};
+
+// Ground truth as CV_32F with NaN where unknown (or masked out).
+cv::Mat LoadTruth(const std::string& dir, const Pair& p) {
+  cv::Mat truth;
+  if (p.scale == 0) {
+    auto pfm = palace::ReadPfm(dir + "/" + p.truth);
+    if (!pfm) return {};
+    truth = cv::Mat(pfm->height, pfm->width, CV_32FC1, pfm->data.data()).clone();
+    truth.setTo(std::numeric_limits<float>::quiet_NaN(),
+                truth == std::numeric_limits<float>::infinity());
+  } else {
+    cv::Mat raw = cv::imread(dir + "/" + p.truth, cv::IMREAD_GRAYSCALE);
+    if (raw.empty()) return {};
+    raw.convertTo(truth, CV_32F, 1.0 / p.scale);
+    truth.setTo(std::numeric_limits<float>::quiet_NaN(), raw == 0);
+  }
+  if (!p.mask.empty()) {
+    cv::Mat mask = cv::imread(dir + "/" + p.mask, cv::IMREAD_GRAYSCALE);
+    truth.setTo(std::numeric_limits<float>::quiet_NaN(), mask != 255);
+  }
+  return truth;
+}
+
+struct Scores {
+  double density = 0, bad1 = 0, bad2 = 0, bad2_all = 0;
+};
+
+Scores Score(const cv::Mat& disparity, const cv::Mat& truth) {
+  double known = 0, estimated = 0, bad1 = 0, bad2 = 0;
+  for (int y = 0; y < truth.rows; ++y) {
+    for (int x = 0; x < truth.cols; ++x) {
+      const float t = truth.at<float>(y, x);
+      if (std::isnan(t)) continue;
+      ++known;
+      const float d = disparity.at<float>(y, x);
+      if (std::isnan(d)) continue;
+      ++estimated;
+      const float e = std::abs(d - t);
+      bad1 += e > 1.0f ? 1 : 0;
+      bad2 += e > 2.0f ? 1 : 0;
+    }
+  }
+  Scores s;
+  s.density = known > 0 ? estimated / known : 0;
+  s.bad1 = estimated > 0 ? bad1 / estimated : 0;
+  s.bad2 = estimated > 0 ? bad2 / estimated : 0;
+  s.bad2_all = known > 0 ? (bad2 + known - estimated) / known : 0;
+  return s;
+}
+
+// OpenCV's fixed-point disparity (× 16, invalid < 0) as float with NaN.
+cv::Mat FromOpenCv(const cv::Mat& fixed) {
+  cv::Mat out;
+  fixed.convertTo(out, CV_32F, 1.0 / 16);
+  out.setTo(std::numeric_limits<float>::quiet_NaN(), fixed < 0);
+  return out;
+}
+
+using Method = std::function<cv::Mat(const cv::Mat&, const cv::Mat&, int)>;
+
+cv::Mat RunBm(const cv::Mat& l, const cv::Mat& r, int D) {
+  auto bm = cv::StereoBM::create(D, 9);
+  bm->setUniquenessRatio(10);
+  bm->setSpeckleWindowSize(100);
+  bm->setSpeckleRange(2);
+  cv::Mat d;
+  bm->compute(l, r, d);
+  return FromOpenCv(d);
+}
+
+cv::Mat RunSgbm(const cv::Mat& l, const cv::Mat& r, int D) {
+  auto sgbm =
+      cv::StereoSGBM::create(0, D, 5, 200, 800, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+  cv::Mat d;
+  sgbm->compute(l, r, d);
+  return FromOpenCv(d);
+}
+
+cv::Mat RunPalace(const cv::Mat& l, const cv::Mat& r, int D) {
+  palace::stereo::DisparityOptions o;
+  o.match.max_disparity = D;
+  auto pipeline = palace::stereo::RectifiedDisparity::Create(o);
+  cv::Mat d;
+  if (!pipeline || !(*pipeline).Compute(l, r, &d))
+    return cv::Mat(l.size(), CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  return d;
+}
+
+double MedianMs(const std::function<void()>& f, int repeats) {
+  std::vector<double> ms;
+  f();  // warm-up: buffers, caches
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string data = PALACE_SHARED_DATA_DIR "/stereo", json_path;
+  int repeats = 15;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << "usage: palace_bench_stereo [--data DIR] [--json FILE] [--repeats N]\n";
+      return 0;
+    }
+    if (i + 1 >= argc) {
+      std::cerr << "palace_bench_stereo: " << a << " needs a value\n";
+      return 2;
+    }
+    if (a == "--data")
+      data = argv[++i];
+    else if (a == "--json")
+      json_path = argv[++i];
+    else if (a == "--repeats")
+      repeats = std::max(1, std::atoi(argv[++i]));
+    else {
+      std::cerr << "palace_bench_stereo: unknown option " << a << "\n";
+      return 2;
+    }
+  }
+  cv::setNumThreads(1);
+  const std::vector<std::pair<std::string, Method>> methods = {
+      {"palace", RunPalace}, {"StereoBM", RunBm}, {"StereoSGBM", RunSgbm}};
+  json report;
+  std::map<std::string, Scores> mean;
+  std::printf("%-11s %-11s %8s %8s %8s %12s\n", "pair", "method", "density", "bad-1", "bad-2",
+              "bad-2 (all)");
+  int pairs = 0;
+  for (const Pair& p : kPairs) {
+    cv::Mat l = cv::imread(data + "/" + p.left, cv::IMREAD_GRAYSCALE);
+    cv::Mat r = cv::imread(data + "/" + p.right, cv::IMREAD_GRAYSCALE);
+    cv::Mat truth = LoadTruth(data, p);
+    if (l.empty() || r.empty() || truth.empty()) {
+      std::cerr << "palace_bench_stereo: cannot read " << p.name << " under " << data << "\n";
+      return 1;
+    }
+    double max_d = 0;
+    cv::patchNaNs(truth.clone(), 0);
+    for (int y = 0; y < truth.rows; ++y)
+      for (int x = 0; x < truth.cols; ++x)
+        if (!std::isnan(truth.at<float>(y, x)))
+          max_d = std::max(max_d, double(truth.at<float>(y, x)));
+    const int D = std::max(16, static_cast<int>(std::ceil((max_d + 1) / 16.0)) * 16);
+    ++pairs;
+    for (const auto& [name, run] : methods) {
+      const Scores s = Score(run(l, r, D), truth);
+      std::printf("%-11s %-11s %7.1f%% %7.2f%% %7.2f%% %11.2f%%\n", p.name.c_str(), name.c_str(),
+                  100 * s.density, 100 * s.bad1, 100 * s.bad2, 100 * s.bad2_all);
+      report["pairs"][p.name][name] = {{"density", s.density},
+                                       {"bad1", s.bad1},
+                                       {"bad2", s.bad2},
+                                       {"bad2_all", s.bad2_all},
+                                       {"num_disparities", D}};
+      Scores& m = mean[name];
+      m.density += s.density;
+      m.bad1 += s.bad1;
+      m.bad2 += s.bad2;
+      m.bad2_all += s.bad2_all;
+    }
+  }
+  std::printf("\n%-23s %8s %8s %8s %12s\n", "mean over the set", "density", "bad-1", "bad-2",
+              "bad-2 (all)");
+  for (const auto& [name, run] : methods) {
+    Scores m = mean[name];
+    const double n = pairs;
+    std::printf("%-23s %7.1f%% %7.2f%% %7.2f%% %11.2f%%\n", name.c_str(), 100 * m.density / n,
+                100 * m.bad1 / n, 100 * m.bad2 / n, 100 * m.bad2_all / n);
+    report["mean"][name] = {{"density", m.density / n},
+                            {"bad1", m.bad1 / n},
+                            {"bad2", m.bad2 / n},
+                            {"bad2_all", m.bad2_all / n}};
+  }
+
+  // Speed: 640×480 from Motorcycle, 96 disparities, one thread.
+  cv::Mat l = cv::imread(data + "/Motorcycle/motorcycle_left.png", cv::IMREAD_GRAYSCALE);
+  cv::Mat r = cv::imread(data + "/Motorcycle/motorcycle_right.png", cv::IMREAD_GRAYSCALE);
+  const cv::Rect crop(50, 10, 640, 480);
+  l = l(crop).clone();
+  r = r(crop).clone();
+  palace::stereo::DisparityOptions o;
+  o.match.max_disparity = 96;
+  auto pipeline = palace::stereo::RectifiedDisparity::Create(o);
+  cv::Mat out;
+  palace::stereo::StageTimes stages;
+  const double palace_ms = MedianMs([&] { (void)pipeline->Compute(l, r, &out, &stages); }, repeats);
+  auto bm = cv::StereoBM::create(96, 9);
+  bm->setUniquenessRatio(10);
+  bm->setSpeckleWindowSize(100);
+  bm->setSpeckleRange(2);
+  const double bm_ms = MedianMs([&] { bm->compute(l, r, out); }, repeats);
+  auto sgbm =
+      cv::StereoSGBM::create(0, 96, 5, 200, 800, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+  const double sgbm_ms = MedianMs([&] { sgbm->compute(l, r, out); }, repeats);
+  std::printf("\nspeed, 640x480, 96 disparities, one thread (median of %d)\n", repeats);
+  std::printf("%-11s %9.2f ms  %5.2fx StereoBM   (last run: prefilter %.2f ms, matching %.2f ms)\n",
+              "palace", palace_ms, palace_ms / bm_ms, stages.prefilter_ms, stages.disparity_ms);
+  std::printf("%-11s %9.2f ms  %5.2fx\n", "StereoBM", bm_ms, 1.0);
+  std::printf("%-11s %9.2f ms  %5.2fx StereoBM\n", "StereoSGBM", sgbm_ms, sgbm_ms / bm_ms);
+  report["speed_ms"] = {{"palace", palace_ms}, {"StereoBM", bm_ms}, {"StereoSGBM", sgbm_ms}};
+  if (!json_path.empty()) std::ofstream(json_path) << report.dump(2) << "\n";
+  return 0;
+}

@@ -1,0 +1,209 @@
+// palace_stereo: stereo ranging on one image pair (thesis §2.1.2). See kUsage.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "cli_args.hpp"
+#include "palace/camera/model_io.hpp"
+#include "palace/core/pfm.hpp"
+#include "palace/stereo/disparity_pipeline.hpp"
+#include "palace/stereo/stereo_pipeline.hpp"
+
+namespace {
+
+using namespace palace;
+using namespace palace::stereo;
+using json = nlohmann::json;
+
+constexpr const char* kUsage = R"(usage: palace_stereo --left L.png --right R.png
+                     (--left-model L.cahvor --right-model R.cahvor | --rectified) -o DIR
+
+Stereo ranging: pyramid reduction, prefilter, CAHVOR rectification, block-matching disparity
+and range map.
+
+  --left-model F --right-model F   CAHVOR/CAHV models of the pair (rig frame)
+  --rectified           the pair is already rectified (rows aligned, as Middlebury pairs):
+                        no models, disparity only
+  --max-disparity N     searched disparities 0..N-1, multiple of 16 (default 96)
+  --window N            odd block size, 3..15 (default 9)
+  --pyramid-level L     0, 1 or 2: halve the images L times first (default 0)
+  --prefilter log|bilateral   (default log)
+  --uniqueness PCT      (default 10)    --texture T   (default 4)
+  --lr-max-diff PX      left-right check tolerance, -1 off (default 1)
+  --threads N           row bands in parallel (default 1)
+  -o, --output DIR      output folder (created)
+  -h, --help
+
+writes: disparity.pfm (float32, rectified-left pixels, NaN where invalid), disparity.png
+(colour, black = hole), and with models range.pfm (metres along each rectified-left pixel's
+ray, NaN where invalid), range.ply (points in the rig frame, metres), left_rect.cahvor (the
+rectified left model range.pfm pairs with; what palace_slad reads) and right_rect.cahvor;
+stats.json (density, ms per stage, total_ms = images in memory to disparity and range).
+Exit status: 0 success, 1 bad input or failure, 2 bad command line.
+)";
+
+int Fail(const std::string& message, int code = 1) {
+  std::cerr << "palace_stereo: " << message << "\n";
+  return code;
+}
+
+cv::Mat ColourDisparity(const cv::Mat& disparity, int max_disparity) {
+  cv::Mat scaled;
+  disparity.convertTo(scaled, CV_8U, 255.0 / max_disparity);
+  cv::Mat colour;
+  cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(0, 0, 0), disparity != disparity);  // NaN ≠ NaN: holes black
+  return colour;
+}
+
+Status WriteFloat(const std::filesystem::path& path, const cv::Mat& m) {
+  cv::Mat c = m.isContinuous() ? m : m.clone();
+  return WritePfm(path.string(), c.ptr<float>(), c.cols, c.rows, c.channels());
+}
+
+int Run(int argc, char** argv) {
+  auto parsed = tools::CliArgs::Parse(
+      argc, argv,
+      {"left", "right", "left-model", "right-model", "max-disparity", "window", "pyramid-level",
+       "prefilter", "uniqueness", "texture", "lr-max-diff", "threads", "output"},
+      {"help", "rectified"});
+  if (!parsed) return Fail(parsed.error().message, 2);
+  const tools::CliArgs& args = *parsed;
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!args.positional().empty())
+    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
+  if (!args.Has("left") || !args.Has("right")) return Fail("--left and --right are required", 2);
+  if (!args.Has("output")) return Fail("an output folder is required (-o DIR)", 2);
+  const bool rectified = args.Has("rectified");
+  if (rectified == (args.Has("left-model") || args.Has("right-model")))
+    return Fail("give --left-model and --right-model, or --rectified", 2);
+  if (!rectified && !(args.Has("left-model") && args.Has("right-model")))
+    return Fail("--left-model and --right-model go together", 2);
+
+  StereoOptions options;
+  auto max_d = args.Number("max-disparity", 96, 16, 256);
+  auto window = args.Number("window", 9, 3, 15);
+  auto level = args.Number("pyramid-level", 0, 0, 2);
+  auto uniq = args.Number("uniqueness", 10, 0, 100);
+  auto texture = args.Number("texture", 4, 0, 127);
+  auto lr = args.Number("lr-max-diff", 1, -1, 64);
+  auto threads = args.Number("threads", 1, 1, 64);
+  for (const auto* e : {&max_d, &window, &level, &uniq, &texture, &lr, &threads})
+    if (!*e) return Fail(e->error().message, 2);
+  options.match.max_disparity = static_cast<int>(*max_d);
+  options.match.window_px = static_cast<int>(*window);
+  options.match.uniqueness_pct = static_cast<int>(*uniq);
+  options.match.texture_threshold = static_cast<int>(*texture);
+  options.match.lr_max_diff_px = static_cast<int>(*lr);
+  options.match.threads = static_cast<int>(*threads);
+  options.pyramid_level = static_cast<int>(*level);
+  const std::string prefilter = args.Get("prefilter", "log");
+  if (prefilter == "bilateral") {
+    options.prefilter.kind = PrefilterKind::kBilateral;
+  } else if (prefilter != "log") {
+    return Fail("--prefilter must be log or bilateral, got '" + prefilter + "'", 2);
+  }
+  if (Status st = ValidateBlockMatch(options.match); !st) return Fail(st.error().message, 2);
+
+  cv::Mat left = cv::imread(args.Get("left"), cv::IMREAD_UNCHANGED);
+  cv::Mat right = cv::imread(args.Get("right"), cv::IMREAD_UNCHANGED);
+  for (auto [image, name] : {std::pair{&left, "left"}, std::pair{&right, "right"}}) {
+    const std::string path = args.Get(name);
+    if (image->empty()) return Fail(path + ": cannot read the image (missing or not an image)");
+    if (image->depth() != CV_8U) return Fail(path + ": must be an 8-bit image");
+    if (image->channels() == 3) cv::cvtColor(*image, *image, cv::COLOR_BGR2GRAY);
+    if (image->channels() != 1) return Fail(path + ": must be grey or colour");
+  }
+  if (left.size() != right.size())
+    return Fail("the images differ in size: " + args.Get("left") + " is " +
+                std::to_string(left.cols) + "x" + std::to_string(left.rows) + ", " +
+                args.Get("right") + " " + std::to_string(right.cols) + "x" +
+                std::to_string(right.rows));
+
+  const std::filesystem::path out = args.Get("output");
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) return Fail(out.string() + ": cannot create (" + ec.message() + ")");
+
+  json stats;
+  cv::Mat disparity;
+  if (rectified) {
+    DisparityOptions d{options.prefilter, options.match};
+    auto matcher = RectifiedDisparity::Create(d);
+    if (!matcher) return Fail(matcher.error().message, 2);
+    StageTimes times;
+    if (Status st = matcher->Compute(left, right, &disparity, &times); !st)
+      return Fail(st.error().message);
+    stats["timing_ms"] = {{"prefilter", times.prefilter_ms}, {"disparity", times.disparity_ms}};
+    stats["total_ms"] = times.total_ms;
+  } else {
+    auto lm = camera::ReadCahvorModel(args.Get("left-model"));
+    if (!lm) return Fail(lm.error().message);
+    auto rm = camera::ReadCahvorModel(args.Get("right-model"));
+    if (!rm) return Fail(rm.error().message);
+    auto pipeline = StereoPipeline::Create(*lm, *rm, options);
+    if (!pipeline) return Fail(pipeline.error().message);
+    StereoResult result;
+    if (Status st = pipeline->Compute(left, right, &result); !st) return Fail(st.error().message);
+    disparity = result.disparity;
+    const auto& t = result.times;
+    stats["timing_ms"] = {{"pyramid", t.pyramid_ms},
+                          {"prefilter", t.prefilter_ms},
+                          {"rectify", t.rectify_ms},
+                          {"disparity", t.disparity_ms},
+                          {"range", t.range_ms}};
+    stats["total_ms"] = t.total_ms;
+    const RectifiedPair& rp = pipeline->rectified();
+    stats["focal_px"] = rp.focal_px;
+    stats["baseline_m"] = rp.baseline_m;
+    for (auto [model, name] :
+         {std::pair{&rp.left, "left_rect.cahvor"}, std::pair{&rp.right, "right_rect.cahvor"}}) {
+      if (Status st = camera::WriteCameraModel(camera::CahvorModel(*model), (out / name).string());
+          !st)
+        return Fail(st.error().message);
+    }
+    if (Status st = WriteFloat(out / "range.pfm", result.range.range_m); !st)
+      return Fail(st.error().message);
+    cv::Mat left_rect_grey;
+    cv::Mat reduced = left;
+    for (int i = 0; i < options.pyramid_level; ++i)
+      cv::pyrDown(reduced, reduced);
+    Remap(reduced, rp.left_map_x, rp.left_map_y, &left_rect_grey);
+    if (Status st = WritePly((out / "range.ply").string(), result.range.point_m, left_rect_grey);
+        !st)
+      return Fail(st.error().message);
+  }
+  std::size_t valid = 0;
+  for (int y = 0; y < disparity.rows; ++y)
+    for (int x = 0; x < disparity.cols; ++x)
+      valid += std::isnan(disparity.at<float>(y, x)) ? 0 : 1;
+  stats["density"] = static_cast<double>(valid) / static_cast<double>(disparity.total());
+  stats["width"] = disparity.cols;
+  stats["height"] = disparity.rows;
+  stats["max_disparity"] = options.match.max_disparity;
+  stats["pyramid_level"] = options.pyramid_level;
+  stats["threads"] = options.match.threads;
+  if (Status st = WriteFloat(out / "disparity.pfm", disparity); !st)
+    return Fail(st.error().message);
+  if (!cv::imwrite((out / "disparity.png").string(),
+                   ColourDisparity(disparity, options.match.max_disparity)))
+    return Fail((out / "disparity.png").string() + ": cannot write");
+  std::ofstream(out / "stats.json") << stats.dump(2) << "\n";
+  std::cout << stats.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return Run(argc, argv);
+}

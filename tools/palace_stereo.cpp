@@ -44,7 +44,9 @@ writes: disparity.pfm (float32, rectified-left pixels, NaN where invalid), dispa
 (colour, black = hole), and with models range.pfm (metres along each rectified-left pixel's
 ray, NaN where invalid), range.ply (points in the rig frame, metres), left_rect.cahvor (the
 rectified left model range.pfm pairs with; what palace_slad reads) and right_rect.cahvor;
-stats.json (density, ms per stage, total_ms = images in memory to disparity and range).
+stats.json (density, ms per stage, total_ms = images in memory to disparity and range, in
+the steady state: the pair is processed twice and the second call timed; first_call_ms is
+the first, which also allocates).
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
@@ -140,7 +142,11 @@ int Run(int argc, char** argv) {
     DisparityOptions d{options.prefilter, options.match};
     auto matcher = RectifiedDisparity::Create(d);
     if (!matcher) return Fail(matcher.error().message, 2);
+    // Twice: the second call is the steady state a flight loop sees (buffers exist).
     StageTimes times;
+    if (Status st = matcher->Compute(left, right, &disparity, &times); !st)
+      return Fail(st.error().message);
+    stats["first_call_ms"] = times.total_ms;
     if (Status st = matcher->Compute(left, right, &disparity, &times); !st)
       return Fail(st.error().message);
     stats["timing_ms"] = {{"prefilter", times.prefilter_ms}, {"disparity", times.disparity_ms}};
@@ -152,7 +158,10 @@ int Run(int argc, char** argv) {
     if (!rm) return Fail(rm.error().message);
     auto pipeline = StereoPipeline::Create(*lm, *rm, options);
     if (!pipeline) return Fail(pipeline.error().message);
+    // Twice: the second call is the steady state a flight loop sees (buffers exist).
     StereoResult result;
+    if (Status st = pipeline->Compute(left, right, &result); !st) return Fail(st.error().message);
+    stats["first_call_ms"] = result.times.total_ms;
     if (Status st = pipeline->Compute(left, right, &result); !st) return Fail(st.error().message);
     disparity = result.disparity;
     const auto& t = result.times;

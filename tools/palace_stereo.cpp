@@ -31,10 +31,13 @@ and range map.
   --rectified           the pair is already rectified (rows aligned, as Middlebury pairs):
                         no models, disparity only
   --max-disparity N     searched disparities 0..N-1, multiple of 16 (default 96)
-  --window N            odd block size, 3..15 (default 9)
+  --mode sgm|block      semi-global matching (default) or plain block matching
+  --cost census|sad     census of the raw images (default) or SAD of the prefiltered ones
+  --window N            odd block size, 3..15 (default 5)
+  --p1 N --p2 N         semi-global penalties (default: by cost, 2n^2 and 16n^2 for census)
   --pyramid-level L     0, 1 or 2: halve the images L times first (default 0)
   --prefilter log|bilateral   (default log)
-  --uniqueness PCT      (default 10)    --texture T   (default 4)
+  --uniqueness PCT      (default 10)    --texture T   (default 2)
   --lr-max-diff PX      left-right check tolerance, -1 off (default 1)
   --threads N           row bands in parallel (default 1)
   -o, --output DIR      output folder (created)
@@ -70,11 +73,12 @@ Status WriteFloat(const std::filesystem::path& path, const cv::Mat& m) {
 }
 
 int Run(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(
-      argc, argv,
-      {"left", "right", "left-model", "right-model", "max-disparity", "window", "pyramid-level",
-       "prefilter", "uniqueness", "texture", "lr-max-diff", "threads", "output"},
-      {"help", "rectified"});
+  auto parsed =
+      tools::CliArgs::Parse(argc, argv,
+                            {"left", "right", "left-model", "right-model", "max-disparity", "mode",
+                             "cost", "window", "p1", "p2", "pyramid-level", "prefilter",
+                             "uniqueness", "texture", "lr-max-diff", "threads", "output"},
+                            {"help", "rectified"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
   if (args.Has("help")) {
@@ -93,13 +97,15 @@ int Run(int argc, char** argv) {
 
   StereoOptions options;
   auto max_d = args.Number("max-disparity", 96, 16, 256);
-  auto window = args.Number("window", 9, 3, 15);
+  auto window = args.Number("window", 5, 3, 15);
+  auto p1 = args.Number("p1", 0, 0, 4000);
+  auto p2 = args.Number("p2", 0, 0, 4000);
   auto level = args.Number("pyramid-level", 0, 0, 2);
   auto uniq = args.Number("uniqueness", 10, 0, 100);
-  auto texture = args.Number("texture", 4, 0, 127);
+  auto texture = args.Number("texture", 2, 0, 127);
   auto lr = args.Number("lr-max-diff", 1, -1, 64);
   auto threads = args.Number("threads", 1, 1, 64);
-  for (const auto* e : {&max_d, &window, &level, &uniq, &texture, &lr, &threads})
+  for (const auto* e : {&max_d, &window, &p1, &p2, &level, &uniq, &texture, &lr, &threads})
     if (!*e) return Fail(e->error().message, 2);
   options.match.max_disparity = static_cast<int>(*max_d);
   options.match.window_px = static_cast<int>(*window);
@@ -107,6 +113,15 @@ int Run(int argc, char** argv) {
   options.match.texture_threshold = static_cast<int>(*texture);
   options.match.lr_max_diff_px = static_cast<int>(*lr);
   options.match.threads = static_cast<int>(*threads);
+  options.match.p1 = static_cast<int>(*p1);
+  options.match.p2 = static_cast<int>(*p2);
+  const std::string mode = args.Get("mode", "sgm"), cost = args.Get("cost", "census");
+  if (mode != "sgm" && mode != "block")
+    return Fail("--mode must be sgm or block, got '" + mode + "'", 2);
+  if (cost != "census" && cost != "sad")
+    return Fail("--cost must be census or sad, got '" + cost + "'", 2);
+  options.match.mode = mode == "sgm" ? MatchMode::kSemiGlobal : MatchMode::kBlock;
+  options.match.cost = cost == "census" ? MatchCost::kCensus : MatchCost::kSad;
   options.pyramid_level = static_cast<int>(*level);
   const std::string prefilter = args.Get("prefilter", "log");
   if (prefilter == "bilateral") {
@@ -201,6 +216,8 @@ int Run(int argc, char** argv) {
   stats["max_disparity"] = options.match.max_disparity;
   stats["pyramid_level"] = options.pyramid_level;
   stats["threads"] = options.match.threads;
+  stats["mode"] = mode;
+  stats["cost"] = cost;
   if (Status st = WriteFloat(out / "disparity.pfm", disparity); !st)
     return Fail(st.error().message);
   if (!cv::imwrite((out / "disparity.png").string(),

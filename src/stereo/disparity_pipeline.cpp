@@ -32,7 +32,7 @@ Status RectifiedDisparity::Compute(const cv::Mat& left, const cv::Mat& right, cv
   PALACE_RETURN_IF_ERROR(Prefilter(right, m_options.prefilter, &m_right));
   const double prefilter_ms = MsSince(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_left, m_right, disparity));
+  PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_left, m_right, disparity, &left, &right));
   if (times) {
     times->prefilter_ms = prefilter_ms;
     times->disparity_ms = MsSince(t1);

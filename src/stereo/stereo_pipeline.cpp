@@ -71,10 +71,15 @@ Status StereoPipeline::Compute(const cv::Mat& left, const cv::Mat& right, Stereo
   t0 = Clock::now();
   Remap(m_filtered[0], m_rectified.left_map_x, m_rectified.left_map_y, &m_rectified_images[0]);
   Remap(m_filtered[1], m_rectified.right_map_x, m_rectified.right_map_y, &m_rectified_images[1]);
+  if (m_options.match.cost == MatchCost::kCensus) {
+    Remap(m_reduced[0], m_rectified.left_map_x, m_rectified.left_map_y, &m_rectified_raw[0]);
+    Remap(m_reduced[1], m_rectified.right_map_x, m_rectified.right_map_y, &m_rectified_raw[1]);
+  }
   t.rectify_ms = MsSince(t0);
   t0 = Clock::now();
-  PALACE_RETURN_IF_ERROR(
-      m_matcher.Compute(m_rectified_images[0], m_rectified_images[1], &result->disparity));
+  PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_rectified_images[0], m_rectified_images[1],
+                                           &result->disparity, &m_rectified_raw[0],
+                                           &m_rectified_raw[1]));
   t.disparity_ms = MsSince(t0);
   t0 = Clock::now();
   PALACE_RETURN_IF_ERROR(RangeFromDisparity(result->disparity, m_rectified.left,

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <ostream>
 
 #include "palace/stereo/prefilter.hpp"
 
@@ -28,20 +29,39 @@ void ShiftedPair(double disparity, cv::Mat* left, cv::Mat* right) {
   (*right)(cv::Rect(200 - static_cast<int>(disparity), 100, 40, 40)).setTo(120);
 }
 
-TEST(BlockMatcher, FindsASubPixelShiftAndLeavesFlatAreasAsHoles) {
+struct Mode {
+  MatchMode mode;
+  MatchCost cost;
+  int window;
+  int threads;
+};
+
+void PrintTo(const Mode& m, std::ostream* os) {
+  *os << (m.mode == MatchMode::kBlock ? "block" : "sgm") << "_"
+      << (m.cost == MatchCost::kSad ? "sad" : "census") << "_w" << m.window << "_t" << m.threads;
+}
+
+class Matching : public ::testing::TestWithParam<Mode> {};
+
+TEST_P(Matching, FindsASubPixelShiftAndLeavesFlatAreasAsHoles) {
   cv::Mat left, right;
   ShiftedPair(12.3, &left, &right);
   cv::Mat fl, fr;
   ASSERT_TRUE(Prefilter(left, PrefilterOptions{}, &fl));
   ASSERT_TRUE(Prefilter(right, PrefilterOptions{}, &fr));
-  for (int threads : {1, 2}) {
+  {
+    const int threads = GetParam().threads;
     BlockMatchOptions o;
     o.max_disparity = 32;
     o.threads = threads;
+    o.mode = GetParam().mode;
+    o.cost = GetParam().cost;
+    o.window_px = GetParam().window;
+    o.texture_threshold = 4;
     auto matcher = BlockMatcher::Create(o);
     ASSERT_TRUE(matcher);
     cv::Mat disparity;
-    ASSERT_TRUE(matcher->Compute(fl, fr, &disparity));
+    ASSERT_TRUE(matcher->Compute(fl, fr, &disparity, &left, &right));
     double sum = 0, worst = 0;
     int valid = 0, interior = 0, flat_valid = 0;
     for (int y = 10; y < 230; ++y) {
@@ -61,10 +81,31 @@ TEST(BlockMatcher, FindsASubPixelShiftAndLeavesFlatAreasAsHoles) {
       }
     }
     EXPECT_GT(valid, 0.95 * interior) << threads;
-    EXPECT_LT(std::abs(sum / valid), 0.05) << threads;  // no bias
+    // Mean bias at a 0.3 px fraction: block matching's equiangular fit has next to none; the
+    // semi-global sum pulls fractions towards whole pixels (measured 0.07 px census, 0.10 px
+    // SAD; the known limit of fitting the smoothed cost, docs/stereo.md).
+    const double bias_limit = GetParam().mode == MatchMode::kBlock ? 0.05 : 0.12;
+    EXPECT_LT(std::abs(sum / valid), bias_limit) << threads;
     EXPECT_LT(worst, 0.5) << threads;
     EXPECT_EQ(flat_valid, 0) << threads;  // untextured: holes, never guesses
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, Matching,
+                         ::testing::Values(Mode{MatchMode::kBlock, MatchCost::kSad, 9, 1},
+                                           Mode{MatchMode::kBlock, MatchCost::kSad, 9, 2},
+                                           Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1},
+                                           Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 2},
+                                           Mode{MatchMode::kSemiGlobal, MatchCost::kSad, 5, 1},
+                                           Mode{MatchMode::kBlock, MatchCost::kCensus, 5, 1}));
+
+TEST(BlockMatcher, CensusNeedsTheRawImages) {
+  auto m = BlockMatcher::Create(BlockMatchOptions{});  // default: semi-global census
+  ASSERT_TRUE(m);
+  cv::Mat d, image(64, 64, CV_8UC1, cv::Scalar(9));
+  auto missing = m->Compute(image, image, &d);
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("raw"), std::string::npos);
 }
 
 TEST(BlockMatcher, RefusesBadOptionsAndInputs) {

@@ -5,7 +5,8 @@
 // among the pixels each method estimated, and bad-2 over all ground-truth pixels with holes
 // counted as errors. Disparity range per pair: the ground truth's maximum rounded up to 16.
 // Speed: the same 640×480 pair (Motorcycle, cropped), 96 disparities, one thread, median of
-// repeated runs; ratios to StereoBM.
+// repeated runs; ratios to StereoBM. "palace" is the default (semi-global, census);
+// "palace-block" the block-matching mode (SAD on LoG, JPL's method).
 //
 //   palace_bench_stereo [--data DIR] [--json FILE] [--repeats N]
 #include <algorithm>
@@ -124,9 +125,38 @@ cv::Mat RunSgbm(const cv::Mat& l, const cv::Mat& r, int D) {
   return FromOpenCv(d);
 }
 
-cv::Mat RunPalace(const cv::Mat& l, const cv::Mat& r, int D) {
+palace::stereo::DisparityOptions PalaceOptions(int D, bool semi_global) {
   palace::stereo::DisparityOptions o;
   o.match.max_disparity = D;
+  if (!semi_global) {  // palace's block-matching mode: SAD on LoG, as JPL's
+    o.match.mode = palace::stereo::MatchMode::kBlock;
+    o.match.cost = palace::stereo::MatchCost::kSad;
+    o.match.window_px = 9;
+    o.match.texture_threshold = 4;
+  }
+  if (const char* c = std::getenv("PALACE_CENSUS"))
+    o.match.cost =
+        std::atoi(c) ? palace::stereo::MatchCost::kCensus : palace::stereo::MatchCost::kSad;
+  if (const char* w = std::getenv("PALACE_WINDOW")) o.match.window_px = std::atoi(w);
+  if (const char* u = std::getenv("PALACE_UNIQ")) o.match.uniqueness_pct = std::atoi(u);
+  if (const char* t = std::getenv("PALACE_TEXTURE")) o.match.texture_threshold = std::atoi(t);
+  if (const char* p = std::getenv("PALACE_P1")) o.match.p1 = std::atoi(p);
+  if (const char* p = std::getenv("PALACE_P2")) o.match.p2 = std::atoi(p);
+  if (const char* p = std::getenv("PALACE_LR")) o.match.lr_max_diff_px = std::atoi(p);
+  if (const char* p = std::getenv("PALACE_SPECKLE")) o.match.speckle_window_px = std::atoi(p);
+  return o;
+}
+
+cv::Mat RunPalaceSgm(const cv::Mat& l, const cv::Mat& r, int D) {
+  auto pipeline = palace::stereo::RectifiedDisparity::Create(PalaceOptions(D, true));
+  cv::Mat d;
+  if (!pipeline || !(*pipeline).Compute(l, r, &d))
+    return cv::Mat(l.size(), CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  return d;
+}
+
+cv::Mat RunPalace(const cv::Mat& l, const cv::Mat& r, int D) {
+  palace::stereo::DisparityOptions o = PalaceOptions(D, false);
   auto pipeline = palace::stereo::RectifiedDisparity::Create(o);
   cv::Mat d;
   if (!pipeline || !(*pipeline).Compute(l, r, &d))
@@ -174,11 +204,13 @@ int main(int argc, char** argv) {
     }
   }
   cv::setNumThreads(1);
-  const std::vector<std::pair<std::string, Method>> methods = {
-      {"palace", RunPalace}, {"StereoBM", RunBm}, {"StereoSGBM", RunSgbm}};
+  const std::vector<std::pair<std::string, Method>> methods = {{"palace", RunPalaceSgm},
+                                                               {"palace-block", RunPalace},
+                                                               {"StereoBM", RunBm},
+                                                               {"StereoSGBM", RunSgbm}};
   json report;
   std::map<std::string, Scores> mean;
-  std::printf("%-11s %-11s %8s %8s %8s %12s\n", "pair", "method", "density", "bad-1", "bad-2",
+  std::printf("%-11s %-13s %8s %8s %8s %12s\n", "pair", "method", "density", "bad-1", "bad-2",
               "bad-2 (all)");
   int pairs = 0;
   for (const Pair& p : kPairs) {
@@ -199,7 +231,7 @@ int main(int argc, char** argv) {
     ++pairs;
     for (const auto& [name, run] : methods) {
       const Scores s = Score(run(l, r, D), truth);
-      std::printf("%-11s %-11s %7.1f%% %7.2f%% %7.2f%% %11.2f%%\n", p.name.c_str(), name.c_str(),
+      std::printf("%-11s %-13s %7.1f%% %7.2f%% %7.2f%% %11.2f%%\n", p.name.c_str(), name.c_str(),
                   100 * s.density, 100 * s.bad1, 100 * s.bad2, 100 * s.bad2_all);
       report["pairs"][p.name][name] = {{"density", s.density},
                                        {"bad1", s.bad1},
@@ -232,12 +264,17 @@ int main(int argc, char** argv) {
   const cv::Rect crop(50, 10, 640, 480);
   l = l(crop).clone();
   r = r(crop).clone();
-  palace::stereo::DisparityOptions o;
-  o.match.max_disparity = 96;
-  auto pipeline = palace::stereo::RectifiedDisparity::Create(o);
+  auto pipeline = palace::stereo::RectifiedDisparity::Create(PalaceOptions(96, true));
+  auto block = palace::stereo::RectifiedDisparity::Create(PalaceOptions(96, false));
+  if (!pipeline || !block) {
+    std::cerr << "palace_bench_stereo: bad palace options\n";
+    return 1;
+  }
   cv::Mat out;
-  palace::stereo::StageTimes stages;
+  palace::stereo::StageTimes stages, block_stages;
   const double palace_ms = MedianMs([&] { (void)pipeline->Compute(l, r, &out, &stages); }, repeats);
+  const double block_ms =
+      MedianMs([&] { (void)block->Compute(l, r, &out, &block_stages); }, repeats);
   auto bm = cv::StereoBM::create(96, 9);
   bm->setUniquenessRatio(10);
   bm->setSpeckleWindowSize(100);
@@ -247,11 +284,17 @@ int main(int argc, char** argv) {
       cv::StereoSGBM::create(0, 96, 5, 200, 800, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
   const double sgbm_ms = MedianMs([&] { sgbm->compute(l, r, out); }, repeats);
   std::printf("\nspeed, 640x480, 96 disparities, one thread (median of %d)\n", repeats);
-  std::printf("%-11s %9.2f ms  %5.2fx StereoBM   (last run: prefilter %.2f ms, matching %.2f ms)\n",
-              "palace", palace_ms, palace_ms / bm_ms, stages.prefilter_ms, stages.disparity_ms);
-  std::printf("%-11s %9.2f ms  %5.2fx\n", "StereoBM", bm_ms, 1.0);
-  std::printf("%-11s %9.2f ms  %5.2fx StereoBM\n", "StereoSGBM", sgbm_ms, sgbm_ms / bm_ms);
-  report["speed_ms"] = {{"palace", palace_ms}, {"StereoBM", bm_ms}, {"StereoSGBM", sgbm_ms}};
+  std::printf("%-13s %9.2f ms  %5.2fx StereoBM   (prefilter %.2f ms, matching %.2f ms)\n", "palace",
+              palace_ms, palace_ms / bm_ms, stages.prefilter_ms, stages.disparity_ms);
+  std::printf("%-13s %9.2f ms  %5.2fx StereoBM   (prefilter %.2f ms, matching %.2f ms)\n",
+              "palace-block", block_ms, block_ms / bm_ms, block_stages.prefilter_ms,
+              block_stages.disparity_ms);
+  std::printf("%-13s %9.2f ms  %5.2fx\n", "StereoBM", bm_ms, 1.0);
+  std::printf("%-13s %9.2f ms  %5.2fx StereoBM\n", "StereoSGBM", sgbm_ms, sgbm_ms / bm_ms);
+  report["speed_ms"] = {{"palace", palace_ms},
+                        {"palace-block", block_ms},
+                        {"StereoBM", bm_ms},
+                        {"StereoSGBM", sgbm_ms}};
   if (!json_path.empty()) std::ofstream(json_path) << report.dump(2) << "\n";
   return 0;
 }

@@ -21,15 +21,34 @@
 
 namespace palace::stereo {
 
+// kBlock: winner-take-all on the window costs (JPL's and OpenCV StereoBM's method).
+// kSemiGlobal: the window costs smoothed along five 1-D paths per pixel (left→right,
+// right→left, and down from the row above straight and diagonally: Hirschmüller's semi-global
+// matching in one streaming top-to-bottom pass), penalty p1 for a 1-pixel disparity change between
+// neighbours and p2 for a larger jump. The same hole tests follow.
+enum class MatchMode { kBlock, kSemiGlobal };
+
+// The per-pixel matching cost summed over the window:
+//   kSad     |left − right| of the prefiltered images (JPL's LoG + SAD);
+//   kCensus  Hamming distance of 5×5 census signatures of the raw images (each bit: is this
+//            neighbour darker than the centre), which no gain, offset or monotonic response
+//            difference between the cameras changes (Zabih & Woodfill 1994).
+enum class MatchCost { kSad, kCensus };
+
 struct BlockMatchOptions {
+  MatchMode mode = MatchMode::kSemiGlobal;
+  MatchCost cost = MatchCost::kCensus;
   int max_disparity = 96;       // searched: 0 .. max_disparity − 1; multiple of 16, 16..256
-  int window_px = 9;            // odd, 3..15
+  int window_px = 5;            // odd, 3..15
   int uniqueness_pct = 10;      // best · (1 + pct/100) must stay below the runner-up
-  int texture_threshold = 4;    // minimum mean |prefilter response| in the window, grey levels
+  int texture_threshold = 2;    // minimum mean |LoG response| in the window, grey levels
   int lr_max_diff_px = 1;       // left–right consistency tolerance; < 0 disables the test
   int speckle_window_px = 100;  // islands smaller than this (pixels) are removed; 0 disables
   double speckle_range_px = 2;  // ... where disparity varies by at most this
   int threads = 1;              // row bands computed in parallel
+  // Semi-global penalties in window-cost units; 0: by the cost's scale over the n×n window,
+  // census (≤ 24 per pixel) 2·n² and 16·n², SAD (≤ 2·cap per pixel) 8·n² and 32·n².
+  int p1 = 0, p2 = 0;
 };
 
 Status ValidateBlockMatch(const BlockMatchOptions& options);
@@ -38,22 +57,27 @@ class BlockMatcher {
  public:
   static Expected<BlockMatcher> Create(const BlockMatchOptions& options);
 
-  // left, right: prefiltered CV_8UC1 images of one size, rectified (rows aligned).
-  // disparity: CV_32FC1, NaN where invalid. Reuses its buffers across calls of one size.
-  Status Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity);
+  // left, right: prefiltered CV_8UC1 images of one size, rectified (rows aligned); the texture
+  // test reads the left one. left_raw, right_raw: the same images before prefiltering, needed
+  // for the census cost. disparity: CV_32FC1, NaN where invalid. Reuses its buffers across
+  // calls of one size.
+  Status Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity,
+                 const cv::Mat* left_raw = nullptr, const cv::Mat* right_raw = nullptr);
 
   const BlockMatchOptions& options() const { return m_options; }
 
  private:
-  struct Band;
+  struct BandBuffers {
+    std::vector<unsigned short> colsum, cost, path_sum, top_down, top_left, top_right, scratch;
+    std::vector<unsigned> right_best;
+  };
   void ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin, int y_end,
-                   std::vector<unsigned short>* colsum, std::vector<unsigned>* right_best,
-                   std::vector<unsigned short>* window_cost, cv::Mat* disparity) const;
+                   BandBuffers* buffers, cv::Mat* disparity) const;
   BlockMatchOptions m_options;
   cv::Mat m_texture;  // CV_32S window sums of |response|
-  std::vector<std::vector<unsigned short>> m_colsum, m_cost;
-  std::vector<std::vector<unsigned>> m_right_best;
-  cv::Mat m_fixed;  // CV_16S disparity × 16 for the speckle filter
+  std::vector<BandBuffers> m_bands;
+  cv::Mat m_fixed;      // CV_16S disparity × 16 for the speckle filter
+  cv::Mat m_census[2];  // CV_32SC1 census signatures
 };
 
 }  // namespace palace::stereo

@@ -48,7 +48,7 @@ class StereoPipeline {
   camera::ImageSize m_input_size;
   RectifiedPair m_rectified;
   BlockMatcher m_matcher;
-  cv::Mat m_reduced[2], m_filtered[2], m_rectified_images[2];
+  cv::Mat m_reduced[2], m_filtered[2], m_rectified_images[2], m_rectified_raw[2];
 };
 
 }  // namespace palace::stereo

@@ -60,7 +60,9 @@ palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
 palace_add_test_suite(tools LABELS integration
   DEPS palace::core opencv_imgcodecs opencv_core nlohmann_json::nlohmann_json)
 palace_add_test_suite(sim LABELS unit DEPS palace::sim opencv_core)
-palace_add_test_suite(stereo LABELS unit DEPS palace::stereo palace::sim opencv_imgproc)
+palace_add_test_suite(stereo LABELS unit
+  DEPS palace::stereo palace::sim opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_include_directories(palace_stereo_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 palace_add_test_suite(regression LABELS regression DEPS palace::calib palace::sim palace::stereo
   WHOLE)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render

@@ -6,7 +6,8 @@
 #   1. render synthetic dot-board stereo images through a known rig (palace_render_board),
 #   2. calibrate them (palace_calibrate) and compare the result with the truth,
 #   3. calibrate OpenCV's real chessboard pairs in ../shared/data/calib, when present,
-#   4. render the bundled parking lot with its ground truth (palace_render → out/render).
+#   4. render the bundled parking lot with its ground truth (palace_render → out/render),
+#   5. range that stereo pair (palace_stereo → out/stereo).
 # Outputs land in out/; the report is printed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,4 +37,9 @@ fi
 echo "=== rendering the bundled parking lot through the default stereo rig (out/render) ==="
 "${bin}/palace_render" -o out/render > /dev/null
 echo "left.png, right.png, range.pfm, truth.json and preview.png are in out/render/"
+echo "=== stereo ranging of that pair (out/stereo) ==="
+"${bin}/palace_stereo" --left out/render/left.png --right out/render/right.png \
+  --left-model out/render/left.cahvor --right-model out/render/right.cahvor -o out/stereo \
+  | grep -E '"(density|total_ms)"'
+echo "disparity.png, range.pfm, range.ply and left_rect.cahvor are in out/stereo/"
 echo "=== done: models, report.json and residuals.png under ${out}/ ==="

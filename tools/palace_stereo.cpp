@@ -129,7 +129,7 @@ int Run(int argc, char** argv) {
   } else if (prefilter != "log") {
     return Fail("--prefilter must be log or bilateral, got '" + prefilter + "'", 2);
   }
-  if (Status st = ValidateBlockMatch(options.match); !st) return Fail(st.error().message, 2);
+  if (Status st = ValidateMatchOptions(options.match); !st) return Fail(st.error().message, 2);
 
   cv::Mat left = cv::imread(args.Get("left"), cv::IMREAD_UNCHANGED);
   cv::Mat right = cv::imread(args.Get("right"), cv::IMREAD_UNCHANGED);

@@ -13,7 +13,7 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 Expected<RectifiedDisparity> RectifiedDisparity::Create(const DisparityOptions& options) {
   PALACE_RETURN_IF_ERROR(ValidatePrefilter(options.prefilter));
-  auto matcher = BlockMatcher::Create(options.match);
+  auto matcher = DisparityMatcher::Create(options.match);
   if (!matcher) return matcher.error();
   RectifiedDisparity d(std::move(*matcher));
   d.m_options = options;

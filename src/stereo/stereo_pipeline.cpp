@@ -27,7 +27,7 @@ Expected<StereoPipeline> StereoPipeline::Create(const camera::CahvorModel& left,
   if (options.pyramid_level < 0 || options.pyramid_level > kMaxPyramidLevel)
     return MakeError(ErrorCode::kInvalidArgument, "stereo: pyramid level must be 0..2");
   PALACE_RETURN_IF_ERROR(ValidatePrefilter(options.prefilter));
-  auto matcher = BlockMatcher::Create(options.match);
+  auto matcher = DisparityMatcher::Create(options.match);
   if (!matcher) return matcher.error();
   auto rectified = Rectify(ModelAtLevel(left, options.pyramid_level),
                            ModelAtLevel(right, options.pyramid_level));

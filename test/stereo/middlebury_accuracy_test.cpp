@@ -12,7 +12,7 @@
 namespace palace::stereo {
 namespace {
 
-TEST(SharedDataMiddlebury, SgbmCoverageAtBlockMatchingErrorRate) {
+TEST(SharedDataMiddlebury, SgbmCoverageAtStereoBmErrorRate) {
   cv::setNumThreads(1);
   const std::string dir = PALACE_SHARED_DATA_DIR "/stereo";
   bench::Scores ours, bm, sgbm;

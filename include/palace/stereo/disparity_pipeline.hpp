@@ -6,14 +6,14 @@
 #include <opencv2/core.hpp>
 
 #include "palace/core/expected.hpp"
-#include "palace/stereo/block_matcher.hpp"
+#include "palace/stereo/disparity_matcher.hpp"
 #include "palace/stereo/prefilter.hpp"
 
 namespace palace::stereo {
 
 struct DisparityOptions {
   PrefilterOptions prefilter;
-  BlockMatchOptions match;
+  MatchOptions match;
 };
 
 // Milliseconds per stage of one Compute (0 for stages that did not run).
@@ -30,9 +30,9 @@ class RectifiedDisparity {
                  StageTimes* times = nullptr);
 
  private:
-  explicit RectifiedDisparity(BlockMatcher matcher) : m_matcher(std::move(matcher)) {}
+  explicit RectifiedDisparity(DisparityMatcher matcher) : m_matcher(std::move(matcher)) {}
   DisparityOptions m_options;
-  BlockMatcher m_matcher;
+  DisparityMatcher m_matcher;
   cv::Mat m_left, m_right;  // prefiltered, reused
 };
 

@@ -8,7 +8,7 @@
 
 #include "palace/camera/cahvor_model.hpp"
 #include "palace/core/expected.hpp"
-#include "palace/stereo/block_matcher.hpp"
+#include "palace/stereo/disparity_matcher.hpp"
 #include "palace/stereo/disparity_pipeline.hpp"
 #include "palace/stereo/prefilter.hpp"
 #include "palace/stereo/range_map.hpp"
@@ -19,7 +19,7 @@ namespace palace::stereo {
 struct StereoOptions {
   int pyramid_level = 0;  // 0–2
   PrefilterOptions prefilter;
-  BlockMatchOptions match;
+  MatchOptions match;
 };
 
 struct StereoResult {
@@ -43,11 +43,11 @@ class StereoPipeline {
   const StereoOptions& options() const { return m_options; }
 
  private:
-  StereoPipeline(BlockMatcher matcher) : m_matcher(std::move(matcher)) {}
+  StereoPipeline(DisparityMatcher matcher) : m_matcher(std::move(matcher)) {}
   StereoOptions m_options;
   camera::ImageSize m_input_size;
   RectifiedPair m_rectified;
-  BlockMatcher m_matcher;
+  DisparityMatcher m_matcher;
   cv::Mat m_reduced[2], m_filtered[2], m_rectified_images[2], m_rectified_raw[2];
 };
 

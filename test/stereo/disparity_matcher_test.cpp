@@ -1,4 +1,4 @@
-#include "palace/stereo/block_matcher.hpp"
+#include "palace/stereo/disparity_matcher.hpp"
 
 #include <gtest/gtest.h>
 
@@ -51,14 +51,14 @@ TEST_P(Matching, FindsASubPixelShiftAndLeavesFlatAreasAsHoles) {
   ASSERT_TRUE(Prefilter(right, PrefilterOptions{}, &fr));
   {
     const int threads = GetParam().threads;
-    BlockMatchOptions o;
+    MatchOptions o;
     o.max_disparity = 32;
     o.threads = threads;
     o.mode = GetParam().mode;
     o.cost = GetParam().cost;
     o.window_px = GetParam().window;
     o.texture_threshold = 4;
-    auto matcher = BlockMatcher::Create(o);
+    auto matcher = DisparityMatcher::Create(o);
     ASSERT_TRUE(matcher);
     cv::Mat disparity;
     ASSERT_TRUE(matcher->Compute(fl, fr, &disparity, &left, &right));
@@ -99,8 +99,8 @@ INSTANTIATE_TEST_SUITE_P(Modes, Matching,
                                            Mode{MatchMode::kSemiGlobal, MatchCost::kSad, 5, 1},
                                            Mode{MatchMode::kBlock, MatchCost::kCensus, 5, 1}));
 
-TEST(BlockMatcher, CensusNeedsTheRawImages) {
-  auto m = BlockMatcher::Create(BlockMatchOptions{});  // default: semi-global census
+TEST(DisparityMatcher, CensusNeedsTheRawImages) {
+  auto m = DisparityMatcher::Create(MatchOptions{});  // default: semi-global census
   ASSERT_TRUE(m);
   cv::Mat d, image(64, 64, CV_8UC1, cv::Scalar(9));
   auto missing = m->Compute(image, image, &d);
@@ -108,16 +108,16 @@ TEST(BlockMatcher, CensusNeedsTheRawImages) {
   EXPECT_NE(missing.error().message.find("raw"), std::string::npos);
 }
 
-TEST(BlockMatcher, RefusesBadOptionsAndInputs) {
-  BlockMatchOptions o;
+TEST(DisparityMatcher, RefusesBadOptionsAndInputs) {
+  MatchOptions o;
   o.max_disparity = 100;
-  auto a = BlockMatcher::Create(o);
+  auto a = DisparityMatcher::Create(o);
   ASSERT_FALSE(a);
   EXPECT_NE(a.error().message.find("multiple of 16"), std::string::npos);
-  o = BlockMatchOptions{};
+  o = MatchOptions{};
   o.window_px = 8;
-  EXPECT_FALSE(BlockMatcher::Create(o));
-  auto m = BlockMatcher::Create(BlockMatchOptions{});
+  EXPECT_FALSE(DisparityMatcher::Create(o));
+  auto m = DisparityMatcher::Create(MatchOptions{});
   ASSERT_TRUE(m);
   cv::Mat d;
   EXPECT_FALSE(m->Compute(cv::Mat(), cv::Mat(), &d));

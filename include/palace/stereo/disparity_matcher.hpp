@@ -1,17 +1,17 @@
-// Disparity by block matching along rectified rows (thesis §2.1.2, step four): sum of absolute
-// differences of prefiltered images over a square window, winner-take-all over
-// [0, max_disparity), then the tests that turn doubtful matches into holes rather than guesses:
+// Disparity along rectified rows (thesis §2.1.2, step four): a matching cost summed over a
+// square window (census or SAD, below), decided per pixel by winner-take-all (block matching)
+// or after semi-global smoothing, then the tests that turn doubtful matches into holes rather
+// than guesses:
 //   texture      the window's mean prefilter response is too weak to match (flat regions);
 //   uniqueness   the best cost is not clearly below the best cost ≥ 2 disparities away;
 //   left–right   the right image's best match for the matched pixel does not come back;
 //   speckle      small islands of disparity unlike their surroundings.
-// Sub-pixel disparity from the equiangular (V) fit of the three costs around the minimum, which
-// suits SAD's V-shaped cost better than a parabola.
+// Sub-pixel disparity from the equiangular (V) fit of the three costs around the minimum.
 //
 // Disparity convention: left pixel (x, y) matches right pixel (x − d, y); invalid pixels are NaN.
 // Cost rows are aggregated incrementally (column sums slide down, window sums slide right), with
-// the disparity axis innermost and contiguous so the compiler vectorises it (AVX2 where the CPU
-// has it, SSE2 otherwise: one binary). Buffers are allocated once per image size.
+// the disparity axis innermost and contiguous so the compiler vectorises it (AVX-512 or AVX2
+// where the CPU has it, SSE2 otherwise: one binary). Buffers are allocated once per image size.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -35,7 +35,7 @@ enum class MatchMode { kBlock, kSemiGlobal };
 //            difference between the cameras changes (Zabih & Woodfill 1994).
 enum class MatchCost { kSad, kCensus };
 
-struct BlockMatchOptions {
+struct MatchOptions {
   MatchMode mode = MatchMode::kSemiGlobal;
   MatchCost cost = MatchCost::kCensus;
   int max_disparity = 96;       // searched: 0 .. max_disparity − 1; multiple of 16, 16..256
@@ -51,11 +51,11 @@ struct BlockMatchOptions {
   int p1 = 0, p2 = 0;
 };
 
-Status ValidateBlockMatch(const BlockMatchOptions& options);
+Status ValidateMatchOptions(const MatchOptions& options);
 
-class BlockMatcher {
+class DisparityMatcher {
  public:
-  static Expected<BlockMatcher> Create(const BlockMatchOptions& options);
+  static Expected<DisparityMatcher> Create(const MatchOptions& options);
 
   // left, right: prefiltered CV_8UC1 images of one size, rectified (rows aligned); the texture
   // test reads the left one. left_raw, right_raw: the same images before prefiltering, needed
@@ -64,7 +64,7 @@ class BlockMatcher {
   Status Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity,
                  const cv::Mat* left_raw = nullptr, const cv::Mat* right_raw = nullptr);
 
-  const BlockMatchOptions& options() const { return m_options; }
+  const MatchOptions& options() const { return m_options; }
 
  private:
   struct BandBuffers {
@@ -73,7 +73,7 @@ class BlockMatcher {
   };
   void ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin, int y_end,
                    BandBuffers* buffers, cv::Mat* disparity) const;
-  BlockMatchOptions m_options;
+  MatchOptions m_options;
   cv::Mat m_texture;  // CV_32S window sums of |response|
   std::vector<BandBuffers> m_bands;
   cv::Mat m_fixed;      // CV_16S disparity × 16 for the speckle filter

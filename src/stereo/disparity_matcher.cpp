@@ -1,4 +1,4 @@
-#include "palace/stereo/block_matcher.hpp"
+#include "palace/stereo/disparity_matcher.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +15,8 @@ namespace {
 // The disparity axis is stored reversed, k = D − 1 − d, so that for a left pixel x the right
 // pixels x − d are the contiguous run Rp[x + 1 + k] of the right row padded with D bytes on the
 // left: every inner loop below runs over contiguous k and vectorises. target_clones builds an
-// AVX2 and a baseline (SSE2) version of each kernel and picks one at load time.
+// AVX-512 (Ice Lake: vector popcount), an AVX2 and a baseline (SSE2) version of each kernel and
+// picks one at load time.
 #define PALACE_VECTOR_KERNEL \
   __attribute__((target_clones("arch=icelake-server", "avx2", "default")))
 
@@ -236,9 +237,9 @@ PALACE_VECTOR_KERNEL void AggregateRow(const std::uint16_t* __restrict cost, int
 
 }  // namespace
 
-Status ValidateBlockMatch(const BlockMatchOptions& o) {
+Status ValidateMatchOptions(const MatchOptions& o) {
   auto fail = [](const std::string& m) {
-    return MakeError(ErrorCode::kInvalidArgument, "block matching: " + m);
+    return MakeError(ErrorCode::kInvalidArgument, "disparity: " + m);
   };
   if (o.max_disparity < 16 || o.max_disparity > 256 || o.max_disparity % 16 != 0)
     return fail("max disparity must be a multiple of 16 in [16, 256], got " +
@@ -256,15 +257,15 @@ Status ValidateBlockMatch(const BlockMatchOptions& o) {
   return Status::Ok();
 }
 
-Expected<BlockMatcher> BlockMatcher::Create(const BlockMatchOptions& options) {
-  PALACE_RETURN_IF_ERROR(ValidateBlockMatch(options));
-  BlockMatcher m;
+Expected<DisparityMatcher> DisparityMatcher::Create(const MatchOptions& options) {
+  PALACE_RETURN_IF_ERROR(ValidateMatchOptions(options));
+  DisparityMatcher m;
   m.m_options = options;
   return m;
 }
 
-void BlockMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin, int y_end,
-                               BandBuffers* b, cv::Mat* disparity) const {
+void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin,
+                                   int y_end, BandBuffers* b, cv::Mat* disparity) const {
   const int W = left.cols, D = m_options.max_disparity, r = m_options.window_px / 2;
   const int n2 = (2 * r + 1) * (2 * r + 1);
   const bool semi_global = m_options.mode == MatchMode::kSemiGlobal;
@@ -348,21 +349,21 @@ void BlockMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_
   }
 }
 
-Status BlockMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity,
-                             const cv::Mat* left_raw, const cv::Mat* right_raw) {
+Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity,
+                                 const cv::Mat* left_raw, const cv::Mat* right_raw) {
   if (left.empty() || right.empty())
-    return MakeError(ErrorCode::kInvalidArgument, "block matching: an image is empty");
+    return MakeError(ErrorCode::kInvalidArgument, "disparity: an image is empty");
   if (left.type() != CV_8UC1 || right.type() != CV_8UC1)
-    return MakeError(ErrorCode::kInvalidArgument, "block matching: images must be 8-bit grey");
+    return MakeError(ErrorCode::kInvalidArgument, "disparity: images must be 8-bit grey");
   if (left.size() != right.size())
     return MakeError(ErrorCode::kInvalidArgument,
-                     "block matching: left is " + std::to_string(left.cols) + "x" +
+                     "disparity: left is " + std::to_string(left.cols) + "x" +
                          std::to_string(left.rows) + ", right " + std::to_string(right.cols) + "x" +
                          std::to_string(right.rows));
   const int W = left.cols, H = left.rows, D = m_options.max_disparity;
   const int r = m_options.window_px / 2;
   if (W < 2 * r + 2 || H < 2 * r + 2)
-    return MakeError(ErrorCode::kInvalidArgument, "block matching: images smaller than the window");
+    return MakeError(ErrorCode::kInvalidArgument, "disparity: images smaller than the window");
   disparity->create(H, W, CV_32FC1);
   disparity->setTo(std::numeric_limits<float>::quiet_NaN());
   if (m_options.cost == MatchCost::kCensus) {
@@ -370,7 +371,7 @@ Status BlockMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat*
         right_raw->size() != left.size() || left_raw->type() != CV_8UC1 ||
         right_raw->type() != CV_8UC1)
       return MakeError(ErrorCode::kInvalidArgument,
-                       "block matching: the census cost needs the raw 8-bit images too");
+                       "disparity: the census cost needs the raw 8-bit images too");
     Census5x5(*left_raw, &m_census[0]);
     Census5x5(*right_raw, &m_census[1]);
   }

@@ -63,8 +63,10 @@ palace_add_test_suite(sim LABELS unit DEPS palace::sim opencv_core)
 palace_add_test_suite(stereo LABELS unit
   DEPS palace::stereo palace::sim opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(palace_stereo_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools)
-palace_add_test_suite(regression LABELS regression DEPS palace::calib palace::sim palace::stereo
-  WHOLE)
+palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
+# Rendered-scene regressions (renderer truth, stereo range): one ctest entry per test, so they
+# run beside the calibration regression instead of after it.
+palace_add_test_suite(regression_sim LABELS regression DEPS palace::sim palace::stereo)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
   palace_trajectory palace_stereo)
 

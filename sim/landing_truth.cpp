@@ -7,17 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "format_number.hpp"
 #include "palace/sim/object_ids.hpp"
 #include "scene_mesh.hpp"
 
 namespace palace::sim {
 namespace {
 
-std::string Format(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
+using internal::FormatNumber;
 
 Status Fail(const std::string& what) {
   return Error{ErrorCode::kInvalidArgument, "landing truth: " + what};
@@ -25,20 +22,21 @@ Status Fail(const std::string& what) {
 
 Status ValidateInputs(const World& world, const LanderSpec& lander, const TruthGrid& grid) {
   if (!(lander.base_m >= 0.5 && lander.base_m <= 20.0))
-    return Fail("lander base must be in [0.5, 20] m, got " + Format(lander.base_m));
+    return Fail("lander base must be in [0.5, 20] m, got " + FormatNumber(lander.base_m));
   if (!(lander.max_slope_rad > 0 && lander.max_slope_rad < DegToRad(60)))
-    return Fail("max slope must be in (0, 60) deg, got " + Format(RadToDeg(lander.max_slope_rad)));
+    return Fail("max slope must be in (0, 60) deg, got " +
+                FormatNumber(RadToDeg(lander.max_slope_rad)));
   if (!(lander.max_roughness_m > 0 && std::isfinite(lander.max_roughness_m)))
-    return Fail("max roughness must be > 0, got " + Format(lander.max_roughness_m));
+    return Fail("max roughness must be > 0, got " + FormatNumber(lander.max_roughness_m));
   if (!(grid.cell_m >= 0.01 && grid.cell_m <= 1.0))
-    return Fail("grid cell must be in [0.01, 1] m, got " + Format(grid.cell_m));
+    return Fail("grid cell must be in [0.01, 1] m, got " + FormatNumber(grid.cell_m));
   if (!(grid.size_m >= grid.cell_m && grid.cells() <= 4096))
-    return Fail("grid size " + Format(grid.size_m) + " m must hold 1 to 4096 cells a side");
+    return Fail("grid size " + FormatNumber(grid.size_m) + " m must hold 1 to 4096 cells a side");
   if (!grid.center_ne_m.allFinite()) return Fail("grid centre must be finite");
   const Eigen::Vector2d half = 0.5 * world.ground.size_m;
   if ((grid.center_ne_m.cwiseAbs().array() + 0.5 * grid.size_m > half.array() + 1e-9).any())
-    return Fail("the grid (" + Format(grid.size_m) + " m square at " +
-                Format(grid.center_ne_m.x()) + ", " + Format(grid.center_ne_m.y()) +
+    return Fail("the grid (" + FormatNumber(grid.size_m) + " m square at " +
+                FormatNumber(grid.center_ne_m.x()) + ", " + FormatNumber(grid.center_ne_m.y()) +
                 ") extends past the world's ground");
   return Status::Ok();
 }

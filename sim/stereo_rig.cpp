@@ -2,18 +2,12 @@
 
 #include <cmath>
 
+#include "format_number.hpp"
 #include "palace/camera/model_io.hpp"
 
 namespace palace::sim {
-namespace {
 
-std::string Format(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
-
-}  // namespace
+using internal::FormatNumber;
 
 StereoRig DefaultStereoRig() {
   const camera::ImageSize size{640, 480};
@@ -60,7 +54,7 @@ Expected<StereoRig> ReadStereoRig(const std::string& left_path, const std::strin
   if (b.norm() < 1e-3 || b.normalized().dot(x_left.normalized()) < std::cos(DegToRad(30))) {
     return MakeError(ErrorCode::kInvalidArgument,
                      right_path + ": the cameras are not side by side (baseline " +
-                         Format(b.norm()) + " m, not along the left camera's x axis)");
+                         FormatNumber(b.norm()) + " m, not along the left camera's x axis)");
   }
   return rig;
 }
@@ -81,11 +75,11 @@ Status ValidatePose(const VehiclePose& pose) {
     if (i < 2 && std::abs(angles[i]) >= DegToRad(90))
       return MakeError(ErrorCode::kInvalidArgument, std::string("pose: |") + angle_names[i] +
                                                         "| must be below 90 deg, got " +
-                                                        Format(RadToDeg(angles[i])));
+                                                        FormatNumber(RadToDeg(angles[i])));
   }
   if (pose.p_inertial_m.z() >= 0) {
     return MakeError(ErrorCode::kInvalidArgument,
-                     "pose: D = " + Format(pose.p_inertial_m.z()) +
+                     "pose: D = " + FormatNumber(pose.p_inertial_m.z()) +
                          " m is at or below the ground (D = 0; heights are negative D)");
   }
   return Status::Ok();
@@ -94,7 +88,7 @@ Status ValidatePose(const VehiclePose& pose) {
 Status ValidateCameraPitch(double camera_pitch_rad) {
   if (!std::isfinite(camera_pitch_rad) || std::abs(camera_pitch_rad) > DegToRad(90) + 1e-12) {
     return MakeError(ErrorCode::kInvalidArgument, "camera pitch must be in [-90, 90] deg, got " +
-                                                      Format(RadToDeg(camera_pitch_rad)));
+                                                      FormatNumber(RadToDeg(camera_pitch_rad)));
   }
   return Status::Ok();
 }

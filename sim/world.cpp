@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "format_number.hpp"
 #include "palace/core/frames.hpp"
 
 namespace palace::sim {
@@ -88,11 +89,7 @@ class MapReader {
   const YAML::Node& node() const { return m_node; }
 
  private:
-  static std::string Format(double x) {
-    std::ostringstream s;
-    s << x;
-    return s.str();
-  }
+  static std::string Format(double x) { return internal::FormatNumber(x); }
   YAML::Node m_node;
   std::string m_path;
 };

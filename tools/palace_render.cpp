@@ -15,8 +15,8 @@
 #include <string>
 
 #include "cli_args.hpp"
+#include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
-#include "palace/core/pfm.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/object_ids.hpp"
 #include "palace/sim/stereo_renderer.hpp"
@@ -88,8 +88,7 @@ Status WritePng(const std::filesystem::path& path, const cv::Mat& image) {
 }
 
 Status WriteFloatMap(const std::filesystem::path& path, const cv::Mat& m) {
-  cv::Mat c = m.isContinuous() ? m : m.clone();
-  return WritePfm(path.string(), c.ptr<float>(), c.cols, c.rows, c.channels());
+  return tools::WritePfmImage(path.string(), m);
 }
 
 Status WriteJson(const std::filesystem::path& path, const json& j) {
@@ -348,7 +347,7 @@ Status RenderSequence(const Settings& s, StereoRenderer* renderer, const Traject
                       const std::optional<Eigen::Vector3d>& track_point, bool frame_truth) {
   const auto frames_dir = s.out_dir / "frames";
   std::filesystem::create_directories(frames_dir);
-  const WorldRayCaster caster(s.world);
+  const WorldRayCaster& caster = renderer->ray_caster();
   std::ofstream csv(s.out_dir / "frames.csv");
   csv << "frame,t_s,north_m,east_m,down_m,roll_deg,pitch_deg,yaw_deg,laser_true_m,"
          "laser_measured_m,track_u,track_v,track_visible\n";

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "cli_args.hpp"
+#include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
-#include "palace/core/pfm.hpp"
 #include "palace/stereo/disparity_pipeline.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
 
@@ -68,8 +68,7 @@ cv::Mat ColourDisparity(const cv::Mat& disparity, int max_disparity) {
 }
 
 Status WriteFloat(const std::filesystem::path& path, const cv::Mat& m) {
-  cv::Mat c = m.isContinuous() ? m : m.clone();
-  return WritePfm(path.string(), c.ptr<float>(), c.cols, c.rows, c.channels());
+  return tools::WritePfmImage(path.string(), m);
 }
 
 int Run(int argc, char** argv) {

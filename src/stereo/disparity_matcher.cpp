@@ -59,9 +59,10 @@ PALACE_VECTOR_KERNEL void AccumulateCensusRow(std::uint16_t* __restrict colsum,
 }
 
 // 5×5 census signatures (24 bits: neighbour darker than the centre), borders replicated.
-void Census5x5(const cv::Mat& grey, cv::Mat* codes) {
-  cv::Mat padded;
-  cv::copyMakeBorder(grey, padded, 2, 2, 2, 2, cv::BORDER_REPLICATE);
+// padded: scratch, reused across calls.
+void Census5x5(const cv::Mat& grey, cv::Mat* padded_buffer, cv::Mat* codes) {
+  cv::copyMakeBorder(grey, *padded_buffer, 2, 2, 2, 2, cv::BORDER_REPLICATE);
+  const cv::Mat& padded = *padded_buffer;
   codes->create(grey.size(), CV_32SC1);
   for (int y = 0; y < grey.rows; ++y) {
     std::uint32_t* out = codes->ptr<std::uint32_t>(y);
@@ -282,11 +283,12 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
   std::uint32_t* right_best = b->right_best.data();
   // What the decisions below are taken on: the window costs, or their semi-global sum.
   const std::uint16_t* score = semi_global ? b->path_sum.data() : cost;
-  std::vector<std::uint8_t> padded(static_cast<std::size_t>(W + D + 1), 0);
-  std::vector<std::int32_t> best_k_row(static_cast<std::size_t>(W));
-  std::vector<std::uint32_t> best_row(static_cast<std::size_t>(W)), second_row(best_row);
+  std::vector<std::uint8_t>& padded = b->padded_row;
+  std::vector<std::int32_t>& best_k_row = b->best_k;
+  std::vector<std::uint32_t>& best_row = b->best;
+  std::vector<std::uint32_t>& second_row = b->second;
   const bool census = m_options.cost == MatchCost::kCensus;
-  std::vector<std::uint32_t> census_padded(census ? static_cast<std::size_t>(W + D + 1) : 0, 0);
+  std::vector<std::uint32_t>& census_padded = b->census_row;
   auto accumulate = [&](int y, bool add) {
     if (census) {
       std::copy_n(m_census[1].ptr<std::uint32_t>(y), W, census_padded.data() + D);
@@ -372,13 +374,12 @@ Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::
         right_raw->type() != CV_8UC1)
       return MakeError(ErrorCode::kInvalidArgument,
                        "disparity: the census cost needs the raw 8-bit images too");
-    Census5x5(*left_raw, &m_census[0]);
-    Census5x5(*right_raw, &m_census[1]);
+    Census5x5(*left_raw, &m_census_border, &m_census[0]);
+    Census5x5(*right_raw, &m_census_border, &m_census[1]);
   }
   // Texture: window sum of |response − 128|.
-  cv::Mat magnitude;
-  cv::absdiff(left, cv::Scalar(128), magnitude);
-  cv::boxFilter(magnitude, m_texture, CV_32F, cv::Size(2 * r + 1, 2 * r + 1), cv::Point(-1, -1),
+  cv::absdiff(left, cv::Scalar(128), m_magnitude);
+  cv::boxFilter(m_magnitude, m_texture, CV_32F, cv::Size(2 * r + 1, 2 * r + 1), cv::Point(-1, -1),
                 false, cv::BORDER_REPLICATE);
 
   const int bands = std::min(m_options.threads, std::max(1, (H - 2 * r) / 16));
@@ -388,6 +389,13 @@ Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::
     bb.colsum.resize(row_values);
     bb.cost.resize(row_values);
     bb.right_best.resize(static_cast<std::size_t>(W + D));
+    // Padded rows: D leading zeros, never written (only [D, D + W) is copied into).
+    bb.padded_row.assign(static_cast<std::size_t>(W + D + 1), 0);
+    bb.best_k.resize(static_cast<std::size_t>(W));
+    bb.best.resize(static_cast<std::size_t>(W));
+    bb.second.resize(static_cast<std::size_t>(W));
+    if (m_options.cost == MatchCost::kCensus)
+      bb.census_row.assign(static_cast<std::size_t>(W + D + 1), 0);
     if (m_options.mode == MatchMode::kSemiGlobal) {
       bb.path_sum.resize(row_values);
       bb.top_down.resize(row_values);

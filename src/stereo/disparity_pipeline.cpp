@@ -28,8 +28,8 @@ Status RectifiedDisparity::Compute(const cv::Mat& left, const cv::Mat& right, cv
     return MakeError(ErrorCode::kInvalidArgument,
                      "stereo: the left and right images differ in size or type");
   const auto t0 = std::chrono::steady_clock::now();
-  PALACE_RETURN_IF_ERROR(Prefilter(left, m_options.prefilter, &m_left));
-  PALACE_RETURN_IF_ERROR(Prefilter(right, m_options.prefilter, &m_right));
+  PALACE_RETURN_IF_ERROR(Prefilter(left, m_options.prefilter, &m_left, &m_buffers));
+  PALACE_RETURN_IF_ERROR(Prefilter(right, m_options.prefilter, &m_right, &m_buffers));
   const double prefilter_ms = MsSince(t0);
   const auto t1 = std::chrono::steady_clock::now();
   PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_left, m_right, disparity, &left, &right));

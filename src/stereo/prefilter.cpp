@@ -17,28 +17,27 @@ Status ValidatePrefilter(const PrefilterOptions& o) {
   return Status::Ok();
 }
 
-Status Prefilter(const cv::Mat& grey, const PrefilterOptions& o, cv::Mat* out) {
+Status Prefilter(const cv::Mat& grey, const PrefilterOptions& o, cv::Mat* out,
+                 PrefilterBuffers* buffers) {
   PALACE_RETURN_IF_ERROR(ValidatePrefilter(o));
   if (grey.empty() || grey.type() != CV_8UC1)
     return MakeError(ErrorCode::kInvalidArgument, "prefilter: needs a non-empty 8-bit grey image");
-  cv::Mat response;  // CV_32F
+  PrefilterBuffers local;
+  PrefilterBuffers& b = buffers ? *buffers : local;
+  double scale = o.gain;  // response → grey levels
   if (o.kind == PrefilterKind::kLaplacianOfGaussian) {
-    cv::Mat blurred;
-    cv::GaussianBlur(grey, blurred, cv::Size(), o.sigma_px, o.sigma_px, cv::BORDER_REPLICATE);
-    cv::Laplacian(blurred, response, CV_32F, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
-    response *= -1.0;  // bright blobs positive
+    cv::GaussianBlur(grey, b.smooth, cv::Size(), o.sigma_px, o.sigma_px, cv::BORDER_REPLICATE);
+    cv::Laplacian(b.smooth, b.response, CV_32F, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+    scale = -o.gain;  // bright blobs positive
   } else {
-    cv::Mat smooth;
-    cv::bilateralFilter(grey, smooth, -1, o.bilateral_range, 4.0 * o.sigma_px,
+    cv::bilateralFilter(grey, b.smooth, -1, o.bilateral_range, 4.0 * o.sigma_px,
                         cv::BORDER_REPLICATE);
-    cv::Mat g, s;
-    grey.convertTo(g, CV_32F);
-    smooth.convertTo(s, CV_32F);
-    response = g - s;
+    cv::subtract(grey, b.smooth, b.response, cv::noArray(), CV_32F);
   }
-  const double cap = o.cap;
-  cv::Mat scaled = cv::min(cv::max(response * o.gain, -cap), cap);
-  scaled.convertTo(*out, CV_8U, 1.0, 128.0);
+  // 128 + scale·response, saturated to 8 bits, then clipped to ±cap (in place: no temporaries).
+  b.response.convertTo(*out, CV_8U, scale, 128.0);
+  cv::min(*out, cv::Scalar(128 + o.cap), *out);
+  cv::max(*out, cv::Scalar(128 - o.cap), *out);
   return Status::Ok();
 }
 

@@ -5,18 +5,26 @@
 
 namespace palace::stereo {
 
-Expected<cv::Mat> PyramidReduce(const cv::Mat& image, int level) {
+Status PyramidReduce(const cv::Mat& image, int level, cv::Mat* out, cv::Mat* scratch) {
   if (image.empty()) return MakeError(ErrorCode::kInvalidArgument, "pyramid: the image is empty");
   if (level < 0 || level > kMaxPyramidLevel)
     return MakeError(ErrorCode::kInvalidArgument, "pyramid: level must be 0.." +
                                                       std::to_string(kMaxPyramidLevel) + ", got " +
                                                       std::to_string(level));
-  cv::Mat out = image;
-  for (int i = 0; i < level; ++i) {
-    cv::Mat next;
-    cv::pyrDown(out, next);
-    out = next;
+  if (level == 0) {
+    *out = image;
+  } else if (level == 1) {
+    cv::pyrDown(image, *out);
+  } else {
+    cv::pyrDown(image, *scratch);
+    cv::pyrDown(*scratch, *out);
   }
+  return Status::Ok();
+}
+
+Expected<cv::Mat> PyramidReduce(const cv::Mat& image, int level) {
+  cv::Mat out, scratch;
+  PALACE_RETURN_IF_ERROR(PyramidReduce(image, level, &out, &scratch));
   return out;
 }
 

@@ -59,14 +59,14 @@ Status StereoPipeline::Compute(const cv::Mat& left, const cv::Mat& right, Stereo
   StageTimes& t = result->times;
   const auto start = Clock::now();
   for (int i = 0; i < 2; ++i) {
-    auto reduced = PyramidReduce(*images[i], m_options.pyramid_level);
-    if (!reduced) return reduced.error();
-    m_reduced[i] = *reduced;
+    PALACE_RETURN_IF_ERROR(
+        PyramidReduce(*images[i], m_options.pyramid_level, &m_reduced[i], &m_pyramid_scratch));
   }
   t.pyramid_ms = MsSince(start);
   auto t0 = Clock::now();
   for (int i = 0; i < 2; ++i)
-    PALACE_RETURN_IF_ERROR(Prefilter(m_reduced[i], m_options.prefilter, &m_filtered[i]));
+    PALACE_RETURN_IF_ERROR(
+        Prefilter(m_reduced[i], m_options.prefilter, &m_filtered[i], &m_prefilter_buffers));
   t.prefilter_ms = MsSince(t0);
   t0 = Clock::now();
   Remap(m_filtered[0], m_rectified.left_map_x, m_rectified.left_map_y, &m_rectified_images[0]);

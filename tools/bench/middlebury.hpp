@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "palace/core/pfm.hpp"
+#include "../cv_pfm.hpp"
 
 namespace palace::bench {
 
@@ -34,9 +34,9 @@ inline const std::vector<Pair> kPairs = {
 inline cv::Mat LoadTruth(const std::string& dir, const Pair& p) {
   cv::Mat truth;
   if (p.scale == 0) {
-    auto pfm = palace::ReadPfm(dir + "/" + p.truth);
-    if (!pfm) return {};
-    truth = cv::Mat(pfm->height, pfm->width, CV_32FC1, pfm->data.data()).clone();
+    auto image = tools::ReadPfmImage(dir + "/" + p.truth);
+    if (!image || image->channels() != 1) return {};
+    truth = *image;
     truth.setTo(std::numeric_limits<float>::quiet_NaN(),
                 truth == std::numeric_limits<float>::infinity());
   } else {

@@ -42,6 +42,8 @@ class StereoRenderer {
   const StereoRig& rig() const { return m_rig; }
   std::string gl_renderer() const { return m_context->renderer(); }
   int triangle_count() const { return m_caster->triangle_count(); }
+  // Exact rays into the same world (occlusion tests, truth of chosen points).
+  const WorldRayCaster& ray_caster() const { return *m_caster; }
   double laser_bias_m() const { return m_rangefinder->bias_m(); }
 
  private:

@@ -14,6 +14,7 @@
 // where the CPU has it, SSE2 otherwise: one binary). Buffers are allocated once per image size.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -70,14 +71,19 @@ class DisparityMatcher {
   struct BandBuffers {
     std::vector<unsigned short> colsum, cost, path_sum, top_down, top_left, top_right, scratch;
     std::vector<unsigned> right_best;
+    std::vector<std::uint8_t> padded_row;   // right row with D leading zeros
+    std::vector<std::uint32_t> census_row;  // the same for census signatures
+    std::vector<std::int32_t> best_k;       // winner-take-all per pixel of the row
+    std::vector<std::uint32_t> best, second;
   };
   void ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin, int y_end,
                    BandBuffers* buffers, cv::Mat* disparity) const;
   MatchOptions m_options;
   cv::Mat m_texture;  // CV_32S window sums of |response|
   std::vector<BandBuffers> m_bands;
-  cv::Mat m_fixed;      // CV_16S disparity × 16 for the speckle filter
-  cv::Mat m_census[2];  // CV_32SC1 census signatures
+  cv::Mat m_fixed;                       // CV_16S disparity × 16 for the speckle filter
+  cv::Mat m_census[2];                   // CV_32SC1 census signatures
+  cv::Mat m_census_border, m_magnitude;  // scratch, reused
 };
 
 }  // namespace palace::stereo

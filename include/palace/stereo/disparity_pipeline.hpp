@@ -34,6 +34,7 @@ class RectifiedDisparity {
   DisparityOptions m_options;
   DisparityMatcher m_matcher;
   cv::Mat m_left, m_right;  // prefiltered, reused
+  PrefilterBuffers m_buffers;
 };
 
 }  // namespace palace::stereo

@@ -24,8 +24,15 @@ struct PrefilterOptions {
   double gain = 2.0;            // response scale before clipping
 };
 
+// Intermediate images of one Prefilter call; pass the same one every frame and nothing is
+// allocated after the first.
+struct PrefilterBuffers {
+  cv::Mat smooth, response;
+};
+
 Status ValidatePrefilter(const PrefilterOptions& options);
-// grey: CV_8UC1. out: CV_8UC1 of the same size.
-Status Prefilter(const cv::Mat& grey, const PrefilterOptions& options, cv::Mat* out);
+// grey: CV_8UC1. out: CV_8UC1 of the same size. buffers: optional scratch.
+Status Prefilter(const cv::Mat& grey, const PrefilterOptions& options, cv::Mat* out,
+                 PrefilterBuffers* buffers = nullptr);
 
 }  // namespace palace::stereo

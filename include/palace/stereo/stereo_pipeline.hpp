@@ -49,6 +49,8 @@ class StereoPipeline {
   RectifiedPair m_rectified;
   DisparityMatcher m_matcher;
   cv::Mat m_reduced[2], m_filtered[2], m_rectified_images[2], m_rectified_raw[2];
+  PrefilterBuffers m_prefilter_buffers;
+  cv::Mat m_pyramid_scratch;
 };
 
 }  // namespace palace::stereo

@@ -69,7 +69,11 @@ class DisparityMatcher {
 
  private:
   struct BandBuffers {
-    std::vector<unsigned short> colsum, cost, path_sum, top_down, top_left, top_right, scratch;
+    std::vector<unsigned short> colsum, cost, path_sum;
+    std::vector<std::uint8_t> cost_ring;  // the window's per-pixel cost rows, (2r + 1) × W × D
+    // Semi-global state (matching_kernels.hpp): rows from above, their minima, the two
+    // horizontal path rows and the restart row.
+    std::vector<unsigned short> top[2], top_min[2], horizontal, zero;
     std::vector<unsigned> right_best;
     std::vector<std::uint8_t> padded_row;   // right row with D leading zeros
     std::vector<std::uint32_t> census_row;  // the same for census signatures

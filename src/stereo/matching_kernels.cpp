@@ -1,0 +1,122 @@
+#include "matching_kernels.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+
+// The vector helpers are always inlined, so no vector crosses a call and the ABI note about
+// 32-byte vectors without AVX does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+#define PALACE_INLINE inline __attribute__((always_inline))
+
+namespace palace::stereo::detail {
+namespace {
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,avx2,popcnt,bmi2")
+namespace avx512 {
+#include "matching_kernels.inc"
+}  // namespace avx512
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx2,popcnt,bmi2")
+namespace avx2 {
+#include "matching_kernels.inc"
+}  // namespace avx2
+#pragma GCC pop_options
+
+namespace baseline {
+#include "matching_kernels.inc"
+}  // namespace baseline
+
+}  // namespace
+
+// Run-time dispatch to the widest build the CPU runs. (GCC's target_clones picks an AVX-512
+// clone by CPU model, which misses AMD's AVX-512 parts, and cannot ask for the vector popcount;
+// this checks the features themselves.)
+namespace {
+
+std::atomic<Isa> g_isa{Isa::kUnknown};
+
+Isa Detect() {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
+      __builtin_cpu_supports("avx512vpopcntdq"))
+    return Isa::kAvx512;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt")) return Isa::kAvx2;
+  return Isa::kBaseline;
+}
+
+}  // namespace
+
+Isa ActiveIsa() {
+  Isa isa = g_isa.load(std::memory_order_relaxed);
+  if (isa == Isa::kUnknown) {
+    isa = Detect();
+    g_isa.store(isa, std::memory_order_relaxed);
+  }
+  return isa;
+}
+
+bool SetIsa(Isa isa) {
+  if (isa == Isa::kUnknown || static_cast<int>(isa) < static_cast<int>(Detect())) return false;
+  g_isa.store(isa, std::memory_order_relaxed);
+  return true;
+}
+
+const char* IsaName(Isa isa) {
+  switch (isa) {
+    case Isa::kAvx512:
+      return "avx512";
+    case Isa::kAvx2:
+      return "avx2";
+    case Isa::kBaseline:
+      return "baseline";
+    case Isa::kUnknown:
+      break;
+  }
+  return "unknown";
+}
+
+// Name(Params) calls the build ActiveIsa() names.
+#define PALACE_DISPATCH(Name, Params, Args) \
+  void Name Params {                        \
+    switch (ActiveIsa()) {                  \
+      case Isa::kAvx512:                    \
+        return avx512::Name Args;           \
+      case Isa::kAvx2:                      \
+        return avx2::Name Args;             \
+      default:                              \
+        return baseline::Name Args;         \
+    }                                       \
+  }
+
+PALACE_DISPATCH(CensusRow, (const std::uint8_t* const rows[5], int W, std::uint32_t* out),
+                (rows, W, out))
+PALACE_DISPATCH(UpdateCensusColumns,
+                (std::uint16_t * colsum, std::uint8_t* ring_row, const std::uint32_t* left,
+                 const std::uint32_t* right_padded, int W, int D),
+                (colsum, ring_row, left, right_padded, W, D))
+PALACE_DISPATCH(UpdateSadColumns,
+                (std::uint16_t * colsum, std::uint8_t* ring_row, const std::uint8_t* left,
+                 const std::uint8_t* right_padded, int W, int D),
+                (colsum, ring_row, left, right_padded, W, D))
+PALACE_DISPATCH(WindowSums, (const std::uint16_t* colsum, int W, int D, int r, std::uint16_t* cost),
+                (colsum, W, D, r, cost))
+PALACE_DISPATCH(WinnerTakeAllRow,
+                (const std::uint16_t* cost, int W, int D, int r, std::int32_t* best_k,
+                 std::uint32_t* best, std::uint32_t* second),
+                (cost, W, D, r, best_k, best, second))
+PALACE_DISPATCH(RightBestRow,
+                (const std::uint16_t* cost, int W, int D, int r, std::uint32_t* right_best),
+                (cost, W, D, r, right_best))
+PALACE_DISPATCH(SemiGlobalRow,
+                (const std::uint16_t* cost, int D, int x0, int x1, std::uint16_t p1,
+                 std::uint16_t p2, bool first_row, SemiGlobalRows* rows, std::uint16_t* path_sum,
+                 std::int32_t* best_k, std::uint32_t* best, std::uint32_t* second),
+                (cost, D, x0, x1, p1, p2, first_row, rows, path_sum, best_k, best, second))
+
+}  // namespace palace::stereo::detail

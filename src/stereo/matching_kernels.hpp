@@ -1,0 +1,75 @@
+// Inner loops of the disparity matcher, one image row at a time. Internal to palace::stereo.
+//
+// Layout: a row of costs is W pixels × D disparities, disparity innermost and stored reversed,
+// k = D − 1 − d, so that for a left pixel x the right pixels x − d are the contiguous run
+// Rp[x + 1 + k] of the right row padded with D values on the left. D is a multiple of 16 (the
+// matcher validates it), so every loop over k is a whole number of 16-lane vectors. Each kernel
+// is built for AVX-512 (BW, VL and vector popcount), AVX2 and the baseline (SSE2), and the
+// widest the CPU runs is called.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace palace::stereo::detail {
+
+enum class Isa { kUnknown = -1, kAvx512 = 0, kAvx2 = 1, kBaseline = 2 };
+Isa ActiveIsa();
+// Forces a narrower build (tests compare them); false if the CPU cannot run it.
+bool SetIsa(Isa isa);
+const char* IsaName(Isa isa);
+
+// Semi-global path rows carry one guard value on each side of the D costs (so the ±1-disparity
+// neighbours are plain loads) and start on a 32-byte boundary.
+inline constexpr int kPathGuard = 16;
+inline int PathStride(int D) {
+  return D + 2 * kPathGuard;
+}
+// Larger than any path cost plus p2, and small enough that adding p1 cannot wrap 16 bits.
+inline constexpr std::uint16_t kPathGuardValue = 0x7fff;
+
+// 5×5 census signatures of one row (24 bits, neighbour darker than the centre, raster order
+// from the most significant bit). rows: the five rows of a 2-pixel replicated border, centred
+// on the output row, each W + 4 wide.
+void CensusRow(const std::uint8_t* const rows[5], int W, std::uint32_t* out);
+
+// One new row entering the vertical window: for every pixel x and k, h = the per-pixel cost
+// (census: popcount(L[x] ^ Rp[x + 1 + k]); SAD: |L[x] − Rp[x + 1 + k]|); colsum += h − ring_row;
+// ring_row = h. ring_row holds the costs of the row that leaves the window (zeros at the start).
+void UpdateCensusColumns(std::uint16_t* colsum, std::uint8_t* ring_row, const std::uint32_t* left,
+                         const std::uint32_t* right_padded, int W, int D);
+void UpdateSadColumns(std::uint16_t* colsum, std::uint8_t* ring_row, const std::uint8_t* left,
+                      const std::uint8_t* right_padded, int W, int D);
+
+// Window sums along the row: cost[x] = Σ colsum[x − r … x + r] for r ≤ x < W − r.
+void WindowSums(const std::uint16_t* colsum, int W, int D, int r, std::uint16_t* cost);
+
+// Winner-take-all per pixel x ∈ [r, W − r) over k ≥ k_min(x) = max(0, D − 1 − (x − r)): the
+// lowest cost (lowest k on ties), its k, and the lowest cost at least two disparities away
+// (0xffffffff when there is none), for the uniqueness test.
+void WinnerTakeAllRow(const std::uint16_t* cost, int W, int D, int r, std::int32_t* best_k,
+                      std::uint32_t* best, std::uint32_t* second);
+
+// The right image's best match for every right pixel, as (cost << 8) | d, from the left costs.
+void RightBestRow(const std::uint16_t* cost, int W, int D, int r, std::uint32_t* right_best);
+
+// Semi-global state of one band: the previous and current rows of the three paths that come
+// from the row above (straight down, from the upper left, from the upper right), each pixel's
+// three path rows (PathStride apart) and their minima, plus the two horizontal paths' rows.
+struct SemiGlobalRows {
+  std::uint16_t* top[2];      // W × 3 × PathStride(D), guards set
+  std::uint16_t* top_min[2];  // W × 3
+  std::uint16_t* horizontal;  // 2 × PathStride(D), guards set (ping-pong)
+  std::uint16_t* zero;        // PathStride(D) zeros: a path's restart (out = C exactly)
+  int current = 0;            // which of top[] the row being computed writes
+};
+
+// Aggregates one row of window costs along the five paths (Hirschmüller: out = C + min(prev[k],
+// prev[k ± 1] + p1, min prev + p2) − min prev) over x ∈ [x0, x1), writes their sum to path_sum
+// and the winner-take-all of that sum (as WinnerTakeAllRow) for the same x. first_row: no row
+// above yet. Flips rows->current.
+void SemiGlobalRow(const std::uint16_t* cost, int D, int x0, int x1, std::uint16_t p1,
+                   std::uint16_t p2, bool first_row, SemiGlobalRows* rows, std::uint16_t* path_sum,
+                   std::int32_t* best_k, std::uint32_t* best, std::uint32_t* second);
+
+}  // namespace palace::stereo::detail

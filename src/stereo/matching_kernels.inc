@@ -1,0 +1,243 @@
+// Kernel bodies of matching_kernels.cpp, compiled once per instruction set: that file includes
+// this one three times, each time inside its own namespace and `#pragma GCC target`, so every
+// vector operation below is built for that ISA (GCC does not re-optimise a body built for the
+// baseline when it is inlined into a wider target; broadcasts, for one, stay lane-by-lane).
+// No includes here.
+
+// 16 lanes of 16 bits: GCC vector extensions, lowered to what the enclosing target has.
+using V16 = std::uint16_t __attribute__((vector_size(32)));
+constexpr int kLanes = 16;
+
+PALACE_INLINE V16 Load(const std::uint16_t* p) {
+  V16 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+PALACE_INLINE void Store(std::uint16_t* p, V16 v) {
+  std::memcpy(p, &v, sizeof v);
+}
+PALACE_INLINE V16 Min(V16 a, V16 b) {
+  return a < b ? a : b;
+}
+PALACE_INLINE V16 Splat(std::uint16_t s) {  // one broadcast (V16{} + s builds it lane by lane)
+  return V16{s, s, s, s, s, s, s, s, s, s, s, s, s, s, s, s};
+}
+PALACE_INLINE std::uint16_t HorizontalMin(V16 v) {
+  v = Min(v, __builtin_shuffle(v, V16{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7}));
+  v = Min(v, __builtin_shuffle(v, V16{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11}));
+  v = Min(v, __builtin_shuffle(v, V16{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13}));
+  v = Min(v, __builtin_shuffle(v, V16{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14}));
+  return v[0];
+}
+const V16 kIota = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+
+// Winner-take-all over c[k_min … D): see WinnerTakeAllRow.
+PALACE_INLINE void DecidePixel(const std::uint16_t* __restrict c, int D, int k_min,
+                               std::int32_t* best_k, std::uint32_t* best, std::uint32_t* second) {
+  const V16 none = Splat(0xffff), lo = Splat(static_cast<std::uint16_t>(k_min));
+  V16 m = none;
+  for (int j = 0; j < D; j += kLanes) {
+    const V16 k = kIota + Splat(static_cast<std::uint16_t>(j));
+    m = Min(m, k >= lo ? Load(c + j) : none);
+  }
+  const std::uint16_t b = HorizontalMin(m);
+  const V16 bv = Splat(b);
+  V16 first = none;
+  for (int j = 0; j < D; j += kLanes) {
+    const V16 k = kIota + Splat(static_cast<std::uint16_t>(j));
+    first = Min(first, (Load(c + j) == bv) & (k >= lo) ? k : none);
+  }
+  const std::uint16_t bk = HorizontalMin(first);
+  // Excluded: k < k_min and bk − 1 … bk + 1, i.e. k − (bk − 1) < 3 in wrapping arithmetic.
+  const V16 near_low = Splat(static_cast<std::uint16_t>(bk - 1));
+  V16 s = none;
+  for (int j = 0; j < D; j += kLanes) {
+    const V16 k = kIota + Splat(static_cast<std::uint16_t>(j));
+    const auto keep = (k >= lo) & ((k - near_low) >= Splat(3));
+    s = Min(s, keep ? Load(c + j) : none);
+  }
+  const std::uint16_t sm = HorizontalMin(s);
+  *best_k = bk;
+  *best = b;
+  *second = sm == 0xffff ? 0xffffffffu : sm;
+}
+
+// One path step for 16 disparities from j: C + min(prev[k], prev[k ± 1] + p1, jump) − m.
+PALACE_INLINE V16 PathStep(V16 C, const std::uint16_t* prev, V16 p1, V16 jump, V16 m) {
+  const V16 neighbour = Min(Load(prev - 1), Load(prev + 1)) + p1;
+  return C + (Min(Min(Load(prev), neighbour), jump) - m);
+}
+
+void CensusRow(const std::uint8_t* const rows[5], int W, std::uint32_t* __restrict out) {
+  const std::uint8_t* __restrict centre = rows[2] + 2;
+  for (int x = 0; x < W; ++x)
+    out[x] = 0;
+  int bit = 23;
+  for (int dy = 0; dy < 5; ++dy) {
+    for (int dx = 0; dx < 5; ++dx) {
+      if (dy == 2 && dx == 2) continue;
+      const std::uint8_t* __restrict n = rows[dy] + dx;
+      const auto b = static_cast<unsigned>(bit--);
+      for (int x = 0; x < W; ++x)
+        out[x] |= static_cast<std::uint32_t>(n[x] < centre[x]) << b;
+    }
+  }
+}
+
+void UpdateCensusColumns(std::uint16_t* __restrict colsum, std::uint8_t* __restrict ring_row,
+                         const std::uint32_t* __restrict left,
+                         const std::uint32_t* __restrict right_padded, int W, int D) {
+  for (int x = 0; x < W; ++x) {
+    const auto o = static_cast<std::ptrdiff_t>(x) * D;
+    std::uint16_t* __restrict c = colsum + o;
+    std::uint8_t* __restrict h_old = ring_row + o;
+    const std::uint32_t* __restrict r = right_padded + x + 1;
+    const std::uint32_t l = left[x];
+    for (int k = 0; k < D; ++k) {
+      const auto h = static_cast<std::uint8_t>(__builtin_popcount(l ^ r[k]));
+      c[k] = static_cast<std::uint16_t>(c[k] + h - h_old[k]);
+      h_old[k] = h;
+    }
+  }
+}
+
+void UpdateSadColumns(std::uint16_t* __restrict colsum, std::uint8_t* __restrict ring_row,
+                      const std::uint8_t* __restrict left,
+                      const std::uint8_t* __restrict right_padded, int W, int D) {
+  for (int x = 0; x < W; ++x) {
+    const auto o = static_cast<std::ptrdiff_t>(x) * D;
+    std::uint16_t* __restrict c = colsum + o;
+    std::uint8_t* __restrict h_old = ring_row + o;
+    const std::uint8_t* __restrict r = right_padded + x + 1;
+    const std::uint8_t l = left[x];
+    for (int k = 0; k < D; ++k) {
+      const auto h = static_cast<std::uint8_t>(std::max(l, r[k]) - std::min(l, r[k]));  // |l − r|
+      c[k] = static_cast<std::uint16_t>(c[k] + h - h_old[k]);
+      h_old[k] = h;
+    }
+  }
+}
+
+void WindowSums(const std::uint16_t* __restrict colsum, int W, int D, int r,
+                std::uint16_t* __restrict cost) {
+  std::uint16_t* __restrict first = cost + static_cast<std::ptrdiff_t>(r) * D;
+  for (int k = 0; k < D; ++k)
+    first[k] = 0;
+  for (int x = 0; x <= 2 * r; ++x) {
+    const std::uint16_t* __restrict c = colsum + static_cast<std::ptrdiff_t>(x) * D;
+    for (int k = 0; k < D; ++k)
+      first[k] = static_cast<std::uint16_t>(first[k] + c[k]);
+  }
+  for (int x = r + 1; x < W - r; ++x) {
+    const std::uint16_t* __restrict prev = cost + static_cast<std::ptrdiff_t>(x - 1) * D;
+    const std::uint16_t* __restrict add = colsum + static_cast<std::ptrdiff_t>(x + r) * D;
+    const std::uint16_t* __restrict sub = colsum + static_cast<std::ptrdiff_t>(x - r - 1) * D;
+    std::uint16_t* __restrict out = cost + static_cast<std::ptrdiff_t>(x) * D;
+    for (int k = 0; k < D; ++k)
+      out[k] = static_cast<std::uint16_t>(prev[k] + add[k] - sub[k]);
+  }
+}
+
+void WinnerTakeAllRow(const std::uint16_t* __restrict cost, int W, int D, int r,
+                      std::int32_t* __restrict best_k, std::uint32_t* __restrict best,
+                      std::uint32_t* __restrict second) {
+  for (int x = r; x < W - r; ++x)
+    DecidePixel(cost + static_cast<std::ptrdiff_t>(x) * D, D, std::max(0, D - 1 - (x - r)),
+                best_k + x, best + x, second + x);
+}
+
+void RightBestRow(const std::uint16_t* __restrict cost, int W, int D, int r,
+                  std::uint32_t* __restrict right_best) {
+  for (int x = 0; x < W; ++x)
+    right_best[x] = 0xffffffffu;
+  for (int x = r; x < W - r; ++x) {
+    const int k_min = std::max(0, D - 1 - (x - r));
+    const std::uint16_t* __restrict c = cost + static_cast<std::ptrdiff_t>(x) * D;
+    std::uint32_t* __restrict rb = right_best + (x - D + 1);
+    for (int k = k_min; k < D; ++k) {
+      const std::uint32_t packed =
+          (static_cast<std::uint32_t>(c[k]) << 8) | static_cast<std::uint32_t>(D - 1 - k);
+      rb[k] = std::min(rb[k], packed);
+    }
+  }
+}
+
+void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, std::uint16_t p1,
+                   std::uint16_t p2, bool first_row, SemiGlobalRows* rows,
+                   std::uint16_t* __restrict path_sum, std::int32_t* __restrict best_k,
+                   std::uint32_t* __restrict best, std::uint32_t* __restrict second) {
+  const int S = PathStride(D);
+  const V16 p1v = Splat(p1);
+  std::uint16_t* __restrict cur = rows->top[rows->current];
+  std::uint16_t* __restrict cur_min = rows->top_min[rows->current];
+  const std::uint16_t* __restrict above = rows->top[1 - rows->current];
+  const std::uint16_t* __restrict above_min = rows->top_min[1 - rows->current];
+  const std::uint16_t* zero = rows->zero + kPathGuard;
+  auto offset = [S](int x, int p) {
+    return (static_cast<std::ptrdiff_t>(x) * 3 + p) * S + kPathGuard;
+  };
+  std::uint16_t* h[2] = {rows->horizontal + kPathGuard, rows->horizontal + S + kPathGuard};
+
+  // Forward: left → right and the three paths from the row above. A restarting path reads the
+  // zero row with minimum 0, which makes its step exactly C.
+  std::uint16_t lr_min = 0;
+  for (int x = x0; x < x1; ++x) {
+    const std::uint16_t* C = cost + static_cast<std::ptrdiff_t>(x) * D;
+    const std::uint16_t* prev[4] = {
+        x == x0 ? zero : h[(x - x0 + 1) & 1],
+        first_row ? zero : above + offset(x, 0),
+        first_row || x == x0 ? zero : above + offset(x - 1, 1),
+        first_row || x == x1 - 1 ? zero : above + offset(x + 1, 2),
+    };
+    const std::uint16_t prev_min[4] = {
+        x == x0 ? std::uint16_t{0} : lr_min,
+        first_row ? std::uint16_t{0} : above_min[x * 3 + 0],
+        first_row || x == x0 ? std::uint16_t{0} : above_min[(x - 1) * 3 + 1],
+        first_row || x == x1 - 1 ? std::uint16_t{0} : above_min[(x + 1) * 3 + 2],
+    };
+    std::uint16_t* out[4] = {h[(x - x0) & 1], cur + offset(x, 0), cur + offset(x, 1),
+                             cur + offset(x, 2)};
+    V16 m[4], jump[4], mn[4];
+    for (int p = 0; p < 4; ++p) {
+      m[p] = Splat(prev_min[p]);
+      jump[p] = Splat(static_cast<std::uint16_t>(prev_min[p] + p2));
+      mn[p] = Splat(0xffff);
+    }
+    std::uint16_t* s = path_sum + static_cast<std::ptrdiff_t>(x) * D;
+    for (int j = 0; j < D; j += kLanes) {
+      const V16 c = Load(C + j);
+      V16 sum{};
+      for (int p = 0; p < 4; ++p) {
+        const V16 v = PathStep(c, prev[p] + j, p1v, jump[p], m[p]);
+        Store(out[p] + j, v);
+        mn[p] = Min(mn[p], v);
+        sum += v;
+      }
+      Store(s + j, sum);
+    }
+    lr_min = HorizontalMin(mn[0]);
+    for (int p = 1; p < 4; ++p)
+      cur_min[x * 3 + p - 1] = HorizontalMin(mn[p]);
+  }
+
+  // Backward: right → left, the total, and the decision on it.
+  std::uint16_t rl_min = 0;
+  for (int x = x1 - 1; x >= x0; --x) {
+    const std::uint16_t* C = cost + static_cast<std::ptrdiff_t>(x) * D;
+    const std::uint16_t* prev = x == x1 - 1 ? zero : h[(x1 - x) & 1];
+    std::uint16_t* out = h[(x1 - 1 - x) & 1];
+    const V16 m = Splat(x == x1 - 1 ? std::uint16_t{0} : rl_min);
+    const V16 jump = m + Splat(p2);
+    V16 mn = Splat(0xffff);
+    std::uint16_t* s = path_sum + static_cast<std::ptrdiff_t>(x) * D;
+    for (int j = 0; j < D; j += kLanes) {
+      const V16 v = PathStep(Load(C + j), prev + j, p1v, jump, m);
+      Store(out + j, v);
+      mn = Min(mn, v);
+      Store(s + j, Load(s + j) + v);
+    }
+    rl_min = HorizontalMin(mn);
+    DecidePixel(s, D, std::max(0, D - 1 - (x - x0)), best_k + x, best + x, second + x);
+  }
+  rows->current = 1 - rows->current;
+}

@@ -1,5 +1,7 @@
 #include "matching_kernels.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
@@ -15,22 +17,28 @@ namespace palace::stereo::detail {
 namespace {
 
 #pragma GCC push_options
-#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,avx2,popcnt,bmi2")
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,avx2,popcnt")
+#define PALACE_KERNEL_ISA 2
 namespace avx512 {
 #include "matching_kernels.inc"
 }  // namespace avx512
+#undef PALACE_KERNEL_ISA
 #pragma GCC pop_options
 
 #pragma GCC push_options
-#pragma GCC target("avx2,popcnt,bmi2")
+#pragma GCC target("avx2,popcnt")
+#define PALACE_KERNEL_ISA 1
 namespace avx2 {
 #include "matching_kernels.inc"
 }  // namespace avx2
+#undef PALACE_KERNEL_ISA
 #pragma GCC pop_options
 
+#define PALACE_KERNEL_ISA 0
 namespace baseline {
 #include "matching_kernels.inc"
 }  // namespace baseline
+#undef PALACE_KERNEL_ISA
 
 }  // namespace
 

@@ -21,7 +21,7 @@ const char* IsaName(Isa isa);
 
 // Semi-global path rows carry one guard value on each side of the D costs (so the ±1-disparity
 // neighbours are plain loads) and start on a 32-byte boundary.
-inline constexpr int kPathGuard = 16;
+inline constexpr int kPathGuard = 8;
 inline int PathStride(int D) {
   return D + 2 * kPathGuard;
 }

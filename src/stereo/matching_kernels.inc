@@ -2,58 +2,92 @@
 // this one three times, each time inside its own namespace and `#pragma GCC target`, so every
 // vector operation below is built for that ISA (GCC does not re-optimise a body built for the
 // baseline when it is inlined into a wider target; broadcasts, for one, stay lane-by-lane).
-// No includes here.
+// PALACE_KERNEL_ISA names the build: 0 baseline, 1 AVX2, 2 AVX-512 (GCC's C++ front end does
+// not update __AVX2__ and friends after a target pragma, so the including file says). No
+// includes here.
 
-// 16 lanes of 16 bits: GCC vector extensions, lowered to what the enclosing target has.
-using V16 = std::uint16_t __attribute__((vector_size(32)));
+// 16 lanes of 16 bits, GCC vector extensions lowered to what the enclosing target has. (The
+// AVX-512 build keeps 256-bit vectors: 512-bit ones measured 10 % slower on the AMD Zen 4 here,
+// which splits them in two.)
+using Vec = std::uint16_t __attribute__((vector_size(32)));
 constexpr int kLanes = 16;
+const Vec kIota = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 
-PALACE_INLINE V16 Load(const std::uint16_t* p) {
-  V16 v;
+PALACE_INLINE Vec Load(const std::uint16_t* p) {
+  Vec v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-PALACE_INLINE void Store(std::uint16_t* p, V16 v) {
+PALACE_INLINE void Store(std::uint16_t* p, Vec v) {
   std::memcpy(p, &v, sizeof v);
 }
-PALACE_INLINE V16 Min(V16 a, V16 b) {
+PALACE_INLINE Vec Min(Vec a, Vec b) {
   return a < b ? a : b;
 }
-PALACE_INLINE V16 Splat(std::uint16_t s) {  // one broadcast (V16{} + s builds it lane by lane)
-  return V16{s, s, s, s, s, s, s, s, s, s, s, s, s, s, s, s};
+PALACE_INLINE Vec Splat(std::uint16_t s) {
+  return Vec{} + s;
 }
-PALACE_INLINE std::uint16_t HorizontalMin(V16 v) {
-  v = Min(v, __builtin_shuffle(v, V16{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7}));
-  v = Min(v, __builtin_shuffle(v, V16{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11}));
-  v = Min(v, __builtin_shuffle(v, V16{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13}));
-  v = Min(v, __builtin_shuffle(v, V16{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14}));
-  return v[0];
+#if PALACE_KERNEL_ISA >= 1
+// phminposuw: the minimum of eight lanes in one instruction.
+PALACE_INLINE std::uint16_t HorizontalMin(Vec v) {
+  const auto w = __builtin_bit_cast(__m256i, v);
+  const __m128i half = _mm_min_epu16(_mm256_castsi256_si128(w), _mm256_extracti128_si256(w, 1));
+  return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(half)));
 }
-const V16 kIota = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+#else
+PALACE_INLINE std::uint16_t HorizontalMin(Vec v) {
+  std::uint16_t m = v[0];
+  for (int i = 1; i < kLanes; ++i)
+    m = std::min<std::uint16_t>(m, v[i]);
+  return m;
+}
+#endif
+
+// Lanes of v equal to s as a mask of two bits per lane (lane i: bits 2i and 2i + 1), the layout
+// of a byte mask.
+PALACE_INLINE std::uint32_t EqualMask(Vec v, Vec s) {
+#if PALACE_KERNEL_ISA >= 1
+  return static_cast<std::uint32_t>(_mm256_movemask_epi8(__builtin_bit_cast(__m256i, Vec(v == s))));
+#else
+  std::uint32_t m = 0;
+  const Vec e = Vec(v == s);
+  for (int i = 0; i < kLanes; ++i)
+    m |= (e[i] & 3u) << (2 * i);
+  return m;
+#endif
+}
 
 // Winner-take-all over c[k_min … D): see WinnerTakeAllRow.
 PALACE_INLINE void DecidePixel(const std::uint16_t* __restrict c, int D, int k_min,
                                std::int32_t* best_k, std::uint32_t* best, std::uint32_t* second) {
-  const V16 none = Splat(0xffff), lo = Splat(static_cast<std::uint16_t>(k_min));
-  V16 m = none;
-  for (int j = 0; j < D; j += kLanes) {
-    const V16 k = kIota + Splat(static_cast<std::uint16_t>(j));
-    m = Min(m, k >= lo ? Load(c + j) : none);
+  const Vec none = Splat(0xffff), lo = Splat(static_cast<std::uint16_t>(k_min));
+  const Vec step = Splat(static_cast<std::uint16_t>(kLanes));
+  Vec m = none;
+  if (k_min == 0) {
+    for (int j = 0; j < D; j += kLanes)
+      m = Min(m, Load(c + j));
+  } else {
+    Vec k = kIota;
+    for (int j = 0; j < D; j += kLanes, k += step)
+      m = Min(m, k >= lo ? Load(c + j) : none);
   }
   const std::uint16_t b = HorizontalMin(m);
-  const V16 bv = Splat(b);
-  V16 first = none;
-  for (int j = 0; j < D; j += kLanes) {
-    const V16 k = kIota + Splat(static_cast<std::uint16_t>(j));
-    first = Min(first, (Load(c + j) == bv) & (k >= lo) ? k : none);
+  // The first k ≥ k_min holding it.
+  const Vec bv = Splat(b);
+  int bk = D - 1;
+  for (int j = k_min & ~(kLanes - 1); j < D; j += kLanes) {
+    std::uint32_t mask = EqualMask(Load(c + j), bv);
+    if (j < k_min) mask &= ~0u << (2 * (k_min - j));
+    if (mask != 0) {
+      bk = j + __builtin_ctz(mask) / 2;
+      break;
+    }
   }
-  const std::uint16_t bk = HorizontalMin(first);
   // Excluded: k < k_min and bk − 1 … bk + 1, i.e. k − (bk − 1) < 3 in wrapping arithmetic.
-  const V16 near_low = Splat(static_cast<std::uint16_t>(bk - 1));
-  V16 s = none;
-  for (int j = 0; j < D; j += kLanes) {
-    const V16 k = kIota + Splat(static_cast<std::uint16_t>(j));
-    const auto keep = (k >= lo) & ((k - near_low) >= Splat(3));
+  const Vec near_low = Splat(static_cast<std::uint16_t>(bk - 1)), three = Splat(3);
+  Vec s = none, k = kIota;
+  for (int j = 0; j < D; j += kLanes, k += step) {
+    const auto keep = (k >= lo) & ((k - near_low) >= three);
     s = Min(s, keep ? Load(c + j) : none);
   }
   const std::uint16_t sm = HorizontalMin(s);
@@ -62,9 +96,9 @@ PALACE_INLINE void DecidePixel(const std::uint16_t* __restrict c, int D, int k_m
   *second = sm == 0xffff ? 0xffffffffu : sm;
 }
 
-// One path step for 16 disparities from j: C + min(prev[k], prev[k ± 1] + p1, jump) − m.
-PALACE_INLINE V16 PathStep(V16 C, const std::uint16_t* prev, V16 p1, V16 jump, V16 m) {
-  const V16 neighbour = Min(Load(prev - 1), Load(prev + 1)) + p1;
+// One path step for kLanes disparities from j: C + min(prev[k], prev[k ± 1] + p1, jump) − m.
+PALACE_INLINE Vec PathStep(Vec C, const std::uint16_t* prev, Vec p1, Vec jump, Vec m) {
+  const Vec neighbour = Min(Load(prev - 1), Load(prev + 1)) + p1;
   return C + (Min(Min(Load(prev), neighbour), jump) - m);
 }
 
@@ -167,7 +201,7 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
                    std::uint16_t* __restrict path_sum, std::int32_t* __restrict best_k,
                    std::uint32_t* __restrict best, std::uint32_t* __restrict second) {
   const int S = PathStride(D);
-  const V16 p1v = Splat(p1);
+  const Vec p1v = Splat(p1);
   std::uint16_t* __restrict cur = rows->top[rows->current];
   std::uint16_t* __restrict cur_min = rows->top_min[rows->current];
   const std::uint16_t* __restrict above = rows->top[1 - rows->current];
@@ -197,7 +231,7 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
     };
     std::uint16_t* out[4] = {h[(x - x0) & 1], cur + offset(x, 0), cur + offset(x, 1),
                              cur + offset(x, 2)};
-    V16 m[4], jump[4], mn[4];
+    Vec m[4], jump[4], mn[4];
     for (int p = 0; p < 4; ++p) {
       m[p] = Splat(prev_min[p]);
       jump[p] = Splat(static_cast<std::uint16_t>(prev_min[p] + p2));
@@ -205,10 +239,10 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
     }
     std::uint16_t* s = path_sum + static_cast<std::ptrdiff_t>(x) * D;
     for (int j = 0; j < D; j += kLanes) {
-      const V16 c = Load(C + j);
-      V16 sum{};
+      const Vec c = Load(C + j);
+      Vec sum{};
       for (int p = 0; p < 4; ++p) {
-        const V16 v = PathStep(c, prev[p] + j, p1v, jump[p], m[p]);
+        const Vec v = PathStep(c, prev[p] + j, p1v, jump[p], m[p]);
         Store(out[p] + j, v);
         mn[p] = Min(mn[p], v);
         sum += v;
@@ -226,12 +260,12 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
     const std::uint16_t* C = cost + static_cast<std::ptrdiff_t>(x) * D;
     const std::uint16_t* prev = x == x1 - 1 ? zero : h[(x1 - x) & 1];
     std::uint16_t* out = h[(x1 - 1 - x) & 1];
-    const V16 m = Splat(x == x1 - 1 ? std::uint16_t{0} : rl_min);
-    const V16 jump = m + Splat(p2);
-    V16 mn = Splat(0xffff);
+    const Vec m = Splat(x == x1 - 1 ? std::uint16_t{0} : rl_min);
+    const Vec jump = m + Splat(p2);
+    Vec mn = Splat(0xffff);
     std::uint16_t* s = path_sum + static_cast<std::ptrdiff_t>(x) * D;
     for (int j = 0; j < D; j += kLanes) {
-      const V16 v = PathStep(Load(C + j), prev + j, p1v, jump, m);
+      const Vec v = PathStep(Load(C + j), prev + j, p1v, jump, m);
       Store(out + j, v);
       mn = Min(mn, v);
       Store(s + j, Load(s + j) + v);

@@ -8,7 +8,7 @@
 // repeated runs; ratios to StereoBM. "palace" is the default (semi-global, census);
 // "palace-block" the block-matching mode (SAD on LoG, JPL's method).
 //
-//   palace_bench_stereo [--data DIR] [--json FILE] [--repeats N]
+//   palace_bench_stereo [--data DIR] [--json FILE] [--repeats N] [--speed-only]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -74,17 +74,27 @@ cv::Mat RunPalace(const cv::Mat& l, const cv::Mat& r, int D) {
   return d;
 }
 
-double MedianMs(const std::function<void()>& f, int repeats) {
-  std::vector<double> ms;
-  f();  // warm-up: buffers, caches
+// Median ms of each function over `repeats` rounds. Each round runs every function once, in
+// turn, so the machine's drift (±30 % here over a minute) falls on all of them alike and the
+// ratios hold even when the absolute times wander.
+std::vector<double> InterleavedMedianMs(const std::vector<std::function<void()>>& fs, int repeats) {
+  std::vector<std::vector<double>> ms(fs.size());
+  for (const auto& f : fs)
+    f();  // warm-up: buffers, caches
   for (int i = 0; i < repeats; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    for (std::size_t j = 0; j < fs.size(); ++j) {
+      const auto t0 = std::chrono::steady_clock::now();
+      fs[j]();
+      ms[j].push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
   }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  std::vector<double> median;
+  for (auto& m : ms) {
+    std::sort(m.begin(), m.end());
+    median.push_back(m[m.size() / 2]);
+  }
+  return median;
 }
 
 }  // namespace
@@ -92,11 +102,17 @@ double MedianMs(const std::function<void()>& f, int repeats) {
 int main(int argc, char** argv) {
   std::string data = PALACE_SHARED_DATA_DIR "/stereo", json_path;
   int repeats = 15;
+  bool speed_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::cout << "usage: palace_bench_stereo [--data DIR] [--json FILE] [--repeats N]\n";
+      std::cout << "usage: palace_bench_stereo [--data DIR] [--json FILE] [--repeats N] "
+                   "[--speed-only]\n";
       return 0;
+    }
+    if (a == "--speed-only") {
+      speed_only = true;
+      continue;
     }
     if (i + 1 >= argc) {
       std::cerr << "palace_bench_stereo: " << a << " needs a value\n";
@@ -120,46 +136,48 @@ int main(int argc, char** argv) {
                                                                {"StereoSGBM", RunSgbm}};
   json report;
   std::map<std::string, Scores> mean;
-  std::printf("%-11s %-13s %8s %8s %8s %12s\n", "pair", "method", "density", "bad-1", "bad-2",
-              "bad-2 (all)");
-  int pairs = 0;
-  for (const Pair& p : kPairs) {
-    cv::Mat l = cv::imread(data + "/" + p.left, cv::IMREAD_GRAYSCALE);
-    cv::Mat r = cv::imread(data + "/" + p.right, cv::IMREAD_GRAYSCALE);
-    cv::Mat truth = LoadTruth(data, p);
-    if (l.empty() || r.empty() || truth.empty()) {
-      std::cerr << "palace_bench_stereo: cannot read " << p.name << " under " << data << "\n";
-      return 1;
+  if (!speed_only) {
+    std::printf("%-11s %-13s %8s %8s %8s %12s\n", "pair", "method", "density", "bad-1", "bad-2",
+                "bad-2 (all)");
+    int pairs = 0;
+    for (const Pair& p : kPairs) {
+      cv::Mat l = cv::imread(data + "/" + p.left, cv::IMREAD_GRAYSCALE);
+      cv::Mat r = cv::imread(data + "/" + p.right, cv::IMREAD_GRAYSCALE);
+      cv::Mat truth = LoadTruth(data, p);
+      if (l.empty() || r.empty() || truth.empty()) {
+        std::cerr << "palace_bench_stereo: cannot read " << p.name << " under " << data << "\n";
+        return 1;
+      }
+      const int D = DisparityRange(truth);
+      ++pairs;
+      for (const auto& [name, run] : methods) {
+        const Scores s = Score(run(l, r, D), truth);
+        std::printf("%-11s %-13s %7.1f%% %7.2f%% %7.2f%% %11.2f%%\n", p.name.c_str(), name.c_str(),
+                    100 * s.density, 100 * s.bad1, 100 * s.bad2, 100 * s.bad2_all);
+        report["pairs"][p.name][name] = {{"density", s.density},
+                                         {"bad1", s.bad1},
+                                         {"bad2", s.bad2},
+                                         {"bad2_all", s.bad2_all},
+                                         {"num_disparities", D}};
+        Scores& m = mean[name];
+        m.density += s.density;
+        m.bad1 += s.bad1;
+        m.bad2 += s.bad2;
+        m.bad2_all += s.bad2_all;
+      }
     }
-    const int D = DisparityRange(truth);
-    ++pairs;
+    std::printf("\n%-23s %8s %8s %8s %12s\n", "mean over the set", "density", "bad-1", "bad-2",
+                "bad-2 (all)");
     for (const auto& [name, run] : methods) {
-      const Scores s = Score(run(l, r, D), truth);
-      std::printf("%-11s %-13s %7.1f%% %7.2f%% %7.2f%% %11.2f%%\n", p.name.c_str(), name.c_str(),
-                  100 * s.density, 100 * s.bad1, 100 * s.bad2, 100 * s.bad2_all);
-      report["pairs"][p.name][name] = {{"density", s.density},
-                                       {"bad1", s.bad1},
-                                       {"bad2", s.bad2},
-                                       {"bad2_all", s.bad2_all},
-                                       {"num_disparities", D}};
-      Scores& m = mean[name];
-      m.density += s.density;
-      m.bad1 += s.bad1;
-      m.bad2 += s.bad2;
-      m.bad2_all += s.bad2_all;
+      Scores m = mean[name];
+      const double n = pairs;
+      std::printf("%-23s %7.1f%% %7.2f%% %7.2f%% %11.2f%%\n", name.c_str(), 100 * m.density / n,
+                  100 * m.bad1 / n, 100 * m.bad2 / n, 100 * m.bad2_all / n);
+      report["mean"][name] = {{"density", m.density / n},
+                              {"bad1", m.bad1 / n},
+                              {"bad2", m.bad2 / n},
+                              {"bad2_all", m.bad2_all / n}};
     }
-  }
-  std::printf("\n%-23s %8s %8s %8s %12s\n", "mean over the set", "density", "bad-1", "bad-2",
-              "bad-2 (all)");
-  for (const auto& [name, run] : methods) {
-    Scores m = mean[name];
-    const double n = pairs;
-    std::printf("%-23s %7.1f%% %7.2f%% %7.2f%% %11.2f%%\n", name.c_str(), 100 * m.density / n,
-                100 * m.bad1 / n, 100 * m.bad2 / n, 100 * m.bad2_all / n);
-    report["mean"][name] = {{"density", m.density / n},
-                            {"bad1", m.bad1 / n},
-                            {"bad2", m.bad2 / n},
-                            {"bad2_all", m.bad2_all / n}};
   }
 
   // Speed: 640×480 from Motorcycle, 96 disparities, one thread.
@@ -176,17 +194,18 @@ int main(int argc, char** argv) {
   }
   cv::Mat out;
   palace::stereo::StageTimes stages, block_stages;
-  const double palace_ms = MedianMs([&] { (void)pipeline->Compute(l, r, &out, &stages); }, repeats);
-  const double block_ms =
-      MedianMs([&] { (void)block->Compute(l, r, &out, &block_stages); }, repeats);
   auto bm = cv::StereoBM::create(96, 9);
   bm->setUniquenessRatio(10);
   bm->setSpeckleWindowSize(100);
   bm->setSpeckleRange(2);
-  const double bm_ms = MedianMs([&] { bm->compute(l, r, out); }, repeats);
   auto sgbm =
       cv::StereoSGBM::create(0, 96, 5, 200, 800, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
-  const double sgbm_ms = MedianMs([&] { sgbm->compute(l, r, out); }, repeats);
+  const std::vector<double> ms =
+      InterleavedMedianMs({[&] { (void)pipeline->Compute(l, r, &out, &stages); },
+                           [&] { (void)block->Compute(l, r, &out, &block_stages); },
+                           [&] { bm->compute(l, r, out); }, [&] { sgbm->compute(l, r, out); }},
+                          repeats);
+  const double palace_ms = ms[0], block_ms = ms[1], bm_ms = ms[2], sgbm_ms = ms[3];
   std::printf("\nspeed, 640x480, 96 disparities, one thread (median of %d)\n", repeats);
   std::printf("%-13s %9.2f ms  %5.2fx StereoBM   (prefilter %.2f ms, matching %.2f ms)\n", "palace",
               palace_ms, palace_ms / bm_ms, stages.prefilter_ms, stages.disparity_ms);

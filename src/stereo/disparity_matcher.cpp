@@ -74,7 +74,10 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
   std::uint16_t* colsum = b->colsum.data();
   std::uint16_t* cost = b->cost.data();
   const auto row_values = static_cast<std::size_t>(W) * static_cast<std::size_t>(D);
-  std::uint32_t* right_best = b->right_best.data();
+  // Right-image best matches, indexed from −D (see RightMatches).
+  detail::RightMatches right_matches;
+  if (m_options.lr_max_diff_px >= 0)
+    right_matches = {b->right_cost.data() + D, b->right_d.data() + D};
   // What the decisions below are taken on: the window costs, or their semi-global sum.
   const std::uint16_t* score = semi_global ? b->path_sum.data() : cost;
   std::vector<std::uint8_t>& padded = b->padded_row;
@@ -119,13 +122,19 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
     if (semi_global) {
       for (int x = r; x < std::min(W - r, D - 1 + r); ++x)
         std::fill_n(cost + static_cast<std::ptrdiff_t>(x) * D, D - 1 - (x - r), outside);
-      detail::SemiGlobalRow(cost, D, r, W - r, p1, p2, y == y_begin, &sgm, b->path_sum.data(),
-                            best_k_row.data(), best_row.data(), second_row.data());
+      if (right_matches.cost != nullptr)
+        std::fill(b->right_cost.begin(), b->right_cost.end(), std::uint16_t{0xffff});
+      detail::SemiGlobalRow(cost, D, r, W - r, p1, p2, y == y_begin, &sgm, right_matches,
+                            b->path_sum.data(), best_k_row.data(), best_row.data(),
+                            second_row.data());
     } else {
       detail::WinnerTakeAllRow(cost, W, D, r, best_k_row.data(), best_row.data(),
                                second_row.data());
+      if (right_matches.cost != nullptr) {
+        std::fill(b->right_cost.begin(), b->right_cost.end(), std::uint16_t{0xffff});
+        detail::RightBestRow(cost, W, D, r, right_matches);
+      }
     }
-    if (m_options.lr_max_diff_px >= 0) detail::RightBestRow(score, W, D, r, right_best);
     float* out = disparity->ptr<float>(y);
     const float* texture = m_texture.ptr<float>(y);
     for (int x = 0; x < W; ++x)
@@ -139,7 +148,7 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
       if (second * 100u <= best * u) continue;  // not unique
       const int d = D - 1 - best_k;
       if (m_options.lr_max_diff_px >= 0) {
-        const int dr = static_cast<int>(right_best[x - d] & 0xffu);
+        const int dr = right_matches.d[x - d];
         if (std::abs(dr - d) > m_options.lr_max_diff_px) continue;
       }
       float sub = 0;
@@ -194,7 +203,8 @@ Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::
   for (BandBuffers& bb : m_bands) {
     bb.colsum.resize(row_values);
     bb.cost.resize(row_values);
-    bb.right_best.resize(static_cast<std::size_t>(W + D));
+    bb.right_cost.resize(static_cast<std::size_t>(W + D));
+    bb.right_d.resize(static_cast<std::size_t>(W + D));
     // Padded rows: D leading zeros, never written (only [D, D + W) is copied into).
     bb.padded_row.assign(static_cast<std::size_t>(W + D + 1), 0);
     bb.best_k.resize(static_cast<std::size_t>(W));

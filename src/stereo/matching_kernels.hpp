@@ -50,8 +50,15 @@ void WindowSums(const std::uint16_t* colsum, int W, int D, int r, std::uint16_t*
 void WinnerTakeAllRow(const std::uint16_t* cost, int W, int D, int r, std::int32_t* best_k,
                       std::uint32_t* best, std::uint32_t* second);
 
-// The right image's best match for every right pixel, as (cost << 8) | d, from the left costs.
-void RightBestRow(const std::uint16_t* cost, int W, int D, int r, std::uint32_t* right_best);
+// The right image's best match for every right pixel of a row, for the left–right test: the
+// lowest cost over the left pixels x = xr + d that see it, and its d (lowest d on ties). Both
+// arrays are indexed by xr ∈ [−D, W) (allocate W + D and point D in); cost must be 0xffff
+// everywhere before a row's first fold.
+struct RightMatches {
+  std::uint16_t* cost = nullptr;  // null: no left–right test
+  std::uint16_t* d = nullptr;
+};
+void RightBestRow(const std::uint16_t* cost, int W, int D, int r, RightMatches right);
 
 // Semi-global state of one band: the previous and current rows of the three paths that come
 // from the row above (straight down, from the upper left, from the upper right), each pixel's
@@ -66,10 +73,12 @@ struct SemiGlobalRows {
 
 // Aggregates one row of window costs along the five paths (Hirschmüller: out = C + min(prev[k],
 // prev[k ± 1] + p1, min prev + p2) − min prev) over x ∈ [x0, x1), writes their sum to path_sum
-// and the winner-take-all of that sum (as WinnerTakeAllRow) for the same x. first_row: no row
-// above yet. Flips rows->current.
+// and the winner-take-all of that sum (as WinnerTakeAllRow) for the same x, and folds the sum
+// into right (as RightBestRow) unless right.cost is null. first_row: no row above yet. Flips
+// rows->current.
 void SemiGlobalRow(const std::uint16_t* cost, int D, int x0, int x1, std::uint16_t p1,
-                   std::uint16_t p2, bool first_row, SemiGlobalRows* rows, std::uint16_t* path_sum,
-                   std::int32_t* best_k, std::uint32_t* best, std::uint32_t* second);
+                   std::uint16_t p2, bool first_row, SemiGlobalRows* rows, RightMatches right,
+                   std::uint16_t* path_sum, std::int32_t* best_k, std::uint32_t* best,
+                   std::uint32_t* second);
 
 }  // namespace palace::stereo::detail

@@ -96,6 +96,25 @@ PALACE_INLINE void DecidePixel(const std::uint16_t* __restrict c, int D, int k_m
   *second = sm == 0xffff ? 0xffffffffu : sm;
 }
 
+// Folds pixel x's costs c[k] into the right image's best matches: right pixel x − d (d = D − 1 − k)
+// keeps the lowest cost, the lowest d on ties. Pixels must come in descending x, so that a tie
+// (a later, lower d) replaces.
+PALACE_INLINE void FoldRightMatches(const std::uint16_t* __restrict c, int D, int x, int k_min,
+                                    RightMatches right) {
+  std::uint16_t* __restrict best_cost = right.cost + (x - D + 1);
+  std::uint16_t* __restrict best_d = right.d + (x - D + 1);
+  const Vec step = Splat(static_cast<std::uint16_t>(kLanes));
+  const Vec lo = Splat(static_cast<std::uint16_t>(k_min));
+  const Vec top = Splat(static_cast<std::uint16_t>(D - 1));
+  Vec k = kIota;
+  for (int j = 0; j < D; j += kLanes, k += step) {
+    const Vec cj = Load(c + j), old = Load(best_cost + j);
+    const auto take = (cj <= old) & (k >= lo);
+    Store(best_cost + j, take ? cj : old);
+    Store(best_d + j, take ? top - k : Load(best_d + j));
+  }
+}
+
 // One path step for kLanes disparities from j: C + min(prev[k], prev[k ± 1] + p1, jump) − m.
 PALACE_INLINE Vec PathStep(Vec C, const std::uint16_t* prev, Vec p1, Vec jump, Vec m) {
   const Vec neighbour = Min(Load(prev - 1), Load(prev + 1)) + p1;
@@ -180,24 +199,14 @@ void WinnerTakeAllRow(const std::uint16_t* __restrict cost, int W, int D, int r,
                 best_k + x, best + x, second + x);
 }
 
-void RightBestRow(const std::uint16_t* __restrict cost, int W, int D, int r,
-                  std::uint32_t* __restrict right_best) {
-  for (int x = 0; x < W; ++x)
-    right_best[x] = 0xffffffffu;
-  for (int x = r; x < W - r; ++x) {
-    const int k_min = std::max(0, D - 1 - (x - r));
-    const std::uint16_t* __restrict c = cost + static_cast<std::ptrdiff_t>(x) * D;
-    std::uint32_t* __restrict rb = right_best + (x - D + 1);
-    for (int k = k_min; k < D; ++k) {
-      const std::uint32_t packed =
-          (static_cast<std::uint32_t>(c[k]) << 8) | static_cast<std::uint32_t>(D - 1 - k);
-      rb[k] = std::min(rb[k], packed);
-    }
-  }
+void RightBestRow(const std::uint16_t* __restrict cost, int W, int D, int r, RightMatches right) {
+  for (int x = W - r - 1; x >= r; --x)
+    FoldRightMatches(cost + static_cast<std::ptrdiff_t>(x) * D, D, x, std::max(0, D - 1 - (x - r)),
+                     right);
 }
 
 void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, std::uint16_t p1,
-                   std::uint16_t p2, bool first_row, SemiGlobalRows* rows,
+                   std::uint16_t p2, bool first_row, SemiGlobalRows* rows, RightMatches right,
                    std::uint16_t* __restrict path_sum, std::int32_t* __restrict best_k,
                    std::uint32_t* __restrict best, std::uint32_t* __restrict second) {
   const int S = PathStride(D);
@@ -271,7 +280,9 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
       Store(s + j, Load(s + j) + v);
     }
     rl_min = HorizontalMin(mn);
-    DecidePixel(s, D, std::max(0, D - 1 - (x - x0)), best_k + x, best + x, second + x);
+    const int k_min = std::max(0, D - 1 - (x - x0));
+    DecidePixel(s, D, k_min, best_k + x, best + x, second + x);
+    if (right.cost != nullptr) FoldRightMatches(s, D, x, k_min, right);
   }
   rows->current = 1 - rows->current;
 }

@@ -74,10 +74,10 @@ class DisparityMatcher {
     // Semi-global state (matching_kernels.hpp): rows from above, their minima, the two
     // horizontal path rows and the restart row.
     std::vector<unsigned short> top[2], top_min[2], horizontal, zero;
-    std::vector<unsigned> right_best;
-    std::vector<std::uint8_t> padded_row;   // right row with D leading zeros
-    std::vector<std::uint32_t> census_row;  // the same for census signatures
-    std::vector<std::int32_t> best_k;       // winner-take-all per pixel of the row
+    std::vector<unsigned short> right_cost, right_d;  // right-image best matches of the row
+    std::vector<std::uint8_t> padded_row;             // right row with D leading zeros
+    std::vector<std::uint32_t> census_row;            // the same for census signatures
+    std::vector<std::int32_t> best_k;                 // winner-take-all per pixel of the row
     std::vector<std::uint32_t> best, second;
   };
   void ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin, int y_end,

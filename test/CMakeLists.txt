@@ -62,7 +62,9 @@ palace_add_test_suite(tools LABELS integration
 palace_add_test_suite(sim LABELS unit DEPS palace::sim opencv_core)
 palace_add_test_suite(stereo LABELS unit
   DEPS palace::stereo palace::sim opencv_imgproc opencv_imgcodecs opencv_calib3d)
-target_include_directories(palace_stereo_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+# tools/: the Middlebury helpers shared with the bench; src/: the matcher's internal kernels.
+target_include_directories(palace_stereo_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools
+                                                       ${PROJECT_SOURCE_DIR}/src)
 palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 # Rendered-scene regressions (renderer truth, stereo range): one ctest entry per test, so they
 # run beside the calibration regression instead of after it.

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 #include <ostream>
 
 #include "palace/stereo/prefilter.hpp"
+#include "stereo/matching_kernels.hpp"
 
 namespace palace::stereo {
 namespace {
@@ -98,6 +100,54 @@ INSTANTIATE_TEST_SUITE_P(Modes, Matching,
                                            Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 2},
                                            Mode{MatchMode::kSemiGlobal, MatchCost::kSad, 5, 1},
                                            Mode{MatchMode::kBlock, MatchCost::kCensus, 5, 1}));
+
+// The AVX-512, AVX2 and baseline builds of the kernels must agree to the bit (those this CPU can
+// run; SetIsa refuses the others).
+TEST(DisparityMatcher, EveryInstructionSetGivesTheSameDisparities) {
+  cv::Mat left, right, fl, fr;
+  ShiftedPair(17.6, &left, &right);
+  // A second surface: a nearer band, so paths cross disparity jumps.
+  cv::Mat band_l, band_r;
+  ShiftedPair(31.2, &band_l, &band_r);
+  band_l.rowRange(60, 90).copyTo(left.rowRange(60, 90));
+  band_r.rowRange(60, 90).copyTo(right.rowRange(60, 90));
+  ASSERT_TRUE(Prefilter(left, PrefilterOptions{}, &fl));
+  ASSERT_TRUE(Prefilter(right, PrefilterOptions{}, &fr));
+  const detail::Isa widest = detail::ActiveIsa();
+  int compared = 0;
+  for (const Mode& m : {Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1},
+                        Mode{MatchMode::kSemiGlobal, MatchCost::kSad, 7, 2},
+                        Mode{MatchMode::kBlock, MatchCost::kSad, 9, 1},
+                        Mode{MatchMode::kBlock, MatchCost::kCensus, 5, 1}}) {
+    MatchOptions o;
+    o.max_disparity = 48;
+    o.mode = m.mode;
+    o.cost = m.cost;
+    o.window_px = m.window;
+    o.threads = m.threads;
+    cv::Mat reference;
+    for (detail::Isa isa : {detail::Isa::kAvx512, detail::Isa::kAvx2, detail::Isa::kBaseline}) {
+      if (!detail::SetIsa(isa)) continue;
+      auto matcher = DisparityMatcher::Create(o);
+      ASSERT_TRUE(matcher);
+      cv::Mat d;
+      ASSERT_TRUE(matcher->Compute(fl, fr, &d, &left, &right));
+      if (reference.empty()) {
+        reference = d;
+        EXPECT_GT(cv::countNonZero(d == d), d.total() / 2);  // NaN ≠ NaN: counts valid pixels
+        continue;
+      }
+      ++compared;
+      EXPECT_EQ(0, std::memcmp(reference.data, d.data, d.total() * d.elemSize()))
+          << detail::IsaName(isa);
+    }
+  }
+  ASSERT_TRUE(detail::SetIsa(widest));
+  // On an x86-64 CPU at least the baseline is compared with what the CPU runs best.
+  if (widest != detail::Isa::kBaseline) {
+    EXPECT_GE(compared, 4);
+  }
+}
 
 TEST(DisparityMatcher, CensusNeedsTheRawImages) {
   auto m = DisparityMatcher::Create(MatchOptions{});  // default: semi-global census

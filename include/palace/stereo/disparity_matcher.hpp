@@ -10,8 +10,9 @@
 //
 // Disparity convention: left pixel (x, y) matches right pixel (x − d, y); invalid pixels are NaN.
 // Cost rows are aggregated incrementally (column sums slide down, window sums slide right), with
-// the disparity axis innermost and contiguous so the compiler vectorises it (AVX-512 or AVX2
-// where the CPU has it, SSE2 otherwise: one binary). Buffers are allocated once per image size.
+// the disparity axis innermost and contiguous, in vector kernels built for AVX-512, AVX2 and SSE2
+// and chosen by the CPU's features at run time (one binary, bit-identical results). Buffers are
+// allocated once per image size.
 #pragma once
 
 #include <cstdint>

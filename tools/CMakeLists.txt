@@ -12,3 +12,5 @@ foreach(tool palace_render palace_trajectory)
 endforeach()
 palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
   DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+palace_add_tool(palace_slad SOURCES palace_slad.cpp
+  DEPS palace::slad palace::stereo opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -46,7 +46,8 @@ and range map.
 writes: disparity.pfm (float32, rectified-left pixels, NaN where invalid), disparity.png
 (colour, black = hole), and with models range.pfm (metres along each rectified-left pixel's
 ray, NaN where invalid), range.ply (points in the rig frame, metres), left_rect.cahvor (the
-rectified left model range.pfm pairs with; what palace_slad reads) and right_rect.cahvor;
+rectified left model range.pfm pairs with; what palace_slad reads), right_rect.cahvor and
+left_rect.png (the rectified left image, whose pixels disparity and range are in);
 stats.json (density, ms per stage, total_ms = images in memory to disparity and range, in
 the steady state: the pair is processed twice and the second call timed; first_call_ms is
 the first, which also allocates).
@@ -204,6 +205,8 @@ int Run(int argc, char** argv) {
     if (Status st = WritePly((out / "range.ply").string(), result.range.point_m, left_rect_grey);
         !st)
       return Fail(st.error().message);
+    if (!cv::imwrite((out / "left_rect.png").string(), left_rect_grey))
+      return Fail((out / "left_rect.png").string() + ": cannot write");
   }
   std::size_t valid = 0;
   for (int y = 0; y < disparity.rows; ++y)

@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <sstream>
 
 namespace palace::stereo {
 
@@ -79,6 +82,106 @@ Status WritePly(const std::string& path, const cv::Mat& point_m, const cv::Mat& 
   }
   if (!out) return MakeError(ErrorCode::kIoError, path + ": write failed");
   return Status::Ok();
+}
+
+Expected<std::vector<Eigen::Vector3f>> ReadPlyPoints(const std::string& path) {
+  auto fail = [&](const std::string& m) {
+    return MakeError(ErrorCode::kInvalidArgument, path + ": " + m);
+  };
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return MakeError(ErrorCode::kIoError, path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return fail("not a PLY file");
+  bool binary = false, in_vertex = false, seen_vertex = false;
+  long long count = -1;
+  struct Property {
+    std::string name;
+    int bytes;
+    char kind;  // 'f' float, 'd' double, 'i' signed, 'u' unsigned
+  };
+  std::vector<Property> props;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "format") {
+      std::string f;
+      words >> f;
+      if (f == "binary_little_endian")
+        binary = true;
+      else if (f != "ascii")
+        return fail("unsupported format '" + f + "' (ascii or binary_little_endian)");
+    } else if (key == "element") {
+      std::string name;
+      long long n = 0;
+      words >> name >> n;
+      in_vertex = name == "vertex" && !seen_vertex;
+      if (in_vertex) {
+        if (seen_vertex || n < 0) return fail("bad vertex element");
+        seen_vertex = true;
+        count = n;
+      } else if (!seen_vertex) {
+        return fail("elements before 'vertex' are not supported");
+      }
+    } else if (key == "property" && in_vertex) {
+      std::string type, name;
+      words >> type;
+      if (type == "list") return fail("list properties in the vertex element are not supported");
+      words >> name;
+      const std::map<std::string, std::pair<int, char>> types = {
+          {"float", {4, 'f'}},  {"float32", {4, 'f'}}, {"double", {8, 'd'}}, {"float64", {8, 'd'}},
+          {"uchar", {1, 'u'}},  {"uint8", {1, 'u'}},   {"char", {1, 'i'}},   {"int8", {1, 'i'}},
+          {"ushort", {2, 'u'}}, {"uint16", {2, 'u'}},  {"short", {2, 'i'}},  {"int16", {2, 'i'}},
+          {"uint", {4, 'u'}},   {"uint32", {4, 'u'}},  {"int", {4, 'i'}},    {"int32", {4, 'i'}}};
+      const auto t = types.find(type);
+      if (t == types.end()) return fail("unknown property type '" + type + "'");
+      props.push_back({name, t->second.first, t->second.second});
+    } else if (key == "end_header") {
+      break;
+    }
+  }
+  if (!seen_vertex) return fail("no vertex element");
+  int ix = -1, iy = -1, iz = -1;
+  for (int i = 0; i < static_cast<int>(props.size()); ++i) {
+    if (props[static_cast<std::size_t>(i)].name == "x") ix = i;
+    if (props[static_cast<std::size_t>(i)].name == "y") iy = i;
+    if (props[static_cast<std::size_t>(i)].name == "z") iz = i;
+  }
+  if (ix < 0 || iy < 0 || iz < 0) return fail("vertices need x, y and z properties");
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(static_cast<std::size_t>(count));
+  std::vector<double> values(props.size());
+  for (long long v = 0; v < count; ++v) {
+    for (std::size_t i = 0; i < props.size(); ++i) {
+      const Property& p = props[i];
+      if (!binary) {
+        if (!(in >> values[i])) return fail("truncated at vertex " + std::to_string(v));
+        continue;
+      }
+      unsigned char raw[8];
+      if (!in.read(reinterpret_cast<char*>(raw), p.bytes))
+        return fail("truncated at vertex " + std::to_string(v));
+      if (p.kind == 'f') {
+        float f;
+        std::memcpy(&f, raw, 4);
+        values[i] = f;
+      } else if (p.kind == 'd') {
+        std::memcpy(&values[i], raw, 8);
+      } else {
+        std::uint64_t u = 0;
+        for (int b = p.bytes - 1; b >= 0; --b)
+          u = (u << 8) | raw[b];
+        if (p.kind == 'i' && (raw[p.bytes - 1] & 0x80)) u |= ~0ull << (8 * p.bytes);
+        values[i] = p.kind == 'i' ? static_cast<double>(static_cast<std::int64_t>(u))
+                                  : static_cast<double>(u);
+      }
+    }
+    points.emplace_back(static_cast<float>(values[static_cast<std::size_t>(ix)]),
+                        static_cast<float>(values[static_cast<std::size_t>(iy)]),
+                        static_cast<float>(values[static_cast<std::size_t>(iz)]));
+  }
+  return points;
 }
 
 }  // namespace palace::stereo

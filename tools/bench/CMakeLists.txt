@@ -16,3 +16,9 @@ target_link_libraries(palace_bench_stereo PRIVATE palace::stereo opencv_calib3d 
 target_compile_definitions(palace_bench_stereo PRIVATE
   PALACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 palace_set_warnings(palace_bench_stereo)
+
+add_executable(palace_bench_slad slad_bench.cpp)
+target_link_libraries(palace_bench_slad PRIVATE palace::slad palace::sim palace::stereo
+  benchmark::benchmark)
+target_compile_definitions(palace_bench_slad PRIVATE PALACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+palace_set_warnings(palace_bench_slad)

@@ -6,8 +6,10 @@
 // unit direction u. Range is |P − C|, metres along the pixel's ray (what SLAD reads).
 #pragma once
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "palace/camera/cahv_model.hpp"
 #include "palace/core/expected.hpp"
@@ -31,5 +33,10 @@ double RangeSigma_m(double z_m, double focal_px, double baseline_m, double dispa
 // Binary little-endian PLY of the valid points (x y z float, plus grey as red = green = blue
 // when grey is given, CV_8UC1 of the same size); any 3D viewer opens it.
 Status WritePly(const std::string& path, const cv::Mat& point_m, const cv::Mat& grey = cv::Mat());
+
+// The vertices (x, y, z) of a PLY file, ASCII or binary little-endian, whatever other vertex
+// properties it has (colour, normals) and whatever elements follow. Errors name the file and
+// what is wrong (no vertex element, no x/y/z, unsupported format, truncated).
+Expected<std::vector<Eigen::Vector3f>> ReadPlyPoints(const std::string& path);
 
 }  // namespace palace::stereo

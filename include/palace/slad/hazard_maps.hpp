@@ -1,0 +1,63 @@
+// SLAD's hazard maps on an elevation map (thesis §2.1.3, eqs. 2.4–2.5, Fig. 2.7).
+//
+//   filled Z          the elevation with one-cell gaps closed: an unknown cell with at least 5
+//                      known neighbours of 8 takes their mean (a gap that small, inside seen
+//                      surface, cannot hide what the roughness test looks for); larger gaps stay
+//                      unknown;
+//   slope A(r, c)      angle from vertical of the normal of the least-squares plane through the
+//                      known cells of the lander-sized square window centred on the cell;
+//   roughness R(r, c)  |Z̄(r, c) − plane(r, c)|, Z̄ the elevation averaged over a small window
+//                      (smoothing_cells) so that range noise does not read as rocks;
+//   hazard             A > A_max, R > R_limit (a scalar, or per cell: the dynamic limit), or
+//                      unknown (no data, or too few known cells in
+//                      the window to fit a plane);
+//   distance D(r, c)   Euclidean distance to the nearest hazard cell centre (exact transform);
+//                      cells of the map's border count as hazard beyond it (unseen = unsafe);
+//   cost C(r, c)       1 where hazardous or D < D_min (eq. 2.4), else A·R / (A_max·R_max)
+//                      (eq. 2.5) plus a clearance term that prefers up to one lander base of
+//                      room beyond D_min (ours);
+//   smoothed cost      the cost averaged with its neighbours (3×3), as §2.1.3 ends.
+// Slope and roughness come from box-filtered plane-fit moments, so every cell costs the same
+// whatever the window.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "palace/core/expected.hpp"
+#include "palace/slad/elevation_map.hpp"
+
+namespace palace::slad {
+
+struct HazardOptions {
+  double lander_base_m = 3.0;                 // footprint diameter (§4.1.3)
+  double max_slope_rad = 0.2617993877991494;  // A_max, 15°
+  double roughness_limit_m = 0.15;  // R_limit used for this map (R_max or the dynamic one)
+  double max_roughness_m = 0.15;    // R_max, eq. 2.5's normaliser
+  double distance_margin_m = 0.1;   // D_min = base / 2 + margin
+  int smoothing_cells = 3;          // odd window of Z̄
+  double min_known_fraction = 0.6;  // of the plane window, else the cell is unknown
+  double clearance_weight = 0.5;    // the clearance term's weight in the cost
+};
+Status ValidateHazardOptions(const HazardOptions& options);
+
+struct HazardMaps {
+  cv::Mat filled_m;           // CV_32FC1, the elevation with one-cell gaps closed, NaN unknown
+  cv::Mat smoothed_m;         // CV_32FC1, Z̄
+  cv::Mat roughness_limit_m;  // CV_32FC1, the limit in force per cell
+  cv::Mat slope_rad;          // CV_32FC1, NaN unknown
+  cv::Mat roughness_m;        // CV_32FC1, NaN unknown
+  cv::Mat plane_m;            // CV_32FC1, the fitted plane's elevation at each cell centre
+  cv::Mat hazard;             // CV_8UC1, 1 hazard (including unknown), 0 clear
+  cv::Mat distance_m;         // CV_32FC1, distance to the nearest hazard
+  cv::Mat cost;               // CV_32FC1 in [0, 1], eq. 2.4–2.5
+  cv::Mat smoothed_cost;      // CV_32FC1
+  double d_min_m = 0;         // base / 2 + margin
+  cv::Mat moments[9], scratch[9], smoothed_count;  // working images, reused
+};
+
+// roughness_limit_m: CV_32FC1 of the map's size, the limit per cell, or empty for
+// options.roughness_limit_m everywhere. out's images are reused across calls of one grid size.
+Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& options,
+                         const cv::Mat& roughness_limit_m, HazardMaps* out);
+
+}  // namespace palace::slad

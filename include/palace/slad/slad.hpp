@@ -1,0 +1,107 @@
+// Safe landing area determination (thesis §2.1.3, §4.1.3): a range map → the safest landing
+// pixel, or an honest "no safe site" with the reason.
+//
+// Beyond the thesis:
+//   * a dynamic roughness limit from the stereo range-noise model (the thesis's future work,
+//     §4.1.3 and ch. 6): the flat ground's apparent roughness grows with range as
+//     σ_Z(Z) = Z² σ_d / (f b) (range_map.hpp), so R_limit = max(R_max, k·σ_R) where σ_R is the
+//     expected noise of the smoothed elevation at the landing area's range. It is reported, so a
+//     user knows the smallest obstacle the answer accounts for at that height;
+//   * every site is checked before it is returned: all cells of the footprint disk known, the
+//     plane over the disk within A_max, every cell of the disk within R_limit of it, and no
+//     hazard closer than D_min; the lowest-cost candidates are tried in turn and the first that
+//     passes is the answer. None passes → no site;
+//   * confidence ∈ (0, 1]: the smallest of the margins left on the three constraints, each as a
+//     fraction of its limit, scaled by R_max / R_limit (a raised limit lowers confidence).
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "palace/camera/cahvor_model.hpp"
+#include "palace/core/expected.hpp"
+#include "palace/slad/elevation_map.hpp"
+#include "palace/slad/hazard_maps.hpp"
+
+namespace palace::slad {
+
+// The stereo noise the roughness limit is derived from.
+struct RangeNoiseModel {
+  double focal_px = 520.0;  // of the images the range map came from
+  double baseline_m = 1.0;
+  double disparity_sigma_px = 0.1;  // 1σ sub-pixel disparity error
+  // Pixels whose errors are correlated (the matching window), so that averaging n pixels cuts
+  // the noise by √(n / correlated_pixels), not √n.
+  double correlated_pixels = 25.0;
+  double RangeSigma_m(double range_m) const;
+};
+
+struct SladOptions {
+  ElevationOptions elevation;
+  double lander_base_m = 3.0;
+  double max_slope_rad = 0.2617993877991494;  // 15°
+  double max_roughness_m = 0.15;
+  bool dynamic_roughness = true;  // R_limit from the noise model (false: R_limit = R_max)
+  double noise_k = 4.0;  // R_limit ≥ k·σ_R: flat ground's largest excursion over a footprint
+  RangeNoiseModel noise;
+  // Footprint margins demanded of a site: distance to hazard ≥ base/2 + distance margin, where
+  // the margin is this many cells plus two pixel footprints at the site's range (obstacle edges
+  // are located to about a pixel by stereo and to half a cell by the grid).
+  double margin_cells = 1.0;
+  double margin_pixels = 2.0;
+  int smoothing_cells = 0;  // Z̄ window; 0: from the noise model and the pixel footprint
+  int max_candidates = 12;  // lowest-cost local minima checked before "no safe site"
+};
+Status ValidateSladOptions(const SladOptions& options);
+
+struct SladSite {
+  bool found = false;
+  std::string reason;                               // why not, when !found
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // left image (the model's), x right, y down
+  Eigen::Vector3d point_level = Eigen::Vector3d::Zero();  // NED axes from the camera, metres
+  int row = -1, col = -1;                                 // grid cell
+  double confidence = 0;
+  double slope_rad = 0, roughness_m = 0, clearance_m = 0;  // measured over the footprint
+  double roughness_limit_m = 0;                            // the R_limit in force
+  double distance_margin_m = 0;                            // the margin beyond base / 2 in force
+  int candidates_checked = 0;
+};
+
+struct SladTimes {
+  double points_ms = 0, elevation_ms = 0, hazard_ms = 0, select_ms = 0, total_ms = 0;
+};
+
+// Holds the maps of the last run (reused: no allocation after the first run of a grid size).
+class Slad {
+ public:
+  static Expected<Slad> Create(const SladOptions& options);
+
+  // From a range image through the left model (palace_stereo's range.pfm with left_rect.cahvor,
+  // or palace_render's with left.cahvor). An empty or all-hole map gives "no safe site", not an
+  // error; errors are for inputs that make no sense (size mismatch, NaN attitude).
+  Expected<SladSite> Run(const cv::Mat& range_m, const camera::CahvorModel& left_model,
+                         const ViewGeometry& view, SladTimes* times = nullptr);
+  // From rig-frame points (CV_32FC3 lattice, NaN = none), e.g. a range.ply; the model is only
+  // used to find the site's pixel.
+  Expected<SladSite> RunOnPoints(const cv::Mat& points_rig, const camera::CahvorModel& left_model,
+                                 const ViewGeometry& view, SladTimes* times = nullptr);
+
+  const SladOptions& options() const { return m_options; }
+  const ElevationMap& elevation() const { return m_elevation; }
+  const HazardMaps& maps() const { return m_maps; }
+
+ private:
+  Expected<SladSite> Decide(const camera::CahvorModel& left_model, const ViewGeometry& view,
+                            SladTimes* times);
+  SladOptions m_options;
+  camera::CahvorModel m_ray_model;  // the model m_rays belong to
+  cv::Mat m_rays, m_points_level, m_ranges, m_limit;
+  ElevationMap m_elevation;
+  HazardMaps m_maps;
+  std::vector<float> m_sample;
+  std::vector<int> m_clear;
+};
+
+}  // namespace palace::slad

@@ -1,0 +1,291 @@
+#include "palace/slad/elevation_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "palace/camera/ray.hpp"
+
+namespace palace::slad {
+namespace {
+
+constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+
+Status Fail(const std::string& message) {
+  return MakeError(ErrorCode::kInvalidArgument, message);
+}
+
+// floor for |v| < kFar by truncation of a shifted value (no libm call on baseline x86-64);
+// exact to 2^-11 of a cell. Grids have at most 2048 cells, so points beyond kFar cells are far
+// off the grid and skipped.
+constexpr float kFar = 4096;
+inline int Floor(float v) {
+  return static_cast<int>(v + kFar) - 4096;
+}
+
+bool Finite(const cv::Vec3f& p) {
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
+
+// One triangle of the range lattice rasterised onto the grid: every cell centre inside takes
+// the linear interpolation of elevation, range and vertical cosine; the highest surface wins.
+struct Vertex {
+  double u, v;           // grid coordinates: column, row (cell centres at integers)
+  double up, range, vc;  // elevation, range, |down| / range
+};
+
+void RasterTriangle(const Vertex& a, const Vertex& b, const Vertex& c, ElevationMap* m) {
+  const int N = m->cells();
+  const auto u0 = static_cast<float>(std::min(std::min(a.u, b.u), c.u));
+  const auto u1 = static_cast<float>(std::max(std::max(a.u, b.u), c.u));
+  const auto v0 = static_cast<float>(std::min(std::min(a.v, b.v), c.v));
+  const auto v1 = static_cast<float>(std::max(std::max(a.v, b.v), c.v));
+  const int c_begin = std::max(0, -Floor(-u0)), c_end = std::min(N - 1, Floor(u1));
+  const int r_begin = std::max(0, -Floor(-v0)), r_end = std::min(N - 1, Floor(v1));
+  if (c_begin > c_end || r_begin > r_end) return;  // covers no cell centre
+  const double det = (b.u - a.u) * (c.v - a.v) - (c.u - a.u) * (b.v - a.v);
+  if (std::abs(det) < 1e-12) return;
+  const double inv = 1.0 / det;
+  constexpr double kEdge = -1e-9;  // centres on a shared edge belong to both triangles
+  for (int r = r_begin; r <= r_end; ++r) {
+    float* up = m->elevation_m.ptr<float>(r);
+    float* range = m->range_m.ptr<float>(r);
+    float* vc = m->vertical_cos.ptr<float>(r);
+    for (int col = c_begin; col <= c_end; ++col) {
+      const double pu = col - a.u, pv = r - a.v;
+      const double wb = (pu * (c.v - a.v) - (c.u - a.u) * pv) * inv;
+      const double wc = ((b.u - a.u) * pv - pu * (b.v - a.v)) * inv;
+      const double wa = 1.0 - wb - wc;
+      if (wa < kEdge || wb < kEdge || wc < kEdge) continue;
+      const auto z = static_cast<float>(wa * a.up + wb * b.up + wc * c.up);
+      if (!(z <= up[col])) {  // also replaces NaN (unset)
+        up[col] = z;
+        range[col] = static_cast<float>(wa * a.range + wb * b.range + wc * c.range);
+        vc[col] = static_cast<float>(wa * a.vc + wb * b.vc + wc * c.vc);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Eigen::Matrix3d ViewGeometry::RLevelFromRig() const {
+  return RInertialFromBody(attitude) * RBodyFromCamera(camera_pitch_rad);
+}
+
+Status ValidateViewGeometry(const ViewGeometry& view) {
+  const double half_pi = 0.5 * 3.14159265358979323846;
+  auto check = [&](double a, const char* name, double limit) -> Status {
+    if (!std::isfinite(a))
+      return Fail(std::string("attitude: ") + name + " is not a finite number");
+    if (std::abs(a) >= limit)
+      return Fail(std::string("attitude: |") + name + "| must be below " +
+                  std::to_string(static_cast<int>(std::lround(RadToDeg(limit)))) + " deg, got " +
+                  std::to_string(RadToDeg(a)) + " deg");
+    return Status::Ok();
+  };
+  PALACE_RETURN_IF_ERROR(check(view.attitude.roll_rad, "roll", half_pi));
+  PALACE_RETURN_IF_ERROR(check(view.attitude.pitch_rad, "pitch", half_pi));
+  PALACE_RETURN_IF_ERROR(check(view.attitude.yaw_rad, "yaw", 4 * half_pi + 1e-9));
+  if (!std::isfinite(view.camera_pitch_rad) || std::abs(view.camera_pitch_rad) > half_pi + 1e-12)
+    return Fail("camera pitch must be a finite angle in [-90, 90] deg");
+  return Status::Ok();
+}
+
+Status ValidateElevationOptions(const ElevationOptions& o) {
+  if (o.grid_cells < 16 || o.grid_cells > 2048)
+    return Fail("grid size must be 16..2048 cells, got " + std::to_string(o.grid_cells));
+  if (!(o.max_range_jump > 0 && o.max_range_jump < 1))
+    return Fail("max range jump must be in (0, 1)");
+  if (!(o.max_side_m > 0)) return Fail("max grid side must be > 0 m");
+  return Status::Ok();
+}
+
+Eigen::Vector2d ElevationMap::CellCenter(int row, int col) const {
+  return {north_max_m - (row + 0.5) * cell_m, east_min_m + (col + 0.5) * cell_m};
+}
+
+bool ElevationMap::CellAt(const Eigen::Vector2d& ne_m, int* row, int* col) const {
+  const double r = (north_max_m - ne_m.x()) / cell_m, c = (ne_m.y() - east_min_m) / cell_m;
+  if (!(r >= 0 && c >= 0 && r < cells() && c < cells())) return false;
+  *row = static_cast<int>(r);
+  *col = static_cast<int>(c);
+  return true;
+}
+
+int ElevationMap::known_cells() const {
+  int n = 0;
+  for (int r = 0; r < elevation_m.rows; ++r) {
+    const float* z = elevation_m.ptr<float>(r);
+    for (int c = 0; c < elevation_m.cols; ++c)
+      n += std::isfinite(z[c]) ? 1 : 0;
+  }
+  return n;
+}
+
+Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
+                         const ElevationOptions& options, ElevationMap* out) {
+  PALACE_RETURN_IF_ERROR(ValidateElevationOptions(options));
+  if (points.empty() || points.type() != CV_32FC3)
+    return Fail("elevation map: the points must be a non-empty CV_32FC3 image");
+  if (ranges.size() != points.size() || ranges.type() != CV_32FC1)
+    return Fail("elevation map: the ranges must be CV_32FC1 of the points' size");
+  const int N = options.grid_cells;
+  // Horizontal bounds of the finite points.
+  double n_lo = std::numeric_limits<double>::infinity(), n_hi = -n_lo, e_lo = n_lo, e_hi = -n_lo;
+  int finite = 0;
+  for (int y = 0; y < points.rows; ++y) {
+    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < points.cols; ++x) {
+      if (!Finite(p[x])) continue;
+      ++finite;
+      n_lo = std::min(n_lo, static_cast<double>(p[x][0]));
+      n_hi = std::max(n_hi, static_cast<double>(p[x][0]));
+      e_lo = std::min(e_lo, static_cast<double>(p[x][1]));
+      e_hi = std::max(e_hi, static_cast<double>(p[x][1]));
+    }
+  }
+  if (finite < 3) return MakeError(ErrorCode::kNotFound, "elevation map: no range data");
+  double side = std::max(n_hi - n_lo, e_hi - e_lo);
+  if (!(side > 1e-6))
+    return MakeError(ErrorCode::kNotFound, "elevation map: the points span no area");
+  side = std::min(side, options.max_side_m) * (1.0 + 1e-6);
+  out->cell_m = side / N;
+  out->north_max_m = 0.5 * (n_lo + n_hi) + 0.5 * side;
+  out->east_min_m = 0.5 * (e_lo + e_hi) - 0.5 * side;
+  out->elevation_m.create(N, N, CV_32FC1);
+  out->elevation_m.setTo(kNan);
+  out->range_m.create(N, N, CV_32FC1);
+  out->range_m.setTo(kNan);
+  out->vertical_cos.create(N, N, CV_32FC1);
+  out->vertical_cos.setTo(kNan);
+
+  // Grid coordinates of every point once (u = column, v = row, cell centres at integers);
+  // most 2×2 blocks are smaller than a cell and cover no cell centre, which the block's bounds
+  // tell before any triangle is set up.
+  const double inv_cell = 1.0 / out->cell_m;
+  out->uv_scratch.create(points.size(), CV_32FC2);
+  for (int y = 0; y < points.rows; ++y) {
+    const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    cv::Vec2f* uv = out->uv_scratch.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < points.cols; ++x) {
+      const double north = p[x][0], east = p[x][1];
+      uv[x] = Finite(p[x])
+                  ? cv::Vec2f(static_cast<float>((east - out->east_min_m) * inv_cell - 0.5),
+                              static_cast<float>((out->north_max_m - north) * inv_cell - 0.5))
+                  : cv::Vec2f(kNan, kNan);
+    }
+  }
+  const double jump = 1.0 + options.max_range_jump;
+  auto vertex = [&](const cv::Vec3f& p, const cv::Vec2f& uv, float range) {
+    const double down = p[2], r = std::max(1e-9, double{range});
+    return Vertex{uv[0], uv[1], -down, r, std::abs(down) / r};
+  };
+  for (int y = 0; y + 1 < points.rows; ++y) {
+    const cv::Vec3f* p0 = points.ptr<cv::Vec3f>(y);
+    const cv::Vec3f* p1 = points.ptr<cv::Vec3f>(y + 1);
+    const cv::Vec2f* q0 = out->uv_scratch.ptr<cv::Vec2f>(y);
+    const cv::Vec2f* q1 = out->uv_scratch.ptr<cv::Vec2f>(y + 1);
+    const float* r0 = ranges.ptr<float>(y);
+    const float* r1 = ranges.ptr<float>(y + 1);
+    for (int x = 0; x + 1 < points.cols; ++x) {
+      const float u_lo =
+          std::min(std::min(q0[x][0], q0[x + 1][0]), std::min(q1[x][0], q1[x + 1][0]));
+      const float u_hi =
+          std::max(std::max(q0[x][0], q0[x + 1][0]), std::max(q1[x][0], q1[x + 1][0]));
+      const float v_lo =
+          std::min(std::min(q0[x][1], q0[x + 1][1]), std::min(q1[x][1], q1[x + 1][1]));
+      const float v_hi =
+          std::max(std::max(q0[x][1], q0[x + 1][1]), std::max(q1[x][1], q1[x + 1][1]));
+      // Does [lo, hi] hold a whole number (a cell centre)? NaN fails the range test, so a block
+      // with a missing point is skipped here too.
+      if (!(u_lo > -kFar && u_hi < kFar && v_lo > -kFar && v_hi < kFar)) continue;
+      if (Floor(u_hi) < -Floor(-u_lo) || Floor(v_hi) < -Floor(-v_lo)) continue;
+      if (!Finite(p0[x]) || !Finite(p0[x + 1]) || !Finite(p1[x]) || !Finite(p1[x + 1])) continue;
+      const float lo = std::min({r0[x], r0[x + 1], r1[x], r1[x + 1]});
+      const float hi = std::max({r0[x], r0[x + 1], r1[x], r1[x + 1]});
+      if (!(lo > 0) || double{hi} > double{lo} * jump) continue;  // occlusion edge: not a surface
+      const Vertex a = vertex(p0[x], q0[x], r0[x]), b = vertex(p0[x + 1], q0[x + 1], r0[x + 1]);
+      const Vertex c = vertex(p1[x], q1[x], r1[x]), d = vertex(p1[x + 1], q1[x + 1], r1[x + 1]);
+      RasterTriangle(a, b, c, out);
+      RasterTriangle(b, d, c, out);
+    }
+  }
+  return Status::Ok();
+}
+
+Status UnitRays(const camera::CahvorModel& model, cv::Mat* rays_rig) {
+  const int W = model.size().width_px, H = model.size().height_px;
+  if (W <= 0 || H <= 0) return Fail("camera model: image size unknown");
+  rays_rig->create(H, W, CV_32FC3);
+  for (int y = 0; y < H; ++y) {
+    cv::Vec3f* d = rays_rig->ptr<cv::Vec3f>(y);
+    for (int x = 0; x < W; ++x) {
+      camera::Ray ray;
+      if (!model.Unproject(Eigen::Vector2d(x, y), &ray)) {
+        d[x] = cv::Vec3f(kNan, kNan, kNan);
+        continue;
+      }
+      d[x] = cv::Vec3f(static_cast<float>(ray.direction.x()), static_cast<float>(ray.direction.y()),
+                       static_cast<float>(ray.direction.z()));
+    }
+  }
+  return Status::Ok();
+}
+
+Status PointsFromRangeImage(const cv::Mat& range_m, const cv::Mat& rays_rig,
+                            const ViewGeometry& view, cv::Mat* points_level) {
+  PALACE_RETURN_IF_ERROR(ValidateViewGeometry(view));
+  if (range_m.empty()) return Fail("range map: empty image");
+  if (range_m.type() != CV_32FC1) return Fail("range map: must be one float channel (PFM)");
+  if (range_m.size() != rays_rig.size())
+    return Fail("range map: " + std::to_string(range_m.cols) + "x" + std::to_string(range_m.rows) +
+                " but the camera model is " + std::to_string(rays_rig.cols) + "x" +
+                std::to_string(rays_rig.rows));
+  const Eigen::Matrix3f R = view.RLevelFromRig().cast<float>();
+  points_level->create(range_m.size(), CV_32FC3);
+  for (int y = 0; y < range_m.rows; ++y) {
+    const float* r = range_m.ptr<float>(y);
+    const cv::Vec3f* d = rays_rig.ptr<cv::Vec3f>(y);
+    cv::Vec3f* p = points_level->ptr<cv::Vec3f>(y);
+    for (int x = 0; x < range_m.cols; ++x) {
+      if (!(std::isfinite(r[x]) && r[x] > 0) || !Finite(d[x])) {
+        p[x] = cv::Vec3f(kNan, kNan, kNan);
+        continue;
+      }
+      const Eigen::Vector3f q = r[x] * (R * Eigen::Vector3f(d[x][0], d[x][1], d[x][2]));
+      p[x] = cv::Vec3f(q.x(), q.y(), q.z());
+    }
+  }
+  return Status::Ok();
+}
+
+Status PointsFromRigPoints(const cv::Mat& points_rig, const Eigen::Vector3d& camera_center_rig,
+                           const ViewGeometry& view, cv::Mat* points_level, cv::Mat* ranges) {
+  PALACE_RETURN_IF_ERROR(ValidateViewGeometry(view));
+  if (points_rig.empty() || points_rig.type() != CV_32FC3)
+    return Fail("points: must be a non-empty CV_32FC3 image");
+  const Eigen::Matrix3f R = view.RLevelFromRig().cast<float>();
+  const Eigen::Vector3f C = camera_center_rig.cast<float>();
+  points_level->create(points_rig.size(), CV_32FC3);
+  ranges->create(points_rig.size(), CV_32FC1);
+  for (int y = 0; y < points_rig.rows; ++y) {
+    const cv::Vec3f* in = points_rig.ptr<cv::Vec3f>(y);
+    cv::Vec3f* p = points_level->ptr<cv::Vec3f>(y);
+    float* r = ranges->ptr<float>(y);
+    for (int x = 0; x < points_rig.cols; ++x) {
+      if (!Finite(in[x])) {
+        p[x] = cv::Vec3f(kNan, kNan, kNan);
+        r[x] = kNan;
+        continue;
+      }
+      const Eigen::Vector3f q = R * (Eigen::Vector3f(in[x][0], in[x][1], in[x][2]) - C);
+      p[x] = cv::Vec3f(q.x(), q.y(), q.z());
+      r[x] = q.norm();
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace palace::slad

@@ -1,0 +1,228 @@
+#include "palace/slad/hazard_maps.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+namespace palace::slad {
+namespace {
+
+constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+
+Status Fail(const std::string& message) {
+  return MakeError(ErrorCode::kInvalidArgument, message);
+}
+
+// Closes one-cell gaps: an unknown cell with ≥ 5 known neighbours of 8 takes their mean.
+void FillGaps(const cv::Mat& z, cv::Mat* filled) {
+  z.copyTo(*filled);
+  const int N = z.rows;
+  for (int r = 1; r + 1 < N; ++r) {
+    const float* up = z.ptr<float>(r - 1);
+    const float* mid = z.ptr<float>(r);
+    const float* down = z.ptr<float>(r + 1);
+    float* out = filled->ptr<float>(r);
+    for (int c = 1; c + 1 < N; ++c) {
+      if (std::isfinite(mid[c])) continue;
+      const float n[8] = {up[c - 1],  up[c],       up[c + 1], mid[c - 1],
+                          mid[c + 1], down[c - 1], down[c],   down[c + 1]};
+      int known = 0;
+      float sum = 0;
+      for (float v : n)
+        if (std::isfinite(v)) {
+          ++known;
+          sum += v;
+        }
+      if (known >= 5) out[c] = sum / static_cast<float>(known);
+    }
+  }
+}
+
+// Window sums of the plane-fit moments over known cells, by box filters: 1, x, y, z, xx, xy,
+// yy, xz, yz, with x = column and y = row taken from the grid's centre and z from a reference
+// elevation, so float sums keep their precision.
+constexpr int kMoments = 9;
+void WindowMoments(const cv::Mat& z, double z_ref, int half, cv::Mat moments[kMoments],
+                   cv::Mat scratch[kMoments]) {
+  const int N = z.rows;
+  const float centre = 0.5f * static_cast<float>(N - 1);
+  for (int k = 0; k < kMoments; ++k)
+    scratch[k].create(N, N, CV_32FC1);
+  for (int r = 0; r < N; ++r) {
+    const float* zr = z.ptr<float>(r);
+    float* m[kMoments];
+    for (int k = 0; k < kMoments; ++k)
+      m[k] = scratch[k].ptr<float>(r);
+    const float y = static_cast<float>(r) - centre;
+    for (int c = 0; c < N; ++c) {
+      if (!std::isfinite(zr[c])) {
+        for (int k = 0; k < kMoments; ++k)
+          m[k][c] = 0;
+        continue;
+      }
+      const float x = static_cast<float>(c) - centre, v = static_cast<float>(double{zr[c]} - z_ref);
+      m[0][c] = 1;
+      m[1][c] = x;
+      m[2][c] = y;
+      m[3][c] = v;
+      m[4][c] = x * x;
+      m[5][c] = x * y;
+      m[6][c] = y * y;
+      m[7][c] = x * v;
+      m[8][c] = y * v;
+    }
+  }
+  const cv::Size window(2 * half + 1, 2 * half + 1);
+  for (int k = 0; k < kMoments; ++k)
+    cv::boxFilter(scratch[k], moments[k], CV_32F, window, cv::Point(-1, -1), false,
+                  cv::BORDER_CONSTANT);
+}
+
+}  // namespace
+
+Status ValidateHazardOptions(const HazardOptions& o) {
+  if (!(o.lander_base_m >= 0.2 && o.lander_base_m <= 30))
+    return Fail("lander base must be 0.2..30 m");
+  if (!(o.max_slope_rad > 0 && o.max_slope_rad < 1.3))
+    return Fail("max slope must be in (0, 75) deg");
+  if (!(o.roughness_limit_m > 0) || !(o.max_roughness_m > 0))
+    return Fail("roughness limits must be > 0 m");
+  if (!(o.distance_margin_m >= 0)) return Fail("distance margin must be >= 0 m");
+  if (o.smoothing_cells < 1 || o.smoothing_cells % 2 == 0 || o.smoothing_cells > 63)
+    return Fail("smoothing window must be odd, 1..63 cells");
+  if (!(o.min_known_fraction > 0 && o.min_known_fraction <= 1))
+    return Fail("min known fraction must be in (0, 1]");
+  if (!(o.clearance_weight >= 0)) return Fail("clearance weight must be >= 0");
+  return Status::Ok();
+}
+
+Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const cv::Mat& limit_map,
+                         HazardMaps* out) {
+  PALACE_RETURN_IF_ERROR(ValidateHazardOptions(o));
+  const int N = map.cells();
+  if (N < 3 || map.elevation_m.type() != CV_32FC1 || map.elevation_m.cols != N || !(map.cell_m > 0))
+    return Fail("hazard maps: the elevation map is empty or not square");
+  if (!limit_map.empty() &&
+      (limit_map.size() != map.elevation_m.size() || limit_map.type() != CV_32FC1))
+    return Fail("hazard maps: the roughness limit map must be CV_32FC1 of the grid's size");
+  const double cell = map.cell_m;
+  FillGaps(map.elevation_m, &out->filled_m);
+  const cv::Mat& z = out->filled_m;
+  if (limit_map.empty()) {
+    out->roughness_limit_m.create(N, N, CV_32FC1);
+    out->roughness_limit_m.setTo(static_cast<float>(o.roughness_limit_m));
+  } else {
+    limit_map.copyTo(out->roughness_limit_m);
+  }
+
+  // Reference elevation for the float sums: any known cell.
+  double z_ref = 0;
+  for (int r = 0; r < N && z_ref == 0; r += 8)
+    for (int c = 0; c < N; c += 8)
+      if (std::isfinite(z.at<float>(r, c))) {
+        z_ref = z.at<float>(r, c);
+        break;
+      }
+  // Plane window: the lander's square (odd, in cells); Z̄ window: smoothing_cells.
+  const int half = std::max(1, static_cast<int>(std::lround(0.5 * o.lander_base_m / cell)));
+  WindowMoments(z, z_ref, half, out->moments, out->scratch);
+  {  // Z̄: the mean of the known cells of the smoothing window.
+    const cv::Size window(o.smoothing_cells, o.smoothing_cells);
+    cv::boxFilter(out->scratch[3], out->smoothed_m, CV_32F, window, cv::Point(-1, -1), false,
+                  cv::BORDER_CONSTANT);
+    cv::boxFilter(out->scratch[0], out->smoothed_count, CV_32F, window, cv::Point(-1, -1), false,
+                  cv::BORDER_CONSTANT);
+  }
+  const float min_known =
+      static_cast<float>(o.min_known_fraction * (2 * half + 1) * (2 * half + 1));
+  const float tan2_max = static_cast<float>(std::tan(o.max_slope_rad) * std::tan(o.max_slope_rad));
+  const float inv_cell = static_cast<float>(1.0 / cell), centre = 0.5f * static_cast<float>(N - 1);
+  const auto zf = static_cast<float>(z_ref);
+  out->slope_rad.create(N, N, CV_32FC1);
+  out->roughness_m.create(N, N, CV_32FC1);
+  out->plane_m.create(N, N, CV_32FC1);
+  out->hazard.create(N, N, CV_8UC1);
+  for (int r = 0; r < N; ++r) {
+    const float* m[kMoments];
+    for (int k = 0; k < kMoments; ++k)
+      m[k] = out->moments[k].ptr<float>(r);
+    const float* zr = z.ptr<float>(r);
+    const float* sum = out->smoothed_m.ptr<float>(r);
+    const float* count = out->smoothed_count.ptr<float>(r);
+    const float* limit = out->roughness_limit_m.ptr<float>(r);
+    float* smooth = out->smoothed_m.ptr<float>(r);
+    float* slope = out->slope_rad.ptr<float>(r);
+    float* rough = out->roughness_m.ptr<float>(r);
+    float* plane = out->plane_m.ptr<float>(r);
+    std::uint8_t* hazard = out->hazard.ptr<std::uint8_t>(r);
+    const float y = static_cast<float>(r) - centre;
+    for (int c = 0; c < N; ++c) {
+      const float n = m[0][c];
+      const bool known = std::isfinite(zr[c]);
+      smooth[c] = known ? zf + sum[c] / count[c] : kNan;
+      if (!known || n < min_known) {
+        slope[c] = rough[c] = plane[c] = kNan;
+        hazard[c] = 1;
+        continue;
+      }
+      const float inv_n = 1.0f / n;
+      const float mx = m[1][c] * inv_n, my = m[2][c] * inv_n, mz = m[3][c] * inv_n;
+      const float cxx = m[4][c] * inv_n - mx * mx, cxy = m[5][c] * inv_n - mx * my;
+      const float cyy = m[6][c] * inv_n - my * my;
+      const float cxz = m[7][c] * inv_n - mx * mz, cyz = m[8][c] * inv_n - my * mz;
+      const float det = cxx * cyy - cxy * cxy;
+      if (!(det > 1e-3f)) {  // known cells on a line: no plane
+        slope[c] = rough[c] = plane[c] = kNan;
+        hazard[c] = 1;
+        continue;
+      }
+      const float gx = (cxz * cyy - cyz * cxy) / det, gy = (cyz * cxx - cxz * cxy) / det;
+      const float x = static_cast<float>(c) - centre;
+      const float p = zf + mz + gx * (x - mx) + gy * (y - my);
+      const float tan2 = (gx * gx + gy * gy) * inv_cell * inv_cell;
+      slope[c] = std::atan(std::sqrt(tan2));
+      plane[c] = p;
+      rough[c] = std::abs(smooth[c] - p);
+      hazard[c] = (tan2 > tan2_max || rough[c] > limit[c]) ? 1 : 0;
+    }
+  }
+
+  // Distance to the nearest hazard, the map's outside counting as hazard (unseen = unsafe).
+  cv::Mat clear_padded;
+  cv::copyMakeBorder(out->hazard, clear_padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(1));
+  clear_padded = clear_padded == 0;  // distanceTransform measures to the nearest zero
+  cv::Mat distance_padded;
+  cv::distanceTransform(clear_padded, distance_padded, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  distance_padded(cv::Rect(1, 1, N, N)).copyTo(out->distance_m);
+  out->distance_m *= cell;
+
+  // Cost, eqs. 2.4–2.5, with the clearance term; then the 3×3 average.
+  out->d_min_m = 0.5 * o.lander_base_m + o.distance_margin_m;
+  out->cost.create(N, N, CV_32FC1);
+  const double w = o.clearance_weight, room = o.lander_base_m;
+  for (int r = 0; r < N; ++r) {
+    const float* slope = out->slope_rad.ptr<float>(r);
+    const float* rough = out->roughness_m.ptr<float>(r);
+    const float* dist = out->distance_m.ptr<float>(r);
+    const float* limit = out->roughness_limit_m.ptr<float>(r);
+    const std::uint8_t* hazard = out->hazard.ptr<std::uint8_t>(r);
+    float* cost = out->cost.ptr<float>(r);
+    for (int c = 0; c < N; ++c) {
+      const double d = dist[c];
+      if (hazard[c] || d < out->d_min_m) {
+        cost[c] = 1.0f;  // eq. 2.4
+        continue;
+      }
+      const double a = static_cast<double>(slope[c]) / o.max_slope_rad;  // eq. 2.5
+      const double rr = static_cast<double>(rough[c]) / static_cast<double>(limit[c]);
+      const double tight = std::max(0.0, 1.0 - (d - out->d_min_m) / room);
+      cost[c] = static_cast<float>((a * rr + w * tight) / (1.0 + w));
+    }
+  }
+  cv::blur(out->cost, out->smoothed_cost, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  return Status::Ok();
+}
+
+}  // namespace palace::slad

@@ -1,0 +1,341 @@
+#include "palace/slad/slad.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace palace::slad {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Error Fail(const std::string& message) {
+  return Error{ErrorCode::kInvalidArgument, "slad: " + message};
+}
+
+std::string Metres(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f m", v);
+  return buf;
+}
+
+// The footprint check of one candidate cell: every cell of the disk known, the plane over the
+// disk within the slope limit, every cell within the roughness limit of it.
+struct FootprintCheck {
+  bool ok = false;
+  std::string why;
+  double slope_rad = 0, roughness_m = 0, limit_m = 0, plane_m = 0;
+};
+
+FootprintCheck CheckFootprint(const ElevationMap& map, const HazardMaps& maps, int r0, int c0,
+                              double base_m, double max_slope_rad) {
+  FootprintCheck f;
+  const int N = map.cells();
+  const double radius = 0.5 * base_m / map.cell_m;
+  const int reach = static_cast<int>(std::ceil(radius));
+  if (r0 - reach < 0 || c0 - reach < 0 || r0 + reach >= N || c0 + reach >= N) {
+    f.why = "footprint leaves the map";
+    return f;
+  }
+  double m[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  for (int dr = -reach; dr <= reach; ++dr) {
+    const float* z = maps.filled_m.ptr<float>(r0 + dr);
+    for (int dc = -reach; dc <= reach; ++dc) {
+      if (dr * dr + dc * dc > radius * radius) continue;
+      const double v = z[c0 + dc];
+      if (!std::isfinite(v)) {
+        f.why = "footprint not fully seen";
+        return f;
+      }
+      const double x = dc, y = dr;
+      const double add[9] = {1, x, y, v, x * x, x * y, y * y, x * v, y * v};
+      for (int k = 0; k < 9; ++k)
+        m[k] += add[k];
+    }
+  }
+  const double n = m[0];
+  const double mx = m[1] / n, my = m[2] / n, mz = m[3] / n;
+  const double cxx = m[4] / n - mx * mx, cxy = m[5] / n - mx * my, cyy = m[6] / n - my * my;
+  const double cxz = m[7] / n - mx * mz, cyz = m[8] / n - my * mz;
+  const double det = cxx * cyy - cxy * cxy;
+  const double gx = (cxz * cyy - cyz * cxy) / det, gy = (cyz * cxx - cxz * cxy) / det;
+  f.slope_rad = std::atan(std::hypot(gx, gy) / map.cell_m);
+  f.plane_m = mz - gx * mx - gy * my;
+  if (!(f.slope_rad <= max_slope_rad)) {
+    f.why = "footprint slope " + std::to_string(RadToDeg(f.slope_rad)) + " deg";
+    return f;
+  }
+  double worst_excess = -1e9;
+  for (int dr = -reach; dr <= reach; ++dr) {
+    const float* s = maps.smoothed_m.ptr<float>(r0 + dr);
+    const float* lim = maps.roughness_limit_m.ptr<float>(r0 + dr);
+    for (int dc = -reach; dc <= reach; ++dc) {
+      if (dr * dr + dc * dc > radius * radius) continue;
+      const double dev =
+          std::abs(static_cast<double>(s[c0 + dc]) - (f.plane_m + gx * dc + gy * dr));
+      f.roughness_m = std::max(f.roughness_m, dev);
+      f.limit_m = std::max(f.limit_m, static_cast<double>(lim[c0 + dc]));
+      worst_excess = std::max(worst_excess, dev - static_cast<double>(lim[c0 + dc]));
+    }
+  }
+  if (worst_excess > 0) {
+    f.why = "footprint roughness " + Metres(f.roughness_m) + " over its limit";
+    return f;
+  }
+  f.ok = true;
+  return f;
+}
+
+}  // namespace
+
+double RangeNoiseModel::RangeSigma_m(double range_m) const {
+  return range_m * range_m * disparity_sigma_px / (focal_px * baseline_m);
+}
+
+Status ValidateSladOptions(const SladOptions& o) {
+  PALACE_RETURN_IF_ERROR(ValidateElevationOptions(o.elevation));
+  if (!(o.lander_base_m >= 0.2 && o.lander_base_m <= 30))
+    return Fail("lander base must be 0.2..30 m");
+  if (!(o.max_slope_rad > 0 && o.max_slope_rad < 1.3))
+    return Fail("max slope must be in (0, 75) deg");
+  if (!(o.max_roughness_m > 0 && o.max_roughness_m < 10))
+    return Fail("max roughness must be in (0, 10) m");
+  if (!(o.noise_k >= 0)) return Fail("noise k must be >= 0");
+  if (!(o.noise.focal_px > 0) || !(o.noise.baseline_m > 0) || !(o.noise.disparity_sigma_px >= 0) ||
+      !(o.noise.correlated_pixels >= 1))
+    return Fail(
+        "noise model: focal and baseline > 0, disparity sigma >= 0, correlated pixels >= 1");
+  if (!(o.margin_cells >= 0) || !(o.margin_pixels >= 0)) return Fail("margins must be >= 0");
+  if (o.smoothing_cells != 0 &&
+      (o.smoothing_cells < 1 || o.smoothing_cells % 2 == 0 || o.smoothing_cells > 63))
+    return Fail("smoothing window must be 0 (automatic) or odd, 1..63 cells");
+  if (o.max_candidates < 1 || o.max_candidates > 1000)
+    return Fail("max candidates must be 1..1000");
+  return Status::Ok();
+}
+
+Expected<Slad> Slad::Create(const SladOptions& options) {
+  PALACE_RETURN_IF_ERROR(ValidateSladOptions(options));
+  Slad s;
+  s.m_options = options;
+  return s;
+}
+
+Expected<SladSite> Slad::Run(const cv::Mat& range_m, const camera::CahvorModel& left_model,
+                             const ViewGeometry& view, SladTimes* times) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PALACE_RETURN_IF_ERROR(ValidateViewGeometry(view));
+  if (range_m.empty()) {
+    SladSite none;
+    none.reason = "empty range map";
+    return none;
+  }
+  if (range_m.type() != CV_32FC1) return Fail("range map must be one float channel");
+  if (range_m.cols != left_model.size().width_px || range_m.rows != left_model.size().height_px)
+    return Fail("range map is " + std::to_string(range_m.cols) + "x" +
+                std::to_string(range_m.rows) + " but the camera model is " +
+                std::to_string(left_model.size().width_px) + "x" +
+                std::to_string(left_model.size().height_px));
+  // The model's rays, once per model.
+  const auto& a = left_model;
+  const bool same = !m_rays.empty() && m_ray_model.C() == a.C() && m_ray_model.A() == a.A() &&
+                    m_ray_model.H() == a.H() && m_ray_model.V() == a.V() &&
+                    m_ray_model.O() == a.O() && m_ray_model.R() == a.R() &&
+                    m_rays.cols == a.size().width_px && m_rays.rows == a.size().height_px;
+  if (!same) {
+    PALACE_RETURN_IF_ERROR(UnitRays(a, &m_rays));
+    m_ray_model = a;
+  }
+  PALACE_RETURN_IF_ERROR(PointsFromRangeImage(range_m, m_rays, view, &m_points_level));
+  range_m.copyTo(m_ranges);
+  SladTimes local;
+  SladTimes* t = times ? times : &local;
+  t->points_ms = MsSince(t0);
+  auto site = Decide(left_model, view, t);
+  t->total_ms = MsSince(t0);
+  return site;
+}
+
+Expected<SladSite> Slad::RunOnPoints(const cv::Mat& points_rig,
+                                     const camera::CahvorModel& left_model,
+                                     const ViewGeometry& view, SladTimes* times) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PALACE_RETURN_IF_ERROR(ValidateViewGeometry(view));
+  if (points_rig.empty()) {
+    SladSite none;
+    none.reason = "no points";
+    return none;
+  }
+  PALACE_RETURN_IF_ERROR(
+      PointsFromRigPoints(points_rig, left_model.C(), view, &m_points_level, &m_ranges));
+  SladTimes local;
+  SladTimes* t = times ? times : &local;
+  t->points_ms = MsSince(t0);
+  auto site = Decide(left_model, view, t);
+  t->total_ms = MsSince(t0);
+  return site;
+}
+
+Expected<SladSite> Slad::Decide(const camera::CahvorModel& left_model, const ViewGeometry& view,
+                                SladTimes* times) {
+  const SladOptions& o = m_options;
+  SladSite site;
+  auto t0 = std::chrono::steady_clock::now();
+  const Status built = BuildElevationMap(m_points_level, m_ranges, o.elevation, &m_elevation);
+  times->elevation_ms = MsSince(t0);
+  if (!built) {
+    if (built.error().code == ErrorCode::kNotFound) {
+      site.reason = "no range data";
+      return site;
+    }
+    return built.error();
+  }
+  t0 = std::chrono::steady_clock::now();
+  const int N = m_elevation.cells();
+  const double cell = m_elevation.cell_m;
+  // Median range of the seen cells: sets the smoothing window and the distance margin.
+  std::vector<float>& sample = m_sample;
+  sample.clear();
+  for (int r = 0; r < N; r += 4) {
+    const float* range = m_elevation.range_m.ptr<float>(r);
+    for (int c = 0; c < N; c += 4)
+      if (std::isfinite(range[c])) sample.push_back(range[c]);
+  }
+  if (sample.empty()) {
+    site.reason = "no range data on the grid";
+    return site;
+  }
+  std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2),
+                   sample.end());
+  const double typical_range = sample[sample.size() / 2];
+  // Ground area one pixel covers at range r with the ray at vertical cosine vc: (r / f)² / vc.
+  auto pixel_area = [&](double r, double vc) {
+    const double side = r / o.noise.focal_px;
+    return side * side / std::max(0.1, vc);
+  };
+  const double typical_pixel = std::sqrt(pixel_area(typical_range, 0.8));
+  int smoothing = o.smoothing_cells;
+  if (smoothing == 0) {
+    smoothing = static_cast<int>(std::lround(4.0 * typical_pixel / cell)) | 1;
+    smoothing = std::clamp(smoothing, 3, 63);
+  }
+  // The dynamic roughness limit per cell (see the header).
+  m_limit.create(N, N, CV_32FC1);
+  const double window_area = (smoothing * cell) * (smoothing * cell);
+  for (int r = 0; r < N; ++r) {
+    const float* range = m_elevation.range_m.ptr<float>(r);
+    const float* vc = m_elevation.vertical_cos.ptr<float>(r);
+    float* limit = m_limit.ptr<float>(r);
+    for (int c = 0; c < N; ++c) {
+      double l = o.max_roughness_m;
+      if (o.dynamic_roughness && std::isfinite(range[c])) {
+        const double sigma_elev = o.noise.RangeSigma_m(range[c]) * double{vc[c]};
+        const double pixels = window_area / pixel_area(range[c], vc[c]);
+        const double independent = std::max(1.0, pixels / o.noise.correlated_pixels);
+        l = std::max(l, o.noise_k * sigma_elev / std::sqrt(independent));
+      }
+      limit[c] = static_cast<float>(l);
+    }
+  }
+  HazardOptions h;
+  h.lander_base_m = o.lander_base_m;
+  h.max_slope_rad = o.max_slope_rad;
+  h.max_roughness_m = o.max_roughness_m;
+  h.roughness_limit_m = o.max_roughness_m;
+  h.distance_margin_m = o.margin_cells * cell + o.margin_pixels * typical_pixel;
+  h.smoothing_cells = smoothing;
+  PALACE_RETURN_IF_ERROR(ComputeHazardMaps(m_elevation, h, m_limit, &m_maps));
+  times->hazard_ms = MsSince(t0);
+
+  // Candidates: the lowest smoothed cost among cells clear by D_min, each suppressing its
+  // footprint's neighbourhood; the first whose footprint passes is the site.
+  t0 = std::chrono::steady_clock::now();
+  site.distance_margin_m = h.distance_margin_m;
+  m_clear.clear();
+  double best_clearance = 0;
+  for (int r = 0; r < N; ++r) {
+    const float* cost = m_maps.cost.ptr<float>(r);
+    const float* dist = m_maps.distance_m.ptr<float>(r);
+    for (int c = 0; c < N; ++c) {
+      best_clearance = std::max(best_clearance, static_cast<double>(dist[c]));
+      if (cost[c] < 1.0f) m_clear.push_back(r * N + c);
+    }
+  }
+  if (m_clear.empty()) {
+    site.reason = "no clear area: the roomiest spot has " + Metres(best_clearance) +
+                  " to the nearest hazard or unseen ground, the lander needs " +
+                  Metres(m_maps.d_min_m);
+    times->select_ms = MsSince(t0);
+    return site;
+  }
+  const double suppress = 0.5 * o.lander_base_m / cell;
+  std::vector<int> taken;
+  std::string last_failure;
+  const Eigen::Matrix3d R = view.RLevelFromRig();
+  for (int k = 0; k < o.max_candidates; ++k) {
+    int best = -1;
+    float best_cost = 2.0f;
+    for (int idx : m_clear) {
+      const float v = m_maps.smoothed_cost.at<float>(idx / N, idx % N);
+      if (v >= best_cost) continue;
+      bool near = false;
+      for (int t : taken) {
+        const double dr = idx / N - t / N, dc = idx % N - t % N;
+        if (dr * dr + dc * dc < suppress * suppress) {
+          near = true;
+          break;
+        }
+      }
+      if (!near) {
+        best = idx;
+        best_cost = v;
+      }
+    }
+    if (best < 0) break;
+    taken.push_back(best);
+    ++site.candidates_checked;
+    const int r0 = best / N, c0 = best % N;
+    const FootprintCheck f =
+        CheckFootprint(m_elevation, m_maps, r0, c0, o.lander_base_m, o.max_slope_rad);
+    if (!f.ok) {
+      last_failure = f.why;
+      continue;
+    }
+    const Eigen::Vector2d ne = m_elevation.CellCenter(r0, c0);
+    const Eigen::Vector3d p_level(ne.x(), ne.y(), -f.plane_m);
+    const Eigen::Vector3d p_rig = left_model.C() + R.transpose() * p_level;
+    Eigen::Vector2d q;
+    if (!left_model.Project(p_rig, &q)) {
+      last_failure = "site does not project into the image";
+      continue;
+    }
+    site.found = true;
+    site.pixel = q;
+    site.point_level = p_level;
+    site.row = r0;
+    site.col = c0;
+    site.slope_rad = f.slope_rad;
+    site.roughness_m = f.roughness_m;
+    site.roughness_limit_m = f.limit_m;
+    site.clearance_m = m_maps.distance_m.at<float>(r0, c0);
+    const double half = 0.5 * o.lander_base_m;
+    const double m_slope = 1.0 - f.slope_rad / o.max_slope_rad;
+    const double m_rough = 1.0 - f.roughness_m / f.limit_m;
+    const double m_dist = std::min(1.0, (site.clearance_m - half) / half);
+    site.confidence =
+        std::clamp(std::min({m_slope, m_rough, m_dist}) * o.max_roughness_m / f.limit_m, 1e-3, 1.0);
+    times->select_ms = MsSince(t0);
+    return site;
+  }
+  site.reason = "no candidate passed the footprint check (" +
+                std::to_string(site.candidates_checked) + " tried; last: " + last_failure + ")";
+  times->select_ms = MsSince(t0);
+  return site;
+}
+
+}  // namespace palace::slad

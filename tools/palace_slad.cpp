@@ -1,0 +1,250 @@
+// palace_slad: safe landing area determination on one range map (thesis §2.1.3). See kUsage.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "cli_args.hpp"
+#include "cv_pfm.hpp"
+#include "palace/camera/model_io.hpp"
+#include "palace/slad/map_images.hpp"
+#include "palace/slad/slad.hpp"
+#include "palace/stereo/range_map.hpp"
+
+namespace {
+
+using namespace palace;
+using namespace palace::slad;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+constexpr const char* kUsage = R"(usage: palace_slad --range range.pfm|range.ply --model left.cahvor
+                   --attitude ROLL,PITCH,YAW --camera-pitch DEG -o DIR
+
+Safe landing area determination: the range map, turned level by the attitude, resampled onto
+an N x N elevation grid; slope, roughness, distance-to-hazard and cost maps (eqs. 2.4-2.5);
+the lowest-cost site whose whole footprint passes the constraints, or "no safe site".
+
+  --range F           range.pfm (metres along each pixel's ray through --model, NaN = none:
+                      palace_stereo or palace_render output) or range.ply (points in the rig
+                      frame, as palace_stereo writes)
+  --model F           the left camera model of the range map (palace_stereo: left_rect.cahvor;
+                      palace_render: left.cahvor), rig frame
+  --attitude R,P,Y    helicopter roll, pitch, yaw in degrees (eq. 2.11)
+  --camera-pitch DEG  camera pitch offset theta_c, negative pointing down (eq. 2.9)
+  --image F           the left image to mark with an X (default: left_rect.png or left.png
+                      beside the range file, if there)
+  --grid N            elevation grid cells per side, 16..2048 (default 400)
+  --lander-base M     footprint diameter (default 3.0)
+  --max-slope DEG     (default 15)      --max-roughness M   (default 0.15)
+  --fixed-roughness   use --max-roughness at every range (the thesis); default: the limit
+                      rises with the stereo range noise at long range
+  --baseline M --focal PX --disparity-sigma PX
+                      the stereo noise model (defaults: 1.0 m, the model's focal length,
+                      0.1 px)
+  --scale N           pixels per cell in the map PNGs (default 1)
+  -o, --output DIR    output folder (created)
+  -h, --help
+
+writes: site.json (found, pixel [u, v], point [north, east, down] in the gravity-aligned frame
+at the camera, metres, confidence, reason when none, and the limits in force);
+elevation.png, slope.png, roughness.png, safe_distance.png, cost.png, safe_landing.png
+(Fig. 2.7, site circled), slad_maps.png (the six together), left_site.png (the image with the
+X, Fig. 2.6) when an image is found; elevation.pfm, slope_deg.pfm, roughness.pfm,
+distance.pfm, cost.pfm for scripts.
+Exit status: 0 success (a site or an honest "no safe site"), 1 bad input or failure, 2 bad
+command line.
+)";
+
+int Fail(const std::string& message, int code = 1) {
+  std::cerr << "palace_slad: " << message << "\n";
+  return code;
+}
+
+// A PLY's points back onto the model's pixel lattice (each on the pixel it projects to; the
+// nearest wins a shared pixel).
+Expected<cv::Mat> LatticeFromPly(const std::string& path, const camera::CahvorModel& model) {
+  auto points = stereo::ReadPlyPoints(path);
+  if (!points) return points.error();
+  const int W = model.size().width_px, H = model.size().height_px;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat lattice(H, W, CV_32FC3, cv::Scalar(nan, nan, nan));
+  cv::Mat best(H, W, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
+  for (const Eigen::Vector3f& p : *points) {
+    Eigen::Vector2d q;
+    if (!p.allFinite() || !model.Project(p.cast<double>(), &q)) continue;
+    const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
+    if (x < 0 || y < 0 || x >= W || y >= H) continue;
+    const float r = (p - model.C().cast<float>()).norm();
+    if (r < best.at<float>(y, x)) {
+      best.at<float>(y, x) = r;
+      lattice.at<cv::Vec3f>(y, x) = cv::Vec3f(p.x(), p.y(), p.z());
+    }
+  }
+  return lattice;
+}
+
+int Run(int argc, char** argv) {
+  auto parsed = tools::CliArgs::Parse(
+      argc, argv,
+      {"range", "model", "attitude", "camera-pitch", "image", "grid", "lander-base", "max-slope",
+       "max-roughness", "baseline", "focal", "disparity-sigma", "scale", "output"},
+      {"help", "fixed-roughness"});
+  if (!parsed) return Fail(parsed.error().message, 2);
+  const tools::CliArgs& args = *parsed;
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!args.positional().empty())
+    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
+  for (const char* required : {"range", "model", "attitude", "camera-pitch", "output"})
+    if (!args.Has(required)) return Fail(std::string("--") + required + " is required", 2);
+  auto attitude = args.Numbers("attitude", 3);
+  if (!attitude) return Fail(attitude.error().message, 2);
+  auto pitch = args.Number("camera-pitch", 0, -90, 90);
+  auto grid = args.Number("grid", 400, 16, 2048);
+  auto base = args.Number("lander-base", 3.0, 0.2, 30);
+  auto slope = args.Number("max-slope", 15, 0.1, 75);
+  auto rough = args.Number("max-roughness", 0.15, 1e-3, 10);
+  auto baseline = args.Number("baseline", 1.0, 1e-3, 100);
+  auto focal = args.Number("focal", 0, 0, 1e6);
+  auto sigma = args.Number("disparity-sigma", 0.1, 0, 10);
+  auto scale = args.Number("scale", 1, 1, 16);
+  for (const auto* e : {&pitch, &grid, &base, &slope, &rough, &baseline, &focal, &sigma, &scale})
+    if (!*e) return Fail(e->error().message, 2);
+  if (std::round(*grid) != *grid) return Fail("--grid must be a whole number", 2);
+
+  auto model = camera::ReadCahvorModel(args.Get("model"));
+  if (!model) return Fail(model.error().message);
+  SladOptions options;
+  options.elevation.grid_cells = static_cast<int>(*grid);
+  options.lander_base_m = *base;
+  options.max_slope_rad = DegToRad(*slope);
+  options.max_roughness_m = *rough;
+  options.dynamic_roughness = !args.Has("fixed-roughness");
+  options.noise.baseline_m = *baseline;
+  options.noise.disparity_sigma_px = *sigma;
+  const auto& A = model->A();
+  options.noise.focal_px = *focal > 0 ? *focal : A.cross(model->H()).norm();
+  auto slad = Slad::Create(options);
+  if (!slad) return Fail(slad.error().message, 2);
+  ViewGeometry view;
+  view.attitude = {DegToRad((*attitude)[0]), DegToRad((*attitude)[1]), DegToRad((*attitude)[2])};
+  view.camera_pitch_rad = DegToRad(*pitch);
+  if (Status st = ValidateViewGeometry(view); !st) return Fail(st.error().message, 2);
+
+  const std::string range_path = args.Get("range");
+  const std::string ext = fs::path(range_path).extension().string();
+  SladTimes times;
+  Expected<SladSite> site = SladSite{};
+  if (ext == ".ply") {
+    auto lattice = LatticeFromPly(range_path, *model);
+    if (!lattice) return Fail(lattice.error().message);
+    site = slad->RunOnPoints(*lattice, *model, view, &times);
+  } else {
+    auto range = tools::ReadPfmImage(range_path);
+    if (!range) return Fail(range.error().message);
+    if (range->channels() != 1)
+      return Fail(range_path + ": a range map has one channel, this has " +
+                  std::to_string(range->channels()));
+    site = slad->Run(*range, *model, view, &times);
+  }
+  if (!site) return Fail(range_path + ": " + site.error().message);
+
+  const fs::path out = args.Get("output");
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return Fail(out.string() + ": cannot create (" + ec.message() + ")");
+  json j;
+  j["found"] = site->found;
+  if (site->found) {
+    j["pixel"] = {site->pixel.x(), site->pixel.y()};
+    j["point"] = {site->point_level.x(), site->point_level.y(), site->point_level.z()};
+    j["confidence"] = site->confidence;
+    j["slope_deg"] = RadToDeg(site->slope_rad);
+    j["roughness_m"] = site->roughness_m;
+    j["clearance_m"] = site->clearance_m;
+    j["cell"] = {site->row, site->col};
+  } else {
+    j["reason"] = site->reason;
+    j["confidence"] = 0.0;
+  }
+  j["roughness_limit_m"] = site->roughness_limit_m;
+  j["distance_margin_m"] = site->distance_margin_m;
+  j["candidates_checked"] = site->candidates_checked;
+  const ElevationMap& e = slad->elevation();
+  if (!e.elevation_m.empty()) {
+    j["grid"] = {{"cells", e.cells()},
+                 {"cell_m", e.cell_m},
+                 {"north_max_m", e.north_max_m},
+                 {"east_min_m", e.east_min_m},
+                 {"known_fraction", static_cast<double>(e.known_cells()) /
+                                        (static_cast<double>(e.cells()) * e.cells())}};
+  }
+  j["limits"] = {{"lander_base_m", options.lander_base_m},
+                 {"max_slope_deg", *slope},
+                 {"max_roughness_m", options.max_roughness_m},
+                 {"dynamic_roughness", options.dynamic_roughness}};
+  j["timing_ms"] = {{"points", times.points_ms},
+                    {"elevation", times.elevation_ms},
+                    {"hazard", times.hazard_ms},
+                    {"select", times.select_ms},
+                    {"total", times.total_ms}};
+  std::ofstream(out / "site.json") << j.dump(2) << "\n";
+
+  if (!e.elevation_m.empty() && !slad->maps().cost.empty()) {
+    const HazardMaps& m = slad->maps();
+    const SladMapImages images =
+        RenderMapImages(e, m, *site, options.lander_base_m, static_cast<int>(*scale));
+    const std::pair<const cv::Mat*, const char*> pngs[] = {
+        {&images.elevation, "elevation.png"}, {&images.slope, "slope.png"},
+        {&images.roughness, "roughness.png"}, {&images.safe_distance, "safe_distance.png"},
+        {&images.cost, "cost.png"},           {&images.safe_landing, "safe_landing.png"},
+        {&images.mosaic, "slad_maps.png"}};
+    for (const auto& [image, name] : pngs)
+      if (!cv::imwrite((out / name).string(), *image))
+        return Fail((out / name).string() + ": cannot write");
+    cv::Mat slope_deg = m.slope_rad * (180.0 / 3.14159265358979323846);
+    const std::pair<const cv::Mat*, const char*> pfms[] = {{&e.elevation_m, "elevation.pfm"},
+                                                           {&slope_deg, "slope_deg.pfm"},
+                                                           {&m.roughness_m, "roughness.pfm"},
+                                                           {&m.distance_m, "distance.pfm"},
+                                                           {&m.cost, "cost.pfm"}};
+    for (const auto& [image, name] : pfms)
+      if (Status st = tools::WritePfmImage((out / name).string(), *image); !st)
+        return Fail(st.error().message);
+  }
+  fs::path image_path = args.Get("image");
+  if (image_path.empty()) {
+    for (const char* name : {"left_rect.png", "left.png"}) {
+      const fs::path candidate = fs::path(range_path).parent_path() / name;
+      if (fs::exists(candidate)) {
+        image_path = candidate;
+        break;
+      }
+    }
+  }
+  if (!image_path.empty()) {
+    cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
+    if (image.empty()) return Fail(image_path.string() + ": cannot read the image");
+    if (!cv::imwrite((out / "left_site.png").string(), MarkSiteOnImage(image, *site)))
+      return Fail((out / "left_site.png").string() + ": cannot write");
+  }
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    return Fail(std::string("unexpected error: ") + e.what());
+  }
+}

@@ -1,0 +1,248 @@
+#include "palace/slad/slad.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "palace/sim/stereo_rig.hpp"
+
+namespace palace::slad {
+namespace {
+
+// Axis-aligned box in the level frame (north, east, down from the camera), metres.
+struct Box {
+  Eigen::Vector3d lo, hi;
+};
+
+// An analytic scene under the default rig's left camera: ground `height` below the camera,
+// tilted by `tilt_deg` about the north axis (rising to the east), boxes standing on it.
+struct Scene {
+  double height = 12;
+  double tilt_deg = 0;
+  std::vector<Box> boxes;
+  // Gaussian range noise at 35 m, growing as range² (as stereo's), one draw per 6×6-pixel
+  // block: stereo's errors are correlated over its matching window.
+  double noise_m = 0;
+};
+
+cv::Mat RangeImage(const Scene& s, const camera::CahvorModel& model, const ViewGeometry& view) {
+  const Eigen::Matrix3d R = view.RLevelFromRig();
+  const int W = model.size().width_px, H = model.size().height_px;
+  cv::Mat range(H, W, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  const double t = std::tan(s.tilt_deg * 3.14159265358979323846 / 180);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 1);
+  cv::Mat block_noise(H / 6 + 1, W / 6 + 1, CV_64FC1);
+  for (int i = 0; i < block_noise.rows; ++i)
+    for (int j = 0; j < block_noise.cols; ++j)
+      block_noise.at<double>(i, j) = s.noise_m * noise(rng);
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      camera::Ray ray;
+      if (!model.Unproject(Eigen::Vector2d(x, y), &ray)) continue;
+      const Eigen::Vector3d d = R * ray.direction;
+      // Ground: down = height − t·east.
+      double best = std::numeric_limits<double>::infinity();
+      const double denom = d.z() + t * d.y();
+      if (denom > 1e-9) best = s.height / denom;
+      for (const Box& b : s.boxes) {  // slab test
+        double t0 = 0, t1 = best;
+        bool hit = true;
+        for (int k = 0; k < 3 && hit; ++k) {
+          if (std::abs(d[k]) < 1e-12) {
+            hit = 0 >= b.lo[k] && 0 <= b.hi[k];
+            continue;
+          }
+          double a = b.lo[k] / d[k], c = b.hi[k] / d[k];
+          if (a > c) std::swap(a, c);
+          t0 = std::max(t0, a);
+          t1 = std::min(t1, c);
+          hit = t0 <= t1;
+        }
+        if (hit) best = std::min(best, t0);
+      }
+      if (std::isfinite(best) && best < 200)
+        range.at<float>(y, x) = static_cast<float>(best + block_noise.at<double>(y / 6, x / 6) *
+                                                              (best / 35) * (best / 35));
+    }
+  }
+  return range;
+}
+
+ViewGeometry Nominal() {
+  ViewGeometry v;
+  v.camera_pitch_rad = DegToRad(-60);  // 30° from vertical, looking north
+  return v;
+}
+
+// Where the camera's optical axis meets flat ground `height` below.
+Eigen::Vector2d AxisOnGround(const camera::CahvorModel& m, const ViewGeometry& v, double height) {
+  const Eigen::Vector3d a = v.RLevelFromRig() * m.A();
+  return Eigen::Vector2d(a.x(), a.y()) * (height / a.z());
+}
+
+Box BoxAt(const Eigen::Vector2d& ne, double size, double tall, double ground_down) {
+  return {Eigen::Vector3d(ne.x() - size / 2, ne.y() - size / 2, ground_down - tall),
+          Eigen::Vector3d(ne.x() + size / 2, ne.y() + size / 2, ground_down)};
+}
+
+TEST(Slad, FlatGroundGivesASiteOnTheGround) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  Scene scene;
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  auto site = slad->Run(RangeImage(scene, rig.left, view), rig.left, view);
+  ASSERT_TRUE(site);
+  ASSERT_TRUE(site->found) << site->reason;
+  EXPECT_NEAR(site->point_level.z(), 12.0, 0.01);
+  EXPECT_LT(site->slope_rad, DegToRad(0.1));
+  EXPECT_LT(site->roughness_m, 0.01);
+  EXPECT_GT(site->confidence, 0.5);
+  // The pixel is that point seen through the model.
+  Eigen::Vector2d q;
+  ASSERT_TRUE(rig.left.Project(view.RLevelFromRig().transpose() * site->point_level, &q));
+  EXPECT_LT((q - site->pixel).norm(), 1e-6);
+  EXPECT_GE(q.x(), 0);
+  EXPECT_LT(q.x(), 640);
+  // The elevation map resamples a plane exactly (linear interpolation over the lattice).
+  const ElevationMap& e = slad->elevation();
+  int checked = 0;
+  for (int r = 0; r < e.cells(); r += 7)
+    for (int c = 0; c < e.cells(); c += 7) {
+      const float z = e.elevation_m.at<float>(r, c);
+      if (!std::isfinite(z)) continue;
+      EXPECT_NEAR(z, -12.0, 1e-3);
+      ++checked;
+    }
+  EXPECT_GT(checked, 500);
+}
+
+TEST(Slad, TheSiteKeepsTheFootprintClearOfEveryBox) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  const Eigen::Vector2d centre = AxisOnGround(rig.left, view, 12);
+  Scene scene;
+  // A field of 0.4 m boxes every 2.6 m (gaps 2.2 m: no lander fits) with one 7 m clearing
+  // off-centre.
+  const Eigen::Vector2d clearing = centre + Eigen::Vector2d(1.5, -2.0);
+  for (double n = -12; n <= 12; n += 2.6)
+    for (double e = -12; e <= 12; e += 2.6) {
+      const Eigen::Vector2d p = centre + Eigen::Vector2d(n, e);
+      if ((p - clearing).norm() < 3.5 + 0.3) continue;
+      scene.boxes.push_back(BoxAt(p, 0.4, 0.4, 12));
+    }
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  auto site = slad->Run(RangeImage(scene, rig.left, view), rig.left, view);
+  ASSERT_TRUE(site);
+  ASSERT_TRUE(site->found) << site->reason;
+  const Eigen::Vector2d ne = site->point_level.head<2>();
+  double nearest = 1e9;  // footprint edge to the nearest box edge
+  for (const Box& b : scene.boxes) {
+    const double dn = std::max({b.lo.x() - ne.x(), 0.0, ne.x() - b.hi.x()});
+    const double de = std::max({b.lo.y() - ne.y(), 0.0, ne.y() - b.hi.y()});
+    nearest = std::min(nearest, std::hypot(dn, de));
+  }
+  EXPECT_GT(nearest, 1.5) << "site at " << ne.transpose();
+  EXPECT_LT((ne - clearing).norm(), 2.0);
+  EXPECT_GE(site->clearance_m, 1.5 + site->distance_margin_m);
+}
+
+TEST(Slad, NoClearingMeansNoSite) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  const Eigen::Vector2d centre = AxisOnGround(rig.left, view, 12);
+  Scene scene;
+  for (double n = -14; n <= 14; n += 2.6)  // gaps of 2.2 m everywhere (73 % of the base)
+    for (double e = -14; e <= 14; e += 2.6)
+      scene.boxes.push_back(BoxAt(centre + Eigen::Vector2d(n, e), 0.4, 0.5, 12));
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  auto site = slad->Run(RangeImage(scene, rig.left, view), rig.left, view);
+  ASSERT_TRUE(site);
+  EXPECT_FALSE(site->found) << "site at " << site->point_level.transpose();
+  EXPECT_FALSE(site->reason.empty());
+}
+
+TEST(Slad, SlopeAboveTheLimitIsAHazard) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  Scene gentle;
+  gentle.tilt_deg = 10;
+  auto a = slad->Run(RangeImage(gentle, rig.left, view), rig.left, view);
+  ASSERT_TRUE(a);
+  ASSERT_TRUE(a->found) << a->reason;
+  EXPECT_NEAR(RadToDeg(a->slope_rad), 10.0, 0.2);
+  Scene steep;
+  steep.tilt_deg = 20;
+  auto b = slad->Run(RangeImage(steep, rig.left, view), rig.left, view);
+  ASSERT_TRUE(b);
+  EXPECT_FALSE(b->found);
+}
+
+TEST(Slad, TheRoughnessLimitRisesWithRangeNoise) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  Scene far;
+  far.height = 30;
+  // The range noise the model predicts at ~35 m for 0.1 px: 35² · 0.1 / 520 ≈ 0.24 m.
+  far.noise_m = 0.15;
+  const cv::Mat range = RangeImage(far, rig.left, view);
+  SladOptions fixed;
+  fixed.dynamic_roughness = false;
+  auto strict = Slad::Create(fixed);
+  ASSERT_TRUE(strict);
+  auto a = strict->Run(range, rig.left, view);
+  ASSERT_TRUE(a);
+  EXPECT_FALSE(a->found);  // the thesis's Fig. 4.22: noise reads as roughness above 12 m
+  auto dynamic = Slad::Create(SladOptions{});
+  ASSERT_TRUE(dynamic);
+  auto b = dynamic->Run(range, rig.left, view);
+  ASSERT_TRUE(b);
+  ASSERT_TRUE(b->found) << b->reason;
+  EXPECT_GT(b->roughness_limit_m, 0.15);
+  EXPECT_NEAR(b->point_level.z(), 30.0, 0.2);
+}
+
+TEST(Slad, EmptyOrHoleOnlyMapsGiveNoSiteNeverOne) {
+  const auto rig = sim::DefaultStereoRig();
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  cv::Mat holes(480, 640, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  auto a = slad->Run(holes, rig.left, Nominal());
+  ASSERT_TRUE(a);
+  EXPECT_FALSE(a->found);
+  EXPECT_NE(a->reason.find("no range data"), std::string::npos);
+  auto b = slad->Run(cv::Mat(), rig.left, Nominal());
+  ASSERT_TRUE(b);
+  EXPECT_FALSE(b->found);
+}
+
+TEST(Slad, RefusesBadInputsWithTheirNames) {
+  const auto rig = sim::DefaultStereoRig();
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  ViewGeometry nan_view = Nominal();
+  nan_view.attitude.roll_rad = std::numeric_limits<double>::quiet_NaN();
+  cv::Mat range(480, 640, CV_32FC1, cv::Scalar(10));
+  auto a = slad->Run(range, rig.left, nan_view);
+  ASSERT_FALSE(a);
+  EXPECT_NE(a.error().message.find("roll"), std::string::npos);
+  auto b = slad->Run(cv::Mat(240, 320, CV_32FC1, cv::Scalar(10)), rig.left, Nominal());
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.error().message.find("320x240"), std::string::npos);
+  SladOptions o;
+  o.elevation.grid_cells = 5000;
+  auto c = Slad::Create(o);
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message.find("grid"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace palace::slad

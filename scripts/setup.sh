@@ -7,7 +7,9 @@
 #   2. calibrate them (palace_calibrate) and compare the result with the truth,
 #   3. calibrate OpenCV's real chessboard pairs in ../shared/data/calib, when present,
 #   4. render the bundled parking lot with its ground truth (palace_render → out/render),
-#   5. range that stereo pair (palace_stereo → out/stereo).
+#   5. range that stereo pair (palace_stereo → out/stereo),
+#   6. find where to land in that range map (palace_slad → out/slad: site.json, the maps of
+#      Fig. 2.7 and the left image with an X).
 # Outputs land in out/; the report is printed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,4 +44,11 @@ echo "=== stereo ranging of that pair (out/stereo) ==="
   --left-model out/render/left.cahvor --right-model out/render/right.cahvor -o out/stereo \
   | grep -E '"(density|total_ms)"'
 echo "disparity.png, range.pfm, range.ply and left_rect.cahvor are in out/stereo/"
+echo "=== safe landing area determination on that range map (out/slad) ==="
+# The attitude and camera pitch the pair was rendered at, from its truth.json.
+field() { grep -o "\"$1\": *[-0-9.e+]*" out/render/truth.json | head -1 | sed 's/.*: *//'; }
+"${bin}/palace_slad" --range out/stereo/range.pfm --model out/stereo/left_rect.cahvor \
+  --attitude "$(field roll_deg),$(field pitch_deg),$(field yaw_deg)" \
+  --camera-pitch "$(field camera_pitch_deg)" -o out/slad | grep -E '"(found|pixel|reason)"' -A2
+echo "site.json, slad_maps.png (Fig. 2.7) and left_site.png (the X) are in out/slad/"
 echo "=== done: models, report.json and residuals.png under ${out}/ ==="

@@ -1,0 +1,136 @@
+// palace_slad end to end: render → stereo → SLAD on a scene with one obstacle, the PLY input,
+// and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "palace/core/pfm.hpp"
+#include "support/tool_run.hpp"
+
+namespace {
+
+using palace::test::CliTest;
+using palace::test::Tool;
+using palace::test::ToolRun;
+
+// Looking north from 10 m at a 1.5 m box 6 m ahead; open ground all round.
+constexpr const char* kWorld = R"(name: slad test
+ground: {size_m: [80, 80], texture_seed: 5, albedo: 0.35}
+boxes:
+  - {center_ne_m: [6, 0], heading_deg: 10, size_m: [1.5, 1.0, 0.5], albedo: 0.6}
+viewpoints:
+  - {name: hover, position_ned_m: [0, 0, -10], attitude_deg: [0, 0, 0], camera_pitch_deg: -60}
+)";
+
+class SladTool : public CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    Write("lot.yaml", kWorld);
+  }
+  nlohmann::json Site(const std::string& dir) const {
+    std::ifstream in(Path(dir + "/site.json"));
+    return nlohmann::json::parse(in);
+  }
+};
+
+TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
+  ASSERT_EQ(Tool("palace_render --world " + Path("lot.yaml") + " -o " + Path("r")).exit_code, 0);
+  ASSERT_EQ(Tool("palace_stereo --left " + Path("r/left.png") + " --right " + Path("r/right.png") +
+                 " --left-model " + Path("r/left.cahvor") + " --right-model " +
+                 Path("r/right.cahvor") + " -o " + Path("s"))
+                .exit_code,
+            0);
+  const ToolRun run =
+      Tool("palace_slad --range " + Path("s/range.pfm") + " --model " + Path("s/left_rect.cahvor") +
+           " --attitude 0,0,0 --camera-pitch -60 -o " + Path("out"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto site = Site("out");
+  ASSERT_TRUE(site["found"].get<bool>()) << site.dump();
+  // The contract: found, pixel [u, v], point [n, e, d], confidence.
+  ASSERT_EQ(site["pixel"].size(), 2u);
+  ASSERT_EQ(site["point"].size(), 3u);
+  const double n = site["point"][0], e = site["point"][1], d = site["point"][2];
+  EXPECT_NEAR(d, 10.0, 0.15);  // on the ground, 10 m below the camera
+  // The box (1.5 × 1.0 m at 6 m north of the vehicle; the camera sits at the vehicle's
+  // reference point here) stays outside the 1.5 m footprint radius with room to spare.
+  EXPECT_GT(std::hypot(n - 6.0, e - 0.0), 1.5 + 0.9);
+  EXPECT_GT(site["confidence"].get<double>(), 0.0);
+  EXPECT_LE(site["confidence"].get<double>(), 1.0);
+  const double u = site["pixel"][0], v = site["pixel"][1];
+  EXPECT_TRUE(u >= 0 && u < 640 && v >= 0 && v < 480);
+  for (const char* f :
+       {"elevation.png", "slope.png", "roughness.png", "safe_distance.png", "cost.png",
+        "safe_landing.png", "slad_maps.png", "left_site.png", "elevation.pfm", "cost.pfm"})
+    EXPECT_TRUE(palace::test::fs::exists(Path(std::string("out/") + f))) << f;
+
+  // The PLY of the same range map gives the same decision.
+  const ToolRun ply =
+      Tool("palace_slad --range " + Path("s/range.ply") + " --model " + Path("s/left_rect.cahvor") +
+           " --attitude 0,0,0 --camera-pitch -60 -o " + Path("ply"));
+  ASSERT_EQ(ply.exit_code, 0) << ply.output;
+  const auto from_ply = Site("ply");
+  ASSERT_TRUE(from_ply["found"].get<bool>());
+  EXPECT_NEAR(from_ply["point"][0].get<double>(), n, 0.3);
+  EXPECT_NEAR(from_ply["point"][1].get<double>(), e, 0.3);
+
+  // Straight from the renderer's exact range and its (unrectified) model too.
+  const ToolRun truth =
+      Tool("palace_slad --range " + Path("r/range.pfm") + " --model " + Path("r/left.cahvor") +
+           " --attitude 0,0,0 --camera-pitch -60 -o " + Path("truth"));
+  ASSERT_EQ(truth.exit_code, 0) << truth.output;
+  EXPECT_TRUE(Site("truth")["found"].get<bool>());
+}
+
+TEST_F(SladTool, AnEmptyRangeMapIsNoSiteNotAnError) {
+  Write("l.cahvor", "Dimensions = 64 48\nC = 0 0 0\nA = 0 0 1\nH = 50 0 32\nV = 0 50 24\n");
+  std::vector<float> holes(64 * 48, std::numeric_limits<float>::quiet_NaN());
+  ASSERT_TRUE(palace::WritePfm(Path("holes.pfm"), holes.data(), 64, 48, 1));
+  const ToolRun r = Tool("palace_slad --range " + Path("holes.pfm") + " --model " +
+                         Path("l.cahvor") + " --attitude 0,0,0 --camera-pitch -90 -o " + Path("o"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto site = Site("o");
+  EXPECT_FALSE(site["found"].get<bool>());
+  EXPECT_NE(site["reason"].get<std::string>().find("no range data"), std::string::npos);
+}
+
+TEST_F(SladTool, BadInputIsNamed) {
+  const ToolRun help = Tool("palace_slad --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("--camera-pitch DEG"), std::string::npos);
+  Write("l.cahvor", "Dimensions = 64 48\nC = 0 0 0\nA = 0 0 1\nH = 50 0 32\nV = 0 50 24\n");
+  std::vector<float> flat(64 * 48, 10.0f);
+  ASSERT_TRUE(palace::WritePfm(Path("flat.pfm"), flat.data(), 64, 48, 1));
+  const std::string base = "palace_slad --range " + Path("flat.pfm") + " --model " +
+                           Path("l.cahvor") + " -o " + Path("o");
+  const ToolRun missing = Tool(base + " --camera-pitch -90");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("--attitude"), std::string::npos) << missing.output;
+  const ToolRun nan = Tool(base + " --attitude nan,0,0 --camera-pitch -90");
+  EXPECT_EQ(nan.exit_code, 2);
+  EXPECT_NE(nan.output.find("nan"), std::string::npos) << nan.output;
+  const ToolRun roll = Tool(base + " --attitude 95,0,0 --camera-pitch -90");
+  EXPECT_EQ(roll.exit_code, 2);
+  EXPECT_NE(roll.output.find("roll"), std::string::npos) << roll.output;
+  const ToolRun grid = Tool(base + " --attitude 0,0,0 --camera-pitch -90 --grid 5");
+  EXPECT_EQ(grid.exit_code, 2);
+  EXPECT_NE(grid.output.find("--grid"), std::string::npos) << grid.output;
+  Write("small.cahvor", "Dimensions = 32 24\nC = 0 0 0\nA = 0 0 1\nH = 25 0 16\nV = 0 25 12\n");
+  const ToolRun size =
+      Tool("palace_slad --range " + Path("flat.pfm") + " --model " + Path("small.cahvor") +
+           " --attitude 0,0,0 --camera-pitch -90 -o " + Path("o"));
+  EXPECT_EQ(size.exit_code, 1);
+  EXPECT_NE(size.output.find("64x48"), std::string::npos) << size.output;
+  const ToolRun none =
+      Tool("palace_slad --range " + Path("none.pfm") + " --model " + Path("l.cahvor") +
+           " --attitude 0,0,0 --camera-pitch -90 -o " + Path("o"));
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.output.find("none.pfm"), std::string::npos) << none.output;
+}
+
+}  // namespace

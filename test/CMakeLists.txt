@@ -71,7 +71,7 @@ palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 # run beside the calibration regression instead of after it.
 palace_add_test_suite(regression_sim LABELS regression DEPS palace::sim palace::stereo)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
-  palace_trajectory palace_stereo)
+  palace_trajectory palace_stereo palace_slad palace_campaign)
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,
 # which needs Debian's own /usr/bin/python3).

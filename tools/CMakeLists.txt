@@ -14,3 +14,10 @@ palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
   DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 palace_add_tool(palace_slad SOURCES palace_slad.cpp
   DEPS palace::slad palace::stereo opencv_imgcodecs nlohmann_json::nlohmann_json)
+# palace_campaign: Monte Carlo campaigns on rendered scenes (docs/campaign.md).
+palace_add_tool(palace_campaign
+  SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp campaign/experiments.cpp
+          campaign/trial_record.cpp campaign/campaign_summary.cpp campaign/campaign_plot.cpp
+  DEPS palace::sim palace::stereo palace::slad opencv_imgcodecs opencv_imgproc
+       nlohmann_json::nlohmann_json)
+target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)

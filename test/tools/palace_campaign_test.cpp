@@ -1,0 +1,173 @@
+// palace_campaign end to end: a tiny SLAD campaign, its shards merged back, and bad input.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "support/tool_run.hpp"
+
+namespace {
+
+using nlohmann::json;
+using palace::test::CliTest;
+using palace::test::Tool;
+using palace::test::ToolRun;
+using palace::test::fs::exists;
+
+const std::vector<std::string> kSafeAreaConditions = {"safe_areas=0", "safe_areas=1",
+                                                      "safe_areas=2", "safe_areas=3"};
+
+std::vector<json> ReadLines(const std::string& path) {
+  std::vector<json> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) out.push_back(json::parse(line));
+  return out;
+}
+
+json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+class CampaignTool : public CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    ASSERT_TRUE(exists(std::string(PALACE_TOOLS_DIR) + "/palace_campaign"))
+        << "build the palace_campaign target first";
+  }
+  ToolRun Slad(const std::string& args, const std::string& out) {
+    return Tool("palace_campaign slad --trials 1 --experiments safe_areas " + args + " -o " +
+                Path(out));
+  }
+};
+
+// The counts of every condition of a summary.
+std::string Counts(const json& summary) {
+  std::ostringstream s;
+  for (const auto& [id, c] : summary.at("conditions").items())
+    s << id << ":" << c.at("trials") << "," << c.at("success") << "," << c.at("false_positive")
+      << "," << c.at("false_negative") << "," << c.at("error") << ";";
+  return s.str();
+}
+
+TEST_F(CampaignTool, TinyCampaignAndItsShardsAgree) {
+  const ToolRun run = Slad("", "all");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("trial 4/4"), std::string::npos) << run.output;  // progress
+  EXPECT_NE(run.output.find("Fig 4.16"), std::string::npos) << run.output;   // the table
+
+  const std::vector<json> trials = ReadLines(Path("all/trials.jsonl"));
+  ASSERT_EQ(trials.size(), 4u);
+  std::set<std::string> outcomes = {"success", "false_positive", "false_negative", "error"};
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    const json& t = trials[i];
+    EXPECT_EQ(t.at("condition"), kSafeAreaConditions[i]);
+    EXPECT_EQ(t.at("experiment"), "safe_areas");
+    EXPECT_EQ(t.at("trial"), 0);
+    EXPECT_TRUE(outcomes.count(t.at("outcome").get<std::string>())) << t.dump();
+    for (const char* key : {"value", "seed", "found", "pixel", "world_ne", "confidence", "reason",
+                            "roughness_limit_m", "slad_ms", "stereo_ms", "truth_safe_visible"})
+      EXPECT_TRUE(t.contains(key)) << key;
+    if (t.at("outcome") == "error") continue;
+    EXPECT_EQ(t.at("found").get<bool>(), t.at("world_ne").is_array()) << t.dump();
+    if (!t.at("found").get<bool>()) {
+      EXPECT_EQ(t.at("outcome") == "false_negative", t.at("truth_safe_visible").get<bool>());
+    }
+    EXPECT_GT(t.at("stereo_ms").get<double>(), 0.0);
+  }
+  // Different conditions, different scenes.
+  EXPECT_NE(trials[0].at("seed"), trials[1].at("seed"));
+
+  const json summary = ReadJson(Path("all/summary.json"));
+  for (const std::string& id : kSafeAreaConditions) {
+    ASSERT_TRUE(summary.at("conditions").contains(id)) << id;
+    const json& c = summary.at("conditions").at(id);
+    EXPECT_EQ(c.at("trials"), 1);
+    EXPECT_EQ(c.at("success").get<int>() + c.at("false_positive").get<int>() +
+                  c.at("false_negative").get<int>() + c.at("error").get<int>(),
+              1);
+  }
+  EXPECT_EQ(summary.at("experiments").at(0).at("conditions"), json(kSafeAreaConditions));
+  EXPECT_TRUE(exists(Path("all/slad_safe_areas.png")));
+
+  // Shards 1/2 and 2/2 split the trials; merged, they are the unsharded campaign.
+  ASSERT_EQ(Slad("--shard 1/2", "s1").exit_code, 0);
+  ASSERT_EQ(Slad("--shard 2/2", "s2").exit_code, 0);
+  EXPECT_EQ(ReadLines(Path("s1/trials.jsonl")).size(), 2u);
+  EXPECT_EQ(ReadLines(Path("s2/trials.jsonl")).size(), 2u);
+  const ToolRun merge =
+      Tool("palace_campaign merge " + Path("s2") + " " + Path("s1") + " -o " + Path("merged"));
+  ASSERT_EQ(merge.exit_code, 0) << merge.output;
+  const json merged = ReadJson(Path("merged/summary.json"));
+  EXPECT_EQ(Counts(merged), Counts(summary));
+  const std::vector<json> merged_trials = ReadLines(Path("merged/trials.jsonl"));
+  ASSERT_EQ(merged_trials.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(merged_trials[i].at("condition"), trials[i].at("condition"));  // campaign order
+    EXPECT_EQ(merged_trials[i].at("outcome"), trials[i].at("outcome"));
+    EXPECT_EQ(merged_trials[i].at("seed"), trials[i].at("seed"));
+  }
+  EXPECT_TRUE(exists(Path("merged/slad_safe_areas.png")));
+
+  // The same trial twice, and shards of another campaign, are refused.
+  const ToolRun twice =
+      Tool("palace_campaign merge " + Path("s1") + " " + Path("s1") + " -o " + Path("m2"));
+  EXPECT_EQ(twice.exit_code, 1);
+  EXPECT_NE(twice.output.find("is also in"), std::string::npos) << twice.output;
+  std::ifstream first(Path("s2/trials.jsonl"));
+  std::string line;
+  std::getline(first, line);
+  json other = json::parse(line);
+  other["campaign_seed"] = 7;
+  other["trial"] = 0;
+  palace::test::fs::create_directories(Path("other"));
+  Write("other/trials.jsonl", other.dump() + "\n");
+  const ToolRun mixed =
+      Tool("palace_campaign merge " + Path("s1") + " " + Path("other") + " -o " + Path("m3"));
+  EXPECT_EQ(mixed.exit_code, 1);
+  EXPECT_NE(mixed.output.find("campaign seed 7"), std::string::npos) << mixed.output;
+}
+
+TEST_F(CampaignTool, BadCommandLinesAreNamed) {
+  const ToolRun help = Tool("palace_campaign --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("--shard i/N"), std::string::npos);
+  EXPECT_EQ(Tool("palace_campaign").exit_code, 2);
+  const auto expect_usage_error = [](const ToolRun& r, const std::string& named) {
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(named), std::string::npos) << r.output;
+  };
+  expect_usage_error(Tool("palace_campaign frobnicate"), "frobnicate");
+  expect_usage_error(
+      Tool("palace_campaign slad --trials 1 --experiments safe_areas,wind -o " + Path("x")),
+      "wind");
+  expect_usage_error(Tool("palace_campaign slad --trials 0 -o " + Path("x")), "--trials");
+  expect_usage_error(Tool("palace_campaign slad --trials 1.5 -o " + Path("x")), "--trials");
+  expect_usage_error(Tool("palace_campaign slad -o " + Path("x")), "--trials");
+  expect_usage_error(Tool("palace_campaign slad --trials 1"), "-o DIR");
+  for (const char* shard : {"3/2", "0/2", "1", "a/b", "1/0", "1/2/3"})
+    expect_usage_error(
+        Tool("palace_campaign slad --trials 1 --shard " + std::string(shard) + " -o " + Path("x")),
+        "--shard");
+  expect_usage_error(Tool("palace_campaign slad --trials 1 --bogus -o " + Path("x")), "--bogus");
+  expect_usage_error(Tool("palace_campaign merge -o " + Path("x")), "shard folders");
+  expect_usage_error(Tool("palace_campaign merge " + Path("none")), "-o DIR");
+  const ToolRun missing = Tool("palace_campaign merge " + Path("none") + " -o " + Path("x"));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find(Path("none") + ": no trials.jsonl"), std::string::npos)
+      << missing.output;
+  palace::test::fs::create_directories(Path("bad"));
+  Write("bad/trials.jsonl", "{\"condition\": \"safe_areas=0\"}\n");
+  const ToolRun malformed = Tool("palace_campaign merge " + Path("bad") + " -o " + Path("x"));
+  EXPECT_EQ(malformed.exit_code, 1);
+  EXPECT_NE(malformed.output.find("trials.jsonl:1"), std::string::npos) << malformed.output;
+}
+
+}  // namespace

@@ -1,0 +1,278 @@
+#include "campaign_summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <utility>
+
+#include "campaign_plot.hpp"
+#include "experiments.hpp"
+
+namespace palace::campaign {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Stats {
+  double sum = 0, min = std::numeric_limits<double>::infinity(), max = -min;
+  int n = 0;
+  void Add(double v) {
+    sum += v;
+    min = std::min(min, v);
+    max = std::max(max, v);
+    ++n;
+  }
+  json ToJson() const {
+    if (n == 0) return {{"mean", nullptr}, {"min", nullptr}, {"max", nullptr}};
+    return {{"mean", sum / n}, {"min", min}, {"max", max}};
+  }
+};
+
+struct Counts {
+  int trials = 0, found = 0, visible = 0;
+  int outcome[4] = {0, 0, 0, 0};
+  Stats slad, stereo;
+};
+
+json Rate(int count, int trials) {
+  return trials > 0 ? json(static_cast<double>(count) / trials) : json(nullptr);
+}
+
+json CountsJson(const Counts& c) {
+  const int s = c.outcome[static_cast<int>(Outcome::kSuccess)];
+  const int fp = c.outcome[static_cast<int>(Outcome::kFalsePositive)];
+  const int fn = c.outcome[static_cast<int>(Outcome::kFalseNegative)];
+  const int err = c.outcome[static_cast<int>(Outcome::kError)];
+  return {{"trials", c.trials},
+          {"success", s},
+          {"false_positive", fp},
+          {"false_negative", fn},
+          {"error", err},
+          {"success_rate", Rate(s, c.trials)},
+          {"false_positive_rate", Rate(fp, c.trials)},
+          {"false_negative_rate", Rate(fn, c.trials)},
+          {"error_rate", Rate(err, c.trials)},
+          {"found", c.found},
+          {"truth_safe_visible", c.visible},
+          {"slad_ms", c.slad.ToJson()},
+          {"stereo_ms", c.stereo.ToJson()}};
+}
+
+void Add(const TrialRecord& r, Counts* c) {
+  ++c->trials;
+  ++c->outcome[static_cast<int>(r.outcome)];
+  if (r.outcome == Outcome::kError) return;
+  c->found += r.found ? 1 : 0;
+  c->visible += r.truth_safe_visible ? 1 : 0;
+  c->slad.Add(r.slad_ms);
+  c->stereo.Add(r.stereo_ms);
+}
+
+std::string Percent(const json& rate) {
+  if (!rate.is_number()) return "-";
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1f", 100.0 * rate.get<double>());
+  return text;
+}
+
+}  // namespace
+
+json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info) {
+  std::map<std::string, Counts> per_condition;
+  Counts totals;
+  for (const TrialRecord& r : records) {
+    Add(r, &per_condition[r.condition]);
+    Add(r, &totals);
+  }
+  json experiments = json::array();
+  json conditions = json::object();
+  for (const std::string& name : info.experiments) {
+    const Experiment* e = FindExperiment(name);
+    if (e == nullptr) continue;
+    json ids = json::array();
+    for (double v : e->values) {
+      const Condition c = MakeCondition(name, v);
+      ids.push_back(c.id);
+      json j = CountsJson(per_condition[c.id]);
+      j["experiment"] = name;
+      j["value"] = v;
+      j["thesis"] = ThesisReference(c);
+      conditions[c.id] = std::move(j);
+    }
+    experiments.push_back({{"name", e->name},
+                           {"figure", e->figure},
+                           {"axis", e->axis},
+                           {"values", e->values},
+                           {"conditions", std::move(ids)}});
+  }
+  json campaign = {{"seed", info.seed},
+                   {"trials_per_condition", info.trials_per_condition},
+                   {"pyramid_level", info.pyramid_level},
+                   {"shard", info.shard.empty() ? json(nullptr) : json(info.shard)},
+                   {"experiments", info.experiments}};
+  if (!info.sources.empty()) campaign["merged_from"] = info.sources;
+  json summary = {{"campaign", std::move(campaign)},
+                  {"totals", CountsJson(totals)},
+                  {"experiments", std::move(experiments)},
+                  {"conditions", conditions}};
+  // The contract: per condition, at the top level, trials / success / false_positive /
+  // false_negative (condition ids such as "height=20" never collide with the keys above).
+  for (auto& [id, counts] : conditions.items())
+    summary[id] = counts;
+  return summary;
+}
+
+std::string FormatTable(const json& summary) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof(line), "%-16s %6s %8s %6s %6s %5s %9s  %s\n", "condition", "trials",
+                "success%", "FP%", "FN%", "error", "SLAD_ms", "thesis");
+  out += line;
+  for (const json& e : summary.at("experiments")) {
+    for (const json& id : e.at("conditions")) {
+      const json& c = summary.at("conditions").at(id.get<std::string>());
+      const json& ms = c.at("slad_ms").at("mean");
+      char ms_text[32] = "-";
+      if (ms.is_number()) std::snprintf(ms_text, sizeof(ms_text), "%.1f", ms.get<double>());
+      std::snprintf(line, sizeof(line), "%-16s %6d %8s %6s %6s %5d %9s  %s\n",
+                    id.get<std::string>().c_str(), c.at("trials").get<int>(),
+                    Percent(c.at("success_rate")).c_str(),
+                    Percent(c.at("false_positive_rate")).c_str(),
+                    Percent(c.at("false_negative_rate")).c_str(), c.at("error").get<int>(), ms_text,
+                    c.at("thesis").get<std::string>().c_str());
+      out += line;
+    }
+  }
+  const json& t = summary.at("totals");
+  std::snprintf(line, sizeof(line), "%-16s %6d %8s %6s %6s %5d\n", "all", t.at("trials").get<int>(),
+                Percent(t.at("success_rate")).c_str(), Percent(t.at("false_positive_rate")).c_str(),
+                Percent(t.at("false_negative_rate")).c_str(), t.at("error").get<int>());
+  out += line;
+  return out;
+}
+
+void SortRecords(std::vector<TrialRecord>* records) {
+  std::stable_sort(records->begin(), records->end(),
+                   [](const TrialRecord& a, const TrialRecord& b) {
+                     const int ra = ConditionRank(a.experiment, a.value);
+                     const int rb = ConditionRank(b.experiment, b.value);
+                     return ra != rb ? ra < rb : a.trial < b.trial;
+                   });
+}
+
+Status WriteJsonFile(const fs::path& path, const json& j) {
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");
+  return Status::Ok();
+}
+
+Status WriteTrials(const fs::path& path, const std::vector<TrialRecord>& records) {
+  std::ofstream out(path);
+  for (const TrialRecord& r : records)
+    out << ToJson(r).dump() << "\n";
+  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");
+  return Status::Ok();
+}
+
+Expected<std::string> WriteSummaryOutputs(const fs::path& dir,
+                                          const std::vector<TrialRecord>& records,
+                                          const CampaignInfo& info) {
+  const json summary = Summarise(records, info);
+  PALACE_RETURN_IF_ERROR(WriteJsonFile(dir / "summary.json", summary));
+  PALACE_RETURN_IF_ERROR(WriteCharts(dir, summary));
+  return FormatTable(summary);
+}
+
+Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
+  if (dirs.empty())
+    return MakeError(ErrorCode::kInvalidArgument, "merge: give the shard folders to merge");
+  MergedCampaign m;
+  std::string first_file;  // the file that set the campaign's parameters
+  std::map<std::pair<std::string, int>, std::string> seen;
+  std::set<std::string> experiments;
+  for (const std::string& dir : dirs) {
+    const fs::path file = fs::path(dir) / "trials.jsonl";
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      return MakeError(ErrorCode::kNotFound,
+                       dir + ": no trials.jsonl (not a palace_campaign slad output folder)");
+    std::ifstream in(file);
+    if (!in) return MakeError(ErrorCode::kIoError, file.string() + ": cannot read");
+    std::string text;
+    int line_no = 0;
+    while (std::getline(in, text)) {
+      ++line_no;
+      if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+      const std::string where = file.string() + ":" + std::to_string(line_no);
+      const json j = json::parse(text, nullptr, false);
+      if (j.is_discarded())
+        return MakeError(ErrorCode::kInvalidArgument, where + ": not a JSON object");
+      auto r = TrialFromJson(j);
+      if (!r) return r.error().WithContext(where);
+      if (ConditionRank(r->experiment, r->value) < 0 ||
+          r->condition != ConditionId(r->experiment, r->value))
+        return MakeError(ErrorCode::kInvalidArgument,
+                         where + ": unknown condition '" + r->condition + "'");
+      if (first_file.empty()) {
+        first_file = file.string();
+        m.info.seed = r->campaign_seed;
+        m.info.trials_per_condition = r->trials_per_condition;
+        m.info.pyramid_level = r->pyramid_level;
+      } else {
+        const auto differs = [&](const char* what, long mine, long theirs) {
+          return MakeError(ErrorCode::kInvalidArgument,
+                           where + ": " + what + " " + std::to_string(mine) + " differs from " +
+                               std::to_string(theirs) + " in " + first_file +
+                               " (merge only shards of one campaign)");
+        };
+        if (r->campaign_seed != m.info.seed)
+          return differs("campaign seed", r->campaign_seed, m.info.seed);
+        if (r->trials_per_condition != m.info.trials_per_condition)
+          return differs("trials per condition", r->trials_per_condition,
+                         m.info.trials_per_condition);
+        if (r->pyramid_level != m.info.pyramid_level)
+          return differs("pyramid level", r->pyramid_level, m.info.pyramid_level);
+      }
+      if (r->trial < 0 || r->trial >= r->trials_per_condition)
+        return MakeError(ErrorCode::kInvalidArgument,
+                         where + ": trial " + std::to_string(r->trial) + " is outside 0.." +
+                             std::to_string(r->trials_per_condition - 1));
+      const auto key = std::make_pair(r->condition, r->trial);
+      if (const auto it = seen.find(key); it != seen.end())
+        return MakeError(ErrorCode::kInvalidArgument,
+                         where + ": trial " + std::to_string(r->trial) + " of " + r->condition +
+                             " is also in " + it->second + " (overlapping shards?)");
+      seen[key] = where;
+      experiments.insert(r->experiment);
+      m.records.push_back(std::move(*r));
+    }
+    m.info.sources.push_back(dir);
+  }
+  if (m.records.empty())
+    return MakeError(ErrorCode::kInvalidArgument, "merge: the inputs hold no trials");
+  SortRecords(&m.records);
+  for (const Experiment& e : Experiments())
+    if (experiments.count(e.name)) m.info.experiments.push_back(e.name);
+  std::map<std::string, int> per_condition;
+  for (const TrialRecord& r : m.records)
+    ++per_condition[r.condition];
+  for (const std::string& name : m.info.experiments)
+    for (double v : FindExperiment(name)->values) {
+      const std::string id = ConditionId(name, v);
+      const int n = per_condition[id];
+      if (n < m.info.trials_per_condition)
+        m.warnings.push_back(id + " has " + std::to_string(n) + " of " +
+                             std::to_string(m.info.trials_per_condition) +
+                             " trials (a shard missing?)");
+    }
+  return m;
+}
+
+}  // namespace palace::campaign

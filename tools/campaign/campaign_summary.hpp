@@ -1,0 +1,57 @@
+// A campaign's trials summed up per condition (summary.json), printed as a table beside the
+// thesis's figures, and shards merged back into one campaign.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "palace/core/expected.hpp"
+#include "trial_record.hpp"
+
+namespace palace::campaign {
+
+struct CampaignInfo {
+  std::uint32_t seed = 1;
+  int trials_per_condition = 1;
+  int pyramid_level = 0;
+  std::string shard;                     // "2/4"; "" when the run covers every trial
+  std::vector<std::string> sources;      // merge: the shard folders
+  std::vector<std::string> experiments;  // canonical order
+};
+
+// summary.json: "campaign" (the info), "totals", "experiments" (in order, each with its
+// condition ids and values) and "conditions" (per condition id: experiment, value, trials,
+// success, false_positive, false_negative, error, the four rates (fractions of trials, null
+// without trials), found, truth_safe_visible, slad_ms and stereo_ms {mean, min, max} over the
+// trials that ran, and the thesis's finding). Every condition of the info's experiments is
+// listed, with zero trials where none ran.
+nlohmann::json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info);
+
+// The table printed to stdout: condition, trials, success %, FP %, FN %, errors, mean SLAD ms
+// and the thesis's finding.
+std::string FormatTable(const nlohmann::json& summary);
+
+// Records in campaign order (experiment, condition value, trial).
+void SortRecords(std::vector<TrialRecord>* records);
+
+Status WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& j);
+Status WriteTrials(const std::filesystem::path& path, const std::vector<TrialRecord>& records);
+// summary.json, the charts and the table (returned) in `dir`.
+Expected<std::string> WriteSummaryOutputs(const std::filesystem::path& dir,
+                                          const std::vector<TrialRecord>& records,
+                                          const CampaignInfo& info);
+
+struct MergedCampaign {
+  std::vector<TrialRecord> records;  // sorted
+  CampaignInfo info;
+  std::vector<std::string> warnings;  // conditions with trials missing
+};
+// Reads DIR/trials.jsonl of every folder. Refuses a folder without one, malformed lines
+// (naming file and line), a (condition, trial) found twice, and records of different
+// campaigns (seed, trials per condition or pyramid level differ).
+Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs);
+
+}  // namespace palace::campaign

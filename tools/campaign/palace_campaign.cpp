@@ -1,0 +1,251 @@
+// palace_campaign: Monte Carlo campaigns on rendered scenes, judged against the renderer's
+// ground truth. See kUsage below and docs/campaign.md.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "campaign_summary.hpp"
+#include "cli_args.hpp"
+#include "experiments.hpp"
+#include "slad_campaign.hpp"
+
+namespace {
+
+using namespace palace;
+using namespace palace::campaign;
+namespace fs = std::filesystem;
+
+constexpr const char* kUsage = R"(usage: palace_campaign slad --trials N -o DIR [options]
+       palace_campaign merge SHARD_DIR... -o DIR
+
+Monte Carlo campaigns of the landing software on rendered scenes, judged against the
+renderer's ground truth (docs/campaign.md).
+
+slad: the SLAD experiments of thesis 4.1.3. Each experiment varies one variable from the
+nominal setting (1 safe area, obstacle spacing 1.3 m, grid 400, lighting 80 %, height 12 m,
+cameras 30 degrees from vertical, lander base 3.0 m, 15 degrees, 0.15 m):
+  safe_areas  0,1,2,3 carved safe areas (Fig. 4.16)
+  spacing     80,90,100,110,120 % of the lander base, no safe area (Fig. 4.17)
+  grid        100..500 elevation grid cells a side, and SLAD time (Figs 4.18, 4.19)
+  lighting    0,25,50,75,100 % (Fig. 4.20)
+  height      10,15,20,25,30 m (Fig. 4.22)
+Every trial renders a fresh random lot from a jittered viewpoint (+-1.5 m, yaw +-10 deg,
+roll and pitch +-3 deg, height +-3 %), runs the stereo pipeline and SLAD, and judges the
+answer: success, false_positive (a site that is not safe) or false_negative (no site though
+a safe one is in full view).
+  --trials N            trials per condition (>= 1)
+  --experiments LIST    comma list of safe_areas, spacing, grid, lighting, height
+                        (default: all)
+  --seed S              campaign seed (default 1); trial t of condition c is seeded by
+                        a hash of (S, c, t), so any trial can be rerun alone
+  --shard i/N           run only the trials whose index k in the ordered list of
+                        (condition, trial) has k % N == i - 1 (1 <= i <= N); merge the
+                        shards' folders afterwards
+  --pyramid-level L     stereo on images halved L times: 0, 1 or 2 (default 0)
+  --threads T           stereo matcher threads (default 1)
+  --noise-sigma DN      camera read noise in 8-bit levels (default 1)
+  --truth-cell M        truth grid cell in metres (default 0.05)
+  --fixed-roughness     SLAD's roughness limit fixed at 0.15 m, as in the thesis
+                        (default: SLAD's dynamic limit from the stereo noise)
+  --gl-backend auto|egl|osmesa   (default auto; also PALACE_GL_BACKEND)
+  -o, --output DIR      output folder (created)
+merge: concatenates the trials of shard folders of one campaign (refusing a trial found
+twice and shards of different campaigns) and writes the same outputs for the whole.
+  -o, --output DIR      output folder (created; may be one of the inputs)
+
+writes: trials.jsonl (one JSON object per trial), summary.json (counts and rates per
+condition), slad_<experiment>.png per experiment and slad_grid_time.png (with grid);
+prints the table of outcomes beside the thesis's findings; progress goes to stderr.
+Exit status: 0 success, 1 failure, 2 bad command line.
+)";
+
+int Fail(const std::string& message, int code = 1) {
+  std::cerr << "palace_campaign: " << message << "\n";
+  return code;
+}
+
+std::string Duration(double seconds) {
+  char text[32];
+  if (seconds < 90)
+    std::snprintf(text, sizeof(text), "%.0f s", seconds);
+  else if (seconds < 5400)
+    std::snprintf(text, sizeof(text), "%.1f min", seconds / 60);
+  else
+    std::snprintf(text, sizeof(text), "%.1f h", seconds / 3600);
+  return text;
+}
+
+Expected<int> WholeNumber(const tools::CliArgs& args, const std::string& name, double fallback,
+                          double lo, double hi) {
+  auto v = args.Number(name, fallback, lo, hi);
+  if (!v) return v.error();
+  if (*v != std::floor(*v))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "--" + name + " must be a whole number, got " + args.Get(name));
+  return static_cast<int>(*v);
+}
+
+fs::path MakeOutputDir(const tools::CliArgs& args, std::string* error) {
+  const fs::path out = args.Get("output");
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) *error = out.string() + ": cannot create (" + ec.message() + ")";
+  return out;
+}
+
+int RunSlad(int argc, char** argv) {
+  auto parsed =
+      tools::CliArgs::Parse(argc, argv,
+                            {"trials", "experiments", "seed", "shard", "pyramid-level", "threads",
+                             "noise-sigma", "truth-cell", "gl-backend", "output"},
+                            {"help", "fixed-roughness"});
+  if (!parsed) return Fail("slad: " + parsed.error().message, 2);
+  const tools::CliArgs& args = *parsed;
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!args.positional().empty())
+    return Fail("slad: unexpected argument '" + args.positional()[0] + "'", 2);
+  if (!args.Has("trials")) return Fail("slad: --trials N is required", 2);
+  if (!args.Has("output")) return Fail("slad: an output folder is required (-o DIR)", 2);
+
+  SladCampaignOptions o;
+  auto trials = WholeNumber(args, "trials", 1, 1, 1e6);
+  auto seed = args.Number("seed", 1, 0, 4294967295.0);
+  auto level = WholeNumber(args, "pyramid-level", 0, 0, 2);
+  auto threads = WholeNumber(args, "threads", 1, 1, 64);
+  auto noise = args.Number("noise-sigma", 1.0, 0, 64);
+  auto cell = args.Number("truth-cell", 0.05, 0.01, 1);
+  for (const auto* e : {&trials, &level, &threads})
+    if (!*e) return Fail("slad: " + e->error().message, 2);
+  for (const auto* e : {&seed, &noise, &cell})
+    if (!*e) return Fail("slad: " + e->error().message, 2);
+  if (*seed != std::floor(*seed))
+    return Fail("slad: --seed must be a whole number, got " + args.Get("seed"), 2);
+  auto experiments =
+      ParseExperimentList(args.Get("experiments", "safe_areas,spacing,grid,lighting,height"));
+  if (!experiments) return Fail("slad: " + experiments.error().message, 2);
+  if (args.Has("shard")) {
+    auto shard = ParseShard(args.Get("shard"));
+    if (!shard) return Fail("slad: " + shard.error().message, 2);
+    o.shard = *shard;
+  }
+  auto backend = sim::ParseGlBackend(args.Get("gl-backend", "auto"));
+  if (!backend) return Fail("slad: --gl-backend: " + backend.error().message, 2);
+  o.trials = *trials;
+  o.seed = static_cast<std::uint32_t>(*seed);
+  o.experiments = *experiments;
+  o.pyramid_level = *level;
+  o.threads = *threads;
+  o.noise_sigma_dn = *noise;
+  o.truth_cell_m = *cell;
+  o.fixed_roughness = args.Has("fixed-roughness");
+  o.backend = *backend;
+  cv::setNumThreads(o.threads);
+
+  std::string error;
+  const fs::path out = MakeOutputDir(args, &error);
+  if (!error.empty()) return Fail(error);
+  auto campaign = SladCampaign::Create(o);
+  if (!campaign) return Fail(campaign.error().message);
+
+  const std::vector<TrialTask> tasks = ShardTasks(o);
+  const fs::path trials_path = out / "trials.jsonl";
+  std::ofstream trials_file(trials_path);
+  if (!trials_file) return Fail(trials_path.string() + ": cannot write");
+  std::cerr << "palace_campaign: " << tasks.size() << " trials ("
+            << ConditionsOf(o.experiments).size() << " conditions x " << o.trials << " trials"
+            << (args.Has("shard") ? ", shard " + args.Get("shard") : std::string()) << ") into "
+            << out.string() << "\n";
+  std::vector<TrialRecord> records;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const auto t_trial = std::chrono::steady_clock::now();
+    auto record = (*campaign)->Run(tasks[i]);
+    if (!record)
+      return Fail(tasks[i].condition.id + " trial " + std::to_string(tasks[i].trial) + ": " +
+                  record.error().message);
+    trials_file << ToJson(*record).dump() << "\n";
+    trials_file.flush();
+    if (!trials_file) return Fail(trials_path.string() + ": write failed");
+    const auto now = std::chrono::steady_clock::now();
+    const double trial_s = std::chrono::duration<double>(now - t_trial).count();
+    const double elapsed = std::chrono::duration<double>(now - t0).count();
+    const double eta =
+        elapsed / static_cast<double>(i + 1) * static_cast<double>(tasks.size() - i - 1);
+    std::cerr << "palace_campaign: trial " << i + 1 << "/" << tasks.size() << " "
+              << record->condition << " #" << record->trial << ": " << OutcomeName(record->outcome)
+              << (record->outcome == Outcome::kError ? " (" + record->error + ")" : std::string())
+              << " [" << Duration(trial_s) << "; elapsed " << Duration(elapsed) << ", ETA "
+              << Duration(eta) << "]\n";
+    records.push_back(std::move(*record));
+  }
+  CampaignInfo info;
+  info.seed = o.seed;
+  info.trials_per_condition = o.trials;
+  info.pyramid_level = o.pyramid_level;
+  if (args.Has("shard"))
+    info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
+  info.experiments = o.experiments;
+  auto table = WriteSummaryOutputs(out, records, info);
+  if (!table) return Fail(table.error().message);
+  std::cout << *table;
+  return 0;
+}
+
+int RunMerge(int argc, char** argv) {
+  auto parsed = tools::CliArgs::Parse(argc, argv, {"output"}, {"help"});
+  if (!parsed) return Fail("merge: " + parsed.error().message, 2);
+  const tools::CliArgs& args = *parsed;
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (args.positional().empty())
+    return Fail("merge: give the shard folders to merge (merge DIR... -o DIR)", 2);
+  if (!args.Has("output")) return Fail("merge: an output folder is required (-o DIR)", 2);
+  auto merged = MergeShardDirs(args.positional());
+  if (!merged) return Fail("merge: " + merged.error().message);
+  for (const std::string& w : merged->warnings)
+    std::cerr << "palace_campaign: merge: warning: " << w << "\n";
+  std::string error;
+  const fs::path out = MakeOutputDir(args, &error);
+  if (!error.empty()) return Fail(error);
+  if (Status st = WriteTrials(out / "trials.jsonl", merged->records); !st)
+    return Fail(st.error().message);
+  auto table = WriteSummaryOutputs(out, merged->records, merged->info);
+  if (!table) return Fail(table.error().message);
+  std::cerr << "palace_campaign: merged " << merged->records.size() << " trials from "
+            << merged->info.sources.size() << " folders into " << out.string() << "\n";
+  std::cout << *table;
+  return 0;
+}
+
+int Run(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  const std::string command = argv[1];
+  if (command == "-h" || command == "--help") {
+    std::cout << kUsage;
+    return 0;
+  }
+  // The subcommand's own arguments: argv[1] takes argv[0]'s place.
+  if (command == "slad") return RunSlad(argc - 1, argv + 1);
+  if (command == "merge") return RunMerge(argc - 1, argv + 1);
+  return Fail("unknown command '" + command + "' (slad or merge; see --help)", 2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return Run(argc, argv);
+}

@@ -1,0 +1,267 @@
+#include "slad_campaign.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <utility>
+
+#include "palace/core/frames.hpp"
+#include "palace/sim/landing_truth.hpp"
+#include "palace/sim/lot_generator.hpp"
+
+namespace palace::campaign {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// The viewpoint of a trial: §4.1.3's nominal view of the lot's centre (LookingNorthAt) turned
+// about the target by a random yaw, moved horizontally, raised or lowered by a few per cent,
+// and rolled and pitched a little (turbulence).
+sim::VehiclePose TrialPose(const Condition& c, const Eigen::Vector2d& target_ne, SplitMix* rng) {
+  const double yaw = DegToRad(rng->Uniform(-Jitter::kYawDeg, Jitter::kYawDeg));
+  const double roll = DegToRad(rng->Uniform(-Jitter::kRollPitchDeg, Jitter::kRollPitchDeg));
+  const double pitch = DegToRad(rng->Uniform(-Jitter::kRollPitchDeg, Jitter::kRollPitchDeg));
+  const double height =
+      c.height_m * (1.0 + rng->Uniform(-Jitter::kHeightFraction, Jitter::kHeightFraction));
+  const double dn = rng->Uniform(-Jitter::kHorizontalM, Jitter::kHorizontalM);
+  const double de = rng->Uniform(-Jitter::kHorizontalM, Jitter::kHorizontalM);
+  const sim::ViewpointSpec v =
+      sim::LookingNorthAt("trial", target_ne, height, DegToRad(Nominal::kCameraPitchDeg));
+  // The body's offset from the target, turned by the yaw about the target.
+  const Eigen::Vector2d back = v.position_ned_m.head<2>() - target_ne;
+  const Eigen::Vector2d turned(std::cos(yaw) * back.x() - std::sin(yaw) * back.y(),
+                               std::sin(yaw) * back.x() + std::cos(yaw) * back.y());
+  sim::VehiclePose pose;
+  pose.p_inertial_m = Eigen::Vector3d(target_ne.x() + turned.x() + dn,
+                                      target_ne.y() + turned.y() + de, v.position_ned_m.z());
+  pose.attitude = {roll, pitch, v.attitude.yaw_rad + yaw};
+  return pose;
+}
+
+// The truth grid over what the left camera sees, kept on the world's ground (as palace_render).
+Expected<sim::TruthGrid> TruthGridFor(const sim::World& world, const cv::Mat& point_ned,
+                                      double cell_m, double margin_m) {
+  auto grid = sim::GridCoveringPoints(point_ned, cell_m, margin_m, 200.0);
+  if (!grid) return grid.error();
+  const Eigen::Vector2d half = 0.5 * world.ground.size_m;
+  grid->size_m = std::min(grid->size_m, 2 * half.minCoeff());
+  for (int i = 0; i < 2; ++i) {
+    const double lim = half(i) - 0.5 * grid->size_m;
+    grid->center_ne_m(i) = std::clamp(grid->center_ne_m(i), -lim, lim);
+  }
+  return *grid;
+}
+
+bool InsideImage(const Eigen::Vector2d& q, const camera::ImageSize& size, double border_px) {
+  return q.x() >= border_px && q.y() >= border_px && q.x() <= size.width_px - 1 - border_px &&
+         q.y() <= size.height_px - 1 - border_px;
+}
+
+// Is there a truth-safe cell whose whole footprint the left camera sees? The footprint's centre
+// and 8 points of its rim (at the cell's surface height) must project into the image, 2 pixels
+// clear of its border; the centre's pixel must show a safe cell (so the centre is not hidden)
+// and the rim points must not be hidden behind anything (exact ray casts). Every stride-th
+// cell is tried.
+bool SafeSiteVisible(const sim::LandingTruth& truth, const sim::ImageLandingTruth& image,
+                     const camera::CahvorModel& posed_left, const sim::WorldRayCaster& caster,
+                     int stride) {
+  const int n = truth.safe.rows;
+  const double radius = 0.5 * truth.lander.base_m;
+  const camera::ImageSize size = posed_left.size();
+  constexpr double kBorderPx = 2.0;
+  for (int r = stride / 2; r < n; r += stride) {
+    for (int c = stride / 2; c < n; c += stride) {
+      if (!truth.safe.at<unsigned char>(r, c)) continue;
+      const Eigen::Vector2d ne = truth.CellCenter(r, c);
+      const double down = -static_cast<double>(truth.height_m.at<float>(r, c));
+      Eigen::Vector2d q;
+      if (!posed_left.Project(Eigen::Vector3d(ne.x(), ne.y(), down), &q) ||
+          !InsideImage(q, size, kBorderPx))
+        continue;
+      const int qx = static_cast<int>(std::lround(q.x())),
+                qy = static_cast<int>(std::lround(q.y()));
+      if (image.safe_u8.at<unsigned char>(qy, qx) != 255) continue;
+      bool visible = true;
+      for (int k = 0; k < 8 && visible; ++k) {
+        const double a = k * kPi / 4.0;
+        const Eigen::Vector3d p(ne.x() + radius * std::cos(a), ne.y() + radius * std::sin(a), down);
+        if (!posed_left.Project(p, &q) || !InsideImage(q, size, kBorderPx)) {
+          visible = false;
+          break;
+        }
+        const Eigen::Vector3d d = p - posed_left.C();
+        const auto hit = caster.Cast(posed_left.C(), d.normalized());
+        if (hit && *hit < d.norm() - 0.05) visible = false;
+      }
+      if (visible) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<TrialTask> AllTasks(const SladCampaignOptions& options) {
+  std::vector<TrialTask> tasks;
+  long k = 0;
+  for (const Condition& c : ConditionsOf(options.experiments))
+    for (int t = 0; t < options.trials; ++t)
+      tasks.push_back({c, t, k++});
+  return tasks;
+}
+
+std::vector<TrialTask> ShardTasks(const SladCampaignOptions& options) {
+  std::vector<TrialTask> tasks;
+  for (TrialTask& t : AllTasks(options))
+    if (options.shard.Runs(t.global_index)) tasks.push_back(std::move(t));
+  return tasks;
+}
+
+Expected<std::unique_ptr<SladCampaign>> SladCampaign::Create(const SladCampaignOptions& options) {
+  std::unique_ptr<SladCampaign> c(new SladCampaign());
+  c->m_options = options;
+  c->m_rig = sim::DefaultStereoRig();
+  c->m_rig.camera_pitch_rad = DegToRad(Nominal::kCameraPitchDeg);
+  stereo::StereoOptions so;
+  so.pyramid_level = options.pyramid_level;
+  // 96 disparities at full resolution reach down to 5.4 m; halved with each pyramid level.
+  so.match.max_disparity = std::max(32, (96 >> options.pyramid_level) / 16 * 16);
+  so.match.threads = options.threads;
+  // The pipeline wants the rig-frame models (the rig's own), not the posed ones.
+  auto pipeline = stereo::StereoPipeline::Create(c->m_rig.left, c->m_rig.right, so);
+  if (!pipeline) return pipeline.error().WithContext("stereo pipeline");
+  c->m_pipeline.emplace(std::move(*pipeline));
+  return c;
+}
+
+Expected<slad::Slad*> SladCampaign::SladFor(int grid_cells) {
+  auto it = m_slad.find(grid_cells);
+  if (it != m_slad.end()) return &it->second;
+  slad::SladOptions o;
+  o.elevation.grid_cells = grid_cells;
+  o.lander_base_m = Nominal::kBaseM;
+  o.max_slope_rad = DegToRad(Nominal::kMaxSlopeDeg);
+  o.max_roughness_m = Nominal::kMaxRoughnessM;
+  o.dynamic_roughness = !m_options.fixed_roughness;
+  o.noise.focal_px = m_pipeline->rectified().focal_px;  // at the pyramid level
+  o.noise.baseline_m = m_pipeline->rectified().baseline_m;
+  auto s = slad::Slad::Create(o);
+  if (!s) return s.error().WithContext("SLAD");
+  return &m_slad.emplace(grid_cells, std::move(*s)).first->second;
+}
+
+Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
+  const Condition& c = task.condition;
+  TrialRecord rec;
+  rec.condition = c.id;
+  rec.experiment = c.experiment;
+  rec.value = c.value;
+  rec.trial = task.trial;
+  rec.seed = TrialSeed(m_options.seed, c.id, task.trial);
+  rec.campaign_seed = m_options.seed;
+  rec.trials_per_condition = m_options.trials;
+  rec.pyramid_level = m_options.pyramid_level;
+  rec.outcome = Outcome::kError;
+  const auto fail = [&rec](const std::string& stage, const Error& e) {
+    rec.outcome = Outcome::kError;
+    rec.error = stage + ": " + e.message;
+    return rec;
+  };
+
+  // The scene and the viewpoint.
+  SplitMix rng(rec.seed);
+  rec.lot_seed = static_cast<std::uint32_t>(rng.Next() >> 32);
+  sim::LotOptions lot_options;
+  lot_options.seed = rec.lot_seed;
+  lot_options.safe_areas = c.safe_areas;
+  lot_options.lander_base_m = Nominal::kBaseM;
+  lot_options.obstacle_spacing_m = c.spacing_m;
+  lot_options.lighting_level = c.lighting;
+  auto lot = sim::GenerateParkingLot(lot_options);
+  if (!lot) return fail("parking lot", lot.error());
+  const sim::VehiclePose pose = TrialPose(c, lot_options.view_center_ne_m, &rng);
+  rec.position_ned_m = pose.p_inertial_m;
+  rec.attitude_deg =
+      Eigen::Vector3d(RadToDeg(pose.attitude.roll_rad), RadToDeg(pose.attitude.pitch_rad),
+                      RadToDeg(pose.attitude.yaw_rad));
+  if (Status st = sim::ValidatePose(pose); !st) return fail("viewpoint", st.error());
+
+  // One stereo frame.
+  auto t0 = Clock::now();
+  sim::StereoRenderer::Options render_options;
+  render_options.backend = m_options.backend;
+  render_options.sensor.noise_sigma_dn = m_options.noise_sigma_dn;
+  render_options.seed = rec.seed;
+  auto renderer = sim::StereoRenderer::Create(lot->world, m_rig, render_options);
+  if (!renderer) return renderer.error().WithContext("renderer");  // no GL: nothing will run
+  if (Status st = (*renderer)->RenderInto(pose, 0, &m_frame); !st)
+    return fail("render", st.error());
+  rec.render_ms = MsSince(t0);
+
+  // Stereo and SLAD.
+  t0 = Clock::now();
+  if (Status st = m_pipeline->Compute(m_frame.left.grey_u8, m_frame.right.grey_u8, &m_stereo); !st)
+    return fail("stereo", st.error());
+  rec.stereo_ms = MsSince(t0);
+  rec.stereo_density = m_stereo.density;
+  auto slad = SladFor(c.grid_cells);
+  if (!slad) return slad.error();
+  const camera::CahvorModel rect_left(m_pipeline->rectified().left);
+  const slad::ViewGeometry view{pose.attitude, m_rig.camera_pitch_rad};
+  if (m_warm.insert(c.grid_cells).second) {
+    // The first run of a grid size allocates its maps: run it once untimed (Fig. 4.19 wants
+    // the time per frame of a running system).
+    (void)(*slad)->Run(m_stereo.range.range_m, rect_left, view);
+  }
+  t0 = Clock::now();
+  auto site = (*slad)->Run(m_stereo.range.range_m, rect_left, view);
+  rec.slad_ms = MsSince(t0);
+  if (!site) return fail("SLAD", site.error());
+  rec.found = site->found;
+  rec.reason = site->reason;
+  rec.confidence = site->confidence;
+  rec.roughness_limit_m = site->roughness_limit_m;
+
+  // The truth over what the left camera sees, with the same lander limits.
+  t0 = Clock::now();
+  auto grid =
+      TruthGridFor(lot->world, m_frame.left.point_ned, m_options.truth_cell_m, Nominal::kBaseM);
+  if (!grid) return fail("truth", grid.error());
+  const sim::LanderSpec lander{Nominal::kBaseM, DegToRad(Nominal::kMaxSlopeDeg),
+                               Nominal::kMaxRoughnessM};
+  auto truth = sim::ComputeLandingTruth(lot->world, lander, *grid);
+  if (!truth) return fail("truth", truth.error());
+  const sim::ImageLandingTruth image = sim::LandingTruthInImage(*truth, m_frame.left.point_ned);
+  rec.truth_safe_cells = truth->safe_cells();
+  rec.truth_safe_visible = SafeSiteVisible(*truth, image, m_frame.rig.left,
+                                           (*renderer)->ray_caster(), m_options.truth_stride);
+  rec.truth_ms = MsSince(t0);
+
+  // The verdict.
+  if (site->found) {
+    rec.pixel = site->pixel;
+    // point_level: NED axes from the left camera centre, which the posed model has in the
+    // inertial frame.
+    const Eigen::Vector3d world = m_frame.rig.left.C() + site->point_level;
+    rec.world_ne = Eigen::Vector2d(world.x(), world.y());
+    rec.site_down_m = world.z();
+    int r = 0, col = 0;
+    const bool on_grid = truth->CellAt(*rec.world_ne, &r, &col);
+    if (on_grid) {
+      const double clearance = static_cast<double>(truth->distance_to_hazard_m.at<float>(r, col));
+      if (std::isfinite(clearance)) rec.site_clearance_m = clearance;
+    }
+    rec.outcome = on_grid && truth->safe.at<unsigned char>(r, col) ? Outcome::kSuccess
+                                                                   : Outcome::kFalsePositive;
+  } else {
+    rec.outcome = rec.truth_safe_visible ? Outcome::kFalseNegative : Outcome::kSuccess;
+  }
+  return rec;
+}
+
+}  // namespace palace::campaign

@@ -1,0 +1,82 @@
+// The SLAD Monte Carlo campaign (thesis §4.1.3) on rendered parking lots: per trial a fresh
+// lot and a jittered viewpoint, one stereo frame, the stereo pipeline, SLAD, and the verdict
+// against the renderer's truth (docs/campaign.md defines the outcomes).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "experiments.hpp"
+#include "palace/core/expected.hpp"
+#include "palace/sim/gl_context.hpp"
+#include "palace/sim/stereo_renderer.hpp"
+#include "palace/sim/stereo_rig.hpp"
+#include "palace/slad/slad.hpp"
+#include "palace/stereo/stereo_pipeline.hpp"
+#include "trial_record.hpp"
+
+namespace palace::campaign {
+
+struct SladCampaignOptions {
+  int trials = 1;  // per condition
+  std::uint32_t seed = 1;
+  std::vector<std::string> experiments;  // canonical order
+  Shard shard;
+  int pyramid_level = 0;
+  int threads = 1;               // stereo matcher row bands
+  double noise_sigma_dn = 1.0;   // camera read noise
+  double truth_cell_m = 0.05;    // truth grid cell
+  int truth_stride = 4;          // every n-th truth cell is tried as a visible safe site
+  bool fixed_roughness = false;  // R_limit = R_max (the thesis) instead of SLAD's dynamic limit
+  sim::GlBackend backend = sim::GlBackend::kAuto;
+};
+
+// Viewpoint turbulence of a trial (thesis §4.1.3's varied viewpoints).
+struct Jitter {
+  static constexpr double kHorizontalM = 1.5;
+  static constexpr double kYawDeg = 10.0;
+  static constexpr double kRollPitchDeg = 3.0;
+  static constexpr double kHeightFraction = 0.03;
+};
+
+// One (condition, trial) of the ordered campaign; global_index k decides the shard.
+struct TrialTask {
+  Condition condition;
+  int trial = 0;
+  long global_index = 0;
+};
+// Every (condition, trial) of the options' experiments, in order, then those of its shard.
+std::vector<TrialTask> AllTasks(const SladCampaignOptions& options);
+std::vector<TrialTask> ShardTasks(const SladCampaignOptions& options);
+
+class SladCampaign {
+ public:
+  // The rig and the stereo pipeline (once per campaign: the models do not change).
+  static Expected<std::unique_ptr<SladCampaign>> Create(const SladCampaignOptions& options);
+
+  // Runs one trial. Problems of the trial (a pose underground, a failed render) are recorded
+  // as outcome "error"; an error returned means the campaign cannot go on (no GL).
+  Expected<TrialRecord> Run(const TrialTask& task);
+
+  const SladCampaignOptions& options() const { return m_options; }
+  const sim::StereoRig& rig() const { return m_rig; }
+
+ private:
+  SladCampaign() = default;
+  Expected<slad::Slad*> SladFor(int grid_cells);
+  SladCampaignOptions m_options;
+  sim::StereoRig m_rig;
+  std::optional<stereo::StereoPipeline> m_pipeline;
+  std::map<int, slad::Slad> m_slad;  // one per grid size: its maps are reused
+  std::set<int> m_warm;              // grid sizes run once already
+  sim::StereoFrame m_frame;          // images reused across trials
+  stereo::StereoResult m_stereo;
+};
+
+}  // namespace palace::campaign

@@ -1,0 +1,56 @@
+// One trial of a campaign as a line of trials.jsonl, and back.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "palace/core/expected.hpp"
+
+namespace palace::campaign {
+
+// The outcome of a trial, judged against the renderer's truth (docs/campaign.md).
+enum class Outcome { kSuccess, kFalsePositive, kFalseNegative, kError };
+// "success", "false_positive", "false_negative", "error".
+const char* OutcomeName(Outcome outcome);
+Expected<Outcome> ParseOutcome(const std::string& name);
+
+struct TrialRecord {
+  // Which trial.
+  std::string condition, experiment;
+  double value = 0;
+  int trial = 0;
+  std::uint32_t seed = 0;  // this trial's seed (scene, viewpoint and sensor noise)
+  // The campaign it belongs to (merge refuses to mix campaigns).
+  std::uint32_t campaign_seed = 1;
+  int trials_per_condition = 1;
+  int pyramid_level = 0;
+  // What SLAD said.
+  bool found = false;
+  Outcome outcome = Outcome::kError;
+  std::optional<Eigen::Vector2d> pixel;     // left rectified image at the pyramid level
+  std::optional<Eigen::Vector2d> world_ne;  // the site, inertial north-east metres
+  std::optional<double> site_down_m;        // its down (0 on the ground): a sanity check
+  double confidence = 0;
+  std::string reason;  // SLAD's "no safe site" reason
+  double roughness_limit_m = 0;
+  double slad_ms = 0, stereo_ms = 0, render_ms = 0, truth_ms = 0;
+  double stereo_density = 0;  // valid fraction of the disparity image
+  // The truth.
+  bool truth_safe_visible = false;         // a safe site whose whole footprint the left camera sees
+  std::optional<double> site_clearance_m;  // truth distance to hazard at the site's cell
+  int truth_safe_cells = 0;                // safe cells of the truth grid
+  std::string error;                       // outcome "error": the message
+  // How the trial was set up (to reproduce it).
+  std::uint32_t lot_seed = 0;
+  Eigen::Vector3d position_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d attitude_deg = Eigen::Vector3d::Zero();  // roll, pitch, yaw
+};
+
+nlohmann::json ToJson(const TrialRecord& record);
+// Errors name the missing or malformed key.
+Expected<TrialRecord> TrialFromJson(const nlohmann::json& j);
+
+}  // namespace palace::campaign

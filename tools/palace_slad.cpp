@@ -43,6 +43,8 @@ the lowest-cost site whose whole footprint passes the constraints, or "no safe s
   --max-slope DEG     (default 15)      --max-roughness M   (default 0.15)
   --fixed-roughness   use --max-roughness at every range (the thesis); default: the limit
                       rises with the stereo range noise at long range
+  --roughness-ceiling M   the highest the rising limit may go (default 0.3); ground whose
+                      noise would need more is not judged (hazard): "descend"
   --baseline M --focal PX --disparity-sigma PX
                       the stereo noise model (defaults: 1.0 m, the model's focal length,
                       0.1 px)
@@ -89,11 +91,12 @@ Expected<cv::Mat> LatticeFromPly(const std::string& path, const camera::CahvorMo
 }
 
 int Run(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(
-      argc, argv,
-      {"range", "model", "attitude", "camera-pitch", "image", "grid", "lander-base", "max-slope",
-       "max-roughness", "baseline", "focal", "disparity-sigma", "scale", "output"},
-      {"help", "fixed-roughness"});
+  auto parsed =
+      tools::CliArgs::Parse(argc, argv,
+                            {"range", "model", "attitude", "camera-pitch", "image", "grid",
+                             "lander-base", "max-slope", "max-roughness", "roughness-ceiling",
+                             "baseline", "focal", "disparity-sigma", "scale", "output"},
+                            {"help", "fixed-roughness"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
   if (args.Has("help")) {
@@ -111,11 +114,13 @@ int Run(int argc, char** argv) {
   auto base = args.Number("lander-base", 3.0, 0.2, 30);
   auto slope = args.Number("max-slope", 15, 0.1, 75);
   auto rough = args.Number("max-roughness", 0.15, 1e-3, 10);
+  auto ceiling = args.Number("roughness-ceiling", 0.3, 1e-3, 10);
   auto baseline = args.Number("baseline", 1.0, 1e-3, 100);
   auto focal = args.Number("focal", 0, 0, 1e6);
   auto sigma = args.Number("disparity-sigma", 0.1, 0, 10);
   auto scale = args.Number("scale", 1, 1, 16);
-  for (const auto* e : {&pitch, &grid, &base, &slope, &rough, &baseline, &focal, &sigma, &scale})
+  for (const auto* e :
+       {&pitch, &grid, &base, &slope, &rough, &ceiling, &baseline, &focal, &sigma, &scale})
     if (!*e) return Fail(e->error().message, 2);
   if (std::round(*grid) != *grid) return Fail("--grid must be a whole number", 2);
 
@@ -127,6 +132,7 @@ int Run(int argc, char** argv) {
   options.max_slope_rad = DegToRad(*slope);
   options.max_roughness_m = *rough;
   options.dynamic_roughness = !args.Has("fixed-roughness");
+  options.max_roughness_limit_m = std::max(*ceiling, *rough);
   options.noise.baseline_m = *baseline;
   options.noise.disparity_sigma_px = *sigma;
   const auto& A = model->A();
@@ -189,7 +195,8 @@ int Run(int argc, char** argv) {
   j["limits"] = {{"lander_base_m", options.lander_base_m},
                  {"max_slope_deg", *slope},
                  {"max_roughness_m", options.max_roughness_m},
-                 {"dynamic_roughness", options.dynamic_roughness}};
+                 {"dynamic_roughness", options.dynamic_roughness},
+                 {"roughness_ceiling_m", options.max_roughness_limit_m}};
   j["timing_ms"] = {{"points", times.points_ms},
                     {"elevation", times.elevation_ms},
                     {"hazard", times.hazard_ms},

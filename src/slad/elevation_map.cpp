@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "palace/camera/ray.hpp"
 
@@ -99,6 +100,7 @@ Status ValidateElevationOptions(const ElevationOptions& o) {
   if (!(o.max_range_jump > 0 && o.max_range_jump < 1))
     return Fail("max range jump must be in (0, 1)");
   if (!(o.max_side_m > 0)) return Fail("max grid side must be > 0 m");
+  if (!(o.max_range_factor >= 1)) return Fail("max range factor must be >= 1");
   return Status::Ok();
 }
 
@@ -132,13 +134,27 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
   if (ranges.size() != points.size() || ranges.type() != CV_32FC1)
     return Fail("elevation map: the ranges must be CV_32FC1 of the points' size");
   const int N = options.grid_cells;
-  // Horizontal bounds of the finite points.
+  // The grid covers the points out to max_range_factor × their median range: a few far points
+  // at a grazing angle (the horizon side of an oblique view) must not stretch it.
+  std::vector<float> sample;
+  for (int y = 0; y < points.rows; y += 4) {
+    const float* r = ranges.ptr<float>(y);
+    for (int x = 0; x < points.cols; x += 4)
+      if (std::isfinite(r[x]) && r[x] > 0) sample.push_back(r[x]);
+  }
+  if (sample.empty()) return MakeError(ErrorCode::kNotFound, "elevation map: no range data");
+  std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2),
+                   sample.end());
+  const float range_cap =
+      static_cast<float>(options.max_range_factor * double{sample[sample.size() / 2]});
+  // Horizontal bounds of the finite points within the cap.
   double n_lo = std::numeric_limits<double>::infinity(), n_hi = -n_lo, e_lo = n_lo, e_hi = -n_lo;
   int finite = 0;
   for (int y = 0; y < points.rows; ++y) {
     const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
+    const float* r = ranges.ptr<float>(y);
     for (int x = 0; x < points.cols; ++x) {
-      if (!Finite(p[x])) continue;
+      if (!Finite(p[x]) || !(r[x] <= range_cap)) continue;
       ++finite;
       n_lo = std::min(n_lo, static_cast<double>(p[x][0]));
       n_hi = std::max(n_hi, static_cast<double>(p[x][0]));
@@ -206,6 +222,7 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
       const float lo = std::min({r0[x], r0[x + 1], r1[x], r1[x + 1]});
       const float hi = std::max({r0[x], r0[x + 1], r1[x], r1[x + 1]});
       if (!(lo > 0) || double{hi} > double{lo} * jump) continue;  // occlusion edge: not a surface
+      if (hi > range_cap) continue;
       const Vertex a = vertex(p0[x], q0[x], r0[x]), b = vertex(p0[x + 1], q0[x + 1], r0[x + 1]);
       const Vertex c = vertex(p1[x], q1[x], r1[x]), d = vertex(p1[x + 1], q1[x + 1], r1[x + 1]);
       RasterTriangle(a, b, c, out);

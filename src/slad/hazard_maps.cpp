@@ -185,7 +185,8 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       slope[c] = std::atan(std::sqrt(tan2));
       plane[c] = p;
       rough[c] = std::abs(smooth[c] - p);
-      hazard[c] = (tan2 > tan2_max || rough[c] > limit[c]) ? 1 : 0;
+      // A NaN limit: too noisy to judge, a hazard.
+      hazard[c] = (tan2 > tan2_max || !(rough[c] <= limit[c])) ? 1 : 0;
     }
   }
 
@@ -206,7 +207,7 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
     const float* slope = out->slope_rad.ptr<float>(r);
     const float* rough = out->roughness_m.ptr<float>(r);
     const float* dist = out->distance_m.ptr<float>(r);
-    const float* limit = out->roughness_limit_m.ptr<float>(r);
+
     const std::uint8_t* hazard = out->hazard.ptr<std::uint8_t>(r);
     float* cost = out->cost.ptr<float>(r);
     for (int c = 0; c < N; ++c) {
@@ -216,9 +217,9 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
         continue;
       }
       const double a = static_cast<double>(slope[c]) / o.max_slope_rad;  // eq. 2.5
-      const double rr = static_cast<double>(rough[c]) / static_cast<double>(limit[c]);
+      const double rr = static_cast<double>(rough[c]) / o.max_roughness_m;
       const double tight = std::max(0.0, 1.0 - (d - out->d_min_m) / room);
-      cost[c] = static_cast<float>((a * rr + w * tight) / (1.0 + w));
+      cost[c] = static_cast<float>(std::min(1.0, a * rr + w * tight) / (1.0 + w));
     }
   }
   cv::blur(out->cost, out->smoothed_cost, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);

@@ -106,6 +106,8 @@ Status ValidateSladOptions(const SladOptions& o) {
   if (!(o.max_roughness_m > 0 && o.max_roughness_m < 10))
     return Fail("max roughness must be in (0, 10) m");
   if (!(o.noise_k >= 0)) return Fail("noise k must be >= 0");
+  if (!(o.max_roughness_limit_m >= o.max_roughness_m))
+    return Fail("the roughness limit's ceiling must be >= the max roughness");
   if (!(o.noise.focal_px > 0) || !(o.noise.baseline_m > 0) || !(o.noise.disparity_sigma_px >= 0) ||
       !(o.noise.correlated_pixels >= 1))
     return Fail(
@@ -219,14 +221,30 @@ Expected<SladSite> Slad::Decide(const camera::CahvorModel& left_model, const Vie
     return side * side / std::max(0.1, vc);
   };
   const double typical_pixel = std::sqrt(pixel_area(typical_range, 0.8));
+  // The noise limit at range r and vertical cosine vc for a Z̄ window of w cells.
+  auto noise_limit = [&](double r, double vc, int w) {
+    const double sigma_elev = o.noise.RangeSigma_m(r) * vc;
+    const double pixels = (w * cell) * (w * cell) / pixel_area(r, vc);
+    const double independent = std::max(1.0, pixels / o.noise.correlated_pixels);
+    return o.noise_k * sigma_elev / std::sqrt(independent);
+  };
   int smoothing = o.smoothing_cells;
   if (smoothing == 0) {
-    smoothing = static_cast<int>(std::lround(4.0 * typical_pixel / cell)) | 1;
-    smoothing = std::clamp(smoothing, 3, 63);
+    // At least four pixel footprints, then widened (up to max_smoothing_m) until the noise
+    // limit of the farther seen ground (the 75th percentile range) fits under the ceiling.
+    smoothing = std::clamp(static_cast<int>(std::lround(4.0 * typical_pixel / cell)) | 1, 3, 63);
+    std::nth_element(sample.begin(),
+                     sample.begin() + static_cast<std::ptrdiff_t>(3 * sample.size() / 4),
+                     sample.end());
+    const double far_range = sample[3 * sample.size() / 4];
+    while (o.dynamic_roughness && smoothing + 2 <= 63 &&
+           (smoothing + 2) * cell <= o.max_smoothing_m &&
+           noise_limit(far_range, 0.8, smoothing) > o.max_roughness_limit_m)
+      smoothing += 2;
   }
   // The dynamic roughness limit per cell (see the header).
   m_limit.create(N, N, CV_32FC1);
-  const double window_area = (smoothing * cell) * (smoothing * cell);
+  int noisy = 0, known = 0;
   for (int r = 0; r < N; ++r) {
     const float* range = m_elevation.range_m.ptr<float>(r);
     const float* vc = m_elevation.vertical_cos.ptr<float>(r);
@@ -234,11 +252,13 @@ Expected<SladSite> Slad::Decide(const camera::CahvorModel& left_model, const Vie
     for (int c = 0; c < N; ++c) {
       double l = o.max_roughness_m;
       if (o.dynamic_roughness && std::isfinite(range[c])) {
-        const double sigma_elev = o.noise.RangeSigma_m(range[c]) * double{vc[c]};
-        const double pixels = window_area / pixel_area(range[c], vc[c]);
-        const double independent = std::max(1.0, pixels / o.noise.correlated_pixels);
-        l = std::max(l, o.noise_k * sigma_elev / std::sqrt(independent));
+        l = std::max(l, noise_limit(range[c], vc[c], smoothing));
+        if (l > o.max_roughness_limit_m) {  // too noisy to see what matters: not judged
+          l = std::numeric_limits<double>::quiet_NaN();
+          ++noisy;
+        }
       }
+      if (std::isfinite(range[c])) ++known;
       limit[c] = static_cast<float>(l);
     }
   }
@@ -270,6 +290,11 @@ Expected<SladSite> Slad::Decide(const camera::CahvorModel& left_model, const Vie
     site.reason = "no clear area: the roomiest spot has " + Metres(best_clearance) +
                   " to the nearest hazard or unseen ground, the lander needs " +
                   Metres(m_maps.d_min_m);
+    if (noisy > known / 2)
+      site.reason +=
+          "; the range noise at " + Metres(typical_range) + " hides obstacles lower than the " +
+          Metres(o.max_roughness_limit_m) + " the roughness limit may reach on " +
+          std::to_string(100 * noisy / std::max(1, known)) + " % of the seen ground: descend";
     times->select_ms = MsSince(t0);
     return site;
   }

@@ -190,9 +190,10 @@ TEST(Slad, TheRoughnessLimitRisesWithRangeNoise) {
   const auto rig = sim::DefaultStereoRig();
   const ViewGeometry view = Nominal();
   Scene far;
-  far.height = 30;
-  // The range noise the model predicts at ~35 m for 0.1 px: 35² · 0.1 / 520 ≈ 0.24 m.
-  far.noise_m = 0.15;
+  far.height = 20;
+  // The model predicts 35² · 0.1 / 520 ≈ 0.24 m at 35 m for 0.1 px; the scene has a quarter
+  // more (the model's k = 4 leaves room for that).
+  far.noise_m = 0.3;
   const cv::Mat range = RangeImage(far, rig.left, view);
   SladOptions fixed;
   fixed.dynamic_roughness = false;
@@ -207,7 +208,15 @@ TEST(Slad, TheRoughnessLimitRisesWithRangeNoise) {
   ASSERT_TRUE(b);
   ASSERT_TRUE(b->found) << b->reason;
   EXPECT_GT(b->roughness_limit_m, 0.15);
-  EXPECT_NEAR(b->point_level.z(), 30.0, 0.2);
+  EXPECT_LE(b->roughness_limit_m, 0.3 + 1e-6);  // the ceiling
+  EXPECT_NEAR(b->point_level.z(), 20.0, 0.2);
+  // From 30 m the same camera noise would need a limit above the ceiling: not judged, and
+  // the reason says to descend.
+  far.height = 30;
+  auto c = dynamic->Run(RangeImage(far, rig.left, view), rig.left, view);
+  ASSERT_TRUE(c);
+  EXPECT_FALSE(c->found);
+  EXPECT_NE(c->reason.find("descend"), std::string::npos) << c->reason;
 }
 
 TEST(Slad, EmptyOrHoleOnlyMapsGiveNoSiteNeverOne) {

@@ -38,9 +38,10 @@ struct ViewGeometry {
 Status ValidateViewGeometry(const ViewGeometry& view);
 
 struct ElevationOptions {
-  int grid_cells = 400;          // N: the map is N×N (16..2048)
-  double max_range_jump = 0.05;  // relative range difference that splits a 2×2 block
-  double max_side_m = 200.0;     // the grid never spans more than this (far points clipped)
+  int grid_cells = 400;           // N: the map is N×N (16..2048)
+  double max_range_jump = 0.05;   // relative range difference that splits a 2×2 block
+  double max_side_m = 200.0;      // the grid never spans more than this (far points clipped)
+  double max_range_factor = 3.0;  // points beyond this × the median range are left out
 };
 Status ValidateElevationOptions(const ElevationOptions& options);
 

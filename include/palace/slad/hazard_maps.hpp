@@ -8,13 +8,14 @@
 //                      known cells of the lander-sized square window centred on the cell;
 //   roughness R(r, c)  |Z̄(r, c) − plane(r, c)|, Z̄ the elevation averaged over a small window
 //                      (smoothing_cells) so that range noise does not read as rocks;
-//   hazard             A > A_max, R > R_limit (a scalar, or per cell: the dynamic limit), or
-//                      unknown (no data, or too few known cells in
-//                      the window to fit a plane);
+//   hazard             A > A_max, R > R_limit (a scalar, or per cell: the dynamic limit; NaN
+//                      where the range is too noisy to judge), or unknown (no data, or too few
+//                      known cells in the window to fit a plane);
 //   distance D(r, c)   Euclidean distance to the nearest hazard cell centre (exact transform);
 //                      cells of the map's border count as hazard beyond it (unseen = unsafe);
 //   cost C(r, c)       1 where hazardous or D < D_min (eq. 2.4), else A·R / (A_max·R_max)
-//                      (eq. 2.5) plus a clearance term that prefers up to one lander base of
+//                      (eq. 2.5, R_max the lander's, so noisy far cells cost more) plus a
+//                      clearance term that prefers up to one lander base of
 //                      room beyond D_min (ours);
 //   smoothed cost      the cost averaged with its neighbours (3×3), as §2.1.3 ends.
 // Slope and roughness come from box-filtered plane-fit moments, so every cell costs the same

@@ -5,8 +5,9 @@
 //   * a dynamic roughness limit from the stereo range-noise model (the thesis's future work,
 //     §4.1.3 and ch. 6): the flat ground's apparent roughness grows with range as
 //     σ_Z(Z) = Z² σ_d / (f b) (range_map.hpp), so R_limit = max(R_max, k·σ_R) where σ_R is the
-//     expected noise of the smoothed elevation at the landing area's range. It is reported, so a
-//     user knows the smallest obstacle the answer accounts for at that height;
+//     expected noise of the smoothed elevation at the landing area's range, up to a ceiling
+//     (0.3 m) above which the ground is not judged. It is reported, so a user knows the
+//     smallest obstacle the answer accounts for at that height;
 //   * every site is checked before it is returned: all cells of the footprint disk known, the
 //     plane over the disk within A_max, every cell of the disk within R_limit of it, and no
 //     hazard closer than D_min; the lowest-cost candidates are tried in turn and the first that
@@ -45,13 +46,20 @@ struct SladOptions {
   double max_roughness_m = 0.15;
   bool dynamic_roughness = true;  // R_limit from the noise model (false: R_limit = R_max)
   double noise_k = 4.0;  // R_limit ≥ k·σ_R: flat ground's largest excursion over a footprint
+  // The dynamic limit's ceiling: where the noise would need more, the ground is too noisy to
+  // see obstacles that matter and is not judged (a hazard), so at long range the answer is an
+  // honest "no safe site: descend" rather than a guess.
+  double max_roughness_limit_m = 0.3;
   RangeNoiseModel noise;
   // Footprint margins demanded of a site: distance to hazard ≥ base/2 + distance margin, where
   // the margin is this many cells plus two pixel footprints at the site's range (obstacle edges
   // are located to about a pixel by stereo and to half a cell by the grid).
   double margin_cells = 1.0;
   double margin_pixels = 2.0;
-  int smoothing_cells = 0;  // Z̄ window; 0: from the noise model and the pixel footprint
+  // Z̄ window; 0: four pixel footprints, widened until the noise limit fits under the ceiling,
+  // but never wider than max_smoothing_m (obstacles narrower than that are averaged away).
+  int smoothing_cells = 0;
+  double max_smoothing_m = 0.5;
   int max_candidates = 12;  // lowest-cost local minima checked before "no safe site"
 };
 Status ValidateSladOptions(const SladOptions& options);

@@ -13,23 +13,39 @@
 namespace palace::sim {
 namespace {
 
-// The CAHV part of a model with its image origin moved to (x0, y0): x' = x − x0, y' = y − y0.
-camera::CahvModel ShiftedCahv(const camera::CahvModel& cahv, double x0, double y0, int w, int h) {
-  return camera::CahvModel(cahv.C(), cahv.A(), cahv.H() - x0 * cahv.A(), cahv.V() - y0 * cahv.A(),
-                           {w, h});
+// The CAHV part of a model with its image origin moved to (x0, y0) and its pixels divided s×s:
+// x' = s (x − x0) + (s − 1)/2, likewise y'. Pixel centres stay consistent: the 1× pixel (i, j)
+// covers exactly the s× pixels s i … s i + s − 1 (and rows alike), whose centres average to it.
+camera::CahvModel ShiftedCahv(const camera::CahvModel& cahv, double x0, double y0, int s, int w,
+                              int h) {
+  const double k = s, c = 0.5 * (k - 1.0);
+  return camera::CahvModel(cahv.C(), cahv.A(), k * (cahv.H() - x0 * cahv.A()) + c * cahv.A(),
+                           k * (cahv.V() - y0 * cahv.A()) + c * cahv.A(), {s * w, s * h});
 }
 
 }  // namespace
 
+Status ValidateSupersample(int supersample) {
+  if (supersample < 1 || supersample > kMaxSupersample) {
+    return MakeError(ErrorCode::kInvalidArgument, "supersample must be 1 to " +
+                                                      std::to_string(kMaxSupersample) + ", got " +
+                                                      std::to_string(supersample));
+  }
+  return Status::Ok();
+}
+
 Expected<std::unique_ptr<CahvorRenderer>> CahvorRenderer::Create(GlContext* context,
                                                                  const World& world,
-                                                                 const camera::CahvorModel& model) {
+                                                                 const camera::CahvorModel& model,
+                                                                 int supersample) {
+  PALACE_RETURN_IF_ERROR(ValidateSupersample(supersample));
   PALACE_RETURN_IF_ERROR(model.Validate());
   if (!model.size().known()) {
     return MakeError(ErrorCode::kInvalidArgument, "the camera model has no image size");
   }
   std::unique_ptr<CahvorRenderer> r(new CahvorRenderer());
   r->m_model = model;
+  r->m_supersample = supersample;
   const int w = model.size().width_px, h = model.size().height_px;
   auto pose = model.ToIntrinsics();
   if (!pose) return pose.error();
@@ -75,7 +91,8 @@ Expected<std::unique_ptr<CahvorRenderer>> CahvorRenderer::Create(GlContext* cont
   }
   r->m_map_x -= r->m_x0;
   r->m_map_y -= r->m_y0;
-  auto scene = SceneRenderer::Create(context, world, r->m_linear_w, r->m_linear_h);
+  auto scene = SceneRenderer::Create(context, world, supersample * r->m_linear_w,
+                                     supersample * r->m_linear_h);
   if (!scene) return scene.error();
   r->m_scene = std::move(*scene);
   r->m_caster = std::make_unique<WorldRayCaster>(world);
@@ -103,19 +120,28 @@ Status CahvorRenderer::RenderInto(const camera::CahvorModel& posed, RenderedView
                        "the posed camera's intrinsics differ from the renderer's model");
     }
   }
+  const int s = m_supersample;
   PALACE_RETURN_IF_ERROR(m_scene->RenderInto(
-      ShiftedCahv(posed.cahv(), m_x0, m_y0, m_linear_w, m_linear_h), &m_linear));
+      ShiftedCahv(posed.cahv(), m_x0, m_y0, s, m_linear_w, m_linear_h), &m_linear));
   const Eigen::Matrix3d R_posed_from_model = b->second.R * m_R_frame_from_camera.transpose();
 
   const int w = m_model.size().width_px, h = m_model.size().height_px;
-  cv::remap(m_linear.grey_u8, out->grey_u8, m_map_x, m_map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-            cv::Scalar(0));
+  // s×s box average (INTER_AREA at an integer factor): each 1× pixel integrates its area.
+  if (s > 1) {
+    cv::resize(m_linear.grey_u8, m_linear_grey, cv::Size(m_linear_w, m_linear_h), 0, 0,
+               cv::INTER_AREA);
+  }
+  cv::remap(s > 1 ? m_linear_grey : m_linear.grey_u8, out->grey_u8, m_map_x, m_map_y,
+            cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
   out->range_m.create(h, w, CV_32FC1);
   out->object_id.create(h, w, CV_32SC1);
   out->triangle_id.create(h, w, CV_32SC1);
   out->point_ned.create(h, w, CV_32FC3);
   const Eigen::Vector3d C = posed.C();
   std::atomic<int> inexact{0};
+  // The maps are in 1× linear pixels; the triangle ids are s×.
+  const auto scale = static_cast<float>(s);
+  const float offset = 0.5f * (scale - 1.0f);
   // Rows are independent; the two halves of the image run on two threads.
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
     int local_inexact = 0;
@@ -128,8 +154,8 @@ Status CahvorRenderer::RenderInto(const camera::CahvorModel& posed, RenderedView
       cv::Vec3f* point_row = out->point_ned.ptr<cv::Vec3f>(y);
       const Eigen::Vector3d* rays = m_rays.data() + static_cast<std::size_t>(y) * w;
       for (int x = 0; x < w; ++x) {
-        const TruthSample t =
-            Truth(map_x[x], map_y[x], C, R_posed_from_model * rays[x], &local_inexact);
+        const TruthSample t = Truth(scale * map_x[x] + offset, scale * map_y[x] + offset, C,
+                                    R_posed_from_model * rays[x], &local_inexact);
         range_row[x] = t.range_m;
         object_row[x] = t.object_id;
         triangle_row[x] = t.triangle;
@@ -150,7 +176,7 @@ CahvorRenderer::TruthSample CahvorRenderer::Truth(float mx, float my, const Eige
   if (!std::isfinite(mx)) return t;
   const cv::Mat& tri = m_linear.triangle_id;
   const int x0 = static_cast<int>(std::floor(mx)), y0 = static_cast<int>(std::floor(my));
-  // The 2×2 neighbourhood first, then 4×4 (the map keeps two pixels of margin).
+  // The 2×2 neighbourhood first, then 4×4 (the map keeps two 1× pixels, ≥ 2 s× ones, of margin).
   std::optional<RayHit> hit;
   bool any_surface = false;
   for (int half = 0; half <= 1 && !hit; ++half) {

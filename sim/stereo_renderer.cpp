@@ -8,15 +8,16 @@ Expected<std::unique_ptr<StereoRenderer>> StereoRenderer::Create(const World& wo
   PALACE_RETURN_IF_ERROR(ValidateWorld(world));
   PALACE_RETURN_IF_ERROR(ValidateSensorModel(options.sensor));
   PALACE_RETURN_IF_ERROR(ValidateCameraPitch(rig.camera_pitch_rad));
+  PALACE_RETURN_IF_ERROR(ValidateSupersample(options.supersample));
   std::unique_ptr<StereoRenderer> r(new StereoRenderer());
   r->m_rig = rig;
   r->m_options = options;
   auto context = GlContext::Create(options.backend);
   if (!context) return context.error();
   r->m_context = std::move(*context);
-  auto left = CahvorRenderer::Create(r->m_context.get(), world, rig.left);
+  auto left = CahvorRenderer::Create(r->m_context.get(), world, rig.left, options.supersample);
   if (!left) return left.error().WithContext("left camera");
-  auto right = CahvorRenderer::Create(r->m_context.get(), world, rig.right);
+  auto right = CahvorRenderer::Create(r->m_context.get(), world, rig.right, options.supersample);
   if (!right) return right.error().WithContext("right camera");
   r->m_left = std::move(*left);
   r->m_right = std::move(*right);

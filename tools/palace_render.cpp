@@ -55,6 +55,9 @@ sensors:
   --exposure GAIN       image gain (default 1)
   --noise-sigma DN      Gaussian read noise in 8-bit levels (default 0)
   --seed N              seed of sensor noise and laser errors (default 1)
+  --supersample N       grey samples per pixel and axis, 1, 2 or 3: anti-aliases geometric
+                        edges (paint, outlines) as a real pixel integrates them (default 1;
+                        2 takes about 2.4x the render time); truth stays exact
 safe-landing truth:
   --lander-base M       footprint diameter (default 3.0)
   --max-slope DEG       (default 15)     --max-roughness M   (default 0.15)
@@ -337,6 +340,7 @@ Status RenderSingle(const Settings& s, StereoRenderer* renderer, const VehiclePo
             {"render",
              {{"gl_renderer", renderer->gl_renderer()},
               {"triangles", renderer->triangle_count()},
+              {"supersample", s.options.supersample},
               {"stereo_pair_ms", render_ms}}}};
   PALACE_RETURN_IF_ERROR(WriteJson(dir / "truth.json", j));
   std::cout << j.dump(2) << "\n";
@@ -414,6 +418,7 @@ Status RenderSequence(const Settings& s, StereoRenderer* renderer, const Traject
       {"track_point_ned_m", track_point ? Vec(*track_point) : json(nullptr)},
       {"track_visible_frames", visible_frames},
       {"laser_bias_m", renderer->laser_bias_m()},
+      {"supersample", s.options.supersample},
       {"render_seconds", seconds},
       {"frames_per_second", static_cast<double>(trajectory.size()) / std::max(seconds, 1e-9)}};
   PALACE_RETURN_IF_ERROR(WriteJson(s.out_dir / "sequence.json", j));
@@ -429,10 +434,10 @@ std::string DefaultWorld() {
 
 int Run(int argc, char** argv) {
   auto parsed = tools::CliArgs::Parse(
-      argc, argv,
-      {"world", "lighting", "pose", "view", "trajectory", "track-point", "camera-pitch",
-       "left-model", "right-model", "exposure", "noise-sigma", "seed", "lander-base", "max-slope",
-       "max-roughness", "truth-cell", "gl-backend", "preview-scale", "output"},
+      argc, argv, {"world",         "lighting",     "pose",        "view",          "trajectory",
+                   "track-point",   "camera-pitch", "left-model",  "right-model",   "exposure",
+                   "noise-sigma",   "seed",         "supersample", "lander-base",   "max-slope",
+                   "max-roughness", "truth-cell",   "gl-backend",  "preview-scale", "output"},
       {"help", "frame-truth"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
@@ -465,9 +470,12 @@ int Run(int argc, char** argv) {
   auto cell = args.Number("truth-cell", 0.1, 0.01, 1);
   auto preview_scale = args.Number("preview-scale", 1, 0.1, 1);
   auto lighting = args.Number("lighting", s.world.lighting.level, 0, 1);
+  auto supersample = args.Number("supersample", 1, 1, kMaxSupersample);
   for (const auto* e : {&camera_pitch, &exposure, &noise, &seed, &base, &slope, &rough, &cell,
-                        &preview_scale, &lighting})
+                        &preview_scale, &lighting, &supersample})
     if (!*e) return Fail(e->error().message, 2);
+  if (*supersample != std::floor(*supersample))
+    return Fail("--supersample must be a whole number, got " + args.Get("supersample"), 2);
   auto backend = ParseGlBackend(args.Get("gl-backend", "auto"));
   if (!backend) return Fail(backend.error().message, 2);
 
@@ -517,6 +525,7 @@ int Run(int argc, char** argv) {
   s.options.backend = *backend;
   s.options.sensor = {*exposure, *noise};
   s.options.seed = static_cast<std::uint64_t>(*seed);
+  s.options.supersample = static_cast<int>(*supersample);
   s.lander = {*base, DegToRad(*slope), *rough};
   s.truth_cell_m = *cell;
   s.preview_scale = *preview_scale;

@@ -1,6 +1,7 @@
 // Regression (issue 3): a box at 12 m rendered through a distorted CAHVOR camera — every
 // pixel more than 0.05 px from the analytic outline on the right side of it, range within
-// 1e-4 m of the analytic CAHVOR ray (the issue asks ≤ 0.05 px and ≤ 1 mm).
+// 1e-4 m of the analytic CAHVOR ray (the issue asks ≤ 0.05 px and ≤ 1 mm). The same with the
+// grey supersampled 2×2: the truth, cast with candidates from the 2× triangle ids, stays exact.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,13 +27,13 @@ camera::CahvorModel DistortedDownwardCamera() {
       {640, 480});
 }
 
-TEST(CahvorRenderer, RangeFollowsTheDistortedRays) {
+void CheckRangeFollowsTheDistortedRays(int supersample) {
   auto context = GlContext::Create();
   ASSERT_TRUE(context) << context.error().message;
   const World world = test::OneBoxWorld();
   const BoxSpec& box = world.boxes.front();
   const camera::CahvorModel cam = DistortedDownwardCamera();
-  auto renderer = CahvorRenderer::Create(context->get(), world, cam);
+  auto renderer = CahvorRenderer::Create(context->get(), world, cam, supersample);
   ASSERT_TRUE(renderer) << renderer.error().message;
   // Barrel distortion widens the field: the linear image must be larger than the output.
   EXPECT_GT((*renderer)->linear_size().width, 640);
@@ -65,14 +66,34 @@ TEST(CahvorRenderer, RangeFollowsTheDistortedRays) {
     }
   }
   std::printf(
-      "post-warp: %d pixels checked (%d within 2 px of the outline), worst range error "
-      "%.2e m, %d inexact\n",
-      checked, edge_pixels, worst_m, (*renderer)->inexact_pixels());
+      "post-warp (supersample %d): %d pixels checked (%d within 2 px of the outline), worst "
+      "range error %.2e m, %d inexact\n",
+      supersample, checked, edge_pixels, worst_m, (*renderer)->inexact_pixels());
   EXPECT_GT(checked, 280000);
   EXPECT_GT(edge_pixels, 500);
   EXPECT_EQ(misclassified, 0);
   EXPECT_LT(worst_m, 1e-4);
   EXPECT_EQ((*renderer)->inexact_pixels(), 0);
+}
+
+TEST(CahvorRenderer, RangeFollowsTheDistortedRays) {
+  CheckRangeFollowsTheDistortedRays(1);
+}
+
+TEST(CahvorRenderer, RangeFollowsTheDistortedRaysSupersampled) {
+  CheckRangeFollowsTheDistortedRays(2);
+}
+
+TEST(CahvorRenderer, RefusesABadSupersample) {
+  auto context = GlContext::Create();
+  ASSERT_TRUE(context);
+  for (int s : {0, 4}) {
+    auto renderer = CahvorRenderer::Create(context->get(), World{}, DistortedDownwardCamera(), s);
+    ASSERT_FALSE(renderer);
+    EXPECT_EQ(renderer.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_NE(renderer.error().message.find("supersample must be 1 to 3"), std::string::npos)
+        << renderer.error().message;
+  }
 }
 
 TEST(CahvorRenderer, RefusesAnotherCamerasIntrinsics) {

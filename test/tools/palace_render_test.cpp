@@ -49,6 +49,7 @@ TEST_F(RenderTool, HelpAndUsageErrors) {
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.output.find("--pose N,E,D,ROLL,PITCH,YAW"), std::string::npos);
   EXPECT_NE(help.output.find("--camera-pitch DEG"), std::string::npos);
+  EXPECT_NE(help.output.find("--supersample N"), std::string::npos);
   EXPECT_EQ(Tool("palace_render --frobnicate").exit_code, 2);
   EXPECT_EQ(Tool("palace_render --pose 0,0,-10,0,0,0").exit_code, 2);  // no -o
 }
@@ -140,6 +141,39 @@ TEST_F(RenderTool, SameSeedSameBytes) {
   const double half = cv::mean(cv::imread(Path("c/left.png"), cv::IMREAD_GRAYSCALE))[0];
   EXPECT_NEAR(half / full, 0.5, 0.05);
   EXPECT_EQ(ReadFile(Path("a/range.pfm")), ReadFile(Path("c/range.pfm")));  // truth is noise-free
+}
+
+// --supersample anti-aliases the grey images; the truth is the exact ray cast either way (up
+// to a few pixels where the box meets the ground, whose candidate triangles differ).
+TEST_F(RenderTool, SupersampleChangesTheImagesNotTheTruth) {
+  ASSERT_EQ(Render("--view hover", "s1").exit_code, 0);
+  const ToolRun r = Render("--view hover --supersample 2", "s2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto truth = nlohmann::json::parse(ReadFile(Path("s2/truth.json")));
+  EXPECT_EQ(truth["render"]["supersample"], 2);
+  EXPECT_NE(ReadFile(Path("s1/left.png")), ReadFile(Path("s2/left.png")));
+  const cv::Mat ids1 = cv::imread(Path("s1/object_id.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat ids2 = cv::imread(Path("s2/object_id.png"), cv::IMREAD_UNCHANGED);
+  auto a = palace::ReadPfm(Path("s1/range.pfm"));
+  auto b = palace::ReadPfm(Path("s2/range.pfm"));
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(ids1.size(), ids2.size());
+  int differ = 0;
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x)
+      differ += ids1.at<unsigned short>(y, x) != ids2.at<unsigned short>(y, x) ||
+                        std::abs(a->at(x, y) - b->at(x, y)) > 1e-5f * a->at(x, y)
+                    ? 1
+                    : 0;
+  EXPECT_LE(differ, 10);
+  const ToolRun four = Render("--view hover --supersample 4", "s4");
+  EXPECT_EQ(four.exit_code, 2);
+  EXPECT_NE(four.output.find("--supersample must be in [1, 3], got 4"), std::string::npos)
+      << four.output;
+  const ToolRun half = Render("--view hover --supersample 1.5", "s5");
+  EXPECT_EQ(half.exit_code, 2);
+  EXPECT_NE(half.output.find("--supersample must be a whole number, got 1.5"), std::string::npos)
+      << half.output;
 }
 
 TEST_F(RenderTool, SequenceReportsTheTrackedPointsTruePixel) {

@@ -3,7 +3,8 @@
 // time (llvmpipe renders on several threads, so CPU time would flatter it).
 //   BM_StereoFrame      what palace_render and the simulator produce per frame: both CAHVOR
 //                       cameras (post-warp), grey + exact range, 3D point and object id per
-//                       pixel, the laser ray cast. One item = one stereo frame.
+//                       pixel, the laser ray cast. One item = one stereo frame. _ss2, _ss3:
+//                       grey supersampled 2×2, 3×3 (edge anti-aliasing).
 //   BM_LinearPair       the GL rasterisation alone: two CAHV images with range and ids.
 //   BM_LandingTruth     the safe-landing truth of a 40 m square of the lot at 0.1 m (per
 //                       world, not per frame: sequences compute it once).
@@ -19,7 +20,7 @@ namespace {
 using namespace palace;
 using namespace palace::sim;
 
-void BM_StereoFrame(benchmark::State& state, GlBackend backend) {
+void BM_StereoFrame(benchmark::State& state, GlBackend backend, int supersample) {
   auto world = ReadWorld(PALACE_SOURCE_DIR "/data/worlds/parking_lot.yaml");
   if (!world) {
     state.SkipWithError(world.error().message.c_str());
@@ -28,6 +29,7 @@ void BM_StereoFrame(benchmark::State& state, GlBackend backend) {
   StereoRenderer::Options options;
   options.backend = backend;
   options.sensor.noise_sigma_dn = 2.0;
+  options.supersample = supersample;
   auto renderer = StereoRenderer::Create(*world, DefaultStereoRig(), options);
   if (!renderer) {
     state.SkipWithError(renderer.error().message.c_str());
@@ -50,10 +52,22 @@ void BM_StereoFrame(benchmark::State& state, GlBackend backend) {
   state.counters["triangles"] = (*renderer)->triangle_count();
   state.SetLabel((*renderer)->gl_renderer());
 }
-BENCHMARK_CAPTURE(BM_StereoFrame, egl, GlBackend::kEgl)
+BENCHMARK_CAPTURE(BM_StereoFrame, egl, GlBackend::kEgl, 1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_StereoFrame, osmesa, GlBackend::kOsmesa)
+BENCHMARK_CAPTURE(BM_StereoFrame, osmesa, GlBackend::kOsmesa, 1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_StereoFrame, egl_ss2, GlBackend::kEgl, 2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_StereoFrame, osmesa_ss2, GlBackend::kOsmesa, 2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_StereoFrame, egl_ss3, GlBackend::kEgl, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_StereoFrame, osmesa_ss3, GlBackend::kOsmesa, 3)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -50,6 +50,8 @@ a safe one is in full view).
   --pyramid-level L     stereo on images halved L times: 0, 1 or 2 (default 0)
   --threads T           stereo matcher threads (default 1)
   --noise-sigma DN      camera read noise in 8-bit levels (default 1)
+  --supersample S       render each pixel from S x S samples, 1..3 (default 2: painted lines
+                        and outlines anti-aliased as a real camera's optics do; 1 is faster)
   --truth-cell M        truth grid cell in metres (default 0.05)
   --fixed-roughness     SLAD's roughness limit fixed at 0.15 m, as in the thesis
                         (default: SLAD's dynamic limit from the stereo noise)
@@ -103,7 +105,7 @@ int RunSlad(int argc, char** argv) {
   auto parsed =
       tools::CliArgs::Parse(argc, argv,
                             {"trials", "experiments", "seed", "shard", "pyramid-level", "threads",
-                             "noise-sigma", "truth-cell", "gl-backend", "output"},
+                             "noise-sigma", "supersample", "truth-cell", "gl-backend", "output"},
                             {"help", "fixed-roughness"});
   if (!parsed) return Fail("slad: " + parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
@@ -121,9 +123,10 @@ int RunSlad(int argc, char** argv) {
   auto seed = args.Number("seed", 1, 0, 4294967295.0);
   auto level = WholeNumber(args, "pyramid-level", 0, 0, 2);
   auto threads = WholeNumber(args, "threads", 1, 1, 64);
+  auto supersample = WholeNumber(args, "supersample", 2, 1, 3);
   auto noise = args.Number("noise-sigma", 1.0, 0, 64);
   auto cell = args.Number("truth-cell", 0.05, 0.01, 1);
-  for (const auto* e : {&trials, &level, &threads})
+  for (const auto* e : {&trials, &level, &threads, &supersample})
     if (!*e) return Fail("slad: " + e->error().message, 2);
   for (const auto* e : {&seed, &noise, &cell})
     if (!*e) return Fail("slad: " + e->error().message, 2);
@@ -145,6 +148,7 @@ int RunSlad(int argc, char** argv) {
   o.pyramid_level = *level;
   o.threads = *threads;
   o.noise_sigma_dn = *noise;
+  o.supersample = *supersample;
   o.truth_cell_m = *cell;
   o.fixed_roughness = args.Has("fixed-roughness");
   o.backend = *backend;

@@ -14,6 +14,7 @@ namespace palace::campaign {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr double kSunOnlyLevel = 0.25;  // renderer light level at 0 % ambient
 
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -181,7 +182,10 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   lot_options.safe_areas = c.safe_areas;
   lot_options.lander_base_m = Nominal::kBaseM;
   lot_options.obstacle_spacing_m = c.spacing_m;
-  lot_options.lighting_level = c.lighting;
+  // The thesis's lighting slider set RIPTIDE's ambient light; at 0 % its images kept their
+  // texture, only darker (§4.1.3, Fig. 4.21): the sun still lit the lot. The renderer's level
+  // scales all light, so 0 % maps to the sun alone, taken as a quarter of full light.
+  lot_options.lighting_level = kSunOnlyLevel + (1.0 - kSunOnlyLevel) * c.lighting;
   auto lot = sim::GenerateParkingLot(lot_options);
   if (!lot) return fail("parking lot", lot.error());
   const sim::VehiclePose pose = TrialPose(c, lot_options.view_center_ne_m, &rng);
@@ -196,6 +200,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   sim::StereoRenderer::Options render_options;
   render_options.backend = m_options.backend;
   render_options.sensor.noise_sigma_dn = m_options.noise_sigma_dn;
+  render_options.supersample = m_options.supersample;
   render_options.seed = rec.seed;
   auto renderer = sim::StereoRenderer::Create(lot->world, m_rig, render_options);
   if (!renderer) return renderer.error().WithContext("renderer");  // no GL: nothing will run

@@ -31,6 +31,7 @@ struct SladCampaignOptions {
   int pyramid_level = 0;
   int threads = 1;               // stereo matcher row bands
   double noise_sigma_dn = 1.0;   // camera read noise
+  int supersample = 2;           // render samples per pixel a side
   double truth_cell_m = 0.05;    // truth grid cell
   int truth_stride = 4;          // every n-th truth cell is tried as a visible safe site
   bool fixed_roughness = false;  // R_limit = R_max (the thesis) instead of SLAD's dynamic limit

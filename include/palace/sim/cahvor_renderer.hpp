@@ -8,6 +8,11 @@
 // cast against the triangles that the four surrounding linear pixels saw (4×4 if none of
 // those is hit), so range, object id and the side of every depth edge are those of the
 // analytic CAHVOR ray, never a blend of foreground and background.
+//
+// Supersampling (geometric edges: paint, box and car outlines): with s > 1 the linear image is
+// rasterised at s× its resolution, its grey box-averaged s×s back to 1× (pixel-area
+// integration, as a real sensor does) and then post-warped as above; the truth is cast with
+// candidates from the s× triangle ids, so it stays exact.
 #pragma once
 
 #include <memory>
@@ -19,12 +24,19 @@
 
 namespace palace::sim {
 
+// Supersampling factors CahvorRenderer accepts: 1 (none), 2 or 3 samples per pixel and axis.
+constexpr int kMaxSupersample = 3;
+// kInvalidArgument unless supersample is 1 … kMaxSupersample.
+Status ValidateSupersample(int supersample);
+
 class CahvorRenderer {
  public:
   // model: vectors in the world (NED) frame, image size known. The linear image is at most
   // 3× the output size per axis; a lens whose distorted field needs more is refused.
+  // supersample: 1 … kMaxSupersample grey samples per pixel and axis (see above).
   static Expected<std::unique_ptr<CahvorRenderer>> Create(GlContext* context, const World& world,
-                                                          const camera::CahvorModel& model);
+                                                          const camera::CahvorModel& model,
+                                                          int supersample = 1);
 
   // Renders through the model. The camera may move between calls: pose is C, A, H, V, O of
   // `posed`, whose intrinsics (in its own camera frame) must equal the model's.
@@ -33,8 +45,9 @@ class CahvorRenderer {
   Status RenderInto(const camera::CahvorModel& posed, RenderedView* view);
 
   const camera::CahvorModel& model() const { return m_model; }
-  // Size of the intermediate linear image.
+  // Size of the intermediate linear image (GL renders supersample() times it per axis).
   cv::Size linear_size() const { return cv::Size(m_linear_w, m_linear_h); }
+  int supersample() const { return m_supersample; }
   // Pixels of the last Render whose ray hit none of its candidate triangles and took the
   // nearest linear pixel's truth instead (slivers thinner than a linear pixel).
   int inexact_pixels() const { return m_inexact; }
@@ -47,19 +60,21 @@ class CahvorRenderer {
     cv::Vec3f point;
   };
   CahvorRenderer() = default;
-  // The exact truth of one output pixel whose linear-image position is (mx, my).
+  // The exact truth of one output pixel whose s× linear-image position is (mx, my).
   TruthSample Truth(float mx, float my, const Eigen::Vector3d& C, const Eigen::Vector3d& direction,
                     int* inexact) const;
   camera::CahvorModel m_model;
   std::unique_ptr<SceneRenderer> m_scene;
-  RenderedView m_linear;     // the last linear render, reused
+  RenderedView m_linear;     // the last linear render (s× resolution), reused
+  cv::Mat m_linear_grey;     // its grey box-averaged to 1× (s > 1 only), reused
   cv::Mat m_map_x, m_map_y;  // CV_32FC1: output pixel → linear-image pixel (NaN: no ray)
   std::vector<Eigen::Vector3d> m_rays;  // unit ray per output pixel, in m_model's frame
   Eigen::Matrix3d m_R_frame_from_camera = Eigen::Matrix3d::Identity();  // m_model's pose
   std::unique_ptr<WorldRayCaster> m_caster;
   int m_inexact = 0;
-  double m_x0 = 0, m_y0 = 0;  // linear-image origin in the model's CAHV pixel coordinates
-  int m_linear_w = 0, m_linear_h = 0;
+  double m_x0 = 0, m_y0 = 0;           // linear-image origin in the model's CAHV pixel coordinates
+  int m_linear_w = 0, m_linear_h = 0;  // 1× linear image size
+  int m_supersample = 1;
 };
 
 }  // namespace palace::sim

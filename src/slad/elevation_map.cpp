@@ -101,6 +101,8 @@ Status ValidateElevationOptions(const ElevationOptions& o) {
     return Fail("max range jump must be in (0, 1)");
   if (!(o.max_side_m > 0)) return Fail("max grid side must be > 0 m");
   if (!(o.max_range_factor >= 1)) return Fail("max range factor must be >= 1");
+  if (!(o.pixel_angle_rad >= 0 && o.pixel_angle_rad < 0.1))
+    return Fail("pixel angle must be in [0, 0.1) rad");
   return Status::Ok();
 }
 
@@ -168,6 +170,16 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
     return MakeError(ErrorCode::kNotFound, "elevation map: the points span no area");
   side = std::min(side, options.max_side_m) * (1.0 + 1e-6);
   out->cell_m = side / N;
+  // Lattice stride: every s-th pixel, while s neighbours stay within a cell of each other on the
+  // ground at the median range (the grid holds nothing finer) and s ≤ 2 (stereo's 5-pixel
+  // matching window already smooths disparity at that scale, so sampling it every second pixel
+  // loses nothing it measured).
+  int stride = 1;
+  if (options.pixel_angle_rad > 0) {
+    const double footprint = double{sample[sample.size() / 2]} * options.pixel_angle_rad;
+    stride = std::clamp(static_cast<int>(out->cell_m / footprint), 1, 2);
+  }
+  out->lattice_stride = stride;
   out->north_max_m = 0.5 * (n_lo + n_hi) + 0.5 * side;
   out->east_min_m = 0.5 * (e_lo + e_hi) - 0.5 * side;
   out->elevation_m.create(N, N, CV_32FC1);
@@ -182,10 +194,10 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
   // tell before any triangle is set up.
   const double inv_cell = 1.0 / out->cell_m;
   out->uv_scratch.create(points.size(), CV_32FC2);
-  for (int y = 0; y < points.rows; ++y) {
+  for (int y = 0; y < points.rows; y += stride) {
     const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
     cv::Vec2f* uv = out->uv_scratch.ptr<cv::Vec2f>(y);
-    for (int x = 0; x < points.cols; ++x) {
+    for (int x = 0; x < points.cols; x += stride) {
       const double north = p[x][0], east = p[x][1];
       uv[x] = Finite(p[x])
                   ? cv::Vec2f(static_cast<float>((east - out->east_min_m) * inv_cell - 0.5),
@@ -198,33 +210,36 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
     const double down = p[2], r = std::max(1e-9, double{range});
     return Vertex{uv[0], uv[1], -down, r, std::abs(down) / r};
   };
-  for (int y = 0; y + 1 < points.rows; ++y) {
+  for (int y = 0; y + stride < points.rows; y += stride) {
     const cv::Vec3f* p0 = points.ptr<cv::Vec3f>(y);
-    const cv::Vec3f* p1 = points.ptr<cv::Vec3f>(y + 1);
+    const cv::Vec3f* p1 = points.ptr<cv::Vec3f>(y + stride);
     const cv::Vec2f* q0 = out->uv_scratch.ptr<cv::Vec2f>(y);
-    const cv::Vec2f* q1 = out->uv_scratch.ptr<cv::Vec2f>(y + 1);
+    const cv::Vec2f* q1 = out->uv_scratch.ptr<cv::Vec2f>(y + stride);
     const float* r0 = ranges.ptr<float>(y);
-    const float* r1 = ranges.ptr<float>(y + 1);
-    for (int x = 0; x + 1 < points.cols; ++x) {
+    const float* r1 = ranges.ptr<float>(y + stride);
+    for (int x = 0; x + stride < points.cols; x += stride) {
       const float u_lo =
-          std::min(std::min(q0[x][0], q0[x + 1][0]), std::min(q1[x][0], q1[x + 1][0]));
+          std::min(std::min(q0[x][0], q0[x + stride][0]), std::min(q1[x][0], q1[x + stride][0]));
       const float u_hi =
-          std::max(std::max(q0[x][0], q0[x + 1][0]), std::max(q1[x][0], q1[x + 1][0]));
+          std::max(std::max(q0[x][0], q0[x + stride][0]), std::max(q1[x][0], q1[x + stride][0]));
       const float v_lo =
-          std::min(std::min(q0[x][1], q0[x + 1][1]), std::min(q1[x][1], q1[x + 1][1]));
+          std::min(std::min(q0[x][1], q0[x + stride][1]), std::min(q1[x][1], q1[x + stride][1]));
       const float v_hi =
-          std::max(std::max(q0[x][1], q0[x + 1][1]), std::max(q1[x][1], q1[x + 1][1]));
+          std::max(std::max(q0[x][1], q0[x + stride][1]), std::max(q1[x][1], q1[x + stride][1]));
       // Does [lo, hi] hold a whole number (a cell centre)? NaN fails the range test, so a block
       // with a missing point is skipped here too.
       if (!(u_lo > -kFar && u_hi < kFar && v_lo > -kFar && v_hi < kFar)) continue;
       if (Floor(u_hi) < -Floor(-u_lo) || Floor(v_hi) < -Floor(-v_lo)) continue;
-      if (!Finite(p0[x]) || !Finite(p0[x + 1]) || !Finite(p1[x]) || !Finite(p1[x + 1])) continue;
-      const float lo = std::min({r0[x], r0[x + 1], r1[x], r1[x + 1]});
-      const float hi = std::max({r0[x], r0[x + 1], r1[x], r1[x + 1]});
+      if (!Finite(p0[x]) || !Finite(p0[x + stride]) || !Finite(p1[x]) || !Finite(p1[x + stride]))
+        continue;
+      const float lo = std::min(std::min(r0[x], r0[x + stride]), std::min(r1[x], r1[x + stride]));
+      const float hi = std::max(std::max(r0[x], r0[x + stride]), std::max(r1[x], r1[x + stride]));
       if (!(lo > 0) || double{hi} > double{lo} * jump) continue;  // occlusion edge: not a surface
       if (hi > range_cap) continue;
-      const Vertex a = vertex(p0[x], q0[x], r0[x]), b = vertex(p0[x + 1], q0[x + 1], r0[x + 1]);
-      const Vertex c = vertex(p1[x], q1[x], r1[x]), d = vertex(p1[x + 1], q1[x + 1], r1[x + 1]);
+      const Vertex a = vertex(p0[x], q0[x], r0[x]),
+                   b = vertex(p0[x + stride], q0[x + stride], r0[x + stride]);
+      const Vertex c = vertex(p1[x], q1[x], r1[x]),
+                   d = vertex(p1[x + stride], q1[x + stride], r1[x + stride]);
       RasterTriangle(a, b, c, out);
       RasterTriangle(b, d, c, out);
     }

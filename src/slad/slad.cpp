@@ -188,7 +188,9 @@ Expected<SladSite> Slad::Decide(const camera::CahvorModel& left_model, const Vie
   const SladOptions& o = m_options;
   SladSite site;
   auto t0 = std::chrono::steady_clock::now();
-  const Status built = BuildElevationMap(m_points_level, m_ranges, o.elevation, &m_elevation);
+  ElevationOptions elevation = o.elevation;
+  if (elevation.pixel_angle_rad == 0) elevation.pixel_angle_rad = 1.0 / o.noise.focal_px;
+  const Status built = BuildElevationMap(m_points_level, m_ranges, elevation, &m_elevation);
   times->elevation_ms = MsSince(t0);
   if (!built) {
     if (built.error().code == ErrorCode::kNotFound) {

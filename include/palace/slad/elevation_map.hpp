@@ -42,6 +42,9 @@ struct ElevationOptions {
   double max_range_jump = 0.05;   // relative range difference that splits a 2×2 block
   double max_side_m = 200.0;      // the grid never spans more than this (far points clipped)
   double max_range_factor = 3.0;  // points beyond this × the median range are left out
+  // Angular size of a pixel (1 / focal length, rad); > 0 lets the lattice be thinned to every
+  // second pixel where pixels are less than half a cell on the ground. 0: every pixel.
+  double pixel_angle_rad = 0.0;
 };
 Status ValidateElevationOptions(const ElevationOptions& options);
 
@@ -50,7 +53,8 @@ struct ElevationMap {
   cv::Mat range_m;       // CV_32FC1 N×N, the camera range of each cell's surface (noise model)
   cv::Mat vertical_cos;  // CV_32FC1 N×N, |down component| of the unit ray to the cell
   double north_max_m = 0, east_min_m = 0, cell_m = 0;
-  cv::Mat uv_scratch;  // working image, reused
+  int lattice_stride = 1;  // the pixel step the map was built with
+  cv::Mat uv_scratch;      // working image, reused
   int cells() const { return elevation_m.rows; }
   Eigen::Vector2d CellCenter(int row, int col) const;  // (north, east), level frame
   bool CellAt(const Eigen::Vector2d& ne_m, int* row, int* col) const;

@@ -44,8 +44,7 @@ void FillGaps(const cv::Mat& z, cv::Mat* filled) {
 // yy, xz, yz, with x = column and y = row taken from the grid's centre and z from a reference
 // elevation, so float sums keep their precision.
 constexpr int kMoments = 9;
-void WindowMoments(const cv::Mat& z, double z_ref, int half, cv::Mat moments[kMoments],
-                   cv::Mat scratch[kMoments]) {
+void CellMoments(const cv::Mat& z, double z_ref, cv::Mat scratch[kMoments]) {
   const int N = z.rows;
   const float centre = 0.5f * static_cast<float>(N - 1);
   for (int k = 0; k < kMoments; ++k)
@@ -74,10 +73,33 @@ void WindowMoments(const cv::Mat& z, double z_ref, int half, cv::Mat moments[kMo
       m[8][c] = y * v;
     }
   }
+}
+
+void WindowMoments(const cv::Mat scratch[kMoments], int half, cv::Mat moments[kMoments]) {
   const cv::Size window(2 * half + 1, 2 * half + 1);
   for (int k = 0; k < kMoments; ++k)
     cv::boxFilter(scratch[k], moments[k], CV_32F, window, cv::Point(-1, -1), false,
                   cv::BORDER_CONSTANT);
+}
+
+// The least-squares plane of one cell's window from its moments (m[k][c]): gradient per cell
+// (gx, gy) and the plane's value (relative to the reference elevation) at (x, y). False when
+// the known cells lie on a line.
+struct Plane {
+  float gx, gy, at;
+};
+inline bool FitPlane(const float* const m[kMoments], int c, float x, float y, Plane* p) {
+  const float inv_n = 1.0f / m[0][c];
+  const float mx = m[1][c] * inv_n, my = m[2][c] * inv_n, mz = m[3][c] * inv_n;
+  const float cxx = m[4][c] * inv_n - mx * mx, cxy = m[5][c] * inv_n - mx * my;
+  const float cyy = m[6][c] * inv_n - my * my;
+  const float cxz = m[7][c] * inv_n - mx * mz, cyz = m[8][c] * inv_n - my * mz;
+  const float det = cxx * cyy - cxy * cxy;
+  if (!(det > 1e-3f)) return false;
+  p->gx = (cxz * cyy - cyz * cxy) / det;
+  p->gy = (cyz * cxx - cxz * cxy) / det;
+  p->at = mz + p->gx * (x - mx) + p->gy * (y - my);
+  return true;
 }
 
 }  // namespace
@@ -95,6 +117,7 @@ Status ValidateHazardOptions(const HazardOptions& o) {
   if (!(o.min_known_fraction > 0 && o.min_known_fraction <= 1))
     return Fail("min known fraction must be in (0, 1]");
   if (!(o.clearance_weight >= 0)) return Fail("clearance weight must be >= 0");
+  if (!(o.roughness_window_m > 0)) return Fail("roughness window must be > 0 m");
   return Status::Ok();
 }
 
@@ -125,9 +148,14 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
         z_ref = z.at<float>(r, c);
         break;
       }
-  // Plane window: the lander's square (odd, in cells); Z̄ window: smoothing_cells.
+  // Slope window: the lander's square (odd, in cells); roughness plane window: the smaller
+  // roughness_window_m square; Z̄ window: smoothing_cells.
   const int half = std::max(1, static_cast<int>(std::lround(0.5 * o.lander_base_m / cell)));
-  WindowMoments(z, z_ref, half, out->moments, out->scratch);
+  const int r_half =
+      std::clamp(static_cast<int>(std::lround(0.5 * o.roughness_window_m / cell)), 1, half);
+  CellMoments(z, z_ref, out->scratch);
+  WindowMoments(out->scratch, half, out->moments);
+  WindowMoments(out->scratch, r_half, out->local_moments);
   {  // Z̄: the mean of the known cells of the smoothing window.
     const cv::Size window(o.smoothing_cells, o.smoothing_cells);
     cv::boxFilter(out->scratch[3], out->smoothed_m, CV_32F, window, cv::Point(-1, -1), false,
@@ -144,10 +172,15 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   out->roughness_m.create(N, N, CV_32FC1);
   out->plane_m.create(N, N, CV_32FC1);
   out->hazard.create(N, N, CV_8UC1);
+  const float min_known_local =
+      static_cast<float>(o.min_known_fraction * (2 * r_half + 1) * (2 * r_half + 1));
   for (int r = 0; r < N; ++r) {
     const float* m[kMoments];
-    for (int k = 0; k < kMoments; ++k)
+    const float* lm[kMoments];
+    for (int k = 0; k < kMoments; ++k) {
       m[k] = out->moments[k].ptr<float>(r);
+      lm[k] = out->local_moments[k].ptr<float>(r);
+    }
     const float* zr = z.ptr<float>(r);
     const float* sum = out->smoothed_m.ptr<float>(r);
     const float* count = out->smoothed_count.ptr<float>(r);
@@ -159,32 +192,20 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
     std::uint8_t* hazard = out->hazard.ptr<std::uint8_t>(r);
     const float y = static_cast<float>(r) - centre;
     for (int c = 0; c < N; ++c) {
-      const float n = m[0][c];
       const bool known = std::isfinite(zr[c]);
       smooth[c] = known ? zf + sum[c] / count[c] : kNan;
-      if (!known || n < min_known) {
-        slope[c] = rough[c] = plane[c] = kNan;
-        hazard[c] = 1;
-        continue;
-      }
-      const float inv_n = 1.0f / n;
-      const float mx = m[1][c] * inv_n, my = m[2][c] * inv_n, mz = m[3][c] * inv_n;
-      const float cxx = m[4][c] * inv_n - mx * mx, cxy = m[5][c] * inv_n - mx * my;
-      const float cyy = m[6][c] * inv_n - my * my;
-      const float cxz = m[7][c] * inv_n - mx * mz, cyz = m[8][c] * inv_n - my * mz;
-      const float det = cxx * cyy - cxy * cxy;
-      if (!(det > 1e-3f)) {  // known cells on a line: no plane
-        slope[c] = rough[c] = plane[c] = kNan;
-        hazard[c] = 1;
-        continue;
-      }
-      const float gx = (cxz * cyy - cyz * cxy) / det, gy = (cyz * cxx - cxz * cxy) / det;
       const float x = static_cast<float>(c) - centre;
-      const float p = zf + mz + gx * (x - mx) + gy * (y - my);
-      const float tan2 = (gx * gx + gy * gy) * inv_cell * inv_cell;
+      Plane wide, local;
+      if (!known || m[0][c] < min_known || lm[0][c] < min_known_local ||
+          !FitPlane(m, c, x, y, &wide) || !FitPlane(lm, c, x, y, &local)) {
+        slope[c] = rough[c] = plane[c] = kNan;
+        hazard[c] = 1;
+        continue;
+      }
+      const float tan2 = (wide.gx * wide.gx + wide.gy * wide.gy) * inv_cell * inv_cell;
       slope[c] = std::atan(std::sqrt(tan2));
-      plane[c] = p;
-      rough[c] = std::abs(smooth[c] - p);
+      plane[c] = zf + local.at;
+      rough[c] = std::abs(smooth[c] - plane[c]);
       // A NaN limit: too noisy to judge, a hazard.
       hazard[c] = (tan2 > tan2_max || !(rough[c] <= limit[c])) ? 1 : 0;
     }

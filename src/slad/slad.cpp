@@ -33,7 +33,7 @@ struct FootprintCheck {
 };
 
 FootprintCheck CheckFootprint(const ElevationMap& map, const HazardMaps& maps, int r0, int c0,
-                              double base_m, double max_slope_rad) {
+                              double base_m, double max_slope_rad, double margin) {
   FootprintCheck f;
   const int N = map.cells();
   const double radius = 0.5 * base_m / map.cell_m;
@@ -66,7 +66,7 @@ FootprintCheck CheckFootprint(const ElevationMap& map, const HazardMaps& maps, i
   const double gx = (cxz * cyy - cyz * cxy) / det, gy = (cyz * cxx - cxz * cxy) / det;
   f.slope_rad = std::atan(std::hypot(gx, gy) / map.cell_m);
   f.plane_m = mz - gx * mx - gy * my;
-  if (!(f.slope_rad <= max_slope_rad)) {
+  if (!(f.slope_rad <= (1.0 - margin) * max_slope_rad)) {
     f.why = "footprint slope " + std::to_string(RadToDeg(f.slope_rad)) + " deg";
     return f;
   }
@@ -80,11 +80,13 @@ FootprintCheck CheckFootprint(const ElevationMap& map, const HazardMaps& maps, i
           std::abs(static_cast<double>(s[c0 + dc]) - (f.plane_m + gx * dc + gy * dr));
       f.roughness_m = std::max(f.roughness_m, dev);
       f.limit_m = std::max(f.limit_m, static_cast<double>(lim[c0 + dc]));
-      worst_excess = std::max(worst_excess, dev - static_cast<double>(lim[c0 + dc]));
+      // A NaN limit (too noisy to judge) fails the check too.
+      const double allowed = (1.0 - margin) * static_cast<double>(lim[c0 + dc]);
+      worst_excess = std::max(worst_excess, std::isnan(allowed) ? 1.0 : dev - allowed);
     }
   }
   if (worst_excess > 0) {
-    f.why = "footprint roughness " + Metres(f.roughness_m) + " over its limit";
+    f.why = "footprint roughness " + Metres(f.roughness_m) + " within its margin of the limit";
     return f;
   }
   f.ok = true;
@@ -327,8 +329,8 @@ Expected<SladSite> Slad::Decide(const camera::CahvorModel& left_model, const Vie
     taken.push_back(best);
     ++site.candidates_checked;
     const int r0 = best / N, c0 = best % N;
-    const FootprintCheck f =
-        CheckFootprint(m_elevation, m_maps, r0, c0, o.lander_base_m, o.max_slope_rad);
+    const FootprintCheck f = CheckFootprint(m_elevation, m_maps, r0, c0, o.lander_base_m,
+                                            o.max_slope_rad, o.constraint_margin);
     if (!f.ok) {
       last_failure = f.why;
       continue;

@@ -7,7 +7,11 @@
 //   slope A(r, c)      angle from vertical of the normal of the least-squares plane through the
 //                      known cells of the lander-sized square window centred on the cell;
 //   roughness R(r, c)  |Z̄(r, c) − plane(r, c)|, Z̄ the elevation averaged over a small window
-//                      (smoothing_cells) so that range noise does not read as rocks;
+//                      (smoothing_cells) so that range noise does not read as rocks, the plane
+//                      fitted over a 1 m square (roughness_window_m): over the lander's window
+//                      a car 1.4 m away would lift the plane and mark bare ground beside it as
+//                      rough, fattening every obstacle by a footprint radius before D_min adds
+//                      its own (the final footprint check fits the whole disk);
 //   hazard             A > A_max, R > R_limit (a scalar, or per cell: the dynamic limit; NaN
 //                      where the range is too noisy to judge), or unknown (no data, or too few
 //                      known cells in the window to fit a plane);
@@ -36,6 +40,7 @@ struct HazardOptions {
   double max_roughness_m = 0.15;    // R_max, eq. 2.5's normaliser
   double distance_margin_m = 0.1;   // D_min = base / 2 + margin
   int smoothing_cells = 3;          // odd window of Z̄
+  double roughness_window_m = 1.0;  // square of the roughness plane (≤ the base)
   double min_known_fraction = 0.6;  // of the plane window, else the cell is unknown
   double clearance_weight = 0.5;    // the clearance term's weight in the cost
 };
@@ -53,7 +58,7 @@ struct HazardMaps {
   cv::Mat cost;               // CV_32FC1 in [0, 1], eq. 2.4–2.5
   cv::Mat smoothed_cost;      // CV_32FC1
   double d_min_m = 0;         // base / 2 + margin
-  cv::Mat moments[9], scratch[9], smoothed_count;  // working images, reused
+  cv::Mat moments[9], local_moments[9], scratch[9], smoothed_count;  // working images, reused
 };
 
 // roughness_limit_m: CV_32FC1 of the map's size, the limit per cell, or empty for

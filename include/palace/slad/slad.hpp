@@ -9,9 +9,9 @@
 //     (0.3 m) above which the ground is not judged. It is reported, so a user knows the
 //     smallest obstacle the answer accounts for at that height;
 //   * every site is checked before it is returned: all cells of the footprint disk known, the
-//     plane over the disk within A_max, every cell of the disk within R_limit of it, and no
-//     hazard closer than D_min; the lowest-cost candidates are tried in turn and the first that
-//     passes is the answer. None passes → no site;
+//     plane over the disk within 80 % of A_max, every cell of the disk within 80 % of R_limit
+//     of it (constraint_margin), and no hazard closer than D_min; the lowest-cost candidates are
+//     tried in turn and the first that passes is the answer. None passes → no site;
 //   * confidence ∈ (0, 1]: the smallest of the margins left on the three constraints, each as a
 //     fraction of its limit, scaled by R_max / R_limit (a raised limit lowers confidence).
 #pragma once
@@ -61,6 +61,9 @@ struct SladOptions {
   int smoothing_cells = 0;
   double max_smoothing_m = 0.5;
   int max_candidates = 12;  // lowest-cost local minima checked before "no safe site"
+  // The footprint must keep this fraction of each limit in hand: slope ≤ (1 − m)·A_max and
+  // every cell within (1 − m)·R_limit of the plane ("with margin", issue 5).
+  double constraint_margin = 0.2;
 };
 Status ValidateSladOptions(const SladOptions& options);
 

@@ -19,18 +19,12 @@ run_suite() {
   cmake -S . -B "build/${name}" -G Ninja "$@"
   cmake --build "build/${name}" -j "${jobs}"
   echo "=== palace: ${name} tests ==="
-  ctest --test-dir "build/${name}" --output-on-failure -j "${jobs}" --timeout 900 \
-    ${REPEAT:+--repeat "${REPEAT}"} "${CTEST_ARGS[@]}"
+  ctest --test-dir "build/${name}" --output-on-failure -j "${jobs}" --timeout 900 "${CTEST_ARGS[@]}"
 }
 
 CTEST_ARGS=("$@")
 run_suite release -DCMAKE_BUILD_TYPE=Release
-# Under the sanitizers a test gets one rerun if it fails: LeakSanitizer's tracer sometimes
-# crashes at exit while Mesa's llvmpipe threads are still running ("Tracer caught signal 11 …
-# LeakSanitizer has encountered a fatal error" after the test itself passed). A real failure
-# fails both times; ctest's log shows the first.
-REPEAT=until-pass:2 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   run_suite asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DPALACE_SANITIZERS=address,undefined -DPALACE_BUILD_BENCHMARKS=OFF
 echo "=== palace: Release and ASan+UBSan suites passed ==="

@@ -3,12 +3,7 @@ include(GoogleTest)
 
 # Mesa's GL stack (loaded by palace::sim) keeps one-off allocations until exit; LeakSanitizer
 # must not blame palace for them.
-# use_tls=0: LeakSanitizer's tracer crashes at exit reading the thread-local storage of Mesa's
-# llvmpipe threads (still alive: EGL displays are never terminated, gl_context.cpp) when the
-# machine is busy ("Tracer caught signal 11", after the test passed). Not scanning TLS can only
-# add leak reports (memory reachable from TLS alone), never hide one.
-set(PALACE_TEST_ENVIRONMENT
-  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:use_tls=0")
+set(PALACE_TEST_ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 
 set(PALACE_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
   "The shared real-data folder (../shared/data beside the checkout)")

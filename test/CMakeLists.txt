@@ -4,16 +4,27 @@ include(GoogleTest)
 # Mesa's GL stack (loaded by palace::sim) keeps one-off allocations until exit; LeakSanitizer
 # must not blame palace for them.
 set(PALACE_TEST_ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+# GL_THREADS suites (the simulator's own tests, which keep Mesa's llvmpipe threads alive to the
+# end: EGL displays are never terminated, sim/gl_context.cpp): LeakSanitizer's tracer crashed
+# at exit reading those threads' thread-local storage when ctest ran them ("Tracer caught
+# signal 11" after the test passed), so TLS is not scanned there. That only adds reports
+# (glibc's per-thread dlerror state, suppressed in lsan.supp), never hides one.
+set(PALACE_GL_TEST_ENVIRONMENT
+  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:use_tls=0")
 
 set(PALACE_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
   "The shared real-data folder (../shared/data beside the checkout)")
 
 # One GoogleTest executable per component: test/<component>/*_test.cpp.
-#   palace_add_test_suite(<component> LABELS unit ... DEPS ... [WHOLE])
+#   palace_add_test_suite(<component> LABELS unit ... DEPS ... [WHOLE] [GL_THREADS])
 # WHOLE: one ctest entry runs the whole executable, for suites whose tests share an expensive
 # SetUpTestSuite (rendering) that a process per test would repeat.
 function(palace_add_test_suite component)
-  cmake_parse_arguments(ARG "WHOLE" "" "LABELS;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "WHOLE;GL_THREADS" "" "LABELS;DEPS" ${ARGN})
+  set(environment "${PALACE_TEST_ENVIRONMENT}")
+  if(ARG_GL_THREADS)
+    set(environment "${PALACE_GL_TEST_ENVIRONMENT}")
+  endif()
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cpp)
   if(NOT sources)
     return()
@@ -31,13 +42,13 @@ function(palace_add_test_suite component)
   if(ARG_WHOLE)
     add_test(NAME ${component} COMMAND ${exe})
     set_tests_properties(${component} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 1200
-      ENVIRONMENT "${PALACE_TEST_ENVIRONMENT}")
+      ENVIRONMENT "${environment}")
     return()
   endif()
   # Tests named SharedData* read ../shared/data: they run as one ctest entry per suite that
   # carries the shared-data label as well.
   gtest_discover_tests(${exe} TEST_FILTER "-SharedData*"
-    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${PALACE_TEST_ENVIRONMENT}"
+    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${environment}"
     DISCOVERY_TIMEOUT 60)
   set(has_shared_data FALSE)
   foreach(source ${sources})
@@ -59,7 +70,7 @@ palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
 palace_add_test_suite(tools LABELS integration
   DEPS palace::core opencv_imgcodecs opencv_core nlohmann_json::nlohmann_json)
-palace_add_test_suite(sim LABELS unit DEPS palace::sim opencv_core)
+palace_add_test_suite(sim LABELS unit GL_THREADS DEPS palace::sim opencv_core)
 palace_add_test_suite(stereo LABELS unit
   DEPS palace::stereo palace::sim opencv_imgproc opencv_imgcodecs opencv_calib3d)
 # tools/: the Middlebury helpers shared with the bench; src/: the matcher's internal kernels.

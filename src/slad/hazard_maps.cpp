@@ -212,12 +212,13 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   }
 
   // Distance to the nearest hazard, the map's outside counting as hazard (unseen = unsafe).
-  cv::Mat clear_padded;
-  cv::copyMakeBorder(out->hazard, clear_padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(1));
-  clear_padded = clear_padded == 0;  // distanceTransform measures to the nearest zero
-  cv::Mat distance_padded;
-  cv::distanceTransform(clear_padded, distance_padded, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  distance_padded(cv::Rect(1, 1, N, N)).copyTo(out->distance_m);
+  cv::copyMakeBorder(out->hazard, out->padded_hazard, 1, 1, 1, 1, cv::BORDER_CONSTANT,
+                     cv::Scalar(1));
+  // distanceTransform measures to the nearest zero: clear cells are the non-zero ones.
+  cv::compare(out->padded_hazard, 0, out->padded_clear, cv::CMP_EQ);
+  cv::distanceTransform(out->padded_clear, out->padded_distance, cv::DIST_L2, cv::DIST_MASK_PRECISE,
+                        CV_32F);
+  out->padded_distance(cv::Rect(1, 1, N, N)).copyTo(out->distance_m);
   out->distance_m *= cell;
 
   // Cost, eqs. 2.4–2.5, with the clearance term; then the 3×3 average.

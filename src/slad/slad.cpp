@@ -156,11 +156,16 @@ Expected<SladSite> Slad::Run(const cv::Mat& range_m, const camera::CahvorModel& 
     m_ray_model = a;
   }
   PALACE_RETURN_IF_ERROR(PointsFromRangeImage(range_m, m_rays, view, &m_points_level));
-  range_m.copyTo(m_ranges);
+  return Timed(t0, range_m, left_model, view, times);
+}
+
+Expected<SladSite> Slad::Timed(std::chrono::steady_clock::time_point t0, const cv::Mat& ranges,
+                               const camera::CahvorModel& left_model, const ViewGeometry& view,
+                               SladTimes* times) {
   SladTimes local;
   SladTimes* t = times ? times : &local;
   t->points_ms = MsSince(t0);
-  auto site = Decide(left_model, view, t);
+  auto site = Decide(ranges, left_model, view, t);
   t->total_ms = MsSince(t0);
   return site;
 }
@@ -177,22 +182,17 @@ Expected<SladSite> Slad::RunOnPoints(const cv::Mat& points_rig,
   }
   PALACE_RETURN_IF_ERROR(
       PointsFromRigPoints(points_rig, left_model.C(), view, &m_points_level, &m_ranges));
-  SladTimes local;
-  SladTimes* t = times ? times : &local;
-  t->points_ms = MsSince(t0);
-  auto site = Decide(left_model, view, t);
-  t->total_ms = MsSince(t0);
-  return site;
+  return Timed(t0, m_ranges, left_model, view, times);
 }
 
-Expected<SladSite> Slad::Decide(const camera::CahvorModel& left_model, const ViewGeometry& view,
-                                SladTimes* times) {
+Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel& left_model,
+                                const ViewGeometry& view, SladTimes* times) {
   const SladOptions& o = m_options;
   SladSite site;
   auto t0 = std::chrono::steady_clock::now();
   ElevationOptions elevation = o.elevation;
   if (elevation.pixel_angle_rad == 0) elevation.pixel_angle_rad = 1.0 / o.noise.focal_px;
-  const Status built = BuildElevationMap(m_points_level, m_ranges, elevation, &m_elevation);
+  const Status built = BuildElevationMap(m_points_level, ranges, elevation, &m_elevation);
   times->elevation_ms = MsSince(t0);
   if (!built) {
     if (built.error().code == ErrorCode::kNotFound) {

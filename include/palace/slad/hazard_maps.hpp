@@ -58,7 +58,9 @@ struct HazardMaps {
   cv::Mat cost;               // CV_32FC1 in [0, 1], eq. 2.4–2.5
   cv::Mat smoothed_cost;      // CV_32FC1
   double d_min_m = 0;         // base / 2 + margin
-  cv::Mat moments[9], local_moments[9], scratch[9], smoothed_count;  // working images, reused
+  // Working images, reused.
+  cv::Mat moments[9], local_moments[9], scratch[9], smoothed_count;
+  cv::Mat padded_hazard, padded_clear, padded_distance;
 };
 
 // roughness_limit_m: CV_32FC1 of the map's size, the limit per cell, or empty for

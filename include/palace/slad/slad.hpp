@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <chrono>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -104,8 +105,13 @@ class Slad {
   const HazardMaps& maps() const { return m_maps; }
 
  private:
-  Expected<SladSite> Decide(const camera::CahvorModel& left_model, const ViewGeometry& view,
-                            SladTimes* times);
+  // ranges: metres along each point's ray, the points' lattice (the caller's range image, or
+  // m_ranges for rig points), so a range image is not copied.
+  Expected<SladSite> Timed(std::chrono::steady_clock::time_point t0, const cv::Mat& ranges,
+                           const camera::CahvorModel& left_model, const ViewGeometry& view,
+                           SladTimes* times);
+  Expected<SladSite> Decide(const cv::Mat& ranges, const camera::CahvorModel& left_model,
+                            const ViewGeometry& view, SladTimes* times);
   SladOptions m_options;
   camera::CahvorModel m_ray_model;  // the model m_rays belong to
   cv::Mat m_rays, m_points_level, m_ranges, m_limit;

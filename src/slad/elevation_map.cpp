@@ -138,7 +138,8 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
   const int N = options.grid_cells;
   // The grid covers the points out to max_range_factor × their median range: a few far points
   // at a grazing angle (the horizon side of an oblique view) must not stretch it.
-  std::vector<float> sample;
+  std::vector<float>& sample = out->range_sample;
+  sample.clear();
   for (int y = 0; y < points.rows; y += 4) {
     const float* r = ranges.ptr<float>(y);
     for (int x = 0; x < points.cols; x += 4)

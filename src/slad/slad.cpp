@@ -303,7 +303,8 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
     return site;
   }
   const double suppress = 0.5 * o.lander_base_m / cell;
-  std::vector<int> taken;
+  std::vector<int>& taken = m_taken;
+  taken.clear();
   std::string last_failure;
   const Eigen::Matrix3d R = view.RLevelFromRig();
   for (int k = 0; k < o.max_candidates; ++k) {

@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "palace/camera/cahvor_model.hpp"
 #include "palace/core/expected.hpp"
@@ -53,8 +54,9 @@ struct ElevationMap {
   cv::Mat range_m;       // CV_32FC1 N×N, the camera range of each cell's surface (noise model)
   cv::Mat vertical_cos;  // CV_32FC1 N×N, |down component| of the unit ray to the cell
   double north_max_m = 0, east_min_m = 0, cell_m = 0;
-  int lattice_stride = 1;  // the pixel step the map was built with
-  cv::Mat uv_scratch;      // working image, reused
+  int lattice_stride = 1;           // the pixel step the map was built with
+  cv::Mat uv_scratch;               // working image, reused
+  std::vector<float> range_sample;  // working sample of ranges, reused
   int cells() const { return elevation_m.rows; }
   Eigen::Vector2d CellCenter(int row, int col) const;  // (north, east), level frame
   bool CellAt(const Eigen::Vector2d& ne_m, int* row, int* col) const;

@@ -118,7 +118,7 @@ class Slad {
   ElevationMap m_elevation;
   HazardMaps m_maps;
   std::vector<float> m_sample;
-  std::vector<int> m_clear;
+  std::vector<int> m_clear, m_taken;  // clear cells, candidates tried (reused)
 };
 
 }  // namespace palace::slad

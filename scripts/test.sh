@@ -2,7 +2,10 @@
 # The test command: builds palace twice and runs the whole ctest suite on each build —
 #   1. Release                                  (build/release)
 #   2. AddressSanitizer + UndefinedBehaviorSanitizer (build/asan; -O1 -g1, asserts on, to keep
-#      the build short on a 2-core machine)
+#      the build short on a 2-core machine), every test except those labelled `regression`:
+#      those measure figures (range error, calibration residuals) on long runs whose code the
+#      unit and integration tests already drive under the sanitizers, and take half of the
+#      sanitized suite's time (CI must stay well under 20 minutes on two cores)
 # and fails if either build or any test fails. Installs missing Debian packages first.
 #
 #   scripts/test.sh [ctest arguments...]     e.g. scripts/test.sh -L unit
@@ -13,18 +16,19 @@ cd "$(dirname "$0")/.."
 jobs=$(nproc)
 
 run_suite() {
-  local name=$1
-  shift
+  local name=$1 exclude=$2
+  shift 2
   echo "=== palace: ${name} build ==="
   cmake -S . -B "build/${name}" -G Ninja "$@"
   cmake --build "build/${name}" -j "${jobs}"
   echo "=== palace: ${name} tests ==="
-  ctest --test-dir "build/${name}" --output-on-failure -j "${jobs}" --timeout 900 "${CTEST_ARGS[@]}"
+  ctest --test-dir "build/${name}" --output-on-failure -j "${jobs}" --timeout 900 ${exclude:+-LE "${exclude}"} \
+    "${CTEST_ARGS[@]}"
 }
 
 CTEST_ARGS=("$@")
-run_suite release -DCMAKE_BUILD_TYPE=Release
+run_suite release '' -DCMAKE_BUILD_TYPE=Release
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  run_suite asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+  run_suite asan regression -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DPALACE_SANITIZERS=address,undefined -DPALACE_BUILD_BENCHMARKS=OFF
 echo "=== palace: Release and ASan+UBSan suites passed ==="

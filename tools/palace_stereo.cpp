@@ -39,6 +39,8 @@ and range map.
   --prefilter log|bilateral   (default log)
   --uniqueness PCT      (default 10)    --texture T   (default 2)
   --lr-max-diff PX      left-right check tolerance, -1 off (default 1)
+  --refine-window N     sub-pixel refinement on the images: odd window 3..15, 0 off (default 9)
+  --refine-max-sigma PX use it where its standard error is at most PX (default 0.05)
   --threads N           row bands in parallel (default 1)
   -o, --output DIR      output folder (created)
   -h, --help
@@ -73,12 +75,12 @@ Status WriteFloat(const std::filesystem::path& path, const cv::Mat& m) {
 }
 
 int Run(int argc, char** argv) {
-  auto parsed =
-      tools::CliArgs::Parse(argc, argv,
-                            {"left", "right", "left-model", "right-model", "max-disparity", "mode",
-                             "cost", "window", "p1", "p2", "pyramid-level", "prefilter",
-                             "uniqueness", "texture", "lr-max-diff", "threads", "output"},
-                            {"help", "rectified"});
+  auto parsed = tools::CliArgs::Parse(
+      argc, argv,
+      {"left", "right", "left-model", "right-model", "max-disparity", "mode", "cost", "window",
+       "p1", "p2", "pyramid-level", "prefilter", "uniqueness", "texture", "lr-max-diff", "threads",
+       "refine-window", "refine-max-sigma", "output"},
+      {"help", "rectified"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
   if (args.Has("help")) {
@@ -105,7 +107,10 @@ int Run(int argc, char** argv) {
   auto texture = args.Number("texture", 2, 0, 127);
   auto lr = args.Number("lr-max-diff", 1, -1, 64);
   auto threads = args.Number("threads", 1, 1, 64);
-  for (const auto* e : {&max_d, &window, &p1, &p2, &level, &uniq, &texture, &lr, &threads})
+  auto refine_window = args.Number("refine-window", RefineOptions{}.window_px, 0, 15);
+  auto refine_sigma = args.Number("refine-max-sigma", RefineOptions{}.max_sigma_px, 1e-3, 1);
+  for (const auto* e : {&max_d, &window, &p1, &p2, &level, &uniq, &texture, &lr, &threads,
+                        &refine_window, &refine_sigma})
     if (!*e) return Fail(e->error().message, 2);
   options.match.max_disparity = static_cast<int>(*max_d);
   options.match.window_px = static_cast<int>(*window);
@@ -115,6 +120,8 @@ int Run(int argc, char** argv) {
   options.match.threads = static_cast<int>(*threads);
   options.match.p1 = static_cast<int>(*p1);
   options.match.p2 = static_cast<int>(*p2);
+  options.refine.window_px = static_cast<int>(*refine_window);
+  options.refine.max_sigma_px = *refine_sigma;
   const std::string mode = args.Get("mode", "sgm"), cost = args.Get("cost", "census");
   if (mode != "sgm" && mode != "block")
     return Fail("--mode must be sgm or block, got '" + mode + "'", 2);
@@ -130,6 +137,7 @@ int Run(int argc, char** argv) {
     return Fail("--prefilter must be log or bilateral, got '" + prefilter + "'", 2);
   }
   if (Status st = ValidateMatchOptions(options.match); !st) return Fail(st.error().message, 2);
+  if (Status st = ValidateRefineOptions(options.refine); !st) return Fail(st.error().message, 2);
 
   cv::Mat left = cv::imread(args.Get("left"), cv::IMREAD_UNCHANGED);
   cv::Mat right = cv::imread(args.Get("right"), cv::IMREAD_UNCHANGED);
@@ -154,7 +162,7 @@ int Run(int argc, char** argv) {
   json stats;
   cv::Mat disparity;
   if (rectified) {
-    DisparityOptions d{options.prefilter, options.match};
+    DisparityOptions d{options.prefilter, options.match, options.refine};
     auto matcher = RectifiedDisparity::Create(d);
     if (!matcher) return Fail(matcher.error().message, 2);
     // Twice: the second call is the steady state a flight loop sees (buffers exist).
@@ -164,7 +172,9 @@ int Run(int argc, char** argv) {
     stats["first_call_ms"] = times.total_ms;
     if (Status st = matcher->Compute(left, right, &disparity, &times); !st)
       return Fail(st.error().message);
-    stats["timing_ms"] = {{"prefilter", times.prefilter_ms}, {"disparity", times.disparity_ms}};
+    stats["timing_ms"] = {{"prefilter", times.prefilter_ms},
+                          {"disparity", times.disparity_ms},
+                          {"refine", times.refine_ms}};
     stats["total_ms"] = times.total_ms;
   } else {
     auto lm = camera::ReadCahvorModel(args.Get("left-model"));
@@ -180,11 +190,9 @@ int Run(int argc, char** argv) {
     if (Status st = pipeline->Compute(left, right, &result); !st) return Fail(st.error().message);
     disparity = result.disparity;
     const auto& t = result.times;
-    stats["timing_ms"] = {{"pyramid", t.pyramid_ms},
-                          {"prefilter", t.prefilter_ms},
-                          {"rectify", t.rectify_ms},
-                          {"disparity", t.disparity_ms},
-                          {"range", t.range_ms}};
+    stats["timing_ms"] = {{"pyramid", t.pyramid_ms}, {"prefilter", t.prefilter_ms},
+                          {"rectify", t.rectify_ms}, {"disparity", t.disparity_ms},
+                          {"refine", t.refine_ms},   {"range", t.range_ms}};
     stats["total_ms"] = t.total_ms;
     const RectifiedPair& rp = pipeline->rectified();
     stats["focal_px"] = rp.focal_px;
@@ -220,6 +228,7 @@ int Run(int argc, char** argv) {
   stats["threads"] = options.match.threads;
   stats["mode"] = mode;
   stats["cost"] = cost;
+  stats["refine_window"] = options.refine.window_px;
   if (Status st = WriteFloat(out / "disparity.pfm", disparity); !st)
     return Fail(st.error().message);
   if (!cv::imwrite((out / "disparity.png").string(),

@@ -13,6 +13,7 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 Expected<RectifiedDisparity> RectifiedDisparity::Create(const DisparityOptions& options) {
   PALACE_RETURN_IF_ERROR(ValidatePrefilter(options.prefilter));
+  PALACE_RETURN_IF_ERROR(ValidateRefineOptions(options.refine));
   auto matcher = DisparityMatcher::Create(options.match);
   if (!matcher) return matcher.error();
   RectifiedDisparity d(std::move(*matcher));
@@ -33,9 +34,15 @@ Status RectifiedDisparity::Compute(const cv::Mat& left, const cv::Mat& right, cv
   const double prefilter_ms = MsSince(t0);
   const auto t1 = std::chrono::steady_clock::now();
   PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_left, m_right, disparity, &left, &right));
+  const double disparity_ms = MsSince(t1);
+  const auto t2 = std::chrono::steady_clock::now();
+  if (left.type() == CV_8UC1)
+    PALACE_RETURN_IF_ERROR(
+        RefineDisparity(left, right, m_options.refine, &m_refine_buffers, disparity));
   if (times) {
     times->prefilter_ms = prefilter_ms;
-    times->disparity_ms = MsSince(t1);
+    times->disparity_ms = disparity_ms;
+    times->refine_ms = MsSince(t2);
     times->total_ms = MsSince(t0);
   }
   return Status::Ok();

@@ -126,5 +126,9 @@ PALACE_DISPATCH(SemiGlobalRow,
                  std::uint16_t* path_sum, std::int32_t* best_k, std::uint32_t* best,
                  std::uint32_t* second),
                 (cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k, best, second))
+PALACE_DISPATCH(RefineColumnSums,
+                (const float* left, const float* right, std::ptrdiff_t step, int rows, int count,
+                 const RefineColumns& out),
+                (left, right, step, rows, count, out))
 
 }  // namespace palace::stereo::detail

@@ -81,4 +81,15 @@ void SemiGlobalRow(const std::uint16_t* cost, int D, int x0, int x1, std::uint16
                    std::uint16_t* path_sum, std::int32_t* best_k, std::uint32_t* best,
                    std::uint32_t* second);
 
+// Sub-pixel refinement (subpixel_refinement.cpp): for columns i ∈ [0, count) and the `rows`
+// rows from left and right (row pitch `step` floats; right already shifted by the whole-pixel
+// disparity, and readable one column before its first), the sums over the rows of
+// e = L[i] − R[i], Δ = R[i] − R[i − 1], eΔ, Δ² and e². The images hold whole grey levels, so every
+// sum is an integer, exact in a float (below 2²⁴ for windows up to 15 × 15), in every build.
+struct RefineColumns {
+  float *e, *d, *ed, *dd, *ee;
+};
+void RefineColumnSums(const float* left, const float* right, std::ptrdiff_t step, int rows,
+                      int count, const RefineColumns& out);
+
 }  // namespace palace::stereo::detail

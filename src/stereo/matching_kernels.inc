@@ -286,3 +286,56 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
   }
   rows->current = 1 - rows->current;
 }
+
+// Sub-pixel refinement's column sums (subpixel_refinement.cpp): see RefineColumnSums. Eight
+// columns at a time, the rows innermost so the five sums stay in registers.
+using Vec8f = float __attribute__((vector_size(32)));
+PALACE_INLINE Vec8f LoadF(const float* p) {
+  Vec8f v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+PALACE_INLINE void StoreF(float* p, Vec8f v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+void RefineColumnSums(const float* left, const float* right, std::ptrdiff_t step, int rows,
+                      int count, const RefineColumns& out) {
+  int i = 0;
+  for (; i + 8 <= count; i += 8) {
+    Vec8f se = {}, sd = {}, sed = {}, sdd = {}, see = {};
+    for (int v = 0; v < rows; ++v) {
+      const float* L = left + v * step + i;
+      const float* R = right + v * step + i;
+      const Vec8f r0 = LoadF(R), e = LoadF(L) - r0, d = r0 - LoadF(R - 1);
+      se += e;
+      sd += d;
+      sed += e * d;
+      sdd += d * d;
+      see += e * e;
+    }
+    StoreF(out.e + i, se);
+    StoreF(out.d + i, sd);
+    StoreF(out.ed + i, sed);
+    StoreF(out.dd + i, sdd);
+    StoreF(out.ee + i, see);
+  }
+  for (; i < count; ++i) {
+    float se = 0, sd = 0, sed = 0, sdd = 0, see = 0;
+    for (int v = 0; v < rows; ++v) {
+      const float* L = left + v * step + i;
+      const float* R = right + v * step + i;
+      const float e = L[0] - R[0], d = R[0] - R[-1];
+      se += e;
+      sd += d;
+      sed += e * d;
+      sdd += d * d;
+      see += e * e;
+    }
+    out.e[i] = se;
+    out.d[i] = sd;
+    out.ed[i] = sed;
+    out.dd[i] = sdd;
+    out.ee[i] = see;
+  }
+}

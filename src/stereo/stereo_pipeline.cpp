@@ -27,6 +27,7 @@ Expected<StereoPipeline> StereoPipeline::Create(const camera::CahvorModel& left,
   if (options.pyramid_level < 0 || options.pyramid_level > kMaxPyramidLevel)
     return MakeError(ErrorCode::kInvalidArgument, "stereo: pyramid level must be 0..2");
   PALACE_RETURN_IF_ERROR(ValidatePrefilter(options.prefilter));
+  PALACE_RETURN_IF_ERROR(ValidateRefineOptions(options.refine));
   auto matcher = DisparityMatcher::Create(options.match);
   if (!matcher) return matcher.error();
   auto rectified = Rectify(ModelAtLevel(left, options.pyramid_level),
@@ -71,7 +72,7 @@ Status StereoPipeline::Compute(const cv::Mat& left, const cv::Mat& right, Stereo
   t0 = Clock::now();
   Remap(m_filtered[0], m_rectified.left_map_x, m_rectified.left_map_y, &m_rectified_images[0]);
   Remap(m_filtered[1], m_rectified.right_map_x, m_rectified.right_map_y, &m_rectified_images[1]);
-  if (m_options.match.cost == MatchCost::kCensus) {
+  if (m_options.match.cost == MatchCost::kCensus || m_options.refine.window_px > 0) {
     Remap(m_reduced[0], m_rectified.left_map_x, m_rectified.left_map_y, &m_rectified_raw[0]);
     Remap(m_reduced[1], m_rectified.right_map_x, m_rectified.right_map_y, &m_rectified_raw[1]);
   }
@@ -81,6 +82,10 @@ Status StereoPipeline::Compute(const cv::Mat& left, const cv::Mat& right, Stereo
                                            &result->disparity, &m_rectified_raw[0],
                                            &m_rectified_raw[1]));
   t.disparity_ms = MsSince(t0);
+  t0 = Clock::now();
+  PALACE_RETURN_IF_ERROR(RefineDisparity(m_rectified_raw[0], m_rectified_raw[1], m_options.refine,
+                                         &m_refine_buffers, &result->disparity));
+  t.refine_ms = MsSince(t0);
   t0 = Clock::now();
   PALACE_RETURN_IF_ERROR(RangeFromDisparity(result->disparity, m_rectified.left,
                                             m_rectified.baseline_m, &result->range));

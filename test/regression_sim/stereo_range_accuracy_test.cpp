@@ -85,10 +85,12 @@ TEST(StereoRangeAccuracy, MeanErrorFrom10To30m) {
         100 * block.density);
     EXPECT_GT(sgm.checked, 5000) << height;
     EXPECT_GT(block.checked, 5000) << height;
-    // Block matching meets the 0.5 % at every height. The semi-global default meets it
-    // to 20 m; at 30 m its sub-pixel bias (disparity ≈ 17 px there) leaves it at ≈ 0.6 %.
+    // The 0.5 % at every height, for both modes: measured 0.18 / 0.29 / 0.34 % (sgm)
+    // and 0.17 / 0.26 / 0.37 % (block) with the default sub-pixel refinement on the images;
+    // without it the semi-global sum's pull towards whole pixels left 0.60 % at 30 m
+    // (disparity ≈ 17 px there).
     EXPECT_LT(block.mean_relative, 0.005) << height;
-    EXPECT_LT(sgm.mean_relative, height < 25 ? 0.005 : 0.007) << height;
+    EXPECT_LT(sgm.mean_relative, 0.005) << height;
   }
 }
 
@@ -143,9 +145,9 @@ TEST(StereoRangeAccuracy, TenCentimetreBoxAt12mIsDistinctAtPyramidLevel1) {
     std::printf("%s, level 1: box top %.3f m over %d px, ground %.3f m (sigma %.3f) over %d px\n",
                 semi_global ? "semi-global" : "block", top, static_cast<int>(top_n), ground,
                 ground_sigma, static_cast<int>(ground_n));
-    // Distinct: a step of the right size (measured 0.12 m block, 0.14 m semi-global, whose
-    // aggregation lifts the box's surroundings and lowers the ground a little), and the top's
-    // mean more than five standard errors of the ground's scatter above it.
+    // Distinct: a step of the right size (measured 0.12 m in both modes; the ground's scatter
+    // 2.2 cm per pixel with the sub-pixel refinement, 3.0–4.2 cm without), and the top's mean
+    // more than five standard errors of the ground's scatter above it.
     EXPECT_GT(top - ground, 0.05);
     EXPECT_LT(top - ground, 0.17);
     EXPECT_GT(top - ground, 5.0 * ground_sigma / std::sqrt(top_n));

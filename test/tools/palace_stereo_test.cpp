@@ -43,7 +43,7 @@ TEST_F(StereoTool, RangesARenderedPair) {
   const auto stats = nlohmann::json::parse(in);
   EXPECT_GT(stats["density"].get<double>(), 0.8);
   EXPECT_GT(stats["total_ms"].get<double>(), 0.0);
-  for (const char* key : {"pyramid", "prefilter", "rectify", "disparity", "range"})
+  for (const char* key : {"pyramid", "prefilter", "rectify", "disparity", "refine", "range"})
     EXPECT_TRUE(stats["timing_ms"].contains(key)) << key;
   auto range = palace::ReadPfm(Path("s/range.pfm"));
   ASSERT_TRUE(range) << range.error().message;
@@ -86,6 +86,11 @@ TEST_F(StereoTool, BadInputIsNamed) {
                              Path("a.png") + " --max-disparity 100 -o " + Path("x"));
   EXPECT_EQ(bad_d.exit_code, 2);
   EXPECT_NE(bad_d.output.find("multiple of 16"), std::string::npos);
+  const ToolRun bad_refine =
+      Tool("palace_stereo --rectified --left " + Path("a.png") + " --right " + Path("a.png") +
+           " --refine-window 8 -o " + Path("x"));
+  EXPECT_EQ(bad_refine.exit_code, 2);
+  EXPECT_NE(bad_refine.output.find("odd"), std::string::npos) << bad_refine.output;
   // Models of another size than the images.
   Write("l.cahvor", "Dimensions = 640 480\nC = 0 0 0\nA = 0 0 1\nH = 500 0 320\nV = 0 500 240\n");
   Write("r.cahvor", "Dimensions = 640 480\nC = 1 0 0\nA = 0 0 1\nH = 500 0 320\nV = 0 500 240\n");

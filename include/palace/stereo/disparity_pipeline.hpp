@@ -8,17 +8,20 @@
 #include "palace/core/expected.hpp"
 #include "palace/stereo/disparity_matcher.hpp"
 #include "palace/stereo/prefilter.hpp"
+#include "palace/stereo/subpixel_refinement.hpp"
 
 namespace palace::stereo {
 
 struct DisparityOptions {
   PrefilterOptions prefilter;
   MatchOptions match;
+  RefineOptions refine;
 };
 
 // Milliseconds per stage of one Compute (0 for stages that did not run).
 struct StageTimes {
-  double pyramid_ms = 0, prefilter_ms = 0, rectify_ms = 0, disparity_ms = 0, range_ms = 0;
+  double pyramid_ms = 0, prefilter_ms = 0, rectify_ms = 0, disparity_ms = 0, refine_ms = 0;
+  double range_ms = 0;
   double total_ms = 0;
 };
 
@@ -35,6 +38,7 @@ class RectifiedDisparity {
   DisparityMatcher m_matcher;
   cv::Mat m_left, m_right;  // prefiltered, reused
   PrefilterBuffers m_buffers;
+  RefineBuffers m_refine_buffers;
 };
 
 }  // namespace palace::stereo

@@ -13,6 +13,7 @@
 #include "palace/stereo/prefilter.hpp"
 #include "palace/stereo/range_map.hpp"
 #include "palace/stereo/rectification.hpp"
+#include "palace/stereo/subpixel_refinement.hpp"
 
 namespace palace::stereo {
 
@@ -20,6 +21,7 @@ struct StereoOptions {
   int pyramid_level = 0;  // 0–2
   PrefilterOptions prefilter;
   MatchOptions match;
+  RefineOptions refine;  // on the rectified images before the prefilter
 };
 
 struct StereoResult {
@@ -50,6 +52,7 @@ class StereoPipeline {
   DisparityMatcher m_matcher;
   cv::Mat m_reduced[2], m_filtered[2], m_rectified_images[2], m_rectified_raw[2];
   PrefilterBuffers m_prefilter_buffers;
+  RefineBuffers m_refine_buffers;
   cv::Mat m_pyramid_scratch;
 };
 

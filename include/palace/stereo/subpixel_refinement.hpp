@@ -1,0 +1,47 @@
+// Sub-pixel refinement of a disparity map on the image intensities. The fit of three matching
+// costs around the minimum (disparity_matcher.hpp) pulls fractions towards whole pixels: census
+// costs are step functions of the shift, and the semi-global sum smooths them further (0.07 px
+// at a 0.3 px fraction, which is 0.6 % of range at 30 m and a ripple SLAD sees as roughness).
+// Here each valid disparity d is re-estimated from the left window and the right image,
+// linearly interpolated between the whole-pixel shifts k = ⌊d⌋ and k + 1:
+//   e(t) = L(x) − R(x − k − t) = e + t·Δ,   e = L(x) − R(x − k),  Δ = R(x − k) − R(x − k − 1),
+// and the zero-mean squared residual Σ(e(t) − ē(t))² over the window is least at
+//   t = −cov(e, Δ) / var(Δ)
+// (means removed, so an offset between the cameras cancels). That is the exact least-squares
+// shift of the interpolated window — no iteration, no gradient images — found from integer sums
+// that slide along a row. Its own bias is linear interpolation's: ≤ 0.015 px on a texture up to
+// 0.3 cycles/px (tested). A t outside [0, 1] is solved once more in the neighbouring interval;
+// a row without texture in the window, or a result more than a pixel from the cost fit, keeps
+// the cost fit.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "palace/core/expected.hpp"
+
+namespace palace::stereo {
+
+struct RefineOptions {
+  int window_px = 9;  // odd, 3..15; 0 disables refinement
+  // The refined value replaces the cost fit only where its standard error (from the window's
+  // residual) is at most this, the size of the fit's own pull towards whole pixels; elsewhere the
+  // fit is no worse.
+  double max_sigma_px = 0.05;
+};
+
+Status ValidateRefineOptions(const RefineOptions& options);
+
+// The images as floats and the column sums of one row's runs, reused across calls.
+struct RefineBuffers {
+  cv::Mat left, right;
+  std::vector<float> e, d, ed, dd, ee;
+};
+
+// left, right: the rectified 8-bit images the disparity was matched on (before any prefilter);
+// disparity: CV_32FC1 of their size (left pixel x matches right x − d), NaN = hole, refined in
+// place; holes stay holes. Allocates only when the buffers are too small for the images.
+Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOptions& options,
+                       RefineBuffers* buffers, cv::Mat* disparity);
+
+}  // namespace palace::stereo

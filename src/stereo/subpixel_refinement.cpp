@@ -1,0 +1,169 @@
+#include "palace/stereo/subpixel_refinement.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "matching_kernels.hpp"
+
+namespace palace::stereo {
+namespace {
+
+// Sums over a window at whole-pixel shift k, of
+//   e = L(x) − R(x − k)   and   Δ = R(x − k) − R(x − k − 1),
+// the residual at k and its change per pixel of disparity. They are integers, kept in floats
+// (vectorised without SSE4.1's 32-bit multiply) that hold them exactly: |eΔ| ≤ 255², so a 15×15
+// window's sums stay below 2²⁴, and a window can slide along a row by adding and removing
+// columns without drift.
+struct Sums {
+  float e = 0, d = 0, ed = 0, dd = 0, ee = 0;
+};
+
+// Column sums (rows y − r .. y + r) of the left columns [c0, c1) against the right columns
+// shifted by k, into the buffers from index 0 (the vector kernel of matching_kernels.hpp).
+void ColumnSums(const cv::Mat& left, const cv::Mat& right, int y, int r, int c0, int c1, int k,
+                RefineBuffers* b) {
+  detail::RefineColumnSums(left.ptr<float>(y - r) + c0, right.ptr<float>(y - r) + c0 - k,
+                           static_cast<std::ptrdiff_t>(left.step1()), 2 * r + 1, c1 - c0,
+                           {b->e.data(), b->d.data(), b->ed.data(), b->dd.data(), b->ee.data()});
+}
+
+// ⌊d⌋ for the matcher's disparities (d > −1; truncation is cheaper than floor without SSE4.1).
+int WholePixel(float d) {
+  return static_cast<int>(d + 1.0f) - 1;
+}
+
+Sums WindowAt(const RefineBuffers& b, int count) {
+  Sums s;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) {
+    s.e += b.e[i];
+    s.d += b.d[i];
+    s.ed += b.ed[i];
+    s.dd += b.dd[i];
+    s.ee += b.ee[i];
+  }
+  return s;
+}
+
+// The fraction t in disparity k + t at which the zero-mean squared residual of the window is
+// least, with R linearly interpolated: e(t) = e + t·Δ, so d/dt Σ(e(t) − ē(t))² = 0 gives
+// t = −cov(e, Δ) / var(Δ), and its squared standard error from the residual left at t,
+// σ_t² = Σ(e(t) − ē(t))² / (N − 2) / Σ(Δ − Δ̄)²: large where the window cannot tell (noise, a
+// surface that does not fit). Returned as σ_t²·var and var (both × N), so the caller's test
+// needs no division. False where the row has no texture in the window at all.
+bool Fraction(const Sums& s, double n, double* t, double* sigma2_var, double* var_out) {
+  // In doubles: the products of sums reach 2⁴⁰, beyond a float's exact integers.
+  const double e = s.e, d = s.d;
+  const double cov = n * double{s.ed} - e * d, var = n * double{s.dd} - d * d;
+  if (!(var >= n * n)) return false;  // var(Δ) < 1 grey level²
+  *var_out = var;
+  *t = -cov / var;
+  const double residual = n * double{s.ee} - e * e + *t * cov;  // n·Σ(e(t) − ē(t))²
+  *sigma2_var = residual / (n - 2);
+  return true;
+}
+
+}  // namespace
+
+Status ValidateRefineOptions(const RefineOptions& o) {
+  if (o.window_px == 0) return Status::Ok();
+  if (o.window_px < 3 || o.window_px > 15 || o.window_px % 2 == 0)
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "sub-pixel refinement: window must be 0 (off) or odd, 3..15 px, got " +
+                         std::to_string(o.window_px));
+  if (!(o.max_sigma_px > 0 && o.max_sigma_px <= 1))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "sub-pixel refinement: the largest standard error must be in (0, 1] px, got " +
+                         std::to_string(o.max_sigma_px));
+  return Status::Ok();
+}
+
+Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOptions& options,
+                       RefineBuffers* b, cv::Mat* disparity) {
+  PALACE_RETURN_IF_ERROR(ValidateRefineOptions(options));
+  if (options.window_px == 0) return Status::Ok();
+  if (left.empty() || right.empty() || left.type() != CV_8UC1 || right.type() != CV_8UC1 ||
+      left.size() != right.size())
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "sub-pixel refinement: needs two 8-bit grey images of one size");
+  if (disparity == nullptr || disparity->type() != CV_32FC1 || disparity->size() != left.size())
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "sub-pixel refinement: the disparity must be float, of the images' size");
+  const int W = left.cols, H = left.rows, r = options.window_px / 2;
+  const double n = (2 * r + 1) * (2 * r + 1);
+  const double max_sigma2 = options.max_sigma_px * options.max_sigma_px;
+  left.convertTo(b->left, CV_32F);
+  right.convertTo(b->right, CV_32F);
+  const auto buffer_size = static_cast<std::size_t>(W + 2 * r + 1);
+  for (auto* v : {&b->e, &b->d, &b->ed, &b->dd, &b->ee})
+    if (v->size() < buffer_size) v->resize(buffer_size);
+  // Can the window centred on x be matched at shift k (every column it reads inside)?
+  auto inside = [&](int x, int k) { return x - r - k - 1 >= 0 && x + r - k < W && k >= -1; };
+  // One window on its own, for the second solve in a neighbouring interval (≈ 9 % of pixels),
+  // through the same kernel into scratch on the stack (windows are at most 15 columns).
+  auto window = [&](int x, int y, int k) {
+    std::array<float, 5 * 16> scratch;
+    const detail::RefineColumns columns{scratch.data(), scratch.data() + 16, scratch.data() + 32,
+                                        scratch.data() + 48, scratch.data() + 64};
+    detail::RefineColumnSums(
+        b->left.ptr<float>(y - r) + (x - r), b->right.ptr<float>(y - r) + (x - r - k),
+        static_cast<std::ptrdiff_t>(b->left.step1()), 2 * r + 1, 2 * r + 1, columns);
+    Sums s;
+    for (int c = 0; c <= 2 * r; ++c) {
+      s.e += columns.e[c];
+      s.d += columns.d[c];
+      s.ed += columns.ed[c];
+      s.dd += columns.dd[c];
+      s.ee += columns.ee[c];
+    }
+    return s;
+  };
+  for (int y = r; y < H - r; ++y) {
+    float* out = disparity->ptr<float>(y);
+    int x = r;
+    while (x < W - r) {
+      // A run of valid pixels with one whole-pixel shift k: their windows slide along the run's
+      // column sums, one column in and one out per pixel.
+      if (std::isnan(out[x]) || !inside(x, WholePixel(out[x]))) {
+        ++x;
+        continue;
+      }
+      const int k = WholePixel(out[x]);
+      int end = x + 1;
+      while (end < W - r && !std::isnan(out[end]) && WholePixel(out[end]) == k && inside(end, k))
+        ++end;
+      ColumnSums(b->left, b->right, y, r, x - r, end + r, k, b);
+      Sums s = WindowAt(*b, 2 * r + 1);
+      for (int i = x; i < end; ++i) {
+        if (i > x) {
+          const auto in = static_cast<std::size_t>(i - x + 2 * r), gone = in - 2 * r - 1;
+          s.e += b->e[in] - b->e[gone];
+          s.d += b->d[in] - b->d[gone];
+          s.ed += b->ed[in] - b->ed[gone];
+          s.dd += b->dd[in] - b->dd[gone];
+          s.ee += b->ee[in] - b->ee[gone];
+        }
+        const float fit = out[i];
+        double t = 0, sigma2_var = 0, var = 0;
+        int ki = k;
+        if (!Fraction(s, n, &t, &sigma2_var, &var)) continue;
+        // Outside [0, 1] the least residual lies in the neighbouring interval (where the fit was
+        // pulled to the whole pixel from the other side): solve there once.
+        if (t < 0.0 || t > 1.0) {
+          ki += t < 0.0 ? -1 : 1;
+          if (!inside(i, ki) || !Fraction(window(i, y, ki), n, &t, &sigma2_var, &var)) continue;
+          t = std::clamp(t, 0.0, 1.0);
+        }
+        if (!(sigma2_var <= max_sigma2 * var)) continue;  // the window cannot tell: the fit stays
+        const float d = static_cast<float>(ki + t);
+        if (std::abs(d - fit) <= 1.0f) out[i] = d;
+      }
+      x = end;
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace palace::stereo

@@ -1,0 +1,207 @@
+#include "palace/stereo/subpixel_refinement.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "palace/stereo/disparity_matcher.hpp"
+#include "palace/stereo/prefilter.hpp"
+#include "stereo/matching_kernels.hpp"
+
+namespace palace::stereo {
+namespace {
+
+// A band-limited texture — a sum of plane waves up to 0.3 cycles per pixel — sampled at x by the
+// right camera and at x − d by the left one (left x ↔ right x − d) and quantised to 8 bits as a
+// camera would: a sub-pixel shift of known size, free of any interpolator's own bias.
+void ShiftedTexture(double d, cv::Mat* left, cv::Mat* right) {
+  constexpr int kWaves = 40;
+  cv::RNG rng(7);
+  double wx[kWaves], wy[kWaves], phase[kWaves];
+  for (int k = 0; k < kWaves; ++k) {
+    const double f = 2 * M_PI * rng.uniform(0.03, 0.3), a = rng.uniform(0.0, 2 * M_PI);
+    wx[k] = f * std::cos(a);
+    wy[k] = f * std::sin(a);
+    phase[k] = rng.uniform(0.0, 2 * M_PI);
+  }
+  auto texture = [&](double x, double y) {
+    double v = 0;
+    for (int k = 0; k < kWaves; ++k)
+      v += std::sin(wx[k] * x + wy[k] * y + phase[k]);
+    return cv::saturate_cast<std::uint8_t>(128 + 14 * v);
+  };
+  right->create(120, 200, CV_8UC1);
+  left->create(120, 200, CV_8UC1);
+  for (int y = 0; y < right->rows; ++y)
+    for (int x = 0; x < right->cols; ++x) {
+      right->at<std::uint8_t>(y, x) = texture(x, y);
+      left->at<std::uint8_t>(y, x) = texture(x - d, y);
+    }
+}
+
+// Mean and largest |error| over the interior after refining a start `start` px off the truth.
+void RefinedError(double d, double start, const RefineOptions& o, double* mean, double* worst) {
+  cv::Mat left, right;
+  ShiftedTexture(d, &left, &right);
+  cv::Mat disparity(left.size(), CV_32FC1, cv::Scalar(static_cast<float>(d + start)));
+  RefineBuffers buffers;
+  ASSERT_TRUE(RefineDisparity(left, right, o, &buffers, &disparity));
+  double sum = 0, w = 0;
+  int n = 0;
+  for (int y = 10; y < left.rows - 10; ++y)
+    for (int x = 30; x < left.cols - 10; ++x) {
+      const double e = static_cast<double>(disparity.at<float>(y, x)) - d;
+      sum += e;
+      w = std::max(w, std::abs(e));
+      ++n;
+    }
+  *mean = sum / n;
+  *worst = w;
+}
+
+TEST(SubpixelRefinement, FindsTheShiftFromTheNearestWholePixel) {
+  for (const double fraction : {0.0, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9}) {
+    const double d = 12 + fraction;
+    // From the nearest whole pixel, as a cost fit locked to it would leave it.
+    double mean = 0, worst = 0;
+    RefinedError(d, std::round(d) - d, RefineOptions{}, &mean, &worst);
+    std::printf("fraction %.2f: mean error %+.4f px, worst %.3f px\n", fraction, mean, worst);
+    // Linear interpolation's own bias on this texture: measured ≤ 0.014 px.
+    EXPECT_LT(std::abs(mean), 0.02) << fraction;
+    EXPECT_LT(worst, 0.1) << fraction;
+  }
+}
+
+// The semi-global default pulls a 0.3 px fraction towards the whole pixel (0.07 px,
+// disparity_matcher_test); refined on the images, the pull is gone.
+TEST(SubpixelRefinement, RemovesTheSemiGlobalPullTowardsWholePixels) {
+  cv::Mat left, right;
+  ShiftedTexture(12.3, &left, &right);
+  cv::Mat fl, fr;
+  ASSERT_TRUE(Prefilter(left, PrefilterOptions{}, &fl));
+  ASSERT_TRUE(Prefilter(right, PrefilterOptions{}, &fr));
+  MatchOptions o;
+  o.max_disparity = 32;
+  auto matcher = DisparityMatcher::Create(o);
+  ASSERT_TRUE(matcher);
+  cv::Mat disparity;
+  ASSERT_TRUE(matcher->Compute(fl, fr, &disparity, &left, &right));
+  auto mean_error = [&](const cv::Mat& d, int* valid) {
+    double sum = 0;
+    *valid = 0;
+    for (int y = 10; y < d.rows - 10; ++y)
+      for (int x = 40; x < d.cols - 10; ++x) {
+        const float v = d.at<float>(y, x);
+        if (std::isnan(v)) continue;
+        sum += static_cast<double>(v) - 12.3;
+        ++*valid;
+      }
+    return sum / std::max(1, *valid);
+  };
+  int fit_valid = 0, refined_valid = 0;
+  const double fit_bias = mean_error(disparity, &fit_valid);
+  RefineBuffers buffers;
+  ASSERT_TRUE(RefineDisparity(left, right, RefineOptions{}, &buffers, &disparity));
+  const double refined_bias = mean_error(disparity, &refined_valid);
+  std::printf("bias at a 0.3 px fraction: cost fit %+.4f px, refined %+.4f px\n", fit_bias,
+              refined_bias);
+  EXPECT_GT(fit_valid, 10000);
+  EXPECT_EQ(refined_valid, fit_valid);  // holes stay holes, nothing new is filled in
+  EXPECT_GT(std::abs(fit_bias), 0.03);
+  EXPECT_LT(std::abs(refined_bias), 0.02);
+}
+
+// Where the window cannot tell (images that do not match: strong noise in one of them), the
+// standard error is large and the cost fit stays.
+TEST(SubpixelRefinement, KeepsTheFitWhereTheWindowCannotTell) {
+  cv::Mat left, right;
+  ShiftedTexture(12.3, &left, &right);
+  cv::Mat noise(left.size(), CV_16SC1);
+  cv::theRNG().state = 3;
+  cv::randn(noise, 0, 40);
+  cv::Mat noisy;
+  left.convertTo(noisy, CV_16S);
+  noisy += noise;
+  noisy.convertTo(left, CV_8U);
+  cv::Mat disparity(left.size(), CV_32FC1, cv::Scalar(12.0f));
+  RefineBuffers buffers;
+  ASSERT_TRUE(RefineDisparity(left, right, RefineOptions{}, &buffers, &disparity));
+  int kept = 0, total = 0;
+  for (int y = 10; y < left.rows - 10; ++y)
+    for (int x = 30; x < left.cols - 10; ++x, ++total)
+      kept += disparity.at<float>(y, x) == 12.0f ? 1 : 0;
+  EXPECT_GT(kept, 0.9 * total);
+  // A generous limit lets the same windows refine: the test is the standard error, not a bug.
+  RefineOptions loose;
+  loose.max_sigma_px = 1;
+  disparity.setTo(12.0f);
+  ASSERT_TRUE(RefineDisparity(left, right, loose, &buffers, &disparity));
+  kept = 0;
+  for (int y = 10; y < left.rows - 10; ++y)
+    for (int x = 30; x < left.cols - 10; ++x)
+      kept += disparity.at<float>(y, x) == 12.0f ? 1 : 0;
+  EXPECT_LT(kept, 0.1 * total);
+}
+
+// The AVX-512, AVX2 and baseline builds of the column sums agree to the bit (those this CPU can
+// run): the sums are whole numbers, exact in every build.
+TEST(SubpixelRefinement, EveryInstructionSetGivesTheSameDisparities) {
+  cv::Mat left, right;
+  ShiftedTexture(12.3, &left, &right);
+  cv::Mat start(left.size(), CV_32FC1);
+  cv::randu(start, 11.6, 13.0);  // fits on both sides of a whole pixel: both solves run
+  const detail::Isa native = detail::ActiveIsa();
+  cv::Mat reference;
+  int builds = 0;
+  for (const detail::Isa isa : {detail::Isa::kBaseline, detail::Isa::kAvx2, detail::Isa::kAvx512}) {
+    if (!detail::SetIsa(isa)) continue;
+    cv::Mat d = start.clone();
+    RefineBuffers buffers;
+    ASSERT_TRUE(RefineDisparity(left, right, RefineOptions{}, &buffers, &d));
+    if (reference.empty()) {
+      reference = d;
+    } else {
+      EXPECT_EQ(std::memcmp(reference.data, d.data, d.total() * d.elemSize()), 0)
+          << detail::IsaName(isa);
+    }
+    ++builds;
+  }
+  ASSERT_TRUE(detail::SetIsa(native));
+  EXPECT_GE(builds, 1);
+  EXPECT_GT(cv::countNonZero(reference != start), reference.total() / 2);  // it did refine
+}
+
+TEST(SubpixelRefinement, RefusesBadInput) {
+  cv::Mat left, right;
+  ShiftedTexture(12.3, &left, &right);
+  cv::Mat disparity(left.size(), CV_32FC1, cv::Scalar(12.0f));
+  RefineBuffers buffers;
+  RefineOptions even;
+  even.window_px = 8;
+  auto st = RefineDisparity(left, right, even, &buffers, &disparity);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("window"), std::string::npos) << st.error().message;
+  RefineOptions sigma;
+  sigma.max_sigma_px = 0;
+  EXPECT_FALSE(RefineDisparity(left, right, sigma, &buffers, &disparity));
+  cv::Mat small = right(cv::Rect(0, 0, 100, 100)).clone();
+  st = RefineDisparity(left, small, RefineOptions{}, &buffers, &disparity);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("size"), std::string::npos) << st.error().message;
+  cv::Mat wrong_type(left.size(), CV_64FC1, cv::Scalar(12.0));
+  EXPECT_FALSE(RefineDisparity(left, right, RefineOptions{}, &buffers, &wrong_type));
+  // Off: nothing is read, nothing changes.
+  RefineOptions off;
+  off.window_px = 0;
+  ASSERT_TRUE(RefineDisparity(left, right, off, &buffers, &disparity));
+  EXPECT_EQ(cv::countNonZero(disparity != 12.0f), 0);
+}
+
+}  // namespace
+}  // namespace palace::stereo

@@ -166,7 +166,8 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   const float min_known =
       static_cast<float>(o.min_known_fraction * (2 * half + 1) * (2 * half + 1));
   const float tan2_max = static_cast<float>(std::tan(o.max_slope_rad) * std::tan(o.max_slope_rad));
-  const float inv_cell = static_cast<float>(1.0 / cell), centre = 0.5f * static_cast<float>(N - 1);
+  const float inv_cell2 = static_cast<float>(1.0 / (cell * cell));
+  const float centre = 0.5f * static_cast<float>(N - 1);
   const auto zf = static_cast<float>(z_ref);
   out->slope_rad.create(N, N, CV_32FC1);
   out->roughness_m.create(N, N, CV_32FC1);
@@ -196,14 +197,22 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       smooth[c] = known ? zf + sum[c] / count[c] : kNan;
       const float x = static_cast<float>(c) - centre;
       Plane wide, local;
-      if (!known || m[0][c] < min_known || lm[0][c] < min_known_local ||
-          !FitPlane(m, c, x, y, &wide) || !FitPlane(lm, c, x, y, &local)) {
+      if (!known || lm[0][c] < min_known_local || !FitPlane(lm, c, x, y, &local)) {
         slope[c] = rough[c] = plane[c] = kNan;
         hazard[c] = 1;
         continue;
       }
-      const float tan2 = (wide.gx * wide.gx + wide.gy * wide.gy) * inv_cell * inv_cell;
-      slope[c] = std::atan(std::sqrt(tan2));
+      // The lander-wide plane's slope is the slope map (and eq. 2.5's A); where too little of
+      // its window is known it is NaN, which costs 1 but is no hazard (the unknown cells are).
+      slope[c] = kNan;
+      if (m[0][c] >= min_known && FitPlane(m, c, x, y, &wide))
+        slope[c] = std::atan(std::sqrt((wide.gx * wide.gx + wide.gy * wide.gy) * inv_cell2));
+      // The hazard is local: the 1 m plane too steep (a ramp, an object's side) or the cell
+      // too far from it. A lander-wide plane tilted by a car 1 m away says that a lander
+      // centred here would not fit, which D_min already says: as a hazard it would fatten
+      // every obstacle by up to half a base before D_min added its own. The footprint check
+      // fits the lander's disk before a site is returned.
+      const float tan2 = (local.gx * local.gx + local.gy * local.gy) * inv_cell2;
       plane[c] = zf + local.at;
       rough[c] = std::abs(smooth[c] - plane[c]);
       // A NaN limit: too noisy to judge, a hazard.
@@ -236,6 +245,10 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       const double d = dist[c];
       if (hazard[c] || d < out->d_min_m) {
         cost[c] = 1.0f;  // eq. 2.4
+        continue;
+      }
+      if (!std::isfinite(slope[c])) {
+        cost[c] = 1.0f;  // no lander-wide plane to judge the slope by
         continue;
       }
       const double a = static_cast<double>(slope[c]) / o.max_slope_rad;  // eq. 2.5

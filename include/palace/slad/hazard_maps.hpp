@@ -12,12 +12,17 @@
 //                      a car 1.4 m away would lift the plane and mark bare ground beside it as
 //                      rough, fattening every obstacle by a footprint radius before D_min adds
 //                      its own (the final footprint check fits the whole disk);
-//   hazard             A > A_max, R > R_limit (a scalar, or per cell: the dynamic limit; NaN
-//                      where the range is too noisy to judge), or unknown (no data, or too few
-//                      known cells in the window to fit a plane);
+//   hazard             the 1 m plane steeper than A_max (a ramp, an object's side), R > R_limit
+//                      (a scalar, or per cell: the dynamic limit; NaN where the range is too
+//                      noisy to judge), or unknown (no data, or too few known cells in the 1 m
+//                      window to fit a plane). Local on purpose: A, over the lander's window,
+//                      would mark bare ground up to half a base from a car as hazard and D_min
+//                      would then add its own half base; A enters the cost, and a site's own
+//                      disk is fitted before it is returned;
 //   distance D(r, c)   Euclidean distance to the nearest hazard cell centre (exact transform);
 //                      cells of the map's border count as hazard beyond it (unseen = unsafe);
-//   cost C(r, c)       1 where hazardous or D < D_min (eq. 2.4), else A·R / (A_max·R_max)
+//   cost C(r, c)       1 where hazardous, D < D_min (eq. 2.4) or A unknown (too little of the
+//                      lander's window seen), else A·R / (A_max·R_max)
 //                      (eq. 2.5, R_max the lander's, so noisy far cells cost more) plus a
 //                      clearance term that prefers up to one lander base of
 //                      room beyond D_min (ours);

@@ -102,6 +102,17 @@ inline bool FitPlane(const float* const m[kMoments], int c, float x, float y, Pl
   return true;
 }
 
+// atan(t) for t ≥ 0 to 1e-5 rad (Abramowitz & Stegun 4.4.49 on [0, 1], π/2 − atan(1/t) above):
+// libm's atanf was a sixth of the hazard maps' time.
+inline float Atan(float t) {
+  const bool big = t > 1.0f;
+  const float u = big ? 1.0f / t : t, u2 = u * u;
+  const float a =
+      u *
+      (0.9998660f + u2 * (-0.3302995f + u2 * (0.1801410f + u2 * (-0.0851330f + u2 * 0.0208351f))));
+  return big ? 1.5707963f - a : a;
+}
+
 }  // namespace
 
 Status ValidateHazardOptions(const HazardOptions& o) {
@@ -206,7 +217,7 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       // its window is known it is NaN, which costs 1 but is no hazard (the unknown cells are).
       slope[c] = kNan;
       if (m[0][c] >= min_known && FitPlane(m, c, x, y, &wide))
-        slope[c] = std::atan(std::sqrt((wide.gx * wide.gx + wide.gy * wide.gy) * inv_cell2));
+        slope[c] = Atan(std::sqrt((wide.gx * wide.gx + wide.gy * wide.gy) * inv_cell2));
       // The hazard is local: the 1 m plane too steep (a ramp, an object's side) or the cell
       // too far from it. A lander-wide plane tilted by a car 1 m away says that a lander
       // centred here would not fit, which D_min already says: as a hazard it would fatten

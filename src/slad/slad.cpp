@@ -246,24 +246,38 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
            noise_limit(far_range, 0.8, smoothing) > o.max_roughness_limit_m)
       smoothing += 2;
   }
-  // The dynamic roughness limit per cell (see the header).
+  // The dynamic roughness limit per cell (see the header): noise_limit in floats with its
+  // constants taken out of the loop (in doubles through the lambda it was a third of the
+  // hazard stage's time), k·σ_d r² vc / (f b) / √max(1, (w·cell·f)² max(0.1, vc) / (r² n_c)).
   m_limit.create(N, N, CV_32FC1);
   int noisy = 0, known = 0;
+  const auto sigma_k = static_cast<float>(o.noise_k * o.noise.disparity_sigma_px /
+                                          (o.noise.focal_px * o.noise.baseline_m));
+  const double window_px = smoothing * cell * o.noise.focal_px;
+  const auto pixels_k = static_cast<float>(window_px * window_px / o.noise.correlated_pixels);
+  const auto r_max = static_cast<float>(o.max_roughness_m);
+  const auto ceiling = static_cast<float>(o.max_roughness_limit_m);
+  constexpr float kNanLimit = std::numeric_limits<float>::quiet_NaN();
   for (int r = 0; r < N; ++r) {
     const float* range = m_elevation.range_m.ptr<float>(r);
     const float* vc = m_elevation.vertical_cos.ptr<float>(r);
     float* limit = m_limit.ptr<float>(r);
     for (int c = 0; c < N; ++c) {
-      double l = o.max_roughness_m;
-      if (o.dynamic_roughness && std::isfinite(range[c])) {
-        l = std::max(l, noise_limit(range[c], vc[c], smoothing));
-        if (l > o.max_roughness_limit_m) {  // too noisy to see what matters: not judged
-          l = std::numeric_limits<double>::quiet_NaN();
-          ++noisy;
+      const float z = range[c];
+      float l = r_max;
+      if (std::isfinite(z)) {
+        ++known;
+        if (o.dynamic_roughness) {
+          const float z2 = z * z;
+          const float independent = std::max(1.0f, pixels_k * std::max(0.1f, vc[c]) / z2);
+          l = std::max(l, sigma_k * z2 * vc[c] / std::sqrt(independent));
+          if (l > ceiling) {  // too noisy to see what matters: not judged
+            l = kNanLimit;
+            ++noisy;
+          }
         }
       }
-      if (std::isfinite(range[c])) ++known;
-      limit[c] = static_cast<float>(l);
+      limit[c] = l;
     }
   }
   HazardOptions h;

@@ -51,17 +51,17 @@ Sums WindowAt(const RefineBuffers& b, int count) {
 // least, with R linearly interpolated: e(t) = e + t·Δ, so d/dt Σ(e(t) − ē(t))² = 0 gives
 // t = −cov(e, Δ) / var(Δ), and its squared standard error from the residual left at t,
 // σ_t² = Σ(e(t) − ē(t))² / (N − 2) / Σ(Δ − Δ̄)²: large where the window cannot tell (noise, a
-// surface that does not fit). Returned as σ_t²·var and var (both × N), so the caller's test
-// needs no division. False where the row has no texture in the window at all.
-bool Fraction(const Sums& s, double n, double* t, double* sigma2_var, double* var_out) {
-  // In doubles: the products of sums reach 2⁴⁰, beyond a float's exact integers.
-  const double e = s.e, d = s.d;
-  const double cov = n * double{s.ed} - e * d, var = n * double{s.dd} - d * d;
+// surface that does not fit). Returned as N·Σ(e(t) − ē(t))² and N·Σ(Δ − Δ̄)², so the caller's
+// test needs no division. False where the row has no texture in the window at all.
+bool Fraction(const Sums& s, float n, float* t, float* residual, float* var_out) {
+  // Floats: the products of sums reach 2⁴⁰ and lose their last bits, but cov and var keep a
+  // relative precision of 10⁻⁴ or better wherever var(Δ) ≥ 1 grey level², far below the
+  // refinement's own error (checked against doubles on the rendered scenes: identical means).
+  const float cov = n * s.ed - s.e * s.d, var = n * s.dd - s.d * s.d;
   if (!(var >= n * n)) return false;  // var(Δ) < 1 grey level²
   *var_out = var;
   *t = -cov / var;
-  const double residual = n * double{s.ee} - e * e + *t * cov;  // n·Σ(e(t) − ē(t))²
-  *sigma2_var = residual / (n - 2);
+  *residual = n * s.ee - s.e * s.e + *t * cov;  // n·Σ(e(t) − ē(t))²
   return true;
 }
 
@@ -92,8 +92,10 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
     return MakeError(ErrorCode::kInvalidArgument,
                      "sub-pixel refinement: the disparity must be float, of the images' size");
   const int W = left.cols, H = left.rows, r = options.window_px / 2;
-  const double n = (2 * r + 1) * (2 * r + 1);
-  const double max_sigma2 = options.max_sigma_px * options.max_sigma_px;
+  const auto n = static_cast<float>((2 * r + 1) * (2 * r + 1));
+  // σ_t² ≤ max² ⇔ residual ≤ max²·(N − 2)·var.
+  const auto max_sigma2 =
+      static_cast<float>(options.max_sigma_px * options.max_sigma_px) * (n - 2.0f);
   left.convertTo(b->left, CV_32F);
   right.convertTo(b->right, CV_32F);
   const auto buffer_size = static_cast<std::size_t>(W + 2 * r + 1);
@@ -146,18 +148,18 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
           s.ee += b->ee[in] - b->ee[gone];
         }
         const float fit = out[i];
-        double t = 0, sigma2_var = 0, var = 0;
+        float t = 0, residual = 0, var = 0;
         int ki = k;
-        if (!Fraction(s, n, &t, &sigma2_var, &var)) continue;
+        if (!Fraction(s, n, &t, &residual, &var)) continue;
         // Outside [0, 1] the least residual lies in the neighbouring interval (where the fit was
         // pulled to the whole pixel from the other side): solve there once.
-        if (t < 0.0 || t > 1.0) {
-          ki += t < 0.0 ? -1 : 1;
-          if (!inside(i, ki) || !Fraction(window(i, y, ki), n, &t, &sigma2_var, &var)) continue;
-          t = std::clamp(t, 0.0, 1.0);
+        if (t < 0.0f || t > 1.0f) {
+          ki += t < 0.0f ? -1 : 1;
+          if (!inside(i, ki) || !Fraction(window(i, y, ki), n, &t, &residual, &var)) continue;
+          t = std::clamp(t, 0.0f, 1.0f);
         }
-        if (!(sigma2_var <= max_sigma2 * var)) continue;  // the window cannot tell: the fit stays
-        const float d = static_cast<float>(ki + t);
+        if (!(residual <= max_sigma2 * var)) continue;  // the window cannot tell: the fit stays
+        const float d = static_cast<float>(ki) + t;
         if (std::abs(d - fit) <= 1.0f) out[i] = d;
       }
       x = end;

@@ -188,12 +188,16 @@ int main(int argc, char** argv) {
   r = r(crop).clone();
   auto pipeline = palace::stereo::RectifiedDisparity::Create(PalaceOptions(96, true));
   auto block = palace::stereo::RectifiedDisparity::Create(PalaceOptions(96, false));
-  if (!pipeline || !block) {
+  // The default without its sub-pixel refinement: the matcher's own share.
+  palace::stereo::DisparityOptions fit_options = PalaceOptions(96, true);
+  fit_options.refine.window_px = 0;
+  auto fit_only = palace::stereo::RectifiedDisparity::Create(fit_options);
+  if (!pipeline || !block || !fit_only) {
     std::cerr << "palace_bench_stereo: bad palace options\n";
     return 1;
   }
   cv::Mat out;
-  palace::stereo::StageTimes stages, block_stages;
+  palace::stereo::StageTimes stages, block_stages, fit_stages;
   auto bm = cv::StereoBM::create(96, 9);
   bm->setUniquenessRatio(10);
   bm->setSpeckleWindowSize(100);
@@ -203,19 +207,25 @@ int main(int argc, char** argv) {
   const std::vector<double> ms =
       InterleavedMedianMs({[&] { (void)pipeline->Compute(l, r, &out, &stages); },
                            [&] { (void)block->Compute(l, r, &out, &block_stages); },
-                           [&] { bm->compute(l, r, out); }, [&] { sgbm->compute(l, r, out); }},
+                           [&] { bm->compute(l, r, out); }, [&] { sgbm->compute(l, r, out); },
+                           [&] { (void)fit_only->Compute(l, r, &out, &fit_stages); }},
                           repeats);
   const double palace_ms = ms[0], block_ms = ms[1], bm_ms = ms[2], sgbm_ms = ms[3];
+  const double fit_ms = ms[4];
   std::printf("\nspeed, 640x480, 96 disparities, one thread (median of %d)\n", repeats);
-  std::printf("%-13s %9.2f ms  %5.2fx StereoBM   (prefilter %.2f ms, matching %.2f ms)\n", "palace",
-              palace_ms, palace_ms / bm_ms, stages.prefilter_ms, stages.disparity_ms);
-  std::printf("%-13s %9.2f ms  %5.2fx StereoBM   (prefilter %.2f ms, matching %.2f ms)\n",
-              "palace-block", block_ms, block_ms / bm_ms, block_stages.prefilter_ms,
-              block_stages.disparity_ms);
-  std::printf("%-13s %9.2f ms  %5.2fx\n", "StereoBM", bm_ms, 1.0);
-  std::printf("%-13s %9.2f ms  %5.2fx StereoBM\n", "StereoSGBM", sgbm_ms, sgbm_ms / bm_ms);
+  auto row = [&](const char* name, double t_ms, const palace::stereo::StageTimes& st) {
+    std::printf(
+        "%-15s %9.2f ms  %5.2fx StereoBM   (prefilter %.2f, matching %.2f, refine %.2f ms)\n", name,
+        t_ms, t_ms / bm_ms, st.prefilter_ms, st.disparity_ms, st.refine_ms);
+  };
+  row("palace", palace_ms, stages);
+  row("palace-block", block_ms, block_stages);
+  row("palace-norefine", fit_ms, fit_stages);
+  std::printf("%-15s %9.2f ms  %5.2fx\n", "StereoBM", bm_ms, 1.0);
+  std::printf("%-15s %9.2f ms  %5.2fx StereoBM\n", "StereoSGBM", sgbm_ms, sgbm_ms / bm_ms);
   report["speed_ms"] = {{"palace", palace_ms},
                         {"palace-block", block_ms},
+                        {"palace-norefine", fit_ms},
                         {"StereoBM", bm_ms},
                         {"StereoSGBM", sgbm_ms}};
   if (!json_path.empty()) std::ofstream(json_path) << report.dump(2) << "\n";

@@ -41,7 +41,7 @@ and range map.
   --lr-max-diff PX      left-right check tolerance, -1 off (default 1)
   --refine-window N     sub-pixel refinement on the images: odd window 3..15, 0 off (default 9)
   --refine-max-sigma PX use it where its standard error is at most PX (default 0.05)
-  --threads N           row bands in parallel (default 1)
+  --threads N           row bands matched and refined in parallel (default 1)
   -o, --output DIR      output folder (created)
   -h, --help
 
@@ -118,6 +118,7 @@ int Run(int argc, char** argv) {
   options.match.texture_threshold = static_cast<int>(*texture);
   options.match.lr_max_diff_px = static_cast<int>(*lr);
   options.match.threads = static_cast<int>(*threads);
+  options.refine.threads = options.match.threads;
   options.match.p1 = static_cast<int>(*p1);
   options.match.p2 = static_cast<int>(*p2);
   options.refine.window_px = static_cast<int>(*refine_window);

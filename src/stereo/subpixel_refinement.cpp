@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "matching_kernels.hpp"
 
@@ -24,7 +26,7 @@ struct Sums {
 // Column sums (rows y − r .. y + r) of the left columns [c0, c1) against the right columns
 // shifted by k, into the buffers from index 0 (the vector kernel of matching_kernels.hpp).
 void ColumnSums(const cv::Mat& left, const cv::Mat& right, int y, int r, int c0, int c1, int k,
-                RefineBuffers* b) {
+                RefineColumnBuffer* b) {
   detail::RefineColumnSums(left.ptr<float>(y - r) + c0, right.ptr<float>(y - r) + c0 - k,
                            static_cast<std::ptrdiff_t>(left.step1()), 2 * r + 1, c1 - c0,
                            {b->e.data(), b->d.data(), b->ed.data(), b->dd.data(), b->ee.data()});
@@ -35,7 +37,7 @@ int WholePixel(float d) {
   return static_cast<int>(d + 1.0f) - 1;
 }
 
-Sums WindowAt(const RefineBuffers& b, int count) {
+Sums WindowAt(const RefineColumnBuffer& b, int count) {
   Sums s;
   for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) {
     s.e += b.e[i];
@@ -68,6 +70,10 @@ bool Fraction(const Sums& s, float n, float* t, float* residual, float* var_out)
 }  // namespace
 
 Status ValidateRefineOptions(const RefineOptions& o) {
+  if (o.threads < 1 || o.threads > 64)
+    return MakeError(
+        ErrorCode::kInvalidArgument,
+        "sub-pixel refinement: threads must be 1..64, got " + std::to_string(o.threads));
   if (o.window_px == 0) return Status::Ok();
   if (o.window_px < 3 || o.window_px > 15 || o.window_px % 2 == 0)
     return MakeError(ErrorCode::kInvalidArgument,
@@ -98,9 +104,13 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
       static_cast<float>(options.max_sigma_px * options.max_sigma_px) * (n - 2.0f);
   left.convertTo(b->left, CV_32F);
   right.convertTo(b->right, CV_32F);
+  const int bands = std::clamp(options.threads, 1, std::max(1, (H - 2 * r) / 16));
+  if (b->bands.size() < static_cast<std::size_t>(bands))
+    b->bands.resize(static_cast<std::size_t>(bands));
   const auto buffer_size = static_cast<std::size_t>(W + 2 * r + 1);
-  for (auto* v : {&b->e, &b->d, &b->ed, &b->dd, &b->ee})
-    if (v->size() < buffer_size) v->resize(buffer_size);
+  for (RefineColumnBuffer& band : b->bands)
+    for (auto* v : {&band.e, &band.d, &band.ed, &band.dd, &band.ee})
+      if (v->size() < buffer_size) v->resize(buffer_size);
   // Can the window centred on x be matched at shift k (every column it reads inside)?
   auto inside = [&](int x, int k) { return x - r - k - 1 >= 0 && x + r - k < W && k >= -1; };
   // One window on its own, for the second solve in a neighbouring interval (≈ 9 % of pixels),
@@ -122,48 +132,67 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
     }
     return s;
   };
-  for (int y = r; y < H - r; ++y) {
-    float* out = disparity->ptr<float>(y);
-    int x = r;
-    while (x < W - r) {
-      // A run of valid pixels with one whole-pixel shift k: their windows slide along the run's
-      // column sums, one column in and one out per pixel.
-      if (std::isnan(out[x]) || !inside(x, WholePixel(out[x]))) {
-        ++x;
-        continue;
-      }
-      const int k = WholePixel(out[x]);
-      int end = x + 1;
-      while (end < W - r && !std::isnan(out[end]) && WholePixel(out[end]) == k && inside(end, k))
-        ++end;
-      ColumnSums(b->left, b->right, y, r, x - r, end + r, k, b);
-      Sums s = WindowAt(*b, 2 * r + 1);
-      for (int i = x; i < end; ++i) {
-        if (i > x) {
-          const auto in = static_cast<std::size_t>(i - x + 2 * r), gone = in - 2 * r - 1;
-          s.e += b->e[in] - b->e[gone];
-          s.d += b->d[in] - b->d[gone];
-          s.ed += b->ed[in] - b->ed[gone];
-          s.dd += b->dd[in] - b->dd[gone];
-          s.ee += b->ee[in] - b->ee[gone];
+  // Rows are independent (a row reads and writes only its own disparities): bands of rows in
+  // parallel, each with its own column sums.
+  auto refine_rows = [&](int y_begin, int y_end, RefineColumnBuffer* columns) {
+    for (int y = y_begin; y < y_end; ++y) {
+      float* out = disparity->ptr<float>(y);
+      int x = r;
+      while (x < W - r) {
+        // A run of valid pixels with one whole-pixel shift k: their windows slide along the run's
+        // column sums, one column in and one out per pixel.
+        if (std::isnan(out[x]) || !inside(x, WholePixel(out[x]))) {
+          ++x;
+          continue;
         }
-        const float fit = out[i];
-        float t = 0, residual = 0, var = 0;
-        int ki = k;
-        if (!Fraction(s, n, &t, &residual, &var)) continue;
-        // Outside [0, 1] the least residual lies in the neighbouring interval (where the fit was
-        // pulled to the whole pixel from the other side): solve there once.
-        if (t < 0.0f || t > 1.0f) {
-          ki += t < 0.0f ? -1 : 1;
-          if (!inside(i, ki) || !Fraction(window(i, y, ki), n, &t, &residual, &var)) continue;
-          t = std::clamp(t, 0.0f, 1.0f);
+        const int k = WholePixel(out[x]);
+        int end = x + 1;
+        while (end < W - r && !std::isnan(out[end]) && WholePixel(out[end]) == k && inside(end, k))
+          ++end;
+        ColumnSums(b->left, b->right, y, r, x - r, end + r, k, columns);
+        Sums s = WindowAt(*columns, 2 * r + 1);
+        for (int i = x; i < end; ++i) {
+          if (i > x) {
+            const auto in = static_cast<std::size_t>(i - x + 2 * r), gone = in - 2 * r - 1;
+            s.e += columns->e[in] - columns->e[gone];
+            s.d += columns->d[in] - columns->d[gone];
+            s.ed += columns->ed[in] - columns->ed[gone];
+            s.dd += columns->dd[in] - columns->dd[gone];
+            s.ee += columns->ee[in] - columns->ee[gone];
+          }
+          const float fit = out[i];
+          float t = 0, residual = 0, var = 0;
+          int ki = k;
+          if (!Fraction(s, n, &t, &residual, &var)) continue;
+          // Outside [0, 1] the least residual lies in the neighbouring interval (where the fit was
+          // pulled to the whole pixel from the other side): solve there once.
+          if (t < 0.0f || t > 1.0f) {
+            ki += t < 0.0f ? -1 : 1;
+            if (!inside(i, ki) || !Fraction(window(i, y, ki), n, &t, &residual, &var)) continue;
+            t = std::clamp(t, 0.0f, 1.0f);
+          }
+          if (!(residual <= max_sigma2 * var)) continue;  // the window cannot tell: the fit stays
+          const float d = static_cast<float>(ki) + t;
+          if (std::abs(d - fit) <= 1.0f) out[i] = d;
         }
-        if (!(residual <= max_sigma2 * var)) continue;  // the window cannot tell: the fit stays
-        const float d = static_cast<float>(ki) + t;
-        if (std::abs(d - fit) <= 1.0f) out[i] = d;
+        x = end;
       }
-      x = end;
     }
+  };
+  const int rows = H - 2 * r;
+  auto band = [&](int i) {
+    refine_rows(r + rows * i / bands, r + rows * (i + 1) / bands,
+                &b->bands[static_cast<std::size_t>(i)]);
+  };
+  if (bands == 1) {
+    band(0);
+  } else {
+    std::vector<std::thread> workers;
+    for (int i = 1; i < bands; ++i)
+      workers.emplace_back(band, i);
+    band(0);
+    for (auto& w : workers)
+      w.join();
   }
   return Status::Ok();
 }

@@ -177,6 +177,26 @@ TEST(SubpixelRefinement, EveryInstructionSetGivesTheSameDisparities) {
   EXPECT_GT(cv::countNonZero(reference != start), reference.total() / 2);  // it did refine
 }
 
+// Rows are refined independently, so row bands on threads give the very same result.
+TEST(SubpixelRefinement, ThreadsGiveTheSameDisparities) {
+  cv::Mat left, right;
+  ShiftedTexture(12.3, &left, &right);
+  cv::Mat start(left.size(), CV_32FC1);
+  cv::theRNG().state = 11;
+  cv::randu(start, 11.6, 13.0);
+  cv::Mat one = start.clone(), four = start.clone();
+  RefineBuffers buffers;
+  ASSERT_TRUE(RefineDisparity(left, right, RefineOptions{}, &buffers, &one));
+  RefineOptions threaded;
+  threaded.threads = 4;
+  ASSERT_TRUE(RefineDisparity(left, right, threaded, &buffers, &four));
+  EXPECT_EQ(std::memcmp(one.data, four.data, one.total() * one.elemSize()), 0);
+  EXPECT_GT(cv::countNonZero(one != start), one.total() / 2);
+  RefineOptions bad;
+  bad.threads = 0;
+  EXPECT_FALSE(RefineDisparity(left, right, bad, &buffers, &four));
+}
+
 TEST(SubpixelRefinement, RefusesBadInput) {
   cv::Mat left, right;
   ShiftedTexture(12.3, &left, &right);

@@ -48,7 +48,7 @@ a safe one is in full view).
                         (condition, trial) has k % N == i - 1 (1 <= i <= N); merge the
                         shards' folders afterwards
   --pyramid-level L     stereo on images halved L times: 0, 1 or 2 (default 0)
-  --threads T           stereo matcher threads (default 1)
+  --threads T           stereo matcher and refinement threads (default 1)
   --noise-sigma DN      camera read noise in 8-bit levels (default 1)
   --supersample S       render each pixel from S x S samples, 1..3 (default 2: painted lines
                         and outlines anti-aliased as a real camera's optics do; 1 is faster)

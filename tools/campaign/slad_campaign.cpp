@@ -133,6 +133,7 @@ Expected<std::unique_ptr<SladCampaign>> SladCampaign::Create(const SladCampaignO
   // 96 disparities at full resolution reach down to 5.4 m; halved with each pyramid level.
   so.match.max_disparity = std::max(32, (96 >> options.pyramid_level) / 16 * 16);
   so.match.threads = options.threads;
+  so.refine.threads = options.threads;
   // The pipeline wants the rig-frame models (the rig's own), not the posed ones.
   auto pipeline = stereo::StereoPipeline::Create(c->m_rig.left, c->m_rig.right, so);
   if (!pipeline) return pipeline.error().WithContext("stereo pipeline");

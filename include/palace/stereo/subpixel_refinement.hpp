@@ -28,14 +28,19 @@ struct RefineOptions {
   // residual) is at most this, the size of the fit's own pull towards whole pixels; elsewhere the
   // fit is no worse.
   double max_sigma_px = 0.05;
+  int threads = 1;  // row bands refined in parallel (bit-identical to one thread)
 };
 
 Status ValidateRefineOptions(const RefineOptions& options);
 
-// The images as floats and the column sums of one row's runs, reused across calls.
+// The column sums of one row's runs (one set per thread), and the images as floats: reused
+// across calls.
+struct RefineColumnBuffer {
+  std::vector<float> e, d, ed, dd, ee;
+};
 struct RefineBuffers {
   cv::Mat left, right;
-  std::vector<float> e, d, ed, dd, ee;
+  std::vector<RefineColumnBuffer> bands;
 };
 
 // left, right: the rectified 8-bit images the disparity was matched on (before any prefilter);

@@ -6,7 +6,11 @@
 #      those measure figures (range error, calibration residuals) on long runs whose code the
 #      unit and integration tests already drive under the sanitizers, and take half of the
 #      sanitized suite's time (CI must stay well under 20 minutes on two cores)
-# and fails if either build or any test fails. Installs missing Debian packages first.
+# and fails if either build or any test fails. Both are unity builds (CMAKE_UNITY_BUILD: each
+# target compiled from a few combined sources, which parses the heavy headers once per batch):
+# on two cores that cut the two builds from ~14 to ~9 minutes. A file-local name defined twice
+# in one target therefore fails here first; give such helpers distinct names.
+# Installs missing Debian packages first.
 #
 #   scripts/test.sh [ctest arguments...]     e.g. scripts/test.sh -L unit
 set -euo pipefail
@@ -19,7 +23,7 @@ run_suite() {
   local name=$1 exclude=$2
   shift 2
   echo "=== palace: ${name} build ==="
-  cmake -S . -B "build/${name}" -G Ninja "$@"
+  cmake -S . -B "build/${name}" -G Ninja -DCMAKE_UNITY_BUILD=ON "$@"
   cmake --build "build/${name}" -j "${jobs}"
   echo "=== palace: ${name} tests ==="
   ctest --test-dir "build/${name}" --output-on-failure -j "${jobs}" --timeout 900 ${exclude:+-LE "${exclude}"} \

@@ -35,6 +35,7 @@
 #include "palace/calib/board_detector.hpp"
 #include "palace/calib/image_set.hpp"
 #include "palace/calib/stereo_calibration.hpp"
+#include "palace/core/time.hpp"
 
 namespace {
 
@@ -86,10 +87,6 @@ failure or a failed target, 2 bad command line.
 int Fail(const std::string& message, int code = 1) {
   std::cerr << "palace_calib_compare: error: " << message << "\n";
   return code;
-}
-
-double MsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
 // One camera's fitted intrinsics: focal lengths, principal point and the two radial terms

@@ -11,9 +11,9 @@
 namespace palace::slad {
 namespace {
 
-constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+constexpr float kNoData = std::numeric_limits<float>::quiet_NaN();
 
-Status Fail(const std::string& message) {
+Status ElevationError(const std::string& message) {
   return MakeError(ErrorCode::kInvalidArgument, message);
 }
 
@@ -79,30 +79,30 @@ Status ValidateViewGeometry(const ViewGeometry& view) {
   const double half_pi = 0.5 * 3.14159265358979323846;
   auto check = [&](double a, const char* name, double limit) -> Status {
     if (!std::isfinite(a))
-      return Fail(std::string("attitude: ") + name + " is not a finite number");
+      return ElevationError(std::string("attitude: ") + name + " is not a finite number");
     if (std::abs(a) >= limit)
-      return Fail(std::string("attitude: |") + name + "| must be below " +
-                  std::to_string(static_cast<int>(std::lround(RadToDeg(limit)))) + " deg, got " +
-                  std::to_string(RadToDeg(a)) + " deg");
+      return ElevationError(std::string("attitude: |") + name + "| must be below " +
+                            std::to_string(static_cast<int>(std::lround(RadToDeg(limit)))) +
+                            " deg, got " + std::to_string(RadToDeg(a)) + " deg");
     return Status::Ok();
   };
   PALACE_RETURN_IF_ERROR(check(view.attitude.roll_rad, "roll", half_pi));
   PALACE_RETURN_IF_ERROR(check(view.attitude.pitch_rad, "pitch", half_pi));
   PALACE_RETURN_IF_ERROR(check(view.attitude.yaw_rad, "yaw", 4 * half_pi + 1e-9));
   if (!std::isfinite(view.camera_pitch_rad) || std::abs(view.camera_pitch_rad) > half_pi + 1e-12)
-    return Fail("camera pitch must be a finite angle in [-90, 90] deg");
+    return ElevationError("camera pitch must be a finite angle in [-90, 90] deg");
   return Status::Ok();
 }
 
 Status ValidateElevationOptions(const ElevationOptions& o) {
   if (o.grid_cells < 16 || o.grid_cells > 2048)
-    return Fail("grid size must be 16..2048 cells, got " + std::to_string(o.grid_cells));
+    return ElevationError("grid size must be 16..2048 cells, got " + std::to_string(o.grid_cells));
   if (!(o.max_range_jump > 0 && o.max_range_jump < 1))
-    return Fail("max range jump must be in (0, 1)");
-  if (!(o.max_side_m > 0)) return Fail("max grid side must be > 0 m");
-  if (!(o.max_range_factor >= 1)) return Fail("max range factor must be >= 1");
+    return ElevationError("max range jump must be in (0, 1)");
+  if (!(o.max_side_m > 0)) return ElevationError("max grid side must be > 0 m");
+  if (!(o.max_range_factor >= 1)) return ElevationError("max range factor must be >= 1");
   if (!(o.pixel_angle_rad >= 0 && o.pixel_angle_rad < 0.1))
-    return Fail("pixel angle must be in [0, 0.1) rad");
+    return ElevationError("pixel angle must be in [0, 0.1) rad");
   return Status::Ok();
 }
 
@@ -132,9 +132,9 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
                          const ElevationOptions& options, ElevationMap* out) {
   PALACE_RETURN_IF_ERROR(ValidateElevationOptions(options));
   if (points.empty() || points.type() != CV_32FC3)
-    return Fail("elevation map: the points must be a non-empty CV_32FC3 image");
+    return ElevationError("elevation map: the points must be a non-empty CV_32FC3 image");
   if (ranges.size() != points.size() || ranges.type() != CV_32FC1)
-    return Fail("elevation map: the ranges must be CV_32FC1 of the points' size");
+    return ElevationError("elevation map: the ranges must be CV_32FC1 of the points' size");
   const int N = options.grid_cells;
   // The grid covers the points out to max_range_factor × their median range: a few far points
   // at a grazing angle (the horizon side of an oblique view) must not stretch it.
@@ -184,11 +184,11 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
   out->north_max_m = 0.5 * (n_lo + n_hi) + 0.5 * side;
   out->east_min_m = 0.5 * (e_lo + e_hi) - 0.5 * side;
   out->elevation_m.create(N, N, CV_32FC1);
-  out->elevation_m.setTo(kNan);
+  out->elevation_m.setTo(kNoData);
   out->range_m.create(N, N, CV_32FC1);
-  out->range_m.setTo(kNan);
+  out->range_m.setTo(kNoData);
   out->vertical_cos.create(N, N, CV_32FC1);
-  out->vertical_cos.setTo(kNan);
+  out->vertical_cos.setTo(kNoData);
 
   // Grid coordinates of every point once (u = column, v = row, cell centres at integers);
   // most 2×2 blocks are smaller than a cell and cover no cell centre, which the block's bounds
@@ -203,7 +203,7 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
       uv[x] = Finite(p[x])
                   ? cv::Vec2f(static_cast<float>((east - out->east_min_m) * inv_cell - 0.5),
                               static_cast<float>((out->north_max_m - north) * inv_cell - 0.5))
-                  : cv::Vec2f(kNan, kNan);
+                  : cv::Vec2f(kNoData, kNoData);
     }
   }
   const double jump = 1.0 + options.max_range_jump;
@@ -250,14 +250,14 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
 
 Status UnitRays(const camera::CahvorModel& model, cv::Mat* rays_rig) {
   const int W = model.size().width_px, H = model.size().height_px;
-  if (W <= 0 || H <= 0) return Fail("camera model: image size unknown");
+  if (W <= 0 || H <= 0) return ElevationError("camera model: image size unknown");
   rays_rig->create(H, W, CV_32FC3);
   for (int y = 0; y < H; ++y) {
     cv::Vec3f* d = rays_rig->ptr<cv::Vec3f>(y);
     for (int x = 0; x < W; ++x) {
       camera::Ray ray;
       if (!model.Unproject(Eigen::Vector2d(x, y), &ray)) {
-        d[x] = cv::Vec3f(kNan, kNan, kNan);
+        d[x] = cv::Vec3f(kNoData, kNoData, kNoData);
         continue;
       }
       d[x] = cv::Vec3f(static_cast<float>(ray.direction.x()), static_cast<float>(ray.direction.y()),
@@ -270,12 +270,13 @@ Status UnitRays(const camera::CahvorModel& model, cv::Mat* rays_rig) {
 Status PointsFromRangeImage(const cv::Mat& range_m, const cv::Mat& rays_rig,
                             const ViewGeometry& view, cv::Mat* points_level) {
   PALACE_RETURN_IF_ERROR(ValidateViewGeometry(view));
-  if (range_m.empty()) return Fail("range map: empty image");
-  if (range_m.type() != CV_32FC1) return Fail("range map: must be one float channel (PFM)");
+  if (range_m.empty()) return ElevationError("range map: empty image");
+  if (range_m.type() != CV_32FC1)
+    return ElevationError("range map: must be one float channel (PFM)");
   if (range_m.size() != rays_rig.size())
-    return Fail("range map: " + std::to_string(range_m.cols) + "x" + std::to_string(range_m.rows) +
-                " but the camera model is " + std::to_string(rays_rig.cols) + "x" +
-                std::to_string(rays_rig.rows));
+    return ElevationError("range map: " + std::to_string(range_m.cols) + "x" +
+                          std::to_string(range_m.rows) + " but the camera model is " +
+                          std::to_string(rays_rig.cols) + "x" + std::to_string(rays_rig.rows));
   const Eigen::Matrix3f R = view.RLevelFromRig().cast<float>();
   points_level->create(range_m.size(), CV_32FC3);
   for (int y = 0; y < range_m.rows; ++y) {
@@ -284,7 +285,7 @@ Status PointsFromRangeImage(const cv::Mat& range_m, const cv::Mat& rays_rig,
     cv::Vec3f* p = points_level->ptr<cv::Vec3f>(y);
     for (int x = 0; x < range_m.cols; ++x) {
       if (!(std::isfinite(r[x]) && r[x] > 0) || !Finite(d[x])) {
-        p[x] = cv::Vec3f(kNan, kNan, kNan);
+        p[x] = cv::Vec3f(kNoData, kNoData, kNoData);
         continue;
       }
       const Eigen::Vector3f q = r[x] * (R * Eigen::Vector3f(d[x][0], d[x][1], d[x][2]));
@@ -298,7 +299,7 @@ Status PointsFromRigPoints(const cv::Mat& points_rig, const Eigen::Vector3d& cam
                            const ViewGeometry& view, cv::Mat* points_level, cv::Mat* ranges) {
   PALACE_RETURN_IF_ERROR(ValidateViewGeometry(view));
   if (points_rig.empty() || points_rig.type() != CV_32FC3)
-    return Fail("points: must be a non-empty CV_32FC3 image");
+    return ElevationError("points: must be a non-empty CV_32FC3 image");
   const Eigen::Matrix3f R = view.RLevelFromRig().cast<float>();
   const Eigen::Vector3f C = camera_center_rig.cast<float>();
   points_level->create(points_rig.size(), CV_32FC3);
@@ -309,8 +310,8 @@ Status PointsFromRigPoints(const cv::Mat& points_rig, const Eigen::Vector3d& cam
     float* r = ranges->ptr<float>(y);
     for (int x = 0; x < points_rig.cols; ++x) {
       if (!Finite(in[x])) {
-        p[x] = cv::Vec3f(kNan, kNan, kNan);
-        r[x] = kNan;
+        p[x] = cv::Vec3f(kNoData, kNoData, kNoData);
+        r[x] = kNoData;
         continue;
       }
       const Eigen::Vector3f q = R * (Eigen::Vector3f(in[x][0], in[x][1], in[x][2]) - C);

@@ -9,9 +9,9 @@
 namespace palace::slad {
 namespace {
 
-constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
 
-Status Fail(const std::string& message) {
+Status HazardError(const std::string& message) {
   return MakeError(ErrorCode::kInvalidArgument, message);
 }
 
@@ -117,18 +117,18 @@ inline float Atan(float t) {
 
 Status ValidateHazardOptions(const HazardOptions& o) {
   if (!(o.lander_base_m >= 0.2 && o.lander_base_m <= 30))
-    return Fail("lander base must be 0.2..30 m");
+    return HazardError("lander base must be 0.2..30 m");
   if (!(o.max_slope_rad > 0 && o.max_slope_rad < 1.3))
-    return Fail("max slope must be in (0, 75) deg");
+    return HazardError("max slope must be in (0, 75) deg");
   if (!(o.roughness_limit_m > 0) || !(o.max_roughness_m > 0))
-    return Fail("roughness limits must be > 0 m");
-  if (!(o.distance_margin_m >= 0)) return Fail("distance margin must be >= 0 m");
+    return HazardError("roughness limits must be > 0 m");
+  if (!(o.distance_margin_m >= 0)) return HazardError("distance margin must be >= 0 m");
   if (o.smoothing_cells < 1 || o.smoothing_cells % 2 == 0 || o.smoothing_cells > 63)
-    return Fail("smoothing window must be odd, 1..63 cells");
+    return HazardError("smoothing window must be odd, 1..63 cells");
   if (!(o.min_known_fraction > 0 && o.min_known_fraction <= 1))
-    return Fail("min known fraction must be in (0, 1]");
-  if (!(o.clearance_weight >= 0)) return Fail("clearance weight must be >= 0");
-  if (!(o.roughness_window_m > 0)) return Fail("roughness window must be > 0 m");
+    return HazardError("min known fraction must be in (0, 1]");
+  if (!(o.clearance_weight >= 0)) return HazardError("clearance weight must be >= 0");
+  if (!(o.roughness_window_m > 0)) return HazardError("roughness window must be > 0 m");
   return Status::Ok();
 }
 
@@ -137,10 +137,10 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   PALACE_RETURN_IF_ERROR(ValidateHazardOptions(o));
   const int N = map.cells();
   if (N < 3 || map.elevation_m.type() != CV_32FC1 || map.elevation_m.cols != N || !(map.cell_m > 0))
-    return Fail("hazard maps: the elevation map is empty or not square");
+    return HazardError("hazard maps: the elevation map is empty or not square");
   if (!limit_map.empty() &&
       (limit_map.size() != map.elevation_m.size() || limit_map.type() != CV_32FC1))
-    return Fail("hazard maps: the roughness limit map must be CV_32FC1 of the grid's size");
+    return HazardError("hazard maps: the roughness limit map must be CV_32FC1 of the grid's size");
   const double cell = map.cell_m;
   FillGaps(map.elevation_m, &out->filled_m);
   const cv::Mat& z = out->filled_m;
@@ -205,17 +205,17 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
     const float y = static_cast<float>(r) - centre;
     for (int c = 0; c < N; ++c) {
       const bool known = std::isfinite(zr[c]);
-      smooth[c] = known ? zf + sum[c] / count[c] : kNan;
+      smooth[c] = known ? zf + sum[c] / count[c] : kUnknown;
       const float x = static_cast<float>(c) - centre;
       Plane wide, local;
       if (!known || lm[0][c] < min_known_local || !FitPlane(lm, c, x, y, &local)) {
-        slope[c] = rough[c] = plane[c] = kNan;
+        slope[c] = rough[c] = plane[c] = kUnknown;
         hazard[c] = 1;
         continue;
       }
       // The lander-wide plane's slope is the slope map (and eq. 2.5's A); where too little of
       // its window is known it is NaN, which costs 1 but is no hazard (the unknown cells are).
-      slope[c] = kNan;
+      slope[c] = kUnknown;
       if (m[0][c] >= min_known && FitPlane(m, c, x, y, &wide))
         slope[c] = Atan(std::sqrt((wide.gx * wide.gx + wide.gy * wide.gy) * inv_cell2));
       // The hazard is local: the 1 m plane too steep (a ramp, an object's side) or the cell

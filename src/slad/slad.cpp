@@ -7,12 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "palace/core/time.hpp"
+
 namespace palace::slad {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 Error Fail(const std::string& message) {
   return Error{ErrorCode::kInvalidArgument, "slad: " + message};

@@ -2,14 +2,9 @@
 
 #include <chrono>
 
+#include "palace/core/time.hpp"
+
 namespace palace::stereo {
-namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 Expected<RectifiedDisparity> RectifiedDisparity::Create(const DisparityOptions& options) {
   PALACE_RETURN_IF_ERROR(ValidatePrefilter(options.prefilter));

@@ -4,16 +4,13 @@
 #include <cmath>
 #include <string>
 
+#include "palace/core/time.hpp"
 #include "palace/stereo/pyramid.hpp"
 
 namespace palace::stereo {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 std::string Size(int w, int h) {
   return std::to_string(w) + "x" + std::to_string(h);

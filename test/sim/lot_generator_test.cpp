@@ -12,11 +12,12 @@
 #include <sstream>
 
 #include "palace/core/frames.hpp"
+#include "worlds_dir.hpp"
 
 namespace palace::sim {
 namespace {
 
-const std::string kWorldsDir = std::string(PALACE_SOURCE_DIR) + "/data/worlds";
+using test::kWorldsDir;
 
 // Distance from p to an oriented box's footprint (0 inside).
 double FootprintDistance(const BoxSpec& b, const Eigen::Vector2d& p) {

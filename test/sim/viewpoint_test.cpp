@@ -8,11 +8,12 @@
 
 #include "palace/core/frames.hpp"
 #include "palace/sim/world.hpp"
+#include "worlds_dir.hpp"
 
 namespace palace::sim {
 namespace {
 
-const std::string kWorldsDir = std::string(PALACE_SOURCE_DIR) + "/data/worlds";
+using test::kWorldsDir;
 
 TEST(Viewpoint, ParsesEveryField) {
   auto w = ParseWorld(

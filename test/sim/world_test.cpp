@@ -5,11 +5,12 @@
 #include <ostream>
 
 #include "palace/core/frames.hpp"
+#include "worlds_dir.hpp"
 
 namespace palace::sim {
 namespace {
 
-const std::string kWorldsDir = std::string(PALACE_SOURCE_DIR) + "/data/worlds";
+using test::kWorldsDir;
 
 TEST(World, ReadsTheBundledParkingLot) {
   auto w = ReadWorld(kWorldsDir + "/parking_lot.yaml");

@@ -18,7 +18,7 @@ using palace::test::Tool;
 using palace::test::ToolRun;
 
 // A small lot: one 0.5 m box (object id 1) in front of a hovering rig.
-constexpr const char* kWorld = R"(name: render test
+constexpr const char* kRenderWorld = R"(name: render test
 ground: {size_m: [80, 80], texture_seed: 3, albedo: 0.35}
 boxes:
   - {center_ne_m: [8, 0], heading_deg: 20, size_m: [1.2, 0.8, 0.5], albedo: 0.6}
@@ -37,7 +37,7 @@ class RenderTool : public CliTest {
  protected:
   void SetUp() override {
     CliTest::SetUp();
-    Write("lot.yaml", kWorld);
+    Write("lot.yaml", kRenderWorld);
   }
   ToolRun Render(const std::string& args, const std::string& out) {
     return Tool("palace_render --world " + Path("lot.yaml") + " " + args + " -o " + Path(out));

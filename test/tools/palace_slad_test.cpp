@@ -19,7 +19,7 @@ using palace::test::Tool;
 using palace::test::ToolRun;
 
 // Looking north from 10 m at a 1.5 m box 6 m ahead; open ground all round.
-constexpr const char* kWorld = R"(name: slad test
+constexpr const char* kSladWorld = R"(name: slad test
 ground: {size_m: [80, 80], texture_seed: 5, albedo: 0.35}
 boxes:
   - {center_ne_m: [6, 0], heading_deg: 10, size_m: [1.5, 1.0, 0.5], albedo: 0.6}
@@ -31,7 +31,7 @@ class SladTool : public CliTest {
  protected:
   void SetUp() override {
     CliTest::SetUp();
-    Write("lot.yaml", kWorld);
+    Write("lot.yaml", kSladWorld);
   }
   nlohmann::json Site(const std::string& dir) const {
     std::ifstream in(Path(dir + "/site.json"));

@@ -17,7 +17,7 @@ using palace::test::CliTest;
 using palace::test::Tool;
 using palace::test::ToolRun;
 
-constexpr const char* kWorld = R"(name: stereo test
+constexpr const char* kStereoWorld = R"(name: stereo test
 ground: {size_m: [80, 80], texture_seed: 5, albedo: 0.35}
 boxes:
   - {center_ne_m: [6, 0], heading_deg: 10, size_m: [1.5, 1.0, 0.5], albedo: 0.6}
@@ -29,7 +29,7 @@ class StereoTool : public CliTest {
  protected:
   void SetUp() override {
     CliTest::SetUp();
-    Write("lot.yaml", kWorld);
+    Write("lot.yaml", kStereoWorld);
   }
 };
 

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "palace/core/frames.hpp"
+#include "palace/core/time.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/lot_generator.hpp"
 
@@ -15,10 +16,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kSunOnlyLevel = 0.25;  // renderer light level at 0 % ambient
-
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // The viewpoint of a trial: §4.1.3's nominal view of the lot's centre (LookingNorthAt) turned
 // about the target by a random yaw, moved horizontally, raised or lowered by a few per cent,

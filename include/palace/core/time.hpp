@@ -5,6 +5,7 @@
 // original system unstable). In simulation the same type carries simulation time.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 
 namespace palace {
@@ -27,5 +28,10 @@ TimeUs MonotonicNowUs();
 
 // Now on CLOCK_REALTIME (Unix epoch), in microseconds: for log file names only.
 TimeUs WallClockNowUs();
+
+// Milliseconds elapsed on the steady clock since t0: stage timings and benchmarks.
+inline double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
 
 }  // namespace palace

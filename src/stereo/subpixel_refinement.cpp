@@ -111,6 +111,9 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
   for (RefineColumnBuffer& band : b->bands)
     for (auto* v : {&band.e, &band.d, &band.ed, &band.dd, &band.ee})
       if (v->size() < buffer_size) v->resize(buffer_size);
+  // A disparity WholePixel can take (holes, infinities and values off the image are left alone).
+  const auto width = static_cast<float>(W);
+  auto usable = [width](float d) { return d > -1.0f && d < width; };
   // Can the window centred on x be matched at shift k (every column it reads inside)?
   auto inside = [&](int x, int k) { return x - r - k - 1 >= 0 && x + r - k < W && k >= -1; };
   // One window on its own, for the second solve in a neighbouring interval (≈ 9 % of pixels),
@@ -141,13 +144,13 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
       while (x < W - r) {
         // A run of valid pixels with one whole-pixel shift k: their windows slide along the run's
         // column sums, one column in and one out per pixel.
-        if (std::isnan(out[x]) || !inside(x, WholePixel(out[x]))) {
+        if (!usable(out[x]) || !inside(x, WholePixel(out[x]))) {
           ++x;
           continue;
         }
         const int k = WholePixel(out[x]);
         int end = x + 1;
-        while (end < W - r && !std::isnan(out[end]) && WholePixel(out[end]) == k && inside(end, k))
+        while (end < W - r && usable(out[end]) && WholePixel(out[end]) == k && inside(end, k))
           ++end;
         ColumnSums(b->left, b->right, y, r, x - r, end + r, k, columns);
         Sums s = WindowAt(*columns, 2 * r + 1);

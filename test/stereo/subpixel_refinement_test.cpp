@@ -216,6 +216,13 @@ TEST(SubpixelRefinement, RefusesBadInput) {
   EXPECT_NE(st.error().message.find("size"), std::string::npos) << st.error().message;
   cv::Mat wrong_type(left.size(), CV_64FC1, cv::Scalar(12.0));
   EXPECT_FALSE(RefineDisparity(left, right, RefineOptions{}, &buffers, &wrong_type));
+  // Disparities no image can have are left as they are (infinities, negatives, past the width).
+  cv::Mat odd(left.size(), CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
+  odd.row(20).setTo(-5.0f);
+  odd.row(30).setTo(1e9f);
+  const cv::Mat odd_before = odd.clone();
+  ASSERT_TRUE(RefineDisparity(left, right, RefineOptions{}, &buffers, &odd));
+  EXPECT_EQ(std::memcmp(odd.data, odd_before.data, odd.total() * odd.elemSize()), 0);
   // Off: nothing is read, nothing changes.
   RefineOptions off;
   off.window_px = 0;

@@ -26,10 +26,13 @@ struct Sums {
 // Column sums (rows y − r .. y + r) of the left columns [c0, c1) against the right columns
 // shifted by k, into the buffers from index 0 (the vector kernel of matching_kernels.hpp).
 void ColumnSums(const cv::Mat& left, const cv::Mat& right, int y, int r, int c0, int c1, int k,
-                RefineColumnBuffer* b) {
+                const detail::RefineColumns& out) {
   detail::RefineColumnSums(left.ptr<float>(y - r) + c0, right.ptr<float>(y - r) + c0 - k,
-                           static_cast<std::ptrdiff_t>(left.step1()), 2 * r + 1, c1 - c0,
-                           {b->e.data(), b->d.data(), b->ed.data(), b->dd.data(), b->ee.data()});
+                           static_cast<std::ptrdiff_t>(left.step1()), 2 * r + 1, c1 - c0, out);
+}
+
+detail::RefineColumns Columns(RefineColumnBuffer* b) {
+  return {b->e.data(), b->d.data(), b->ed.data(), b->dd.data(), b->ee.data()};
 }
 
 // ⌊d⌋ for the matcher's disparities (d > −1; truncation is cheaper than floor without SSE4.1).
@@ -37,14 +40,15 @@ int WholePixel(float d) {
   return static_cast<int>(d + 1.0f) - 1;
 }
 
-Sums WindowAt(const RefineColumnBuffer& b, int count) {
+// The window of the first `count` column sums.
+Sums WindowAt(const detail::RefineColumns& c, int count) {
   Sums s;
-  for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) {
-    s.e += b.e[i];
-    s.d += b.d[i];
-    s.ed += b.ed[i];
-    s.dd += b.dd[i];
-    s.ee += b.ee[i];
+  for (int i = 0; i < count; ++i) {
+    s.e += c.e[i];
+    s.d += c.d[i];
+    s.ed += c.ed[i];
+    s.dd += c.dd[i];
+    s.ee += c.ee[i];
   }
   return s;
 }
@@ -122,18 +126,8 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
     std::array<float, 5 * 16> scratch;
     const detail::RefineColumns columns{scratch.data(), scratch.data() + 16, scratch.data() + 32,
                                         scratch.data() + 48, scratch.data() + 64};
-    detail::RefineColumnSums(
-        b->left.ptr<float>(y - r) + (x - r), b->right.ptr<float>(y - r) + (x - r - k),
-        static_cast<std::ptrdiff_t>(b->left.step1()), 2 * r + 1, 2 * r + 1, columns);
-    Sums s;
-    for (int c = 0; c <= 2 * r; ++c) {
-      s.e += columns.e[c];
-      s.d += columns.d[c];
-      s.ed += columns.ed[c];
-      s.dd += columns.dd[c];
-      s.ee += columns.ee[c];
-    }
-    return s;
+    ColumnSums(b->left, b->right, y, r, x - r, x + r + 1, k, columns);
+    return WindowAt(columns, 2 * r + 1);
   };
   // Rows are independent (a row reads and writes only its own disparities): bands of rows in
   // parallel, each with its own column sums.
@@ -152,8 +146,8 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
         int end = x + 1;
         while (end < W - r && usable(out[end]) && WholePixel(out[end]) == k && inside(end, k))
           ++end;
-        ColumnSums(b->left, b->right, y, r, x - r, end + r, k, columns);
-        Sums s = WindowAt(*columns, 2 * r + 1);
+        ColumnSums(b->left, b->right, y, r, x - r, end + r, k, Columns(columns));
+        Sums s = WindowAt(Columns(columns), 2 * r + 1);
         for (int i = x; i < end; ++i) {
           if (i > x) {
             const auto in = static_cast<std::size_t>(i - x + 2 * r), gone = in - 2 * r - 1;

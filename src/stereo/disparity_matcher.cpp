@@ -7,9 +7,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
-#include <thread>
 
 #include "matching_kernels.hpp"
+#include "row_bands.hpp"
 
 namespace palace::stereo {
 namespace {
@@ -231,16 +231,7 @@ Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::
     const auto i = static_cast<std::size_t>(b);
     ComputeBand(left, right, y0, y1, &m_bands[i], disparity);
   };
-  if (bands == 1) {
-    band(0);
-  } else {
-    std::vector<std::thread> workers;
-    for (int b = 1; b < bands; ++b)
-      workers.emplace_back(band, b);
-    band(0);
-    for (auto& t : workers)
-      t.join();
-  }
+  detail::RunBands(bands, band);
 
   if (m_options.speckle_window_px > 0) {
     // OpenCV's speckle filter on fixed-point disparity (× 16), invalid = −16.

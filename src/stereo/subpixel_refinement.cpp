@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "matching_kernels.hpp"
+#include "row_bands.hpp"
 
 namespace palace::stereo {
 namespace {
@@ -181,16 +181,7 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
     refine_rows(r + rows * i / bands, r + rows * (i + 1) / bands,
                 &b->bands[static_cast<std::size_t>(i)]);
   };
-  if (bands == 1) {
-    band(0);
-  } else {
-    std::vector<std::thread> workers;
-    for (int i = 1; i < bands; ++i)
-      workers.emplace_back(band, i);
-    band(0);
-    for (auto& w : workers)
-      w.join();
-  }
+  detail::RunBands(bands, band);
   return Status::Ok();
 }
 

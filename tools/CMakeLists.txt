@@ -18,6 +18,7 @@ palace_add_tool(palace_slad SOURCES palace_slad.cpp
 palace_add_tool(palace_campaign
   SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp campaign/experiments.cpp
           campaign/trial_record.cpp campaign/campaign_summary.cpp campaign/campaign_plot.cpp
+          campaign/trial_pictures.cpp
   DEPS palace::sim palace::stereo palace::slad opencv_imgcodecs opencv_imgproc
        nlohmann_json::nlohmann_json)
 target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)

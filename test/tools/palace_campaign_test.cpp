@@ -135,6 +135,44 @@ TEST_F(CampaignTool, TinyCampaignAndItsShardsAgree) {
   EXPECT_NE(mixed.output.find("campaign seed 7"), std::string::npos) << mixed.output;
 }
 
+// --save-failures leaves pictures for exactly the trials that are not a success; --only reruns
+// one trial alone, the same trial (seed and outcome), and --save-trials pictures it whatever
+// its outcome.
+TEST_F(CampaignTool, PicturesOfFailuresAndOneTrialAgain) {
+  ASSERT_EQ(Slad("--save-failures", "f").exit_code, 0);
+  const std::vector<json> trials = ReadLines(Path("f/trials.jsonl"));
+  ASSERT_EQ(trials.size(), 4u);
+  for (const json& t : trials) {
+    const std::string dir = Path("f/pictures/" + t.at("condition").get<std::string>() + "_0");
+    const bool failed = t.at("outcome") != "success";
+    EXPECT_EQ(exists(dir), failed) << t.dump();
+    if (!failed || t.at("outcome") == "error") continue;
+    for (const char* name : {"left_site.png", "slad_maps.png", "truth.png", "trial.json"})
+      EXPECT_TRUE(exists(dir + "/" + name)) << dir << "/" << name;
+  }
+
+  const ToolRun one = Slad("--only safe_areas=2#0 --save-trials", "one");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  const std::vector<json> again = ReadLines(Path("one/trials.jsonl"));
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].at("condition"), "safe_areas=2");
+  EXPECT_EQ(again[0].at("seed"), trials[2].at("seed"));
+  EXPECT_EQ(again[0].at("outcome"), trials[2].at("outcome"));
+  EXPECT_TRUE(exists(Path("one/pictures/safe_areas=2_0/truth.png")));
+  const json record = ReadJson(Path("one/pictures/safe_areas=2_0/trial.json"));
+  EXPECT_EQ(record.at("seed"), again[0].at("seed"));
+
+  const auto expect_refused = [this](const std::string& only, const std::string& named) {
+    const ToolRun r = Slad("--only " + only, "bad");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(named), std::string::npos) << r.output;
+  };
+  expect_refused("height=10#0", "no condition 'height=10'");  // not among --experiments
+  expect_refused("safe_areas=1#1", "from 0 to 0");            // --trials 1
+  expect_refused("safe_areas=1", "<condition>#<trial>");
+  expect_refused("safe_areas=1#x", "whole number");
+}
+
 TEST_F(CampaignTool, BadCommandLinesAreNamed) {
   const ToolRun help = Tool("palace_campaign --help");
   EXPECT_EQ(help.exit_code, 0);

@@ -3,11 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <opencv2/core.hpp>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "campaign_summary.hpp"
@@ -56,6 +59,13 @@ a safe one is in full view).
   --fixed-roughness     SLAD's roughness limit fixed at 0.15 m, as in the thesis
                         (default: SLAD's dynamic limit from the stereo noise)
   --gl-backend auto|egl|osmesa   (default auto; also PALACE_GL_BACKEND)
+  --save-failures       pictures of every trial that is not a success, in
+                        DIR/pictures/<condition>_<trial>/: left_site.png (SLAD's answer),
+                        slad_maps.png (its six maps), truth.png (the truth over the camera
+                        image: green safe, red unsafe, SLAD's site circled), trial.json
+  --save-trials         the same pictures for every trial
+  --only LIST           run only these trials, a comma list of <condition>#<trial>, e.g.
+                        height=10#7,safe_areas=1#12 (with --save-trials: to look again)
   -o, --output DIR      output folder (created)
 merge: concatenates the trials of shard folders of one campaign (refusing a trial found
 twice and shards of different campaigns) and writes the same outputs for the whole.
@@ -101,12 +111,40 @@ fs::path MakeOutputDir(const tools::CliArgs& args, std::string* error) {
   return out;
 }
 
+// "height=10#7,safe_areas=1#12": trials of the campaign's own conditions.
+Expected<std::set<std::pair<std::string, int>>> ParseTrialList(
+    const std::string& list, const std::vector<std::string>& experiments, int trials) {
+  std::set<std::string> ids;
+  for (const Condition& c : ConditionsOf(experiments))
+    ids.insert(c.id);
+  std::set<std::pair<std::string, int>> out;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    const std::string item = list.substr(start, comma - start);
+    start = comma + 1;
+    const std::size_t hash = item.find('#');
+    const auto bad = [&item](const std::string& why) {
+      return MakeError(ErrorCode::kInvalidArgument, "'" + item + "': " + why);
+    };
+    if (hash == std::string::npos) return bad("want <condition>#<trial>, e.g. height=10#7");
+    const std::string id = item.substr(0, hash), number = item.substr(hash + 1);
+    if (!ids.count(id)) return bad("no condition '" + id + "' in the experiments run");
+    char* end = nullptr;
+    const long t = std::strtol(number.c_str(), &end, 10);
+    if (number.empty() || *end != '\0' || t < 0 || t >= trials)
+      return bad("the trial must be a whole number from 0 to " + std::to_string(trials - 1));
+    out.insert({id, static_cast<int>(t)});
+  }
+  return out;
+}
+
 int RunSlad(int argc, char** argv) {
-  auto parsed =
-      tools::CliArgs::Parse(argc, argv,
-                            {"trials", "experiments", "seed", "shard", "pyramid-level", "threads",
-                             "noise-sigma", "supersample", "truth-cell", "gl-backend", "output"},
-                            {"help", "fixed-roughness"});
+  auto parsed = tools::CliArgs::Parse(
+      argc, argv,
+      {"trials", "experiments", "seed", "shard", "pyramid-level", "threads", "noise-sigma",
+       "supersample", "truth-cell", "gl-backend", "only", "output"},
+      {"help", "fixed-roughness", "save-failures", "save-trials"});
   if (!parsed) return Fail("slad: " + parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
   if (args.Has("help")) {
@@ -152,11 +190,19 @@ int RunSlad(int argc, char** argv) {
   o.truth_cell_m = *cell;
   o.fixed_roughness = args.Has("fixed-roughness");
   o.backend = *backend;
+  if (args.Has("only")) {
+    auto only = ParseTrialList(args.Get("only"), o.experiments, o.trials);
+    if (!only) return Fail("slad: --only: " + only.error().message, 2);
+    o.only = *only;
+  }
   cv::setNumThreads(o.threads);
 
   std::string error;
   const fs::path out = MakeOutputDir(args, &error);
   if (!error.empty()) return Fail(error);
+  if (args.Has("save-failures") || args.Has("save-trials"))
+    o.pictures_dir = (out / "pictures").string();
+  o.pictures_of_all = args.Has("save-trials");
   auto campaign = SladCampaign::Create(o);
   if (!campaign) return Fail(campaign.error().message);
 

@@ -9,6 +9,9 @@
 #include "palace/core/time.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/lot_generator.hpp"
+#include "palace/stereo/pyramid.hpp"
+#include "palace/stereo/rectification.hpp"
+#include "trial_pictures.hpp"
 
 namespace palace::campaign {
 
@@ -60,46 +63,56 @@ bool InsideImage(const Eigen::Vector2d& q, const camera::ImageSize& size, double
          q.y() <= size.height_px - 1 - border_px;
 }
 
-// Is there a truth-safe cell whose whole footprint the left camera sees? The footprint's centre
-// and 8 points of its rim (at the cell's surface height) must project into the image, 2 pixels
-// clear of its border; the centre's pixel must show a safe cell (so the centre is not hidden)
-// and the rim points must not be hidden behind anything (exact ray casts). Every stride-th
-// cell is tried.
-bool SafeSiteVisible(const sim::LandingTruth& truth, const sim::ImageLandingTruth& image,
-                     const camera::CahvorModel& posed_left, const sim::WorldRayCaster& caster,
-                     int stride) {
+// Does the camera see the point p unhidden, border_px inside its image?
+bool SeesPoint(const camera::CahvorModel& camera, const sim::WorldRayCaster& caster,
+               const Eigen::Vector3d& p, double border_px) {
+  Eigen::Vector2d q;
+  if (!camera.Project(p, &q) || !InsideImage(q, camera.size(), border_px)) return false;
+  const Eigen::Vector3d d = p - camera.C();
+  const auto hit = caster.Cast(camera.C(), d.normalized());
+  return !(hit && *hit < d.norm() - 0.05);
+}
+
+// The truth-safe cell with the most clearance whose whole footprint the stereo pair sees, or
+// none. Stereo ranges only what both cameras see, and no closer to an image's border than half
+// its widest window, so the footprint's centre and 8 points of its rim (at the cell's surface
+// height) must project into both images border_px clear of their borders, unhidden in both
+// (exact ray casts), and the centre's pixel in the left image must show a safe cell. Every
+// stride-th cell is tried, the roomiest first.
+std::optional<double> BestVisibleSafeSite(const sim::LandingTruth& truth,
+                                          const sim::ImageLandingTruth& image,
+                                          const sim::PosedRig& rig,
+                                          const sim::WorldRayCaster& caster, int stride,
+                                          double border_px) {
   const int n = truth.safe.rows;
   const double radius = 0.5 * truth.lander.base_m;
-  const camera::ImageSize size = posed_left.size();
-  constexpr double kBorderPx = 2.0;
-  for (int r = stride / 2; r < n; r += stride) {
-    for (int c = stride / 2; c < n; c += stride) {
-      if (!truth.safe.at<unsigned char>(r, c)) continue;
-      const Eigen::Vector2d ne = truth.CellCenter(r, c);
-      const double down = -static_cast<double>(truth.height_m.at<float>(r, c));
-      Eigen::Vector2d q;
-      if (!posed_left.Project(Eigen::Vector3d(ne.x(), ne.y(), down), &q) ||
-          !InsideImage(q, size, kBorderPx))
-        continue;
-      const int qx = static_cast<int>(std::lround(q.x())),
-                qy = static_cast<int>(std::lround(q.y()));
-      if (image.safe_u8.at<unsigned char>(qy, qx) != 255) continue;
-      bool visible = true;
-      for (int k = 0; k < 8 && visible; ++k) {
-        const double a = k * kPi / 4.0;
-        const Eigen::Vector3d p(ne.x() + radius * std::cos(a), ne.y() + radius * std::sin(a), down);
-        if (!posed_left.Project(p, &q) || !InsideImage(q, size, kBorderPx)) {
-          visible = false;
-          break;
-        }
-        const Eigen::Vector3d d = p - posed_left.C();
-        const auto hit = caster.Cast(posed_left.C(), d.normalized());
-        if (hit && *hit < d.norm() - 0.05) visible = false;
-      }
-      if (visible) return true;
+  std::vector<std::pair<float, int>> safe;  // (clearance, cell), roomiest first
+  for (int r = stride / 2; r < n; r += stride)
+    for (int c = stride / 2; c < n; c += stride)
+      if (truth.safe.at<unsigned char>(r, c))
+        safe.emplace_back(truth.distance_to_hazard_m.at<float>(r, c), r * n + c);
+  std::sort(safe.begin(), safe.end(), [](const auto& x, const auto& y) {
+    return x.first > y.first || (x.first == y.first && x.second < y.second);
+  });
+  for (const auto& [clearance, cell] : safe) {
+    const int r = cell / n, c = cell % n;
+    const Eigen::Vector2d ne = truth.CellCenter(r, c);
+    const double down = -static_cast<double>(truth.height_m.at<float>(r, c));
+    const Eigen::Vector3d centre(ne.x(), ne.y(), down);
+    Eigen::Vector2d q;
+    if (!rig.left.Project(centre, &q) || !InsideImage(q, rig.left.size(), border_px)) continue;
+    const int qx = static_cast<int>(std::lround(q.x())), qy = static_cast<int>(std::lround(q.y()));
+    if (image.safe_u8.at<unsigned char>(qy, qx) != 255) continue;
+    bool visible = SeesPoint(rig.right, caster, centre, border_px);
+    for (int k = 0; k < 8 && visible; ++k) {
+      const double a = k * kPi / 4.0;
+      const Eigen::Vector3d p(ne.x() + radius * std::cos(a), ne.y() + radius * std::sin(a), down);
+      visible =
+          SeesPoint(rig.left, caster, p, border_px) && SeesPoint(rig.right, caster, p, border_px);
     }
+    if (visible) return static_cast<double>(clearance);
   }
-  return false;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -116,7 +129,9 @@ std::vector<TrialTask> AllTasks(const SladCampaignOptions& options) {
 std::vector<TrialTask> ShardTasks(const SladCampaignOptions& options) {
   std::vector<TrialTask> tasks;
   for (TrialTask& t : AllTasks(options))
-    if (options.shard.Runs(t.global_index)) tasks.push_back(std::move(t));
+    if (options.shard.Runs(t.global_index) &&
+        (options.only.empty() || options.only.count({t.condition.id, t.trial})))
+      tasks.push_back(std::move(t));
   return tasks;
 }
 
@@ -241,8 +256,14 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   if (!truth) return fail("truth", truth.error());
   const sim::ImageLandingTruth image = sim::LandingTruthInImage(*truth, m_frame.left.point_ned);
   rec.truth_safe_cells = truth->safe_cells();
-  rec.truth_safe_visible = SafeSiteVisible(*truth, image, m_frame.rig.left,
-                                           (*renderer)->ray_caster(), m_options.truth_stride);
+  // The stereo's dead border: 2 pixels plus half its widest window (at the pyramid level, in
+  // full-resolution pixels).
+  const stereo::StereoOptions& so = m_pipeline->options();
+  const double border_px = (2.0 + 0.5 * std::max(so.match.window_px, so.refine.window_px)) *
+                           static_cast<double>(1 << m_options.pyramid_level);
+  rec.truth_visible_clearance_m = BestVisibleSafeSite(
+      *truth, image, m_frame.rig, (*renderer)->ray_caster(), m_options.truth_stride, border_px);
+  rec.truth_safe_visible = rec.truth_visible_clearance_m.has_value();
   rec.truth_ms = MsSince(t0);
 
   // The verdict.
@@ -263,6 +284,36 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
                                                                    : Outcome::kFalsePositive;
   } else {
     rec.outcome = rec.truth_safe_visible ? Outcome::kFalseNegative : Outcome::kSuccess;
+  }
+  if (!m_options.pictures_dir.empty() &&
+      (m_options.pictures_of_all || rec.outcome != Outcome::kSuccess)) {
+    TrialPictures pictures;
+    if (Status st = stereo::PyramidReduce(m_frame.left.grey_u8, m_options.pyramid_level, &m_reduced,
+                                          &m_reduce_scratch);
+        !st)
+      return fail("pictures", st.error());
+    const stereo::RectifiedPair& rp = m_pipeline->rectified();
+    stereo::Remap(m_reduced, rp.left_map_x, rp.left_map_y, &m_rectified_left);
+    pictures.rectified_left = m_rectified_left;
+    pictures.raw_left = m_frame.left.grey_u8;
+    pictures.raw_right = m_frame.right.grey_u8;
+    pictures.left_model = m_rig.left;
+    pictures.right_model = m_rig.right;
+    pictures.truth_safe_u8 = image.safe_u8;
+    if (rec.world_ne) {
+      Eigen::Vector2d q;
+      const Eigen::Vector3d p(rec.world_ne->x(), rec.world_ne->y(), *rec.site_down_m);
+      if (m_frame.rig.left.Project(p, &q)) pictures.site_in_raw = q;
+    }
+    pictures.slad = *slad;
+    pictures.range_m = m_stereo.range.range_m;
+    pictures.rectified_left_model = rect_left;
+    pictures.site = &*site;
+    const std::string name = c.id + "_" + std::to_string(task.trial);
+    if (Status st = WriteTrialPictures(std::filesystem::path(m_options.pictures_dir) / name,
+                                       pictures, rec, Nominal::kBaseM);
+        !st)
+      return st.error();  // the disk is full or unwritable: the campaign cannot go on
   }
   return rec;
 }

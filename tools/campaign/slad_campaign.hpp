@@ -10,6 +10,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "experiments.hpp"
@@ -36,6 +37,12 @@ struct SladCampaignOptions {
   int truth_stride = 4;          // every n-th truth cell is tried as a visible safe site
   bool fixed_roughness = false;  // R_limit = R_max (the thesis) instead of SLAD's dynamic limit
   sim::GlBackend backend = sim::GlBackend::kAuto;
+  // When set, trials leave their pictures in pictures_dir/<condition>_<trial>/
+  // (trial_pictures.hpp): those that are not a success, or all with pictures_of_all.
+  std::string pictures_dir;
+  bool pictures_of_all = false;
+  // When not empty, only these (condition id, trial) pairs are run (to look at a few again).
+  std::set<std::pair<std::string, int>> only;
 };
 
 // Viewpoint turbulence of a trial (thesis §4.1.3's varied viewpoints).
@@ -78,6 +85,7 @@ class SladCampaign {
   std::set<int> m_warm;              // grid sizes run once already
   sim::StereoFrame m_frame;          // images reused across trials
   stereo::StereoResult m_stereo;
+  cv::Mat m_reduced, m_reduce_scratch, m_rectified_left;  // for failure pictures
 };
 
 }  // namespace palace::campaign

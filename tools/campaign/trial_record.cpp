@@ -63,6 +63,8 @@ json ToJson(const TrialRecord& r) {
             {"stereo_density", r.stereo_density},
             {"truth_safe_visible", r.truth_safe_visible},
             {"site_clearance_m", r.site_clearance_m ? json(*r.site_clearance_m) : json(nullptr)},
+            {"truth_visible_clearance_m",
+             r.truth_visible_clearance_m ? json(*r.truth_visible_clearance_m) : json(nullptr)},
             {"truth_safe_cells", r.truth_safe_cells},
             {"render_ms", r.render_ms},
             {"truth_ms", r.truth_ms},
@@ -120,6 +122,8 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.truth_safe_visible = j.value("truth_safe_visible", false);
     if (j.contains("site_clearance_m") && j["site_clearance_m"].is_number())
       r.site_clearance_m = j["site_clearance_m"].get<double>();
+    if (j.contains("truth_visible_clearance_m") && j["truth_visible_clearance_m"].is_number())
+      r.truth_visible_clearance_m = j["truth_visible_clearance_m"].get<double>();
     r.truth_safe_cells = j.value("truth_safe_cells", 0);
     if (j.contains("site_down_m") && j["site_down_m"].is_number())
       r.site_down_m = j["site_down_m"].get<double>();

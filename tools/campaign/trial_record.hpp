@@ -41,8 +41,11 @@ struct TrialRecord {
   // The truth.
   bool truth_safe_visible = false;         // a safe site whose whole footprint the left camera sees
   std::optional<double> site_clearance_m;  // truth distance to hazard at the site's cell
-  int truth_safe_cells = 0;                // safe cells of the truth grid
-  std::string error;                       // outcome "error": the message
+  // Truth distance to hazard of the roomiest safe site in full view (none: no such site); a
+  // value just over base / 2 is a site safe by centimetres.
+  std::optional<double> truth_visible_clearance_m;
+  int truth_safe_cells = 0;  // safe cells of the truth grid
+  std::string error;         // outcome "error": the message
   // How the trial was set up (to reproduce it).
   std::uint32_t lot_seed = 0;
   Eigen::Vector3d position_ned_m = Eigen::Vector3d::Zero();

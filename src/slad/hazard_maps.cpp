@@ -10,6 +10,7 @@ namespace palace::slad {
 namespace {
 
 constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+constexpr std::uint8_t kFringe = 2;  // hazard map value while a cell's fringe test is pending
 
 Status HazardError(const std::string& message) {
   return MakeError(ErrorCode::kInvalidArgument, message);
@@ -184,6 +185,7 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   out->roughness_m.create(N, N, CV_32FC1);
   out->plane_m.create(N, N, CV_32FC1);
   out->hazard.create(N, N, CV_8UC1);
+  out->fringe_source.create(N, N, CV_8UC1);
   const float min_known_local =
       static_cast<float>(o.min_known_fraction * (2 * r_half + 1) * (2 * r_half + 1));
   for (int r = 0; r < N; ++r) {
@@ -202,6 +204,7 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
     float* rough = out->roughness_m.ptr<float>(r);
     float* plane = out->plane_m.ptr<float>(r);
     std::uint8_t* hazard = out->hazard.ptr<std::uint8_t>(r);
+    std::uint8_t* source = out->fringe_source.ptr<std::uint8_t>(r);
     const float y = static_cast<float>(r) - centre;
     for (int c = 0; c < N; ++c) {
       const bool known = std::isfinite(zr[c]);
@@ -211,6 +214,7 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       if (!known || lm[0][c] < min_known_local || !FitPlane(lm, c, x, y, &local)) {
         slope[c] = rough[c] = plane[c] = kUnknown;
         hazard[c] = 1;
+        source[c] = 0;
         continue;
       }
       // The lander-wide plane's slope is the slope map (and eq. 2.5's A); where too little of
@@ -225,10 +229,36 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       // fits the lander's disk before a site is returned.
       const float tan2 = (local.gx * local.gx + local.gy * local.gy) * inv_cell2;
       plane[c] = zf + local.at;
-      rough[c] = std::abs(smooth[c] - plane[c]);
-      // A NaN limit: too noisy to judge, a hazard.
-      hazard[c] = (tan2 > tan2_max || !(rough[c] <= limit[c])) ? 1 : 0;
+      const float above = smooth[c] - plane[c];
+      rough[c] = std::abs(above);
+      if (!(limit[c] >= 0)) {  // a NaN limit: too noisy to judge, a hazard
+        hazard[c] = 1;
+        source[c] = 0;
+        continue;
+      }
+      const bool out_of_limits = tan2 > tan2_max || rough[c] > limit[c];
+      // Out of limits below its own plane: perhaps only the fringe of something higher within
+      // the plane's window (kFringe, decided below); out of limits on or above it: a hazard,
+      // and the source of any fringe around it.
+      hazard[c] = !out_of_limits ? 0 : (above < 0 ? kFringe : 1);
+      source[c] = out_of_limits && above > 0 ? 1 : 0;
     }
+  }
+  // A cell out of limits only because the plane through it is lifted or tilted by a higher
+  // hazard within the plane's window (bare ground beside a car) is that hazard's fringe, not a
+  // hazard: marking it would fatten every obstacle by up to half the roughness window before
+  // D_min added its own margin. Out-of-limits cells below their plane with no hazard standing
+  // above its plane within the window (a pit, a trench, a noise dip) stay hazards. The site's
+  // own disk is fitted and every cell of it checked before it is returned (slad.cpp), so a
+  // pit beside a car cannot pass there.
+  cv::dilate(out->fringe_source, out->near_source,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r_half + 1, 2 * r_half + 1)),
+             cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  for (int r = 0; r < N; ++r) {
+    std::uint8_t* hazard = out->hazard.ptr<std::uint8_t>(r);
+    const std::uint8_t* near = out->near_source.ptr<std::uint8_t>(r);
+    for (int c = 0; c < N; ++c)
+      if (hazard[c] == kFringe) hazard[c] = near[c] ? 0 : 1;
   }
 
   // Distance to the nearest hazard, the map's outside counting as hazard (unseen = unsafe).

@@ -69,6 +69,7 @@ FootprintCheck CheckFootprint(const ElevationMap& map, const HazardMaps& maps, i
     return f;
   }
   double worst_excess = -1e9;
+  int worst_dr = 0, worst_dc = 0;
   for (int dr = -reach; dr <= reach; ++dr) {
     const float* s = maps.smoothed_m.ptr<float>(r0 + dr);
     const float* lim = maps.roughness_limit_m.ptr<float>(r0 + dr);
@@ -80,11 +81,19 @@ FootprintCheck CheckFootprint(const ElevationMap& map, const HazardMaps& maps, i
       f.limit_m = std::max(f.limit_m, static_cast<double>(lim[c0 + dc]));
       // A NaN limit (too noisy to judge) fails the check too.
       const double allowed = (1.0 - margin) * static_cast<double>(lim[c0 + dc]);
-      worst_excess = std::max(worst_excess, std::isnan(allowed) ? 1.0 : dev - allowed);
+      const double excess = std::isnan(allowed) ? 1.0 : dev - allowed;
+      if (excess > worst_excess) {
+        worst_excess = excess;
+        worst_dr = dr;
+        worst_dc = dc;
+      }
     }
   }
   if (worst_excess > 0) {
-    f.why = "footprint roughness " + Metres(f.roughness_m) + " within its margin of the limit";
+    // Where in the disk (rows run south, columns east), so a person can find it on the maps.
+    f.why = "footprint roughness " + Metres(f.roughness_m) +
+            " within its margin of the limit, worst " + Metres(-worst_dr * map.cell_m) +
+            " north and " + Metres(worst_dc * map.cell_m) + " east of its centre";
     return f;
   }
   f.ok = true;

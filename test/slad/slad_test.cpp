@@ -26,6 +26,10 @@ struct Scene {
   // Gaussian range noise at 35 m, growing as range² (as stereo's), one draw per 6×6-pixel
   // block: stereo's errors are correlated over its matching window.
   double noise_m = 0;
+  // Rectangles (north-east, level frame) where the ground lies `pit_depth_m` deeper; their walls
+  // are not modelled (a camera sees the floor through them).
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pits;
+  double pit_depth_m = 0.4;
 };
 
 cv::Mat RangeImage(const Scene& s, const camera::CahvorModel& model, const ViewGeometry& view) {
@@ -48,6 +52,11 @@ cv::Mat RangeImage(const Scene& s, const camera::CahvorModel& model, const ViewG
       double best = std::numeric_limits<double>::infinity();
       const double denom = d.z() + t * d.y();
       if (denom > 1e-9) best = s.height / denom;
+      for (const auto& [lo, hi] : s.pits) {
+        const Eigen::Vector3d p = best * d;
+        if (p.x() >= lo.x() && p.x() <= hi.x() && p.y() >= lo.y() && p.y() <= hi.y())
+          best = (s.height + s.pit_depth_m) / denom;
+      }
       for (const Box& b : s.boxes) {  // slab test
         double t0 = 0, t1 = best;
         bool hit = true;
@@ -150,6 +159,52 @@ TEST(Slad, TheSiteKeepsTheFootprintClearOfEveryBox) {
   EXPECT_GT(nearest, 1.5) << "site at " << ne.transpose();
   EXPECT_LT((ne - clearing).norm(), 2.0);
   EXPECT_GE(site->clearance_m, 1.5 + site->distance_margin_m);
+}
+
+// The nearest hazard cell to a level-frame point, metres (the hazard map's cell centres).
+double NearestHazard(const Slad& slad, const Eigen::Vector2d& ne) {
+  const ElevationMap& e = slad.elevation();
+  const HazardMaps& m = slad.maps();
+  double best = 1e9;
+  for (int r = 0; r < e.cells(); ++r)
+    for (int c = 0; c < e.cells(); ++c)
+      if (m.hazard.at<std::uint8_t>(r, c) && std::isfinite(e.elevation_m.at<float>(r, c)))
+        best = std::min(best, (e.CellCenter(r, c) - ne).norm());
+  return best;
+}
+
+// Bare ground beside a car is not a hazard because the roughness plane through it leans on the
+// car: the hazards end at the obstacle (within the Z̄ window), not half a plane window beyond it.
+// A pit is outlined by hazards as an obstacle is (its rim stands above the plane the pit lowers),
+// and the site keeps its footprint off it.
+TEST(Slad, HazardsEndAtTheObstacleButPitsStay) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  const Eigen::Vector2d centre = AxisOnGround(rig.left, view, 12);
+  Scene scene;
+  scene.boxes.push_back(BoxAt(centre, 2.0, 1.5, 12));          // a car-sized block, 2 m square
+  const Eigen::Vector2d pit = centre + Eigen::Vector2d(0, 5);  // 0.8 m square, 0.4 m deep
+  scene.pits.push_back({pit - Eigen::Vector2d(0.4, 0.4), pit + Eigen::Vector2d(0.4, 0.4)});
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  auto site = slad->Run(RangeImage(scene, rig.left, view), rig.left, view);
+  ASSERT_TRUE(site);
+  // The block's south face (towards the camera, in full view) and its east and west faces: the
+  // ground 0.3 m out is clear; hazards start at the face (to a cell or two, inside or out).
+  for (const Eigen::Vector2d& out :
+       {Eigen::Vector2d(-1.3, 0), Eigen::Vector2d(-0.5, 1.3), Eigen::Vector2d(-0.5, -1.3)}) {
+    const Eigen::Vector2d p = centre + out;
+    EXPECT_GT(NearestHazard(*slad, p), 0.05) << out.transpose();
+    EXPECT_LT(NearestHazard(*slad, p), 0.45) << out.transpose();  // the face, to a cell or two
+  }
+  for (const Eigen::Vector2d& edge : {Eigen::Vector2d(0.4, 0), Eigen::Vector2d(-0.4, 0),
+                                      Eigen::Vector2d(0, 0.4), Eigen::Vector2d(0, -0.4)})
+    EXPECT_LT(NearestHazard(*slad, pit + edge), 0.1) << edge.transpose();
+  ASSERT_TRUE(site->found) << site->reason;
+  const Eigen::Vector2d ne = site->point_level.head<2>();
+  const double dn = std::max({pit.x() - 0.4 - ne.x(), 0.0, ne.x() - pit.x() - 0.4});
+  const double de = std::max({pit.y() - 0.4 - ne.y(), 0.0, ne.y() - pit.y() - 0.4});
+  EXPECT_GT(std::hypot(dn, de), 1.5) << "site at " << ne.transpose();
 }
 
 TEST(Slad, NoClearingMeansNoSite) {

@@ -18,7 +18,11 @@
 //                      window to fit a plane). Local on purpose: A, over the lander's window,
 //                      would mark bare ground up to half a base from a car as hazard and D_min
 //                      would then add its own half base; A enters the cost, and a site's own
-//                      disk is fitted before it is returned;
+//                      disk is fitted before it is returned. A cell out of limits but below its own
+//                      plane, within the plane's window of a hazard that stands above its own
+//                      plane, is that hazard's fringe (bare ground whose plane a car lifts) and
+//                      no hazard, so obstacles are not fattened by half the window; below its
+//                      plane with no such hazard near (a pit, a dip), it is one;
 //   distance D(r, c)   Euclidean distance to the nearest hazard cell centre (exact transform);
 //                      cells of the map's border count as hazard beyond it (unseen = unsafe);
 //   cost C(r, c)       1 where hazardous, D < D_min (eq. 2.4) or A unknown (too little of the
@@ -65,7 +69,7 @@ struct HazardMaps {
   double d_min_m = 0;         // base / 2 + margin
   // Working images, reused.
   cv::Mat moments[9], local_moments[9], scratch[9], smoothed_count;
-  cv::Mat padded_hazard, padded_clear, padded_distance;
+  cv::Mat padded_hazard, padded_clear, padded_distance, fringe_source, near_source;
 };
 
 // roughness_limit_m: CV_32FC1 of the map's size, the limit per cell, or empty for

@@ -157,7 +157,6 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
             s.dd += columns->dd[in] - columns->dd[gone];
             s.ee += columns->ee[in] - columns->ee[gone];
           }
-          const float fit = out[i];
           float t = 0, residual = 0, var = 0;
           int ki = k;
           if (!Fraction(s, n, &t, &residual, &var)) continue;
@@ -169,8 +168,11 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
             t = std::clamp(t, 0.0f, 1.0f);
           }
           if (!(residual <= max_sigma2 * var)) continue;  // the window cannot tell: the fit stays
-          const float d = static_cast<float>(ki) + t;
-          if (std::abs(d - fit) <= 1.0f) out[i] = d;
+          // A window that fits this well is trusted over the cost fit even a pixel or more away
+          // from it (the semi-global sum smooths over what it cannot match, as the plateau of a
+          // saturated painted line, and lands a whole pixel off there); the two solves reach
+          // only the intervals beside ⌊fit⌋, so the result stays within two pixels of it.
+          out[i] = static_cast<float>(ki) + t;
         }
         x = end;
       }

@@ -80,6 +80,17 @@ TEST(SubpixelRefinement, FindsTheShiftFromTheNearestWholePixel) {
 
 // The semi-global default pulls a 0.3 px fraction towards the whole pixel (0.07 px,
 // disparity_matcher_test); refined on the images, the pull is gone.
+// A cost fit a whole pixel and more off (the semi-global sum on a saturated painted line): the
+// window's well-determined answer in the interval beside ⌊fit⌋ replaces it.
+TEST(SubpixelRefinement, CorrectsAFitMoreThanAPixelOff) {
+  for (const double start : {-1.2, -1.05, 1.05}) {
+    double mean = 0, worst = 0;
+    RefinedError(12.3, start, RefineOptions{}, &mean, &worst);
+    EXPECT_LT(std::abs(mean), 0.02) << start;
+    EXPECT_LT(worst, 0.1) << start;
+  }
+}
+
 TEST(SubpixelRefinement, RemovesTheSemiGlobalPullTowardsWholePixels) {
   cv::Mat left, right;
   ShiftedTexture(12.3, &left, &right);

@@ -11,8 +11,10 @@
 // shift of the interpolated window — no iteration, no gradient images — found from integer sums
 // that slide along a row. Its own bias is linear interpolation's: ≤ 0.015 px on a texture up to
 // 0.3 cycles/px (tested). A t outside [0, 1] is solved once more in the neighbouring interval;
-// a row without texture in the window, or a result more than a pixel from the cost fit, keeps
-// the cost fit.
+// a row without texture in the window, or a window whose residual leaves the fraction uncertain
+// (max_sigma_px), keeps the cost fit. A well-determined result replaces the fit even a pixel or
+// more from it (within the two intervals around ⌊fit⌋ it searches): there the fit is what is
+// wrong, as on the saturated plateau of a painted line where the semi-global sum lands 1 px off.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -135,7 +135,7 @@ TEST_F(CampaignTool, TinyCampaignAndItsShardsAgree) {
   EXPECT_NE(mixed.output.find("campaign seed 7"), std::string::npos) << mixed.output;
 }
 
-// --save-failures leaves pictures for exactly the trials that are not a success; --only reruns
+// --save-failures leaves pictures for exactly the trials SLAD got wrong; --only reruns
 // one trial alone, the same trial (seed and outcome), and --save-trials pictures it whatever
 // its outcome.
 TEST_F(CampaignTool, PicturesOfFailuresAndOneTrialAgain) {
@@ -144,9 +144,11 @@ TEST_F(CampaignTool, PicturesOfFailuresAndOneTrialAgain) {
   ASSERT_EQ(trials.size(), 4u);
   for (const json& t : trials) {
     const std::string dir = Path("f/pictures/" + t.at("condition").get<std::string>() + "_0");
-    const bool failed = t.at("outcome") != "success";
+    // A false positive or negative has pictures; a success has none, nor has an error (the
+    // trial did not run to the end).
+    const bool failed = t.at("outcome") == "false_positive" || t.at("outcome") == "false_negative";
     EXPECT_EQ(exists(dir), failed) << t.dump();
-    if (!failed || t.at("outcome") == "error") continue;
+    if (!failed) continue;
     for (const char* name : {"left_site.png", "slad_maps.png", "truth.png", "trial.json"})
       EXPECT_TRUE(exists(dir + "/" + name)) << dir << "/" << name;
   }

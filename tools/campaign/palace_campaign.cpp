@@ -59,7 +59,7 @@ a safe one is in full view).
   --fixed-roughness     SLAD's roughness limit fixed at 0.15 m, as in the thesis
                         (default: SLAD's dynamic limit from the stereo noise)
   --gl-backend auto|egl|osmesa   (default auto; also PALACE_GL_BACKEND)
-  --save-failures       pictures of every trial that is not a success, in
+  --save-failures       pictures of every false positive and false negative, in
                         DIR/pictures/<condition>_<trial>/: left_site.png (SLAD's answer),
                         slad_maps.png (its six maps), truth.png (the truth over the camera
                         image: green safe, red unsafe, SLAD's site circled), trial.json

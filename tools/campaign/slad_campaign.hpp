@@ -38,7 +38,8 @@ struct SladCampaignOptions {
   bool fixed_roughness = false;  // R_limit = R_max (the thesis) instead of SLAD's dynamic limit
   sim::GlBackend backend = sim::GlBackend::kAuto;
   // When set, trials leave their pictures in pictures_dir/<condition>_<trial>/
-  // (trial_pictures.hpp): those that are not a success, or all with pictures_of_all.
+  // (trial_pictures.hpp): the false positives and negatives, or all with pictures_of_all
+  // (an error outcome returns before: it has none).
   std::string pictures_dir;
   bool pictures_of_all = false;
   // When not empty, only these (condition id, trial) pairs are run (to look at a few again).

@@ -207,6 +207,45 @@ TEST(Slad, HazardsEndAtTheObstacleButPitsStay) {
   EXPECT_GT(std::hypot(dn, de), 1.5) << "site at " << ne.transpose();
 }
 
+// A pit right beside a wall, inside the wall's fringe (within the roughness plane's window of
+// it): the fringe test must not clear it. Its floor cells are exempt as the wall's fringe, but its
+// rim, which the pit tilts and lowers the plane under, stands above its own plane and stays a
+// hazard, and the site's footprint check would reject the floor besides. A 3.5 × 4.8 m chamber
+// between 0.5 m walls, room for the footprint only in its middle, with a 0.35 × 1 m pit, 0.4 m
+// deep, 5 cm from the east wall: every footprint with room from the walls covers part of the pit,
+// so there is no safe site.
+TEST(Slad, APitInAnObstaclesFringeStillKeepsTheFootprintOff) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  const Eigen::Vector2d c = AxisOnGround(rig.left, view, 12);
+  Scene scene;
+  auto wall = [&](double n0, double n1, double e0, double e1) {  // offsets from c, 0.5 m tall
+    scene.boxes.push_back(
+        {Eigen::Vector3d(c.x() + std::min(n0, n1), c.y() + std::min(e0, e1), 12 - 0.5),
+         Eigen::Vector3d(c.x() + std::max(n0, n1), c.y() + std::max(e0, e1), 12)});
+  };
+  // Beside the chamber and beyond its ends, 1.5 m walls with 1 m gaps: no room anywhere else.
+  for (const double side : {-1.0, 1.0}) {
+    for (double inner = 1.75; inner < 30; inner += 2.5)
+      wall(-30, 30, side * inner, side * (inner + 1.5));
+    for (double inner = 2.4; inner < 30; inner += 2.5)
+      wall(side * inner, side * (inner + 1.5), -1.75, 1.75);
+  }
+  const Eigen::Vector2d lo = c + Eigen::Vector2d(-0.5, 1.35), hi = c + Eigen::Vector2d(0.5, 1.70);
+  scene.pits.push_back({lo, hi});
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  auto site = slad->Run(RangeImage(scene, rig.left, view), rig.left, view);
+  ASSERT_TRUE(site);
+  if (site->found) {
+    const Eigen::Vector2d ne = site->point_level.head<2>();
+    const double dn = std::max({lo.x() - ne.x(), 0.0, ne.x() - hi.x()});
+    const double de = std::max({lo.y() - ne.y(), 0.0, ne.y() - hi.y()});
+    EXPECT_GT(std::hypot(dn, de), 1.5) << "site at " << (ne - c).transpose();
+  }
+  EXPECT_FALSE(site->found) << "site at " << (site->point_level.head<2>() - c).transpose();
+}
+
 TEST(Slad, NoClearingMeansNoSite) {
   const auto rig = sim::DefaultStereoRig();
   const ViewGeometry view = Nominal();

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <vector>
 
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
@@ -31,7 +32,9 @@ the lowest-cost site whose whole footprint passes the constraints, or "no safe s
 
   --range F           range.pfm (metres along each pixel's ray through --model, NaN = none:
                       palace_stereo or palace_render output) or range.ply (points in the rig
-                      frame, as palace_stereo writes)
+                      frame, as palace_stereo writes); or a comma list of range.pfm files of
+                      frames taken hovering at one pose: averaged (a pixel every frame ranged),
+                      and the noise model counts them
   --model F           the left camera model of the range map (palace_stereo: left_rect.cahvor;
                       palace_render: left.cahvor), rig frame
   --attitude R,P,Y    helicopter roll, pitch, yaw in degrees (eq. 2.11)
@@ -53,7 +56,7 @@ the lowest-cost site whose whole footprint passes the constraints, or "no safe s
   -h, --help
 
 writes: site.json (found, pixel [u, v], point [north, east, down] in the gravity-aligned frame
-at the camera, metres, confidence, reason when none, and the limits in force);
+at the camera, metres, confidence, reason when none, the limits in force, frames averaged);
 elevation.png, slope.png, roughness.png, safe_distance.png, cost.png, safe_landing.png
 (Fig. 2.7, site circled), slad_maps.png (the six together), left_site.png (the image with the
 X, Fig. 2.6) when an image is found; elevation.pfm, slope_deg.pfm, roughness.pfm,
@@ -137,6 +140,15 @@ int Run(int argc, char** argv) {
   options.noise.disparity_sigma_px = *sigma;
   const auto& A = model->A();
   options.noise.focal_px = *focal > 0 ? *focal : A.cross(model->H()).norm();
+  const std::string range_path = args.Get("range");
+  std::vector<std::string> range_paths;
+  for (std::size_t start = 0; start <= range_path.size();) {
+    const std::size_t comma = std::min(range_path.find(',', start), range_path.size());
+    range_paths.push_back(range_path.substr(start, comma - start));
+    start = comma + 1;
+  }
+  if (range_paths.size() > 16) return Fail("--range: at most 16 frames", 2);
+  options.noise.frames = static_cast<int>(range_paths.size());
   auto slad = Slad::Create(options);
   if (!slad) return Fail(slad.error().message, 2);
   ViewGeometry view;
@@ -144,11 +156,24 @@ int Run(int argc, char** argv) {
   view.camera_pitch_rad = DegToRad(*pitch);
   if (Status st = ValidateViewGeometry(view); !st) return Fail(st.error().message, 2);
 
-  const std::string range_path = args.Get("range");
-  const std::string ext = fs::path(range_path).extension().string();
+  const std::string ext = fs::path(range_paths[0]).extension().string();
   SladTimes times;
   Expected<SladSite> site = SladSite{};
-  if (ext == ".ply") {
+  if (range_paths.size() > 1) {
+    std::vector<cv::Mat> ranges;
+    for (const std::string& path : range_paths) {
+      if (fs::path(path).extension() != ".pfm")
+        return Fail("--range: a list of frames must be range.pfm files, got '" + path + "'", 2);
+      auto range = tools::ReadPfmImage(path);
+      if (!range) return Fail(range.error().message);
+      if (range->channels() != 1 || (!ranges.empty() && range->size() != ranges[0].size()))
+        return Fail(path + ": not a one-channel range map of the first frame's size");
+      ranges.push_back(*range);
+    }
+    cv::Mat mean;
+    if (Status st = stereo::AverageRanges(ranges, &mean); !st) return Fail(st.error().message);
+    site = slad->Run(mean, *model, view, &times);
+  } else if (ext == ".ply") {
     auto lattice = LatticeFromPly(range_path, *model);
     if (!lattice) return Fail(lattice.error().message);
     site = slad->RunOnPoints(*lattice, *model, view, &times);
@@ -181,6 +206,7 @@ int Run(int argc, char** argv) {
     j["confidence"] = 0.0;
   }
   j["roughness_limit_m"] = site->roughness_limit_m;
+  j["frames"] = options.noise.frames;
   j["distance_margin_m"] = site->distance_margin_m;
   j["candidates_checked"] = site->candidates_checked;
   const ElevationMap& e = slad->elevation();

@@ -102,8 +102,13 @@ FootprintCheck CheckFootprint(const ElevationMap& map, const HazardMaps& maps, i
 
 }  // namespace
 
+double RangeNoiseModel::FrameFactor() const {
+  const double n = frames;
+  return std::sqrt((1.0 + (n - 1.0) * frame_correlation) / n);
+}
+
 double RangeNoiseModel::RangeSigma_m(double range_m) const {
-  return range_m * range_m * disparity_sigma_px / (focal_px * baseline_m);
+  return range_m * range_m * disparity_sigma_px / (focal_px * baseline_m) * FrameFactor();
 }
 
 Status ValidateSladOptions(const SladOptions& o) {
@@ -117,6 +122,11 @@ Status ValidateSladOptions(const SladOptions& o) {
   if (!(o.noise_k >= 0)) return Fail("noise k must be >= 0");
   if (!(o.max_roughness_limit_m >= o.max_roughness_m))
     return Fail("the roughness limit's ceiling must be >= the max roughness");
+  if (o.noise.frames < 1 || o.noise.frames > 64 || !(o.noise.frame_correlation >= 0) ||
+      !(o.noise.frame_correlation <= 1))
+    return Fail("noise model: frames must be 1..64 and their correlation in [0, 1], got " +
+                std::to_string(o.noise.frames) + " and " +
+                std::to_string(o.noise.frame_correlation));
   if (!(o.noise.focal_px > 0) || !(o.noise.baseline_m > 0) || !(o.noise.disparity_sigma_px >= 0) ||
       !(o.noise.correlated_pixels >= 1))
     return Fail(
@@ -258,8 +268,9 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
   // hazard stage's time), k·σ_d r² vc / (f b) / √max(1, (w·cell·f)² max(0.1, vc) / (r² n_c)).
   m_limit.create(N, N, CV_32FC1);
   int noisy = 0, known = 0;
-  const auto sigma_k = static_cast<float>(o.noise_k * o.noise.disparity_sigma_px /
-                                          (o.noise.focal_px * o.noise.baseline_m));
+  const auto sigma_k =
+      static_cast<float>(o.noise_k * o.noise.disparity_sigma_px * o.noise.FrameFactor() /
+                         (o.noise.focal_px * o.noise.baseline_m));
   const double window_px = smoothing * cell * o.noise.focal_px;
   const auto pixels_k = static_cast<float>(window_px * window_px / o.noise.correlated_pixels);
   const auto r_max = static_cast<float>(o.max_roughness_m);

@@ -47,6 +47,29 @@ Status RangeFromDisparity(const cv::Mat& disparity, const camera::CahvModel& lef
   return Status::Ok();
 }
 
+Status AverageRanges(const std::vector<cv::Mat>& ranges, cv::Mat* out) {
+  if (ranges.empty())
+    return MakeError(ErrorCode::kInvalidArgument, "range average: no range images");
+  const cv::Size size = ranges[0].size();
+  for (std::size_t k = 0; k < ranges.size(); ++k)
+    if (ranges[k].empty() || ranges[k].type() != CV_32FC1 || ranges[k].size() != size)
+      return MakeError(ErrorCode::kInvalidArgument,
+                       "range average: frame " + std::to_string(k + 1) +
+                           " is not a float range image of the first frame's size");
+  out->create(size, CV_32FC1);
+  const auto n = static_cast<float>(ranges.size());
+  for (int y = 0; y < size.height; ++y) {
+    float* o = out->ptr<float>(y);
+    for (int x = 0; x < size.width; ++x) {
+      float sum = 0;
+      for (const cv::Mat& r : ranges)
+        sum += r.ptr<float>(y)[x];  // a NaN anywhere makes the sum NaN: a hole
+      o[x] = sum / n;
+    }
+  }
+  return Status::Ok();
+}
+
 double RangeSigma_m(double z_m, double focal_px, double baseline_m, double disparity_sigma_px) {
   return z_m * z_m * disparity_sigma_px / (focal_px * baseline_m);
 }

@@ -280,14 +280,19 @@ TEST(Slad, SlopeAboveTheLimitIsAHazard) {
   EXPECT_FALSE(b->found);
 }
 
+// Flat ground 20 m down with range noise: the model predicts 35² · 0.1 / 520 ≈ 0.24 m at 35 m
+// for 0.1 px; the scene has a quarter more (the model's k = 4 leaves room for that).
+Scene NoisyGround(double height) {
+  Scene far;
+  far.height = height;
+  far.noise_m = 0.3;
+  return far;
+}
+
 TEST(Slad, TheRoughnessLimitRisesWithRangeNoise) {
   const auto rig = sim::DefaultStereoRig();
   const ViewGeometry view = Nominal();
-  Scene far;
-  far.height = 20;
-  // The model predicts 35² · 0.1 / 520 ≈ 0.24 m at 35 m for 0.1 px; the scene has a quarter
-  // more (the model's k = 4 leaves room for that).
-  far.noise_m = 0.3;
+  Scene far = NoisyGround(20);
   const cv::Mat range = RangeImage(far, rig.left, view);
   SladOptions fixed;
   fixed.dynamic_roughness = false;
@@ -311,6 +316,36 @@ TEST(Slad, TheRoughnessLimitRisesWithRangeNoise) {
   ASSERT_TRUE(c);
   EXPECT_FALSE(c->found);
   EXPECT_NE(c->reason.find("descend"), std::string::npos) << c->reason;
+}
+
+// Frames averaged while hovering count as n / (1 + (n − 1)ρ) independent ones in the noise
+// model, so the same range map is judged with a lower limit; nonsense frame counts are refused.
+TEST(Slad, AveragedFramesLowerTheRoughnessLimit) {
+  RangeNoiseModel model;
+  const double one = model.RangeSigma_m(30);
+  model.frames = 4;  // ρ = 0.4: 4 / 2.2 = 1.8 independent frames
+  EXPECT_NEAR(model.RangeSigma_m(30) / one, std::sqrt(2.2 / 4), 1e-12);
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  const cv::Mat range = RangeImage(NoisyGround(20), rig.left, view);
+  double limit[2] = {0, 0};
+  for (const int frames : {1, 4}) {
+    SladOptions o;
+    o.noise.frames = frames;
+    auto slad = Slad::Create(o);
+    ASSERT_TRUE(slad);
+    auto site = slad->Run(range, rig.left, view);
+    ASSERT_TRUE(site);
+    ASSERT_TRUE(site->found) << site->reason;
+    limit[frames == 4] = site->roughness_limit_m;
+  }
+  EXPECT_LT(limit[1], limit[0]);
+  EXPECT_GT(limit[0], 0.15);
+  SladOptions bad;
+  bad.noise.frames = 0;
+  auto refused = Slad::Create(bad);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("frames"), std::string::npos);
 }
 
 TEST(Slad, EmptyOrHoleOnlyMapsGiveNoSiteNeverOne) {

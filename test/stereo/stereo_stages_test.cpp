@@ -7,6 +7,7 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <vector>
 
 #include "palace/sim/stereo_rig.hpp"
 #include "palace/stereo/prefilter.hpp"
@@ -143,6 +144,26 @@ TEST(RangeMap, DisparityBecomesPointsAlongTheRays) {
   EXPECT_NE(header.find("element vertex " + std::to_string(640 * 480 - 2)), std::string::npos);
   std::filesystem::remove(ply);
   EXPECT_FALSE(RangeFromDisparity(cv::Mat(10, 10, CV_32FC1), rect->left, 1.0, &map));
+}
+
+// Hover frames averaged pixel by pixel: a pixel any frame missed is a hole, so every value is the
+// mean of all the frames; frames that do not fit are refused by number.
+TEST(RangeMap, AveragesFramesWhereEveryFrameRanged) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<cv::Mat> frames(3);
+  for (int k = 0; k < 3; ++k)
+    frames[k] = cv::Mat(4, 5, CV_32FC1, cv::Scalar(10.0 + k));
+  frames[1].at<float>(2, 3) = nan;
+  cv::Mat mean;
+  ASSERT_TRUE(AverageRanges(frames, &mean));
+  EXPECT_FLOAT_EQ(mean.at<float>(0, 0), 11.0f);
+  EXPECT_TRUE(std::isnan(mean.at<float>(2, 3)));
+  EXPECT_EQ(cv::countNonZero(mean == mean), 4 * 5 - 1);  // NaN != NaN: one hole
+  frames.push_back(cv::Mat(4, 6, CV_32FC1, cv::Scalar(1)));
+  const Status wrong = AverageRanges(frames, &mean);
+  ASSERT_FALSE(wrong);
+  EXPECT_NE(wrong.error().message.find("frame 4"), std::string::npos) << wrong.error().message;
+  EXPECT_FALSE(AverageRanges({}, &mean));
 }
 
 }  // namespace

@@ -175,6 +175,22 @@ TEST_F(CampaignTool, PicturesOfFailuresAndOneTrialAgain) {
   expect_refused("safe_areas=1#x", "whole number");
 }
 
+// --frames N averages N hover frames per trial: recorded in every trial and the summary, and a
+// campaign of other frames is not merged with it.
+TEST_F(CampaignTool, HoverFramesAreRecordedAndNotMixed) {
+  ASSERT_EQ(Slad("--only safe_areas=0#0 --frames 2", "two").exit_code, 0);
+  const std::vector<json> trials = ReadLines(Path("two/trials.jsonl"));
+  ASSERT_EQ(trials.size(), 1u);
+  EXPECT_EQ(trials[0].at("frames"), 2);
+  EXPECT_NE(trials[0].at("outcome"), "error") << trials[0].dump();
+  EXPECT_EQ(ReadJson(Path("two/summary.json")).at("campaign").at("frames"), 2);
+  ASSERT_EQ(Slad("--only safe_areas=1#0", "one").exit_code, 0);
+  const ToolRun mixed =
+      Tool("palace_campaign merge " + Path("two") + " " + Path("one") + " -o " + Path("m"));
+  EXPECT_EQ(mixed.exit_code, 1);
+  EXPECT_NE(mixed.output.find("frames"), std::string::npos) << mixed.output;
+}
+
 TEST_F(CampaignTool, BadCommandLinesAreNamed) {
   const ToolRun help = Tool("palace_campaign --help");
   EXPECT_EQ(help.exit_code, 0);
@@ -190,6 +206,8 @@ TEST_F(CampaignTool, BadCommandLinesAreNamed) {
       "wind");
   expect_usage_error(Tool("palace_campaign slad --trials 0 -o " + Path("x")), "--trials");
   expect_usage_error(Tool("palace_campaign slad --trials 1.5 -o " + Path("x")), "--trials");
+  expect_usage_error(Tool("palace_campaign slad --trials 1 --frames 0 -o " + Path("x")),
+                     "--frames");
   expect_usage_error(Tool("palace_campaign slad -o " + Path("x")), "--trials");
   expect_usage_error(Tool("palace_campaign slad --trials 1"), "-o DIR");
   for (const char* shard : {"3/2", "0/2", "1", "a/b", "1/0", "1/2/3"})

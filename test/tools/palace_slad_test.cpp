@@ -85,6 +85,23 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
            " --attitude 0,0,0 --camera-pitch -60 -o " + Path("truth"));
   ASSERT_EQ(truth.exit_code, 0) << truth.output;
   EXPECT_TRUE(Site("truth")["found"].get<bool>());
+
+  // Two hover frames (here the same one twice) averaged: the same decision, the frames counted,
+  // the limit no higher; a list of frames must be range.pfm files.
+  const ToolRun two =
+      Tool("palace_slad --range " + Path("s/range.pfm") + "," + Path("s/range.pfm") + " --model " +
+           Path("s/left_rect.cahvor") + " --attitude 0,0,0 --camera-pitch -60 -o " + Path("two"));
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  const auto averaged = Site("two");
+  EXPECT_EQ(averaged["frames"], 2);
+  ASSERT_TRUE(averaged["found"].get<bool>()) << averaged.dump();
+  EXPECT_NEAR(averaged["point"][0].get<double>(), n, 0.3);
+  EXPECT_LE(averaged["roughness_limit_m"].get<double>(), site["roughness_limit_m"].get<double>());
+  const ToolRun mixed =
+      Tool("palace_slad --range " + Path("s/range.pfm") + "," + Path("s/range.ply") + " --model " +
+           Path("s/left_rect.cahvor") + " --attitude 0,0,0 --camera-pitch -60 -o " + Path("mixed"));
+  EXPECT_EQ(mixed.exit_code, 2) << mixed.output;
+  EXPECT_NE(mixed.output.find("range.ply"), std::string::npos) << mixed.output;
 }
 
 TEST_F(SladTool, AnEmptyRangeMapIsNoSiteNotAnError) {

@@ -17,6 +17,7 @@ struct CampaignInfo {
   std::uint32_t seed = 1;
   int trials_per_condition = 1;
   int pyramid_level = 0;
+  int frames = 1;                        // stereo frames averaged per trial
   std::string shard;                     // "2/4"; "" when the run covers every trial
   std::vector<std::string> sources;      // merge: the shard folders
   std::vector<std::string> experiments;  // canonical order

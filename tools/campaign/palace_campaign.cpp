@@ -53,6 +53,9 @@ a safe one is in full view).
   --pyramid-level L     stereo on images halved L times: 0, 1 or 2 (default 0)
   --threads T           stereo matcher and refinement threads (default 1)
   --noise-sigma DN      camera read noise in 8-bit levels (default 1)
+  --frames N            stereo frames per trial, hovering at its pose (each its own sensor
+                        noise), their range maps averaged before SLAD, whose noise model
+                        counts them (1..16, default 1)
   --supersample S       render each pixel from S x S samples, 1..3 (default 2: painted lines
                         and outlines anti-aliased as a real camera's optics do; 1 is faster)
   --truth-cell M        truth grid cell in metres (default 0.05)
@@ -143,7 +146,7 @@ int RunSlad(int argc, char** argv) {
   auto parsed = tools::CliArgs::Parse(
       argc, argv,
       {"trials", "experiments", "seed", "shard", "pyramid-level", "threads", "noise-sigma",
-       "supersample", "truth-cell", "gl-backend", "only", "output"},
+       "supersample", "truth-cell", "gl-backend", "only", "frames", "output"},
       {"help", "fixed-roughness", "save-failures", "save-trials"});
   if (!parsed) return Fail("slad: " + parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
@@ -162,9 +165,10 @@ int RunSlad(int argc, char** argv) {
   auto level = WholeNumber(args, "pyramid-level", 0, 0, 2);
   auto threads = WholeNumber(args, "threads", 1, 1, 64);
   auto supersample = WholeNumber(args, "supersample", 2, 1, 3);
+  auto frames = WholeNumber(args, "frames", 1, 1, 16);
   auto noise = args.Number("noise-sigma", 1.0, 0, 64);
   auto cell = args.Number("truth-cell", 0.05, 0.01, 1);
-  for (const auto* e : {&trials, &level, &threads, &supersample})
+  for (const auto* e : {&trials, &level, &threads, &supersample, &frames})
     if (!*e) return Fail("slad: " + e->error().message, 2);
   for (const auto* e : {&seed, &noise, &cell})
     if (!*e) return Fail("slad: " + e->error().message, 2);
@@ -187,6 +191,7 @@ int RunSlad(int argc, char** argv) {
   o.threads = *threads;
   o.noise_sigma_dn = *noise;
   o.supersample = *supersample;
+  o.frames = *frames;
   o.truth_cell_m = *cell;
   o.fixed_roughness = args.Has("fixed-roughness");
   o.backend = *backend;
@@ -241,6 +246,7 @@ int RunSlad(int argc, char** argv) {
   info.seed = o.seed;
   info.trials_per_condition = o.trials;
   info.pyramid_level = o.pyramid_level;
+  info.frames = o.frames;
   if (args.Has("shard"))
     info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
   info.experiments = o.experiments;

@@ -164,6 +164,7 @@ Expected<slad::Slad*> SladCampaign::SladFor(int grid_cells) {
   o.dynamic_roughness = !m_options.fixed_roughness;
   o.noise.focal_px = m_pipeline->rectified().focal_px;  // at the pyramid level
   o.noise.baseline_m = m_pipeline->rectified().baseline_m;
+  o.noise.frames = m_options.frames;
   auto s = slad::Slad::Create(o);
   if (!s) return s.error().WithContext("SLAD");
   return &m_slad.emplace(grid_cells, std::move(*s)).first->second;
@@ -208,7 +209,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
                       RadToDeg(pose.attitude.yaw_rad));
   if (Status st = sim::ValidatePose(pose); !st) return fail("viewpoint", st.error());
 
-  // One stereo frame.
+  // The scene's renderer, then its frames.
   auto t0 = Clock::now();
   sim::StereoRenderer::Options render_options;
   render_options.backend = m_options.backend;
@@ -217,16 +218,31 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   render_options.seed = rec.seed;
   auto renderer = sim::StereoRenderer::Create(lot->world, m_rig, render_options);
   if (!renderer) return renderer.error().WithContext("renderer");  // no GL: nothing will run
-  if (Status st = (*renderer)->RenderInto(pose, 0, &m_frame); !st)
-    return fail("render", st.error());
-  rec.render_ms = MsSince(t0);
-
-  // Stereo and SLAD.
-  t0 = Clock::now();
-  if (Status st = m_pipeline->Compute(m_frame.left.grey_u8, m_frame.right.grey_u8, &m_stereo); !st)
-    return fail("stereo", st.error());
-  rec.stereo_ms = MsSince(t0);
+  // Stereo on each frame (hovering: the same pose, each frame its own sensor noise); frames
+  // after the first are rendered and ranged first, so m_frame and m_stereo end as frame 0's.
+  const int frames = m_options.frames;
+  m_frame_ranges.resize(static_cast<std::size_t>(frames));
+  double stereo_ms = 0;
+  for (int k = frames - 1; k >= 0; --k) {
+    if (Status st = (*renderer)->RenderInto(pose, static_cast<std::uint64_t>(k), &m_frame); !st)
+      return fail("render", st.error());
+    const auto t_stereo = Clock::now();
+    if (Status st = m_pipeline->Compute(m_frame.left.grey_u8, m_frame.right.grey_u8, &m_stereo);
+        !st)
+      return fail("stereo", st.error());
+    stereo_ms += MsSince(t_stereo);
+    if (frames > 1) m_stereo.range.range_m.copyTo(m_frame_ranges[static_cast<std::size_t>(k)]);
+  }
+  rec.render_ms = MsSince(t0) - stereo_ms;
+  rec.stereo_ms = stereo_ms / frames;
   rec.stereo_density = m_stereo.density;
+  rec.frames = frames;
+  if (frames > 1) {
+    if (Status st = stereo::AverageRanges(m_frame_ranges, &m_range); !st)
+      return fail("stereo", st.error());
+  } else {
+    m_range = m_stereo.range.range_m;
+  }
   auto slad = SladFor(c.grid_cells);
   if (!slad) return slad.error();
   const camera::CahvorModel rect_left(m_pipeline->rectified().left);
@@ -234,11 +250,11 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   if (m_warm.insert(c.grid_cells).second) {
     // The first run of a grid size allocates its maps: run it once untimed (Fig. 4.19 wants
     // the time per frame of a running system).
-    (void)(*slad)->Run(m_stereo.range.range_m, rect_left, view);
+    (void)(*slad)->Run(m_range, rect_left, view);
   }
-  t0 = Clock::now();
-  auto site = (*slad)->Run(m_stereo.range.range_m, rect_left, view);
-  rec.slad_ms = MsSince(t0);
+  const auto t_slad = Clock::now();
+  auto site = (*slad)->Run(m_range, rect_left, view);
+  rec.slad_ms = MsSince(t_slad);
   if (!site) return fail("SLAD", site.error());
   rec.found = site->found;
   rec.reason = site->reason;
@@ -306,7 +322,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
       if (m_frame.rig.left.Project(p, &q)) pictures.site_in_raw = q;
     }
     pictures.slad = *slad;
-    pictures.range_m = m_stereo.range.range_m;
+    pictures.range_m = m_range;
     pictures.rectified_left_model = rect_left;
     pictures.site = &*site;
     const std::string name = c.id + "_" + std::to_string(task.trial);

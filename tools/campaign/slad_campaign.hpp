@@ -30,9 +30,12 @@ struct SladCampaignOptions {
   std::vector<std::string> experiments;  // canonical order
   Shard shard;
   int pyramid_level = 0;
-  int threads = 1;               // stereo matcher row bands
-  double noise_sigma_dn = 1.0;   // camera read noise
-  int supersample = 2;           // render samples per pixel a side
+  int threads = 1;              // stereo matcher row bands
+  double noise_sigma_dn = 1.0;  // camera read noise
+  int supersample = 2;          // render samples per pixel a side
+  // Stereo frames per trial, hovering at the trial's pose (each with its own sensor noise),
+  // their range maps averaged (stereo::AverageRanges) before SLAD, whose noise model counts them.
+  int frames = 1;
   double truth_cell_m = 0.05;    // truth grid cell
   int truth_stride = 4;          // every n-th truth cell is tried as a visible safe site
   bool fixed_roughness = false;  // R_limit = R_max (the thesis) instead of SLAD's dynamic limit
@@ -86,6 +89,8 @@ class SladCampaign {
   std::set<int> m_warm;              // grid sizes run once already
   sim::StereoFrame m_frame;          // images reused across trials
   stereo::StereoResult m_stereo;
+  std::vector<cv::Mat> m_frame_ranges;                    // one per frame (frames > 1)
+  cv::Mat m_range;                                        // SLAD's input: the frames' average
   cv::Mat m_reduced, m_reduce_scratch, m_rectified_left;  // for failure pictures
 };
 

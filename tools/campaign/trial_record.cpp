@@ -73,7 +73,8 @@ json ToJson(const TrialRecord& r) {
             {"attitude_deg", Triple(r.attitude_deg)},
             {"campaign_seed", r.campaign_seed},
             {"trials_per_condition", r.trials_per_condition},
-            {"pyramid_level", r.pyramid_level}};
+            {"pyramid_level", r.pyramid_level},
+            {"frames", r.frames}};
   if (r.outcome == Outcome::kError) j["error"] = r.error;
   return j;
 }
@@ -98,6 +99,7 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.campaign_seed = j.at("campaign_seed").get<std::uint32_t>();
     r.trials_per_condition = j.at("trials_per_condition").get<int>();
     r.pyramid_level = j.at("pyramid_level").get<int>();
+    r.frames = j.value("frames", 1);  // records from before --frames averaged one
     r.found = j.value("found", false);
     const auto pair = [&j](const char* key) -> std::optional<Eigen::Vector2d> {
       const auto it = j.find(key);

@@ -27,6 +27,7 @@ struct TrialRecord {
   std::uint32_t campaign_seed = 1;
   int trials_per_condition = 1;
   int pyramid_level = 0;
+  int frames = 1;  // stereo frames averaged per trial (hovering)
   // What SLAD said.
   bool found = false;
   Outcome outcome = Outcome::kError;

@@ -37,6 +37,13 @@ struct RangeNoiseModel {
   // Pixels whose errors are correlated (the matching window), so that averaging n pixels cuts
   // the noise by √(n / correlated_pixels), not √n.
   double correlated_pixels = 25.0;
+  // Frames averaged into the range map (stereo::AverageRanges, hovering) and the correlation of
+  // their errors: n frames count as n / (1 + (n − 1)·ρ) independent ones. Measured on rendered
+  // flat ground at 30 m, same pose, read noise only between frames: ρ ≈ 0.4 (per 10 cm cell; 4
+  // frames cut the noise 1.4×, not 2×: most of the error is tied to the texture).
+  int frames = 1;
+  double frame_correlation = 0.4;
+  double FrameFactor() const;  // √((1 + (n − 1)ρ) / n): the averaged frames' noise over one's
   double RangeSigma_m(double range_m) const;
 };
 

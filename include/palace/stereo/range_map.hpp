@@ -26,6 +26,12 @@ struct RangeMap {
 Status RangeFromDisparity(const cv::Mat& disparity, const camera::CahvModel& left_rectified,
                           double baseline_m, RangeMap* out);
 
+// The per-pixel mean of range images of one camera at one pose (frames taken while hovering):
+// a pixel is a hole unless every frame ranged it, so each value averages exactly
+// ranges.size() frames (SLAD's noise model counts them). All images CV_32FC1 of one size; out
+// is reused. Errors name the frame that does not fit.
+Status AverageRanges(const std::vector<cv::Mat>& ranges, cv::Mat* out);
+
 // Expected 1σ range noise at distance z for a disparity noise σ_d (pixels):
 // σ_z = z² σ_d / (f b), the derivative of z = f b / d.
 double RangeSigma_m(double z_m, double focal_px, double baseline_m, double disparity_sigma_px);

@@ -15,6 +15,19 @@
 
 namespace palace::tools {
 
+// The fields of a comma-separated list, empty ones kept (so "a,,b" and "a," can be refused by
+// name); none for an empty text.
+inline std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> fields;
+  if (text.empty()) return fields;
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = text.find(',', start);
+    fields.push_back(text.substr(start, comma == std::string::npos ? comma : comma - start));
+    if (comma == std::string::npos) return fields;
+    start = comma + 1;
+  }
+}
+
 class CliArgs {
  public:
   // value_options take one value ("--pose 1,2,3" or "--pose=1,2,3"); flags take none.
@@ -72,9 +85,7 @@ class CliArgs {
   // Exactly n comma-separated finite numbers.
   Expected<std::vector<double>> Numbers(const std::string& name, int n) const {
     std::vector<double> out;
-    std::stringstream ss(Get(name));
-    std::string field;
-    while (std::getline(ss, field, ',')) {
+    for (const std::string& field : SplitList(Get(name))) {
       char* end = nullptr;
       const double v = std::strtod(field.c_str(), &end);
       if (field.empty() || *end != '\0' || !std::isfinite(v))

@@ -141,12 +141,8 @@ int Run(int argc, char** argv) {
   const auto& A = model->A();
   options.noise.focal_px = *focal > 0 ? *focal : A.cross(model->H()).norm();
   const std::string range_path = args.Get("range");
-  std::vector<std::string> range_paths;
-  for (std::size_t start = 0; start <= range_path.size();) {
-    const std::size_t comma = std::min(range_path.find(',', start), range_path.size());
-    range_paths.push_back(range_path.substr(start, comma - start));
-    start = comma + 1;
-  }
+  const std::vector<std::string> range_paths = tools::SplitList(range_path);
+  if (range_paths.empty()) return Fail("--range: no range file given", 2);
   if (range_paths.size() > 16) return Fail("--range: at most 16 frames", 2);
   options.noise.frames = static_cast<int>(range_paths.size());
   auto slad = Slad::Create(options);

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
+
+#include "cli_args.hpp"
 
 namespace palace::campaign {
 
@@ -81,10 +82,8 @@ int ConditionRank(const std::string& experiment, double value) {
 
 Expected<std::vector<std::string>> ParseExperimentList(const std::string& text) {
   std::vector<bool> chosen(Experiments().size(), false);
-  std::stringstream ss(text);
-  std::string name;
   bool any = false;
-  while (std::getline(ss, name, ',')) {
+  for (const std::string& name : tools::SplitList(text)) {
     const int i = ExperimentIndex(name);
     if (i < 0) {
       std::string known;

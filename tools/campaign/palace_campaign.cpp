@@ -121,11 +121,7 @@ Expected<std::set<std::pair<std::string, int>>> ParseTrialList(
   for (const Condition& c : ConditionsOf(experiments))
     ids.insert(c.id);
   std::set<std::pair<std::string, int>> out;
-  std::size_t start = 0;
-  while (start <= list.size()) {
-    const std::size_t comma = std::min(list.find(',', start), list.size());
-    const std::string item = list.substr(start, comma - start);
-    start = comma + 1;
+  for (const std::string& item : tools::SplitList(list)) {
     const std::size_t hash = item.find('#');
     const auto bad = [&item](const std::string& why) {
       return MakeError(ErrorCode::kInvalidArgument, "'" + item + "': " + why);
@@ -139,6 +135,7 @@ Expected<std::set<std::pair<std::string, int>>> ParseTrialList(
       return bad("the trial must be a whole number from 0 to " + std::to_string(trials - 1));
     out.insert({id, static_cast<int>(t)});
   }
+  if (out.empty()) return MakeError(ErrorCode::kInvalidArgument, "the list is empty");
   return out;
 }
 

@@ -62,12 +62,9 @@ Status WriteTrialPictures(const fs::path& dir, const TrialPictures& pictures,
   }
   PALACE_RETURN_IF_ERROR(write(
       "truth.png", TruthOverlay(pictures.raw_left, pictures.truth_safe_u8, pictures.site_in_raw)));
-  if (Status st = tools::WritePfmImage((dir / "range.pfm").string(), pictures.range_m); !st)
-    return st;
-  if (Status st = camera::WriteCameraModel(pictures.rectified_left_model,
-                                           (dir / "left_rect.cahvor").string());
-      !st)
-    return st;
+  PALACE_RETURN_IF_ERROR(tools::WritePfmImage((dir / "range.pfm").string(), pictures.range_m));
+  PALACE_RETURN_IF_ERROR(
+      camera::WriteCameraModel(pictures.rectified_left_model, (dir / "left_rect.cahvor").string()));
   PALACE_RETURN_IF_ERROR(write("left.png", pictures.raw_left));
   PALACE_RETURN_IF_ERROR(write("right.png", pictures.raw_right));
   for (const auto& [model, name] : {std::pair{&pictures.left_model, "left.cahvor"},

@@ -35,6 +35,7 @@ and range map.
   --cost census|sad     census of the raw images (default) or SAD of the prefiltered ones
   --window N            odd block size, 3..15 (default 5)
   --p1 N --p2 N         semi-global penalties (default: by cost, 2n^2 and 16n^2 for census)
+  --paths 5|3           semi-global paths: 5 (default), or 3 without the diagonals
   --pyramid-level L     0, 1 or 2: halve the images L times first (default 0)
   --prefilter log|bilateral   (default log)
   --uniqueness PCT      (default 10)    --texture T   (default 2)
@@ -75,12 +76,28 @@ Status WriteFloat(const std::filesystem::path& path, const cv::Mat& m) {
 }
 
 int Run(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(
-      argc, argv,
-      {"left", "right", "left-model", "right-model", "max-disparity", "mode", "cost", "window",
-       "p1", "p2", "pyramid-level", "prefilter", "uniqueness", "texture", "lr-max-diff", "threads",
-       "refine-window", "refine-max-sigma", "output"},
-      {"help", "rectified"});
+  auto parsed = tools::CliArgs::Parse(argc, argv,
+                                      {"left",
+                                       "right",
+                                       "left-model",
+                                       "right-model",
+                                       "max-disparity",
+                                       "mode",
+                                       "cost",
+                                       "window",
+                                       "p1",
+                                       "p2",
+                                       "paths",
+                                       "pyramid-level",
+                                       "prefilter",
+                                       "uniqueness",
+                                       "texture",
+                                       "lr-max-diff",
+                                       "threads",
+                                       "refine-window",
+                                       "refine-max-sigma",
+                                       "output"},
+                                      {"help", "rectified"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
   if (args.Has("help")) {
@@ -102,6 +119,7 @@ int Run(int argc, char** argv) {
   auto window = args.Number("window", 5, 3, 15);
   auto p1 = args.Number("p1", 0, 0, 4000);
   auto p2 = args.Number("p2", 0, 0, 4000);
+  auto paths = args.Number("paths", 5, 3, 5);
   auto level = args.Number("pyramid-level", 0, 0, 2);
   auto uniq = args.Number("uniqueness", 10, 0, 100);
   auto texture = args.Number("texture", 2, 0, 127);
@@ -109,7 +127,7 @@ int Run(int argc, char** argv) {
   auto threads = args.Number("threads", 1, 1, 64);
   auto refine_window = args.Number("refine-window", RefineOptions{}.window_px, 0, 15);
   auto refine_sigma = args.Number("refine-max-sigma", RefineOptions{}.max_sigma_px, 1e-3, 1);
-  for (const auto* e : {&max_d, &window, &p1, &p2, &level, &uniq, &texture, &lr, &threads,
+  for (const auto* e : {&max_d, &window, &p1, &p2, &paths, &level, &uniq, &texture, &lr, &threads,
                         &refine_window, &refine_sigma})
     if (!*e) return Fail(e->error().message, 2);
   options.match.max_disparity = static_cast<int>(*max_d);
@@ -121,6 +139,7 @@ int Run(int argc, char** argv) {
   options.refine.threads = options.match.threads;
   options.match.p1 = static_cast<int>(*p1);
   options.match.p2 = static_cast<int>(*p2);
+  options.match.paths = static_cast<int>(*paths);
   options.refine.window_px = static_cast<int>(*refine_window);
   options.refine.max_sigma_px = *refine_sigma;
   const std::string mode = args.Get("mode", "sgm"), cost = args.Get("cost", "census");
@@ -229,6 +248,7 @@ int Run(int argc, char** argv) {
   stats["threads"] = options.match.threads;
   stats["mode"] = mode;
   stats["cost"] = cost;
+  if (mode == "sgm") stats["paths"] = options.match.paths;
   stats["refine_window"] = options.refine.window_px;
   if (Status st = WriteFloat(out / "disparity.pfm", disparity); !st)
     return Fail(st.error().message);

@@ -46,6 +46,8 @@ Status ValidateMatchOptions(const MatchOptions& o) {
   if (o.speckle_window_px < 0 || !(o.speckle_range_px >= 0))
     return fail("speckle window and range must be >= 0");
   if (o.threads < 1 || o.threads > 64) return fail("threads must be 1..64");
+  if (o.paths != 3 && o.paths != 5)
+    return fail("semi-global paths must be 3 or 5, got " + std::to_string(o.paths));
   if (o.p1 < 0 || o.p2 < 0 || o.p1 > 4000 || o.p2 > 4000 || (o.p2 > 0 && o.p2 < o.p1))
     return fail("semi-global penalties must satisfy 0 <= p1 <= p2 <= 4000");
   return Status::Ok();
@@ -124,8 +126,8 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
         std::fill_n(cost + static_cast<std::ptrdiff_t>(x) * D, D - 1 - (x - r), outside);
       if (right_matches.cost != nullptr)
         std::fill(b->right_cost.begin(), b->right_cost.end(), std::uint16_t{0xffff});
-      detail::SemiGlobalRow(cost, D, r, W - r, p1, p2, y == y_begin, &sgm, right_matches,
-                            b->path_sum.data(), best_k_row.data(), best_row.data(),
+      detail::SemiGlobalRow(cost, D, r, W - r, p1, p2, m_options.paths == 5, y == y_begin, &sgm,
+                            right_matches, b->path_sum.data(), best_k_row.data(), best_row.data(),
                             second_row.data());
     } else {
       detail::WinnerTakeAllRow(cost, W, D, r, best_k_row.data(), best_row.data(),

@@ -122,10 +122,11 @@ PALACE_DISPATCH(RightBestRow, (const std::uint16_t* cost, int W, int D, int r, R
                 (cost, W, D, r, right))
 PALACE_DISPATCH(SemiGlobalRow,
                 (const std::uint16_t* cost, int D, int x0, int x1, std::uint16_t p1,
-                 std::uint16_t p2, bool first_row, SemiGlobalRows* rows, RightMatches right,
-                 std::uint16_t* path_sum, std::int32_t* best_k, std::uint32_t* best,
-                 std::uint32_t* second),
-                (cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k, best, second))
+                 std::uint16_t p2, bool diagonals, bool first_row, SemiGlobalRows* rows,
+                 RightMatches right, std::uint16_t* path_sum, std::int32_t* best_k,
+                 std::uint32_t* best, std::uint32_t* second),
+                (cost, D, x0, x1, p1, p2, diagonals, first_row, rows, right, path_sum, best_k, best,
+                 second))
 PALACE_DISPATCH(RefineColumnSums,
                 (const float* left, const float* right, std::ptrdiff_t step, int rows, int count,
                  const RefineColumns& out),

@@ -71,15 +71,15 @@ struct SemiGlobalRows {
   int current = 0;            // which of top[] the row being computed writes
 };
 
-// Aggregates one row of window costs along the five paths (Hirschmüller: out = C + min(prev[k],
-// prev[k ± 1] + p1, min prev + p2) − min prev) over x ∈ [x0, x1), writes their sum to path_sum
-// and the winner-take-all of that sum (as WinnerTakeAllRow) for the same x, and folds the sum
-// into right (as RightBestRow) unless right.cost is null. first_row: no row above yet. Flips
-// rows->current.
+// Aggregates one row of window costs along the five paths, or three without the diagonals
+// (Hirschmüller: out = C + min(prev[k], prev[k ± 1] + p1, min prev + p2) − min prev) over
+// x ∈ [x0, x1), writes their sum to path_sum and the winner-take-all of that sum (as
+// WinnerTakeAllRow) for the same x, and folds the sum into right (as RightBestRow) unless
+// right.cost is null. first_row: no row above yet. Flips rows->current.
 void SemiGlobalRow(const std::uint16_t* cost, int D, int x0, int x1, std::uint16_t p1,
-                   std::uint16_t p2, bool first_row, SemiGlobalRows* rows, RightMatches right,
-                   std::uint16_t* path_sum, std::int32_t* best_k, std::uint32_t* best,
-                   std::uint32_t* second);
+                   std::uint16_t p2, bool diagonals, bool first_row, SemiGlobalRows* rows,
+                   RightMatches right, std::uint16_t* path_sum, std::int32_t* best_k,
+                   std::uint32_t* best, std::uint32_t* second);
 
 // Sub-pixel refinement (subpixel_refinement.cpp): for columns i ∈ [0, count) and the `rows`
 // rows from left and right (row pitch `step` floats; right already shifted by the whole-pixel

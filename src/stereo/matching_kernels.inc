@@ -205,10 +205,16 @@ void RightBestRow(const std::uint16_t* __restrict cost, int W, int D, int r, Rig
                      right);
 }
 
-void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, std::uint16_t p1,
-                   std::uint16_t p2, bool first_row, SemiGlobalRows* rows, RightMatches right,
-                   std::uint16_t* __restrict path_sum, std::int32_t* __restrict best_k,
-                   std::uint32_t* __restrict best, std::uint32_t* __restrict second) {
+// kPaths: 1 + the paths from the row above (2: straight down only; 4: and both diagonals), fixed
+// at compile time so that the loop over them unrolls.
+template <int kPaths>
+PALACE_INLINE void SemiGlobalRowPaths(const std::uint16_t* __restrict cost, int D, int x0, int x1,
+                                      std::uint16_t p1, std::uint16_t p2, bool first_row,
+                                      SemiGlobalRows* rows, RightMatches right,
+                                      std::uint16_t* __restrict path_sum,
+                                      std::int32_t* __restrict best_k,
+                                      std::uint32_t* __restrict best,
+                                      std::uint32_t* __restrict second) {
   const int S = PathStride(D);
   const Vec p1v = Splat(p1);
   std::uint16_t* __restrict cur = rows->top[rows->current];
@@ -240,8 +246,8 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
     };
     std::uint16_t* out[4] = {h[(x - x0) & 1], cur + offset(x, 0), cur + offset(x, 1),
                              cur + offset(x, 2)};
-    Vec m[4], jump[4], mn[4];
-    for (int p = 0; p < 4; ++p) {
+    Vec m[kPaths], jump[kPaths], mn[kPaths];
+    for (int p = 0; p < kPaths; ++p) {
       m[p] = Splat(prev_min[p]);
       jump[p] = Splat(static_cast<std::uint16_t>(prev_min[p] + p2));
       mn[p] = Splat(0xffff);
@@ -250,7 +256,7 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
     for (int j = 0; j < D; j += kLanes) {
       const Vec c = Load(C + j);
       Vec sum{};
-      for (int p = 0; p < 4; ++p) {
+      for (int p = 0; p < kPaths; ++p) {
         const Vec v = PathStep(c, prev[p] + j, p1v, jump[p], m[p]);
         Store(out[p] + j, v);
         mn[p] = Min(mn[p], v);
@@ -259,7 +265,7 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
       Store(s + j, sum);
     }
     lr_min = HorizontalMin(mn[0]);
-    for (int p = 1; p < 4; ++p)
+    for (int p = 1; p < kPaths; ++p)
       cur_min[x * 3 + p - 1] = HorizontalMin(mn[p]);
   }
 
@@ -285,6 +291,18 @@ void SemiGlobalRow(const std::uint16_t* __restrict cost, int D, int x0, int x1, 
     if (right.cost != nullptr) FoldRightMatches(s, D, x, k_min, right);
   }
   rows->current = 1 - rows->current;
+}
+
+void SemiGlobalRow(const std::uint16_t* cost, int D, int x0, int x1, std::uint16_t p1,
+                   std::uint16_t p2, bool diagonals, bool first_row, SemiGlobalRows* rows,
+                   RightMatches right, std::uint16_t* path_sum, std::int32_t* best_k,
+                   std::uint32_t* best, std::uint32_t* second) {
+  if (diagonals)
+    SemiGlobalRowPaths<4>(cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k, best,
+                          second);
+  else
+    SemiGlobalRowPaths<2>(cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k, best,
+                          second);
 }
 
 // Sub-pixel refinement's column sums (subpixel_refinement.cpp): see RefineColumnSums. Eight

@@ -36,11 +36,13 @@ struct Mode {
   MatchCost cost;
   int window;
   int threads;
+  int paths = 5;
 };
 
 void PrintTo(const Mode& m, std::ostream* os) {
   *os << (m.mode == MatchMode::kBlock ? "block" : "sgm") << "_"
-      << (m.cost == MatchCost::kSad ? "sad" : "census") << "_w" << m.window << "_t" << m.threads;
+      << (m.cost == MatchCost::kSad ? "sad" : "census") << "_w" << m.window << "_t" << m.threads
+      << "_p" << m.paths;
 }
 
 class Matching : public ::testing::TestWithParam<Mode> {};
@@ -59,6 +61,7 @@ TEST_P(Matching, FindsASubPixelShiftAndLeavesFlatAreasAsHoles) {
     o.mode = GetParam().mode;
     o.cost = GetParam().cost;
     o.window_px = GetParam().window;
+    o.paths = GetParam().paths;
     o.texture_threshold = 4;
     auto matcher = DisparityMatcher::Create(o);
     ASSERT_TRUE(matcher);
@@ -93,13 +96,16 @@ TEST_P(Matching, FindsASubPixelShiftAndLeavesFlatAreasAsHoles) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Modes, Matching,
-                         ::testing::Values(Mode{MatchMode::kBlock, MatchCost::kSad, 9, 1},
-                                           Mode{MatchMode::kBlock, MatchCost::kSad, 9, 2},
-                                           Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1},
-                                           Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 2},
-                                           Mode{MatchMode::kSemiGlobal, MatchCost::kSad, 5, 1},
-                                           Mode{MatchMode::kBlock, MatchCost::kCensus, 5, 1}));
+INSTANTIATE_TEST_SUITE_P(
+    Modes, Matching,
+    ::testing::Values(Mode{MatchMode::kBlock, MatchCost::kSad, 9, 1},
+                      Mode{MatchMode::kBlock, MatchCost::kSad, 9, 2},
+                      Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1},
+                      Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 2},
+                      Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1, 3},
+                      Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 2, 3},
+                      Mode{MatchMode::kSemiGlobal, MatchCost::kSad, 5, 1},
+                      Mode{MatchMode::kBlock, MatchCost::kCensus, 5, 1}));
 
 // The AVX-512, AVX2 and baseline builds of the kernels must agree to the bit (those this CPU can
 // run; SetIsa refuses the others).
@@ -117,6 +123,8 @@ TEST(DisparityMatcher, EveryInstructionSetGivesTheSameDisparities) {
   int compared = 0;
   for (const Mode& m : {Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1},
                         Mode{MatchMode::kSemiGlobal, MatchCost::kSad, 7, 2},
+                        Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1, 3},
+                        Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1, 5},
                         Mode{MatchMode::kBlock, MatchCost::kSad, 9, 1},
                         Mode{MatchMode::kBlock, MatchCost::kCensus, 5, 1}}) {
     MatchOptions o;
@@ -125,6 +133,7 @@ TEST(DisparityMatcher, EveryInstructionSetGivesTheSameDisparities) {
     o.cost = m.cost;
     o.window_px = m.window;
     o.threads = m.threads;
+    o.paths = m.paths;
     cv::Mat reference;
     for (detail::Isa isa : {detail::Isa::kAvx512, detail::Isa::kAvx2, detail::Isa::kBaseline}) {
       if (!detail::SetIsa(isa)) continue;
@@ -145,8 +154,37 @@ TEST(DisparityMatcher, EveryInstructionSetGivesTheSameDisparities) {
   ASSERT_TRUE(detail::SetIsa(widest));
   // On an x86-64 CPU at least the baseline is compared with what the CPU runs best.
   if (widest != detail::Isa::kBaseline) {
-    EXPECT_GE(compared, 4);
+    EXPECT_GE(compared, 6);
   }
+}
+
+// Three paths leave out the diagonals: on a pair with a disparity jump the two sums differ
+// somewhere (else the option would not reach the kernel), and both range the surfaces.
+TEST(DisparityMatcher, ThreePathsDropTheDiagonals) {
+  cv::Mat left, right, fl, fr;
+  ShiftedPair(17.6, &left, &right);
+  cv::Mat band_l, band_r;
+  ShiftedPair(31.2, &band_l, &band_r);
+  band_l.rowRange(60, 90).copyTo(left.rowRange(60, 90));
+  band_r.rowRange(60, 90).copyTo(right.rowRange(60, 90));
+  ASSERT_TRUE(Prefilter(left, PrefilterOptions{}, &fl));
+  ASSERT_TRUE(Prefilter(right, PrefilterOptions{}, &fr));
+  cv::Mat d[2];
+  for (int i = 0; i < 2; ++i) {
+    MatchOptions o;
+    o.max_disparity = 48;
+    o.paths = i == 0 ? 5 : 3;
+    auto matcher = DisparityMatcher::Create(o);
+    ASSERT_TRUE(matcher);
+    ASSERT_TRUE(matcher->Compute(fl, fr, &d[i], &left, &right));
+    for (const auto& [y, truth] : {std::pair{40, 17.6}, std::pair{75, 31.2}}) {
+      int close = 0;
+      for (int x = 60; x < 180; ++x)
+        close += std::abs(static_cast<double>(d[i].at<float>(y, x)) - truth) < 0.5 ? 1 : 0;
+      EXPECT_GT(close, 110) << o.paths << " paths, row " << y;
+    }
+  }
+  EXPECT_NE(0, std::memcmp(d[0].data, d[1].data, d[0].total() * d[0].elemSize()));
 }
 
 TEST(DisparityMatcher, CensusNeedsTheRawImages) {
@@ -167,6 +205,11 @@ TEST(DisparityMatcher, RefusesBadOptionsAndInputs) {
   o = MatchOptions{};
   o.window_px = 8;
   EXPECT_FALSE(DisparityMatcher::Create(o));
+  o = MatchOptions{};
+  o.paths = 4;
+  auto paths = DisparityMatcher::Create(o);
+  ASSERT_FALSE(paths);
+  EXPECT_NE(paths.error().message.find("paths must be 3 or 5, got 4"), std::string::npos);
   auto m = DisparityMatcher::Create(MatchOptions{});
   ASSERT_TRUE(m);
   cv::Mat d;

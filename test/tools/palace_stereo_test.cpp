@@ -65,6 +65,13 @@ TEST_F(StereoTool, RangesARenderedPair) {
                             Path("r/right.png") + " --max-disparity 64 -o " + Path("t"));
   EXPECT_EQ(rect.exit_code, 0) << rect.output;
   EXPECT_TRUE(palace::test::fs::exists(Path("t/disparity.pfm")));
+  EXPECT_EQ(stats["paths"].get<int>(), 5);
+  // Three semi-global paths, recorded in stats.json.
+  const ToolRun three = Tool("palace_stereo --rectified --left " + Path("r/left.png") +
+                             " --right " + Path("r/right.png") + " --paths 3 -o " + Path("p3"));
+  ASSERT_EQ(three.exit_code, 0) << three.output;
+  std::ifstream in3(Path("p3/stats.json"));
+  EXPECT_EQ(nlohmann::json::parse(in3)["paths"].get<int>(), 3);
 }
 
 TEST_F(StereoTool, BadInputIsNamed) {
@@ -86,6 +93,11 @@ TEST_F(StereoTool, BadInputIsNamed) {
                              Path("a.png") + " --max-disparity 100 -o " + Path("x"));
   EXPECT_EQ(bad_d.exit_code, 2);
   EXPECT_NE(bad_d.output.find("multiple of 16"), std::string::npos);
+  const ToolRun bad_paths = Tool("palace_stereo --rectified --left " + Path("a.png") + " --right " +
+                                 Path("a.png") + " --paths 4 -o " + Path("x"));
+  EXPECT_EQ(bad_paths.exit_code, 2);
+  EXPECT_NE(bad_paths.output.find("paths must be 3 or 5, got 4"), std::string::npos)
+      << bad_paths.output;
   const ToolRun bad_refine =
       Tool("palace_stereo --rectified --left " + Path("a.png") + " --right " + Path("a.png") +
            " --refine-window 8 -o " + Path("x"));

@@ -6,7 +6,8 @@
 // counted as errors. Disparity range per pair: the ground truth's maximum rounded up to 16.
 // Speed: the same 640×480 pair (Motorcycle, cropped), 96 disparities, one thread, median of
 // repeated runs; ratios to StereoBM. "palace" is the default (semi-global, census);
-// "palace-block" the block-matching mode (SAD on LoG, JPL's method).
+// "palace-block" the block-matching mode (SAD on LoG, JPL's method); "palace-3paths" the default
+// without the semi-global diagonals.
 //
 //   palace_bench_stereo [--data DIR] [--json FILE] [--repeats N] [--speed-only]
 #include <algorithm>
@@ -35,9 +36,10 @@ using json = nlohmann::json;
 using namespace palace::bench;
 using Method = std::function<cv::Mat(const cv::Mat&, const cv::Mat&, int)>;
 
-palace::stereo::DisparityOptions PalaceOptions(int D, bool semi_global) {
+palace::stereo::DisparityOptions PalaceOptions(int D, bool semi_global, int paths = 5) {
   palace::stereo::DisparityOptions o;
   o.match.max_disparity = D;
+  o.match.paths = paths;
   if (!semi_global) {  // palace's block-matching mode: SAD on LoG, as JPL's
     o.match.mode = palace::stereo::MatchMode::kBlock;
     o.match.cost = palace::stereo::MatchCost::kSad;
@@ -57,21 +59,25 @@ palace::stereo::DisparityOptions PalaceOptions(int D, bool semi_global) {
   return o;
 }
 
-cv::Mat RunPalaceSgm(const cv::Mat& l, const cv::Mat& r, int D) {
-  auto pipeline = palace::stereo::RectifiedDisparity::Create(PalaceOptions(D, true));
+cv::Mat RunPalaceWith(const palace::stereo::DisparityOptions& o, const cv::Mat& l,
+                      const cv::Mat& r) {
+  auto pipeline = palace::stereo::RectifiedDisparity::Create(o);
   cv::Mat d;
   if (!pipeline || !(*pipeline).Compute(l, r, &d))
     return cv::Mat(l.size(), CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
   return d;
 }
 
+cv::Mat RunPalaceSgm(const cv::Mat& l, const cv::Mat& r, int D) {
+  return RunPalaceWith(PalaceOptions(D, true), l, r);
+}
+
+cv::Mat RunPalaceSgm3(const cv::Mat& l, const cv::Mat& r, int D) {
+  return RunPalaceWith(PalaceOptions(D, true, 3), l, r);
+}
+
 cv::Mat RunPalace(const cv::Mat& l, const cv::Mat& r, int D) {
-  palace::stereo::DisparityOptions o = PalaceOptions(D, false);
-  auto pipeline = palace::stereo::RectifiedDisparity::Create(o);
-  cv::Mat d;
-  if (!pipeline || !(*pipeline).Compute(l, r, &d))
-    return cv::Mat(l.size(), CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
-  return d;
+  return RunPalaceWith(PalaceOptions(D, false), l, r);
 }
 
 // Median ms of each function over `repeats` rounds. Each round runs every function once, in
@@ -131,6 +137,7 @@ int main(int argc, char** argv) {
   }
   cv::setNumThreads(1);
   const std::vector<std::pair<std::string, Method>> methods = {{"palace", RunPalaceSgm},
+                                                               {"palace-3paths", RunPalaceSgm3},
                                                                {"palace-block", RunPalace},
                                                                {"StereoBM", RunBm},
                                                                {"StereoSGBM", RunSgbm}};
@@ -192,26 +199,27 @@ int main(int argc, char** argv) {
   palace::stereo::DisparityOptions fit_options = PalaceOptions(96, true);
   fit_options.refine.window_px = 0;
   auto fit_only = palace::stereo::RectifiedDisparity::Create(fit_options);
-  if (!pipeline || !block || !fit_only) {
+  auto three = palace::stereo::RectifiedDisparity::Create(PalaceOptions(96, true, 3));
+  if (!pipeline || !block || !fit_only || !three) {
     std::cerr << "palace_bench_stereo: bad palace options\n";
     return 1;
   }
   cv::Mat out;
-  palace::stereo::StageTimes stages, block_stages, fit_stages;
+  palace::stereo::StageTimes stages, block_stages, fit_stages, three_stages;
   auto bm = cv::StereoBM::create(96, 9);
   bm->setUniquenessRatio(10);
   bm->setSpeckleWindowSize(100);
   bm->setSpeckleRange(2);
   auto sgbm =
       cv::StereoSGBM::create(0, 96, 5, 200, 800, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
-  const std::vector<double> ms =
-      InterleavedMedianMs({[&] { (void)pipeline->Compute(l, r, &out, &stages); },
-                           [&] { (void)block->Compute(l, r, &out, &block_stages); },
-                           [&] { bm->compute(l, r, out); }, [&] { sgbm->compute(l, r, out); },
-                           [&] { (void)fit_only->Compute(l, r, &out, &fit_stages); }},
-                          repeats);
+  const std::vector<double> ms = InterleavedMedianMs(
+      {[&] { (void)pipeline->Compute(l, r, &out, &stages); },
+       [&] { (void)block->Compute(l, r, &out, &block_stages); }, [&] { bm->compute(l, r, out); },
+       [&] { sgbm->compute(l, r, out); }, [&] { (void)fit_only->Compute(l, r, &out, &fit_stages); },
+       [&] { (void)three->Compute(l, r, &out, &three_stages); }},
+      repeats);
   const double palace_ms = ms[0], block_ms = ms[1], bm_ms = ms[2], sgbm_ms = ms[3];
-  const double fit_ms = ms[4];
+  const double fit_ms = ms[4], three_ms = ms[5];
   std::printf("\nspeed, 640x480, 96 disparities, one thread (median of %d)\n", repeats);
   auto row = [&](const char* name, double t_ms, const palace::stereo::StageTimes& st) {
     std::printf(
@@ -221,13 +229,12 @@ int main(int argc, char** argv) {
   row("palace", palace_ms, stages);
   row("palace-block", block_ms, block_stages);
   row("palace-norefine", fit_ms, fit_stages);
+  row("palace-3paths", three_ms, three_stages);
   std::printf("%-15s %9.2f ms  %5.2fx\n", "StereoBM", bm_ms, 1.0);
   std::printf("%-15s %9.2f ms  %5.2fx StereoBM\n", "StereoSGBM", sgbm_ms, sgbm_ms / bm_ms);
-  report["speed_ms"] = {{"palace", palace_ms},
-                        {"palace-block", block_ms},
-                        {"palace-norefine", fit_ms},
-                        {"StereoBM", bm_ms},
-                        {"StereoSGBM", sgbm_ms}};
+  report["speed_ms"] = {{"palace", palace_ms},       {"palace-block", block_ms},
+                        {"palace-norefine", fit_ms}, {"palace-3paths", three_ms},
+                        {"StereoBM", bm_ms},         {"StereoSGBM", sgbm_ms}};
   if (!json_path.empty()) std::ofstream(json_path) << report.dump(2) << "\n";
   return 0;
 }

@@ -51,6 +51,9 @@ struct MatchOptions {
   // Semi-global penalties in window-cost units; 0: by the cost's scale over the n×n window,
   // census (≤ 24 per pixel) 2·n² and 16·n², SAD (≤ 2·cap per pixel) 8·n² and 32·n².
   int p1 = 0, p2 = 0;
+  // Semi-global paths: 5 (left→right, right→left, and down straight and both diagonals) or 3
+  // (without the diagonals, as OpenCV's SGBM 3WAY).
+  int paths = 5;
 };
 
 Status ValidateMatchOptions(const MatchOptions& options);

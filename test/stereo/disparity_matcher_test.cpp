@@ -31,6 +31,18 @@ void ShiftedPair(double disparity, cv::Mat* left, cv::Mat* right) {
   (*right)(cv::Rect(200 - static_cast<int>(disparity), 100, 40, 40)).setTo(120);
 }
 
+// ShiftedPair at 17.6 px with a nearer band (rows 60–89) at 31.2 px, so that paths cross
+// disparity jumps; raw and prefiltered.
+void TwoSurfacePair(cv::Mat* left, cv::Mat* right, cv::Mat* fl, cv::Mat* fr) {
+  ShiftedPair(17.6, left, right);
+  cv::Mat band_l, band_r;
+  ShiftedPair(31.2, &band_l, &band_r);
+  band_l.rowRange(60, 90).copyTo(left->rowRange(60, 90));
+  band_r.rowRange(60, 90).copyTo(right->rowRange(60, 90));
+  ASSERT_TRUE(Prefilter(*left, PrefilterOptions{}, fl));
+  ASSERT_TRUE(Prefilter(*right, PrefilterOptions{}, fr));
+}
+
 struct Mode {
   MatchMode mode;
   MatchCost cost;
@@ -111,14 +123,7 @@ INSTANTIATE_TEST_SUITE_P(
 // run; SetIsa refuses the others).
 TEST(DisparityMatcher, EveryInstructionSetGivesTheSameDisparities) {
   cv::Mat left, right, fl, fr;
-  ShiftedPair(17.6, &left, &right);
-  // A second surface: a nearer band, so paths cross disparity jumps.
-  cv::Mat band_l, band_r;
-  ShiftedPair(31.2, &band_l, &band_r);
-  band_l.rowRange(60, 90).copyTo(left.rowRange(60, 90));
-  band_r.rowRange(60, 90).copyTo(right.rowRange(60, 90));
-  ASSERT_TRUE(Prefilter(left, PrefilterOptions{}, &fl));
-  ASSERT_TRUE(Prefilter(right, PrefilterOptions{}, &fr));
+  ASSERT_NO_FATAL_FAILURE(TwoSurfacePair(&left, &right, &fl, &fr));
   const detail::Isa widest = detail::ActiveIsa();
   int compared = 0;
   for (const Mode& m : {Mode{MatchMode::kSemiGlobal, MatchCost::kCensus, 5, 1},
@@ -162,13 +167,7 @@ TEST(DisparityMatcher, EveryInstructionSetGivesTheSameDisparities) {
 // somewhere (else the option would not reach the kernel), and both range the surfaces.
 TEST(DisparityMatcher, ThreePathsDropTheDiagonals) {
   cv::Mat left, right, fl, fr;
-  ShiftedPair(17.6, &left, &right);
-  cv::Mat band_l, band_r;
-  ShiftedPair(31.2, &band_l, &band_r);
-  band_l.rowRange(60, 90).copyTo(left.rowRange(60, 90));
-  band_r.rowRange(60, 90).copyTo(right.rowRange(60, 90));
-  ASSERT_TRUE(Prefilter(left, PrefilterOptions{}, &fl));
-  ASSERT_TRUE(Prefilter(right, PrefilterOptions{}, &fr));
+  ASSERT_NO_FATAL_FAILURE(TwoSurfacePair(&left, &right, &fl, &fr));
   cv::Mat d[2];
   for (int i = 0; i < 2; ++i) {
     MatchOptions o;

@@ -191,6 +191,24 @@ TEST_F(CampaignTool, HoverFramesAreRecordedAndNotMixed) {
   EXPECT_NE(mixed.output.find("frames"), std::string::npos) << mixed.output;
 }
 
+// --paths 3 runs the stereo without the diagonal paths: recorded like --frames, and not mixed
+// with a five-path campaign.
+TEST_F(CampaignTool, StereoPathsAreRecordedAndNotMixed) {
+  ASSERT_EQ(Slad("--only safe_areas=0#0 --paths 3", "three").exit_code, 0);
+  const std::vector<json> trials = ReadLines(Path("three/trials.jsonl"));
+  ASSERT_EQ(trials.size(), 1u);
+  EXPECT_EQ(trials[0].at("paths"), 3);
+  EXPECT_NE(trials[0].at("outcome"), "error") << trials[0].dump();
+  EXPECT_EQ(ReadJson(Path("three/summary.json")).at("campaign").at("paths"), 3);
+  ASSERT_EQ(Slad("--only safe_areas=1#0", "five").exit_code, 0);
+  EXPECT_EQ(ReadLines(Path("five/trials.jsonl")).at(0).at("paths"), 5);
+  const ToolRun mixed =
+      Tool("palace_campaign merge " + Path("three") + " " + Path("five") + " -o " + Path("m"));
+  EXPECT_EQ(mixed.exit_code, 1);
+  EXPECT_NE(mixed.output.find("semi-global paths 5 differs from 3"), std::string::npos)
+      << mixed.output;
+}
+
 TEST_F(CampaignTool, BadCommandLinesAreNamed) {
   const ToolRun help = Tool("palace_campaign --help");
   EXPECT_EQ(help.exit_code, 0);
@@ -208,6 +226,10 @@ TEST_F(CampaignTool, BadCommandLinesAreNamed) {
   expect_usage_error(Tool("palace_campaign slad --trials 1.5 -o " + Path("x")), "--trials");
   expect_usage_error(Tool("palace_campaign slad --trials 1 --frames 0 -o " + Path("x")),
                      "--frames");
+  for (const char* paths : {"4", "7", "2"})
+    expect_usage_error(
+        Tool("palace_campaign slad --trials 1 --paths " + std::string(paths) + " -o " + Path("x")),
+        "--paths");
   expect_usage_error(Tool("palace_campaign slad -o " + Path("x")), "--trials");
   expect_usage_error(Tool("palace_campaign slad --trials 1"), "-o DIR");
   for (const char* shard : {"3/2", "0/2", "1", "a/b", "1/0", "1/2/3"})

@@ -115,6 +115,7 @@ json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info
                    {"trials_per_condition", info.trials_per_condition},
                    {"pyramid_level", info.pyramid_level},
                    {"frames", info.frames},
+                   {"paths", info.paths},
                    {"shard", info.shard.empty() ? json(nullptr) : json(info.shard)},
                    {"experiments", info.experiments}};
   if (!info.sources.empty()) campaign["merged_from"] = info.sources;
@@ -227,6 +228,7 @@ Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
         m.info.trials_per_condition = r->trials_per_condition;
         m.info.pyramid_level = r->pyramid_level;
         m.info.frames = r->frames;
+        m.info.paths = r->paths;
       } else {
         const auto differs = [&](const char* what, long mine, long theirs) {
           return MakeError(ErrorCode::kInvalidArgument,
@@ -242,6 +244,7 @@ Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
         if (r->pyramid_level != m.info.pyramid_level)
           return differs("pyramid level", r->pyramid_level, m.info.pyramid_level);
         if (r->frames != m.info.frames) return differs("frames", r->frames, m.info.frames);
+        if (r->paths != m.info.paths) return differs("semi-global paths", r->paths, m.info.paths);
       }
       if (r->trial < 0 || r->trial >= r->trials_per_condition)
         return MakeError(ErrorCode::kInvalidArgument,

@@ -18,6 +18,7 @@ struct CampaignInfo {
   int trials_per_condition = 1;
   int pyramid_level = 0;
   int frames = 1;                        // stereo frames averaged per trial
+  int paths = 5;                         // semi-global matching paths of the stereo
   std::string shard;                     // "2/4"; "" when the run covers every trial
   std::vector<std::string> sources;      // merge: the shard folders
   std::vector<std::string> experiments;  // canonical order
@@ -52,7 +53,7 @@ struct MergedCampaign {
 };
 // Reads DIR/trials.jsonl of every folder. Refuses a folder without one, malformed lines
 // (naming file and line), a (condition, trial) found twice, and records of different
-// campaigns (seed, trials per condition or pyramid level differ).
+// campaigns (seed, trials per condition, pyramid level, frames or paths differ).
 Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs);
 
 }  // namespace palace::campaign

@@ -56,6 +56,8 @@ a safe one is in full view).
   --frames N            stereo frames per trial, hovering at its pose (each its own sensor
                         noise), their range maps averaged before SLAD, whose noise model
                         counts them (1..16, default 1)
+  --paths 5|3           the stereo's semi-global matching paths: 5 (default), or 3 without
+                        the two diagonals (faster; docs/stereo.md)
   --supersample S       render each pixel from S x S samples, 1..3 (default 2: painted lines
                         and outlines anti-aliased as a real camera's optics do; 1 is faster)
   --truth-cell M        truth grid cell in metres (default 0.05)
@@ -143,7 +145,7 @@ int RunSlad(int argc, char** argv) {
   auto parsed = tools::CliArgs::Parse(
       argc, argv,
       {"trials", "experiments", "seed", "shard", "pyramid-level", "threads", "noise-sigma",
-       "supersample", "truth-cell", "gl-backend", "only", "frames", "output"},
+       "supersample", "truth-cell", "gl-backend", "only", "frames", "paths", "output"},
       {"help", "fixed-roughness", "save-failures", "save-trials"});
   if (!parsed) return Fail("slad: " + parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
@@ -163,12 +165,15 @@ int RunSlad(int argc, char** argv) {
   auto threads = WholeNumber(args, "threads", 1, 1, 64);
   auto supersample = WholeNumber(args, "supersample", 2, 1, 3);
   auto frames = WholeNumber(args, "frames", 1, 1, 16);
+  auto paths = WholeNumber(args, "paths", 5, -1e9, 1e9);  // 3 or 5, checked below
   auto noise = args.Number("noise-sigma", 1.0, 0, 64);
   auto cell = args.Number("truth-cell", 0.05, 0.01, 1);
-  for (const auto* e : {&trials, &level, &threads, &supersample, &frames})
+  for (const auto* e : {&trials, &level, &threads, &supersample, &frames, &paths})
     if (!*e) return Fail("slad: " + e->error().message, 2);
   for (const auto* e : {&seed, &noise, &cell})
     if (!*e) return Fail("slad: " + e->error().message, 2);
+  if (*paths != 3 && *paths != 5)
+    return Fail("slad: --paths must be 3 or 5, got " + args.Get("paths"), 2);
   if (*seed != std::floor(*seed))
     return Fail("slad: --seed must be a whole number, got " + args.Get("seed"), 2);
   auto experiments =
@@ -189,6 +194,7 @@ int RunSlad(int argc, char** argv) {
   o.noise_sigma_dn = *noise;
   o.supersample = *supersample;
   o.frames = *frames;
+  o.stereo_paths = *paths;
   o.truth_cell_m = *cell;
   o.fixed_roughness = args.Has("fixed-roughness");
   o.backend = *backend;
@@ -244,6 +250,7 @@ int RunSlad(int argc, char** argv) {
   info.trials_per_condition = o.trials;
   info.pyramid_level = o.pyramid_level;
   info.frames = o.frames;
+  info.paths = o.stereo_paths;
   if (args.Has("shard"))
     info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
   info.experiments = o.experiments;

@@ -145,6 +145,7 @@ Expected<std::unique_ptr<SladCampaign>> SladCampaign::Create(const SladCampaignO
   // 96 disparities at full resolution reach down to 5.4 m; halved with each pyramid level.
   so.match.max_disparity = std::max(32, (96 >> options.pyramid_level) / 16 * 16);
   so.match.threads = options.threads;
+  so.match.paths = options.stereo_paths;
   so.refine.threads = options.threads;
   // The pipeline wants the rig-frame models (the rig's own), not the posed ones.
   auto pipeline = stereo::StereoPipeline::Create(c->m_rig.left, c->m_rig.right, so);
@@ -237,6 +238,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   rec.stereo_ms = stereo_ms / frames;
   rec.stereo_density = m_stereo.density;
   rec.frames = frames;
+  rec.paths = m_options.stereo_paths;
   if (frames > 1) {
     if (Status st = stereo::AverageRanges(m_frame_ranges, &m_range); !st)
       return fail("stereo", st.error());

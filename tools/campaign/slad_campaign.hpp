@@ -36,6 +36,7 @@ struct SladCampaignOptions {
   // Stereo frames per trial, hovering at the trial's pose (each with its own sensor noise),
   // their range maps averaged (stereo::AverageRanges) before SLAD, whose noise model counts them.
   int frames = 1;
+  int stereo_paths = 5;          // semi-global matching paths: 5, or 3 without the diagonals
   double truth_cell_m = 0.05;    // truth grid cell
   int truth_stride = 4;          // every n-th truth cell is tried as a visible safe site
   bool fixed_roughness = false;  // R_limit = R_max (the thesis) instead of SLAD's dynamic limit

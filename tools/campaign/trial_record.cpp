@@ -74,7 +74,8 @@ json ToJson(const TrialRecord& r) {
             {"campaign_seed", r.campaign_seed},
             {"trials_per_condition", r.trials_per_condition},
             {"pyramid_level", r.pyramid_level},
-            {"frames", r.frames}};
+            {"frames", r.frames},
+            {"paths", r.paths}};
   if (r.outcome == Outcome::kError) j["error"] = r.error;
   return j;
 }
@@ -100,6 +101,7 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.trials_per_condition = j.at("trials_per_condition").get<int>();
     r.pyramid_level = j.at("pyramid_level").get<int>();
     r.frames = j.value("frames", 1);  // records from before --frames averaged one
+    r.paths = j.value("paths", 5);    // records from before --paths used five
     r.found = j.value("found", false);
     const auto pair = [&j](const char* key) -> std::optional<Eigen::Vector2d> {
       const auto it = j.find(key);

@@ -28,6 +28,7 @@ struct TrialRecord {
   int trials_per_condition = 1;
   int pyramid_level = 0;
   int frames = 1;  // stereo frames averaged per trial (hovering)
+  int paths = 5;   // semi-global matching paths of the stereo (5 or 3)
   // What SLAD said.
   bool found = false;
   Outcome outcome = Outcome::kError;

@@ -41,7 +41,10 @@ and range map.
   --uniqueness PCT      (default 10)    --texture T   (default 2)
   --lr-max-diff PX      left-right check tolerance, -1 off (default 1)
   --refine-window N     sub-pixel refinement on the images: odd window 3..15, 0 off (default 9)
-  --refine-max-sigma PX use it where its standard error is at most PX (default 0.05)
+  --refine-max-sigma PX use it where its standard error is at most PX (default 0.1)
+  --refine-max-sigma-far PX
+                        and, where it moves the disparity more than half a pixel from the
+                        matcher's, at most PX (default 0.05)
   --threads N           row bands matched and refined in parallel (default 1)
   -o, --output DIR      output folder (created)
   -h, --help
@@ -96,6 +99,7 @@ int Run(int argc, char** argv) {
                                        "threads",
                                        "refine-window",
                                        "refine-max-sigma",
+                                       "refine-max-sigma-far",
                                        "output"},
                                       {"help", "rectified"});
   if (!parsed) return Fail(parsed.error().message, 2);
@@ -127,8 +131,9 @@ int Run(int argc, char** argv) {
   auto threads = args.Number("threads", 1, 1, 64);
   auto refine_window = args.Number("refine-window", RefineOptions{}.window_px, 0, 15);
   auto refine_sigma = args.Number("refine-max-sigma", RefineOptions{}.max_sigma_px, 1e-3, 1);
+  auto refine_far = args.Number("refine-max-sigma-far", RefineOptions{}.max_sigma_far_px, 1e-3, 1);
   for (const auto* e : {&max_d, &window, &p1, &p2, &paths, &level, &uniq, &texture, &lr, &threads,
-                        &refine_window, &refine_sigma})
+                        &refine_window, &refine_sigma, &refine_far})
     if (!*e) return Fail(e->error().message, 2);
   options.match.max_disparity = static_cast<int>(*max_d);
   options.match.window_px = static_cast<int>(*window);
@@ -142,6 +147,7 @@ int Run(int argc, char** argv) {
   options.match.paths = static_cast<int>(*paths);
   options.refine.window_px = static_cast<int>(*refine_window);
   options.refine.max_sigma_px = *refine_sigma;
+  options.refine.max_sigma_far_px = *refine_far;
   const std::string mode = args.Get("mode", "sgm"), cost = args.Get("cost", "census");
   if (mode != "sgm" && mode != "block")
     return Fail("--mode must be sgm or block, got '" + mode + "'", 2);
@@ -250,6 +256,10 @@ int Run(int argc, char** argv) {
   stats["cost"] = cost;
   if (mode == "sgm") stats["paths"] = options.match.paths;
   stats["refine_window"] = options.refine.window_px;
+  if (options.refine.window_px > 0) {
+    stats["refine_max_sigma_px"] = options.refine.max_sigma_px;
+    stats["refine_max_sigma_far_px"] = options.refine.max_sigma_far_px;
+  }
   if (Status st = WriteFloat(out / "disparity.pfm", disparity); !st)
     return Fail(st.error().message);
   if (!cv::imwrite((out / "disparity.png").string(),

@@ -87,6 +87,12 @@ Status ValidateRefineOptions(const RefineOptions& o) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "sub-pixel refinement: the largest standard error must be in (0, 1] px, got " +
                          std::to_string(o.max_sigma_px));
+  if (!(o.max_sigma_far_px > 0 && o.max_sigma_far_px <= 1))
+    return MakeError(
+        ErrorCode::kInvalidArgument,
+        "sub-pixel refinement: the largest standard error of a move beyond half a pixel must be "
+        "in (0, 1] px, got " +
+            std::to_string(o.max_sigma_far_px));
   return Status::Ok();
 }
 
@@ -106,6 +112,8 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
   // σ_t² ≤ max² ⇔ residual ≤ max²·(N − 2)·var.
   const auto max_sigma2 =
       static_cast<float>(options.max_sigma_px * options.max_sigma_px) * (n - 2.0f);
+  const auto max_far2 =
+      static_cast<float>(options.max_sigma_far_px * options.max_sigma_far_px) * (n - 2.0f);
   left.convertTo(b->left, CV_32F);
   right.convertTo(b->right, CV_32F);
   const int bands = std::clamp(options.threads, 1, std::max(1, (H - 2 * r) / 16));
@@ -168,11 +176,13 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
             t = std::clamp(t, 0.0f, 1.0f);
           }
           if (!(residual <= max_sigma2 * var)) continue;  // the window cannot tell: the fit stays
-          // A window that fits this well is trusted over the cost fit even a pixel or more away
-          // from it (the semi-global sum smooths over what it cannot match, as the plateau of a
-          // saturated painted line, and lands a whole pixel off there); the two solves reach
-          // only the intervals beside ⌊fit⌋, so the result stays within two pixels of it.
-          out[i] = static_cast<float>(ki) + t;
+          // A window that fits well enough for max_far2 is trusted over the cost fit even a pixel
+          // or more away from it (the semi-global sum smooths over what it cannot match, as the
+          // plateau of a saturated painted line, and lands a whole pixel off there); the two
+          // solves reach only the intervals beside ⌊fit⌋, so the result stays within two pixels.
+          const float refined = static_cast<float>(ki) + t;
+          if (std::abs(refined - out[i]) > 0.5f && !(residual <= max_far2 * var)) continue;
+          out[i] = refined;
         }
         x = end;
       }

@@ -135,7 +135,7 @@ TEST(SubpixelRefinement, KeepsTheFitWhereTheWindowCannotTell) {
   ShiftedTexture(12.3, &left, &right);
   cv::Mat noise(left.size(), CV_16SC1);
   cv::theRNG().state = 3;
-  cv::randn(noise, 0, 40);
+  cv::randn(noise, 0, 80);
   cv::Mat noisy;
   left.convertTo(noisy, CV_16S);
   noisy += noise;
@@ -151,6 +151,7 @@ TEST(SubpixelRefinement, KeepsTheFitWhereTheWindowCannotTell) {
   // A generous limit lets the same windows refine: the test is the standard error, not a bug.
   RefineOptions loose;
   loose.max_sigma_px = 1;
+  loose.max_sigma_far_px = 1;  // noise this strong moves some windows past half a pixel
   disparity.setTo(12.0f);
   ASSERT_TRUE(RefineDisparity(left, right, loose, &buffers, &disparity));
   kept = 0;
@@ -158,6 +159,32 @@ TEST(SubpixelRefinement, KeepsTheFitWhereTheWindowCannotTell) {
     for (int x = 30; x < left.cols - 10; ++x)
       kept += disparity.at<float>(y, x) == 12.0f ? 1 : 0;
   EXPECT_LT(kept, 0.1 * total);
+}
+
+// A refined value more than half a pixel from the fit must meet the tighter limit
+// (max_sigma_far_px); one within half a pixel only max_sigma_px.
+TEST(SubpixelRefinement, MovesBeyondHalfAPixelMeetTheTighterLimit) {
+  cv::Mat left, right;
+  ShiftedTexture(12.3, &left, &right);
+  RefineBuffers buffers;
+  const auto fraction_moved = [&](float start, const RefineOptions& o) {
+    cv::Mat disparity(left.size(), CV_32FC1, cv::Scalar(start));
+    EXPECT_TRUE(RefineDisparity(left, right, o, &buffers, &disparity));
+    int moved = 0, total = 0;
+    for (int y = 10; y < left.rows - 10; ++y)
+      for (int x = 30; x < left.cols - 10; ++x, ++total)
+        moved += std::abs(disparity.at<float>(y, x) - 12.3f) < 0.05f ? 1 : 0;
+    return static_cast<double>(moved) / total;
+  };
+  RefineOptions strict;
+  strict.max_sigma_px = 1;
+  strict.max_sigma_far_px = 1e-4;                  // no window of this texture is that certain
+  EXPECT_GT(fraction_moved(12.5f, strict), 0.9);   // 0.2 px: within half a pixel
+  EXPECT_LT(fraction_moved(13.0f, strict), 0.05);  // 0.7 px: the fit stays
+  RefineOptions loose = strict;
+  loose.max_sigma_far_px = 1;
+  EXPECT_GT(fraction_moved(13.0f, loose), 0.9);
+  EXPECT_GT(fraction_moved(13.0f, RefineOptions{}), 0.9);  // the default: this texture is certain
 }
 
 // The AVX-512, AVX2 and baseline builds of the column sums agree to the bit (those this CPU can
@@ -221,6 +248,12 @@ TEST(SubpixelRefinement, RefusesBadInput) {
   RefineOptions sigma;
   sigma.max_sigma_px = 0;
   EXPECT_FALSE(RefineDisparity(left, right, sigma, &buffers, &disparity));
+  RefineOptions far;
+  far.max_sigma_far_px = 2;
+  st = RefineDisparity(left, right, far, &buffers, &disparity);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("beyond half a pixel"), std::string::npos)
+      << st.error().message;
   cv::Mat small = right(cv::Rect(0, 0, 100, 100)).clone();
   st = RefineDisparity(left, small, RefineOptions{}, &buffers, &disparity);
   ASSERT_FALSE(st);

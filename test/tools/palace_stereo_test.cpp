@@ -66,12 +66,23 @@ TEST_F(StereoTool, RangesARenderedPair) {
   EXPECT_EQ(rect.exit_code, 0) << rect.output;
   EXPECT_TRUE(palace::test::fs::exists(Path("t/disparity.pfm")));
   EXPECT_EQ(stats["paths"].get<int>(), 5);
+  EXPECT_DOUBLE_EQ(stats["refine_max_sigma_px"].get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(stats["refine_max_sigma_far_px"].get<double>(), 0.05);
   // Three semi-global paths, recorded in stats.json.
   const ToolRun three = Tool("palace_stereo --rectified --left " + Path("r/left.png") +
                              " --right " + Path("r/right.png") + " --paths 3 -o " + Path("p3"));
   ASSERT_EQ(three.exit_code, 0) << three.output;
   std::ifstream in3(Path("p3/stats.json"));
   EXPECT_EQ(nlohmann::json::parse(in3)["paths"].get<int>(), 3);
+  // The refinement's limits from the command line, recorded.
+  const ToolRun limits = Tool(
+      "palace_stereo --rectified --left " + Path("r/left.png") + " --right " + Path("r/right.png") +
+      " --refine-max-sigma 0.2 --refine-max-sigma-far 0.03 -o " + Path("lim"));
+  ASSERT_EQ(limits.exit_code, 0) << limits.output;
+  std::ifstream in_lim(Path("lim/stats.json"));
+  const auto lim = nlohmann::json::parse(in_lim);
+  EXPECT_DOUBLE_EQ(lim["refine_max_sigma_px"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(lim["refine_max_sigma_far_px"].get<double>(), 0.03);
 }
 
 TEST_F(StereoTool, BadInputIsNamed) {

@@ -12,9 +12,10 @@
 // that slide along a row. Its own bias is linear interpolation's: ≤ 0.015 px on a texture up to
 // 0.3 cycles/px (tested). A t outside [0, 1] is solved once more in the neighbouring interval;
 // a row without texture in the window, or a window whose residual leaves the fraction uncertain
-// (max_sigma_px), keeps the cost fit. A well-determined result replaces the fit even a pixel or
-// more from it (within the two intervals around ⌊fit⌋ it searches): there the fit is what is
-// wrong, as on the saturated plateau of a painted line where the semi-global sum lands 1 px off.
+// (max_sigma_px), keeps the cost fit. A well-determined result (max_sigma_far_px) replaces the
+// fit even a pixel or more from it (within the two intervals around ⌊fit⌋ it searches): there
+// the fit is what is wrong, as on the saturated plateau of a painted line where the semi-global
+// sum lands 1 px off.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -27,9 +28,15 @@ namespace palace::stereo {
 struct RefineOptions {
   int window_px = 9;  // odd, 3..15; 0 disables refinement
   // The refined value replaces the cost fit only where its standard error (from the window's
-  // residual) is at most this, the size of the fit's own pull towards whole pixels; elsewhere the
-  // fit is no worse.
-  double max_sigma_px = 0.05;
+  // residual) is at most this. The fit's own error is its pull towards whole pixels (0.07 px)
+  // plus the image noise's (0.1 px rms on rendered ground at 80 % light, 0.3 px at 0 %): a
+  // refinement this certain is no worse, and beyond it the window's residual says the window
+  // does not fit (an occlusion, a specular or slanted surface) rather than noise.
+  double max_sigma_px = 0.1;
+  // A refined value more than half a pixel from the fit overrules the matcher's choice of pixel,
+  // not only its fraction: it must be this certain (on Middlebury's real pairs, letting it at
+  // max_sigma_px turned 0.4 % of pixels into errors above 1 px).
+  double max_sigma_far_px = 0.05;
   int threads = 1;  // row bands refined in parallel (bit-identical to one thread)
 };
 

@@ -85,13 +85,40 @@ TEST(StereoRangeAccuracy, MeanErrorFrom10To30m) {
         100 * block.density);
     EXPECT_GT(sgm.checked, 5000) << height;
     EXPECT_GT(block.checked, 5000) << height;
-    // The 0.5 % at every height, for both modes: measured 0.18 / 0.29 / 0.34 % (sgm)
-    // and 0.17 / 0.26 / 0.37 % (block) with the default sub-pixel refinement on the images;
+    // The 0.5 % at every height, for both modes: measured 0.15 / 0.25 / 0.31 % (sgm)
+    // and 0.16 / 0.25 / 0.36 % (block) with the default sub-pixel refinement on the images;
     // without it the semi-global sum's pull towards whole pixels left 0.60 % at 30 m
     // (disparity ≈ 17 px there).
     EXPECT_LT(block.mean_relative, 0.005) << height;
     EXPECT_LT(sgm.mean_relative, 0.005) << height;
   }
+}
+
+// In a dim lot (the campaign's 25 % light) the image noise, not the fit's pull, dominates the
+// cost fit's error: the refinement must still replace most fits there (its 0.1 px limit; at
+// the former 0.05 px it left nearly all of them), cameras 30° from vertical so the fractions
+// sweep the whole pixel.
+TEST(StereoRangeAccuracy, DimLightRefinementBeatsTheFit) {
+  auto world = sim::ReadWorld(PALACE_SOURCE_DIR "/data/worlds/thesis_fig4_11.yaml");
+  ASSERT_TRUE(world) << world.error().message;
+  world->lighting.level = 0.4375;  // 0.25 + 0.75 · 25 %, as palace_campaign's lighting slider
+  sim::VehiclePose pose;
+  pose.p_inertial_m = Eigen::Vector3d(-6.0, 0.4, -12.0);
+  pose.attitude = {DegToRad(1.0), DegToRad(-1.0), DegToRad(5.0)};
+  stereo::StereoOptions fit_only, former;
+  fit_only.refine.window_px = 0;
+  former.refine.max_sigma_px = 0.05;
+  const RangeError refined =
+      MeasureRangeError(*world, pose, DegToRad(-60), stereo::StereoOptions{});
+  const RangeError fit = MeasureRangeError(*world, pose, DegToRad(-60), fit_only);
+  const RangeError strict = MeasureRangeError(*world, pose, DegToRad(-60), former);
+  std::printf(
+      "25 %% light, 12 m: mean |range error| %.3f %% refined, %.3f %% at the former "
+      "0.05 px limit, %.3f %% the cost fit alone\n",
+      100 * refined.mean_relative, 100 * strict.mean_relative, 100 * fit.mean_relative);
+  EXPECT_GT(refined.checked, 5000);
+  EXPECT_LT(refined.mean_relative, 0.95 * fit.mean_relative);     // measured 0.42 against 0.47 %
+  EXPECT_LT(refined.mean_relative, 0.95 * strict.mean_relative);  // 0.47 %
 }
 
 // A 10 cm box 12 m from the camera (the §4.1.2 set-up of Fig. 4.4: 10 m up, cameras 30° from

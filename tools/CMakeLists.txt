@@ -14,11 +14,24 @@ palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
   DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 palace_add_tool(palace_slad SOURCES palace_slad.cpp
   DEPS palace::slad palace::stereo opencv_imgcodecs nlohmann_json::nlohmann_json)
+# The sources' version for the records tools write (build_info.hpp), remade at every build
+# and rewritten only when it changes.
+set(PALACE_BUILD_INFO ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp)
+add_custom_target(palace_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${PALACE_BUILD_INFO}
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/PalaceBuildInfo.cmake
+  BYPRODUCTS ${PALACE_BUILD_INFO}
+  COMMENT "palace build version"
+  VERBATIM)
+set_source_files_properties(${PALACE_BUILD_INFO} PROPERTIES GENERATED TRUE
+                            SKIP_UNITY_BUILD_INCLUSION TRUE)
+
 # palace_campaign: Monte Carlo campaigns on rendered scenes (docs/campaign.md).
 palace_add_tool(palace_campaign
   SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp campaign/experiments.cpp
           campaign/trial_record.cpp campaign/campaign_summary.cpp campaign/campaign_plot.cpp
-          campaign/trial_pictures.cpp
+          campaign/trial_pictures.cpp ${PALACE_BUILD_INFO}
   DEPS palace::sim palace::stereo palace::slad opencv_imgcodecs opencv_imgproc
        nlohmann_json::nlohmann_json)
+add_dependencies(palace_campaign palace_build_info)
 target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)

@@ -209,6 +209,29 @@ TEST_F(CampaignTool, StereoPathsAreRecordedAndNotMixed) {
       << mixed.output;
 }
 
+// Every record names the sources the campaign was built from; shards of different builds are
+// merged with a warning that names both, and the summary lists every build.
+TEST_F(CampaignTool, BuildsAreRecordedAndMixedOnesNamed) {
+  ASSERT_EQ(Slad("--only safe_areas=0#0", "a").exit_code, 0);
+  ASSERT_EQ(Slad("--only safe_areas=1#0", "b").exit_code, 0);
+  const std::vector<json> trials = ReadLines(Path("a/trials.jsonl"));
+  ASSERT_EQ(trials.size(), 1u);
+  const std::string build = trials[0].at("palace_build");
+  EXPECT_EQ(build.rfind("palace ", 0), 0u) << build;
+  EXPECT_EQ(ReadJson(Path("a/summary.json")).at("campaign").at("palace_builds"), json({build}));
+  json other = ReadLines(Path("b/trials.jsonl")).at(0);
+  other["palace_build"] = "palace 0.0.1+elsewhere";
+  Write("b/trials.jsonl", other.dump() + "\n");
+  const ToolRun merged =
+      Tool("palace_campaign merge " + Path("a") + " " + Path("b") + " -o " + Path("m"));
+  ASSERT_EQ(merged.exit_code, 0) << merged.output;
+  EXPECT_NE(merged.output.find("built from palace 0.0.1+elsewhere"), std::string::npos)
+      << merged.output;
+  EXPECT_NE(merged.output.find(build), std::string::npos) << merged.output;
+  EXPECT_EQ(ReadJson(Path("m/summary.json")).at("campaign").at("palace_builds"),
+            json({build, "palace 0.0.1+elsewhere"}));
+}
+
 TEST_F(CampaignTool, BadCommandLinesAreNamed) {
   const ToolRun help = Tool("palace_campaign --help");
   EXPECT_EQ(help.exit_code, 0);

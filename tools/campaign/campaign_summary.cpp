@@ -116,6 +116,7 @@ json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info
                    {"pyramid_level", info.pyramid_level},
                    {"frames", info.frames},
                    {"paths", info.paths},
+                   {"palace_builds", info.palace_builds},
                    {"shard", info.shard.empty() ? json(nullptr) : json(info.shard)},
                    {"experiments", info.experiments}};
   if (!info.sources.empty()) campaign["merged_from"] = info.sources;
@@ -256,6 +257,15 @@ Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
                          where + ": trial " + std::to_string(r->trial) + " of " + r->condition +
                              " is also in " + it->second + " (overlapping shards?)");
       seen[key] = where;
+      const std::string build = r->palace_build.empty() ? "(not recorded)" : r->palace_build;
+      if (std::find(m.info.palace_builds.begin(), m.info.palace_builds.end(), build) ==
+          m.info.palace_builds.end()) {
+        if (!m.info.palace_builds.empty())
+          m.warnings.push_back(where + ": built from " + build + ", " + first_file + " from " +
+                               m.info.palace_builds.front() +
+                               " (results may differ between the builds)");
+        m.info.palace_builds.push_back(build);
+      }
       experiments.insert(r->experiment);
       m.records.push_back(std::move(*r));
     }

@@ -17,11 +17,12 @@ struct CampaignInfo {
   std::uint32_t seed = 1;
   int trials_per_condition = 1;
   int pyramid_level = 0;
-  int frames = 1;                        // stereo frames averaged per trial
-  int paths = 5;                         // semi-global matching paths of the stereo
-  std::string shard;                     // "2/4"; "" when the run covers every trial
-  std::vector<std::string> sources;      // merge: the shard folders
-  std::vector<std::string> experiments;  // canonical order
+  int frames = 1;                          // stereo frames averaged per trial
+  int paths = 5;                           // semi-global matching paths of the stereo
+  std::vector<std::string> palace_builds;  // the sources the trials were built from, distinct
+  std::string shard;                       // "2/4"; "" when the run covers every trial
+  std::vector<std::string> sources;        // merge: the shard folders
+  std::vector<std::string> experiments;    // canonical order
 };
 
 // summary.json: "campaign" (the info), "totals", "experiments" (in order, each with its
@@ -53,7 +54,8 @@ struct MergedCampaign {
 };
 // Reads DIR/trials.jsonl of every folder. Refuses a folder without one, malformed lines
 // (naming file and line), a (condition, trial) found twice, and records of different
-// campaigns (seed, trials per condition, pyramid level, frames or paths differ).
+// campaigns (seed, trials per condition, pyramid level, frames or paths differ). Shards built
+// from different sources are merged with a warning naming them.
 Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs);
 
 }  // namespace palace::campaign

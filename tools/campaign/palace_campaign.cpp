@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "build_info.hpp"
 #include "campaign_summary.hpp"
 #include "cli_args.hpp"
 #include "experiments.hpp"
@@ -221,7 +222,7 @@ int RunSlad(int argc, char** argv) {
   std::cerr << "palace_campaign: " << tasks.size() << " trials ("
             << ConditionsOf(o.experiments).size() << " conditions x " << o.trials << " trials"
             << (args.Has("shard") ? ", shard " + args.Get("shard") : std::string()) << ") into "
-            << out.string() << "\n";
+            << out.string() << ", " << tools::BuildVersion() << "\n";
   std::vector<TrialRecord> records;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < tasks.size(); ++i) {
@@ -251,6 +252,7 @@ int RunSlad(int argc, char** argv) {
   info.pyramid_level = o.pyramid_level;
   info.frames = o.frames;
   info.paths = o.stereo_paths;
+  info.palace_builds = {tools::BuildVersion()};
   if (args.Has("shard"))
     info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
   info.experiments = o.experiments;

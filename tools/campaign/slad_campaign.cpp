@@ -5,6 +5,7 @@
 #include <cmath>
 #include <utility>
 
+#include "build_info.hpp"
 #include "palace/core/frames.hpp"
 #include "palace/core/time.hpp"
 #include "palace/sim/landing_truth.hpp"
@@ -239,6 +240,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   rec.stereo_density = m_stereo.density;
   rec.frames = frames;
   rec.paths = m_options.stereo_paths;
+  rec.palace_build = tools::BuildVersion();
   if (frames > 1) {
     if (Status st = stereo::AverageRanges(m_frame_ranges, &m_range); !st)
       return fail("stereo", st.error());

@@ -75,7 +75,8 @@ json ToJson(const TrialRecord& r) {
             {"trials_per_condition", r.trials_per_condition},
             {"pyramid_level", r.pyramid_level},
             {"frames", r.frames},
-            {"paths", r.paths}};
+            {"paths", r.paths},
+            {"palace_build", r.palace_build}};
   if (r.outcome == Outcome::kError) j["error"] = r.error;
   return j;
 }
@@ -102,6 +103,7 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.pyramid_level = j.at("pyramid_level").get<int>();
     r.frames = j.value("frames", 1);  // records from before --frames averaged one
     r.paths = j.value("paths", 5);    // records from before --paths used five
+    r.palace_build = j.value("palace_build", std::string());
     r.found = j.value("found", false);
     const auto pair = [&j](const char* key) -> std::optional<Eigen::Vector2d> {
       const auto it = j.find(key);

@@ -29,6 +29,9 @@ struct TrialRecord {
   int pyramid_level = 0;
   int frames = 1;  // stereo frames averaged per trial (hovering)
   int paths = 5;   // semi-global matching paths of the stereo (5 or 3)
+  // The sources the campaign was built from ("palace 0.1.0+<git describe>", build_info.hpp;
+  // empty in records written before it was recorded).
+  std::string palace_build;
   // What SLAD said.
   bool found = false;
   Outcome outcome = Outcome::kError;

@@ -1,19 +1,3 @@
-palace_add_tool(palace_cmod SOURCES palace_cmod.cpp DEPS palace::core)
-foreach(tool palace_render_board palace_calibrate)
-  palace_add_tool(${tool} SOURCES ${tool}.cpp
-    DEPS palace::calib opencv_imgcodecs nlohmann_json::nlohmann_json)
-endforeach()
-include(compare.cmake)
-palace_add_tool(palace_world SOURCES palace_world.cpp DEPS palace::sim nlohmann_json::nlohmann_json)
-foreach(tool palace_render palace_trajectory)
-  palace_add_tool(${tool} SOURCES ${tool}.cpp
-    DEPS palace::sim opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
-  target_compile_definitions(${tool} PRIVATE PALACE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-endforeach()
-palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
-  DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
-palace_add_tool(palace_slad SOURCES palace_slad.cpp
-  DEPS palace::slad palace::stereo opencv_imgcodecs nlohmann_json::nlohmann_json)
 # The sources' version for the records tools write (build_info.hpp), remade at every build
 # and rewritten only when it changes.
 set(PALACE_BUILD_INFO ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp)
@@ -23,15 +7,35 @@ add_custom_target(palace_build_info
   BYPRODUCTS ${PALACE_BUILD_INFO}
   COMMENT "palace build version"
   VERBATIM)
-set_source_files_properties(${PALACE_BUILD_INFO} PROPERTIES GENERATED TRUE
-                            SKIP_UNITY_BUILD_INCLUSION TRUE)
+add_library(palace_tools_build_info STATIC ${PALACE_BUILD_INFO})
+target_include_directories(palace_tools_build_info PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(palace_tools_build_info palace_build_info)
+palace_set_warnings(palace_tools_build_info)
 
+palace_add_tool(palace_cmod SOURCES palace_cmod.cpp DEPS palace::core)
+foreach(tool palace_render_board palace_calibrate)
+  palace_add_tool(${tool} SOURCES ${tool}.cpp
+    DEPS palace::calib opencv_imgcodecs nlohmann_json::nlohmann_json)
+endforeach()
+include(compare.cmake)
+palace_add_tool(palace_world SOURCES palace_world.cpp DEPS palace::sim nlohmann_json::nlohmann_json)
+foreach(tool palace_render palace_trajectory)
+  palace_add_tool(${tool} SOURCES ${tool}.cpp
+    DEPS palace::sim opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
+         palace_tools_build_info)
+  target_compile_definitions(${tool} PRIVATE PALACE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+endforeach()
+palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
+  DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
+       palace_tools_build_info)
+palace_add_tool(palace_slad SOURCES palace_slad.cpp
+  DEPS palace::slad palace::stereo opencv_imgcodecs nlohmann_json::nlohmann_json
+       palace_tools_build_info)
 # palace_campaign: Monte Carlo campaigns on rendered scenes (docs/campaign.md).
 palace_add_tool(palace_campaign
   SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp campaign/experiments.cpp
           campaign/trial_record.cpp campaign/campaign_summary.cpp campaign/campaign_plot.cpp
-          campaign/trial_pictures.cpp ${PALACE_BUILD_INFO}
+          campaign/trial_pictures.cpp
   DEPS palace::sim palace::stereo palace::slad opencv_imgcodecs opencv_imgproc
-       nlohmann_json::nlohmann_json)
-add_dependencies(palace_campaign palace_build_info)
+       nlohmann_json::nlohmann_json palace_tools_build_info)
 target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "build_info.hpp"
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
@@ -341,7 +342,8 @@ Status RenderSingle(const Settings& s, StereoRenderer* renderer, const VehiclePo
              {{"gl_renderer", renderer->gl_renderer()},
               {"triangles", renderer->triangle_count()},
               {"supersample", s.options.supersample},
-              {"stereo_pair_ms", render_ms}}}};
+              {"stereo_pair_ms", render_ms}}},
+            {"palace_build", tools::BuildVersion()}};
   PALACE_RETURN_IF_ERROR(WriteJson(dir / "truth.json", j));
   std::cout << j.dump(2) << "\n";
   return Status::Ok();
@@ -408,19 +410,19 @@ Status RenderSequence(const Settings& s, StereoRenderer* renderer, const Traject
     return MakeError(ErrorCode::kIoError, (s.out_dir / "frames.csv").string() + ": write failed");
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  json j = {
-      {"world", s.world_path},
-      {"frames", trajectory.size()},
-      {"duration_s", trajectory.back().t_s - trajectory.front().t_s},
-      {"camera_pitch_deg", RadToDeg(s.rig.camera_pitch_rad)},
-      {"models", {{"left", "left.cahvor"}, {"right", "right.cahvor"}}},
-      {"frames_csv", "frames.csv"},
-      {"track_point_ned_m", track_point ? Vec(*track_point) : json(nullptr)},
-      {"track_visible_frames", visible_frames},
-      {"laser_bias_m", renderer->laser_bias_m()},
-      {"supersample", s.options.supersample},
-      {"render_seconds", seconds},
-      {"frames_per_second", static_cast<double>(trajectory.size()) / std::max(seconds, 1e-9)}};
+  json j = {{"world", s.world_path},
+            {"frames", trajectory.size()},
+            {"duration_s", trajectory.back().t_s - trajectory.front().t_s},
+            {"camera_pitch_deg", RadToDeg(s.rig.camera_pitch_rad)},
+            {"models", {{"left", "left.cahvor"}, {"right", "right.cahvor"}}},
+            {"frames_csv", "frames.csv"},
+            {"track_point_ned_m", track_point ? Vec(*track_point) : json(nullptr)},
+            {"track_visible_frames", visible_frames},
+            {"laser_bias_m", renderer->laser_bias_m()},
+            {"supersample", s.options.supersample},
+            {"render_seconds", seconds},
+            {"frames_per_second", static_cast<double>(trajectory.size()) / std::max(seconds, 1e-9)},
+            {"palace_build", tools::BuildVersion()}};
   PALACE_RETURN_IF_ERROR(WriteJson(s.out_dir / "sequence.json", j));
   std::cout << j.dump(2) << "\n";
   return Status::Ok();

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "build_info.hpp"
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
@@ -189,6 +190,7 @@ int Run(int argc, char** argv) {
   if (ec) return Fail(out.string() + ": cannot create (" + ec.message() + ")");
   json j;
   j["found"] = site->found;
+  j["palace_build"] = tools::BuildVersion();
   if (site->found) {
     j["pixel"] = {site->pixel.x(), site->pixel.y()};
     j["point"] = {site->point_level.x(), site->point_level.y(), site->point_level.z()};

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "build_info.hpp"
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
@@ -256,6 +257,7 @@ int Run(int argc, char** argv) {
   stats["cost"] = cost;
   if (mode == "sgm") stats["paths"] = options.match.paths;
   stats["refine_window"] = options.refine.window_px;
+  stats["palace_build"] = tools::BuildVersion();
   if (options.refine.window_px > 0) {
     stats["refine_max_sigma_px"] = options.refine.max_sigma_px;
     stats["refine_max_sigma_far_px"] = options.refine.max_sigma_far_px;

@@ -110,6 +110,7 @@ TEST_F(RenderTool, SingleFrameOutputsAgreeWithEachOther) {
   // θc = −60° from 10 m: the optical axis meets the ground 10 / sin 60° away.
   EXPECT_NEAR(laser, 10.0 / std::sin(60.0 * M_PI / 180.0), 1e-3);
   EXPECT_TRUE(truth["safe_site_truth"]["any_safe_site_in_view"].get<bool>());
+  EXPECT_EQ(truth["palace_build"].get<std::string>().rfind("palace ", 0), 0u);
   // The roomiest safe site seen is safe in safe.png and at least half a base from the box.
   const auto site = truth["safe_site_truth"]["roomiest_safe_site"];
   EXPECT_GT(site["clearance_m"].get<double>(), 1.5);
@@ -211,6 +212,7 @@ TEST_F(RenderTool, SequenceReportsTheTrackedPointsTruePixel) {
   const auto summary = nlohmann::json::parse(ReadFile(Path("seq/sequence.json")));
   EXPECT_EQ(summary["frames"], 4);
   EXPECT_EQ(summary["track_visible_frames"], 4);
+  EXPECT_EQ(summary["palace_build"].get<std::string>().rfind("palace ", 0), 0u);
   const ToolRun bad = Tool("palace_trajectory glide --final-height 40 -o " + Path("g.csv"));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.output.find("final height"), std::string::npos);

@@ -62,6 +62,7 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
   EXPECT_GT(std::hypot(n - 6.0, e - 0.0), 1.5 + 0.9);
   EXPECT_GT(site["confidence"].get<double>(), 0.0);
   EXPECT_LE(site["confidence"].get<double>(), 1.0);
+  EXPECT_EQ(site["palace_build"].get<std::string>().rfind("palace ", 0), 0u) << site.dump();
   const double u = site["pixel"][0], v = site["pixel"][1];
   EXPECT_TRUE(u >= 0 && u < 640 && v >= 0 && v < 480);
   for (const char* f :

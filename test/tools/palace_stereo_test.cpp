@@ -68,6 +68,7 @@ TEST_F(StereoTool, RangesARenderedPair) {
   EXPECT_EQ(stats["paths"].get<int>(), 5);
   EXPECT_DOUBLE_EQ(stats["refine_max_sigma_px"].get<double>(), 0.1);
   EXPECT_DOUBLE_EQ(stats["refine_max_sigma_far_px"].get<double>(), 0.05);
+  EXPECT_EQ(stats["palace_build"].get<std::string>().rfind("palace ", 0), 0u);
   // Three semi-global paths, recorded in stats.json.
   const ToolRun three = Tool("palace_stereo --rectified --left " + Path("r/left.png") +
                              " --right " + Path("r/right.png") + " --paths 3 -o " + Path("p3"));

@@ -21,10 +21,10 @@ include(compare.cmake)
 palace_add_tool(palace_world SOURCES palace_world.cpp DEPS palace::sim nlohmann_json::nlohmann_json)
 foreach(tool palace_render palace_trajectory)
   palace_add_tool(${tool} SOURCES ${tool}.cpp
-    DEPS palace::sim opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
-         palace_tools_build_info)
+    DEPS palace::sim opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
   target_compile_definitions(${tool} PRIVATE PALACE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endforeach()
+target_link_libraries(palace_render PRIVATE palace_tools_build_info)
 palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
   DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
        palace_tools_build_info)

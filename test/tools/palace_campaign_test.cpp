@@ -46,6 +46,24 @@ class CampaignTool : public CliTest {
     return Tool("palace_campaign slad --trials 1 --experiments safe_areas " + args + " -o " +
                 Path(out));
   }
+  // A stereo setting that changes a trial's result (`option` on the command line, `key` in the
+  // records and the summary): recorded in every trial and the summary, and a campaign of the
+  // default setting is not merged with it (merge names what differs).
+  void ExpectRecordedAndNotMixed(const std::string& option, const std::string& key, int value,
+                                 int fallback, const std::string& refusal) {
+    ASSERT_EQ(Slad("--only safe_areas=0#0 " + option, "set").exit_code, 0);
+    const std::vector<json> trials = ReadLines(Path("set/trials.jsonl"));
+    ASSERT_EQ(trials.size(), 1u);
+    EXPECT_EQ(trials[0].at(key), value);
+    EXPECT_NE(trials[0].at("outcome"), "error") << trials[0].dump();
+    EXPECT_EQ(ReadJson(Path("set/summary.json")).at("campaign").at(key), value);
+    ASSERT_EQ(Slad("--only safe_areas=1#0", "default").exit_code, 0);
+    EXPECT_EQ(ReadLines(Path("default/trials.jsonl")).at(0).at(key), fallback);
+    const ToolRun mixed =
+        Tool("palace_campaign merge " + Path("set") + " " + Path("default") + " -o " + Path("m"));
+    EXPECT_EQ(mixed.exit_code, 1);
+    EXPECT_NE(mixed.output.find(refusal), std::string::npos) << mixed.output;
+  }
 };
 
 // The counts of every condition of a summary.
@@ -175,38 +193,14 @@ TEST_F(CampaignTool, PicturesOfFailuresAndOneTrialAgain) {
   expect_refused("safe_areas=1#x", "whole number");
 }
 
-// --frames N averages N hover frames per trial: recorded in every trial and the summary, and a
-// campaign of other frames is not merged with it.
+// --frames N averages N hover frames per trial.
 TEST_F(CampaignTool, HoverFramesAreRecordedAndNotMixed) {
-  ASSERT_EQ(Slad("--only safe_areas=0#0 --frames 2", "two").exit_code, 0);
-  const std::vector<json> trials = ReadLines(Path("two/trials.jsonl"));
-  ASSERT_EQ(trials.size(), 1u);
-  EXPECT_EQ(trials[0].at("frames"), 2);
-  EXPECT_NE(trials[0].at("outcome"), "error") << trials[0].dump();
-  EXPECT_EQ(ReadJson(Path("two/summary.json")).at("campaign").at("frames"), 2);
-  ASSERT_EQ(Slad("--only safe_areas=1#0", "one").exit_code, 0);
-  const ToolRun mixed =
-      Tool("palace_campaign merge " + Path("two") + " " + Path("one") + " -o " + Path("m"));
-  EXPECT_EQ(mixed.exit_code, 1);
-  EXPECT_NE(mixed.output.find("frames"), std::string::npos) << mixed.output;
+  ExpectRecordedAndNotMixed("--frames 2", "frames", 2, 1, "frames 1 differs from 2");
 }
 
-// --paths 3 runs the stereo without the diagonal paths: recorded like --frames, and not mixed
-// with a five-path campaign.
+// --paths 3 runs the stereo without the diagonal paths.
 TEST_F(CampaignTool, StereoPathsAreRecordedAndNotMixed) {
-  ASSERT_EQ(Slad("--only safe_areas=0#0 --paths 3", "three").exit_code, 0);
-  const std::vector<json> trials = ReadLines(Path("three/trials.jsonl"));
-  ASSERT_EQ(trials.size(), 1u);
-  EXPECT_EQ(trials[0].at("paths"), 3);
-  EXPECT_NE(trials[0].at("outcome"), "error") << trials[0].dump();
-  EXPECT_EQ(ReadJson(Path("three/summary.json")).at("campaign").at("paths"), 3);
-  ASSERT_EQ(Slad("--only safe_areas=1#0", "five").exit_code, 0);
-  EXPECT_EQ(ReadLines(Path("five/trials.jsonl")).at(0).at("paths"), 5);
-  const ToolRun mixed =
-      Tool("palace_campaign merge " + Path("three") + " " + Path("five") + " -o " + Path("m"));
-  EXPECT_EQ(mixed.exit_code, 1);
-  EXPECT_NE(mixed.output.find("semi-global paths 5 differs from 3"), std::string::npos)
-      << mixed.output;
+  ExpectRecordedAndNotMixed("--paths 3", "paths", 3, 5, "semi-global paths 5 differs from 3");
 }
 
 // Every record names the sources the campaign was built from; shards of different builds are

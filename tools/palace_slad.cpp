@@ -52,6 +52,10 @@ the lowest-cost site whose whole footprint passes the constraints, or "no safe s
   --baseline M --focal PX --disparity-sigma PX
                       the stereo noise model (defaults: 1.0 m, the model's focal length,
                       0.1 px)
+  --stereo-stats F    palace_stereo's stats.json (a comma list, one per --range frame; or
+                      "none"): its disparity_sigma_px, the frame's expected disparity error from
+                      its images' noise and texture, raises --disparity-sigma where larger (the
+                      mean over frames). Default: stats.json beside each range file, if there
   --scale N           pixels per cell in the map PNGs (default 1)
   -o, --output DIR    output folder (created)
   -h, --help
@@ -60,7 +64,8 @@ writes: site.json (found, pixel [u, v], point [north, east, down] in the gravity
 at the camera, metres, confidence, reason when none, the limits in force, frames averaged);
 elevation.png, slope.png, roughness.png, safe_distance.png, cost.png, safe_landing.png
 (Fig. 2.7, site circled), slad_maps.png (the six together), left_site.png (the image with the
-X, Fig. 2.6) when an image is found; elevation.pfm, slope_deg.pfm, roughness.pfm,
+X, Fig. 2.6) when an image is found; site.json's disparity_sigma_px is the noise model's
+sigma in force; elevation.pfm, slope_deg.pfm, roughness.pfm,
 distance.pfm, cost.pfm for scripts.
 Exit status: 0 success (a site or an honest "no safe site"), 1 bad input or failure, 2 bad
 command line.
@@ -94,13 +99,55 @@ Expected<cv::Mat> LatticeFromPly(const std::string& path, const camera::CahvorMo
   return lattice;
 }
 
+// The stereo's own disparity-error estimate for the frames (the mean of their stats.json's
+// disparity_sigma_px), NaN when there is none. spec: --stereo-stats (empty: stats.json beside
+// each range file where there, and none unless every frame has one with the key; "none": not
+// read). A file given but unreadable or without the key is an error; so is a list whose length
+// is not the frames'.
+Expected<double> MeasuredDisparitySigma(const std::string& spec,
+                                        const std::vector<std::string>& range_paths) {
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  if (spec == "none") return none;
+  std::vector<std::string> files;
+  if (spec.empty()) {
+    for (const std::string& range : range_paths) {
+      const fs::path beside = fs::path(range).parent_path() / "stats.json";
+      if (fs::exists(beside)) files.push_back(beside.string());
+    }
+    if (files.size() != range_paths.size()) return none;  // not palace_stereo's output
+  } else {
+    files = tools::SplitList(spec);
+    if (files.size() != range_paths.size())
+      return MakeError(ErrorCode::kInvalidArgument,
+                       "--stereo-stats: " + std::to_string(files.size()) + " files for " +
+                           std::to_string(range_paths.size()) + " range frames");
+  }
+  const bool given = !spec.empty();
+  double sum = 0;
+  for (const std::string& file : files) {
+    std::ifstream in(file);
+    const json stats = json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (!in || stats.is_discarded() || !stats.is_object())
+      return MakeError(ErrorCode::kInvalidArgument, file + ": not a readable stats.json");
+    const auto it = stats.find("disparity_sigma_px");
+    if (it == stats.end() && !given) return none;  // e.g. palace_stereo --refine-window 0
+    if (it == stats.end() || !it->is_number() || !(it->get<double>() > 0))
+      return MakeError(ErrorCode::kInvalidArgument,
+                       file +
+                           ": no disparity_sigma_px (palace_stereo with its refinement on "
+                           "writes it)");
+    sum += it->get<double>();
+  }
+  return sum / static_cast<double>(files.size());
+}
+
 int Run(int argc, char** argv) {
-  auto parsed =
-      tools::CliArgs::Parse(argc, argv,
-                            {"range", "model", "attitude", "camera-pitch", "image", "grid",
-                             "lander-base", "max-slope", "max-roughness", "roughness-ceiling",
-                             "baseline", "focal", "disparity-sigma", "scale", "output"},
-                            {"help", "fixed-roughness"});
+  auto parsed = tools::CliArgs::Parse(
+      argc, argv,
+      {"range", "model", "attitude", "camera-pitch", "image", "grid", "lander-base", "max-slope",
+       "max-roughness", "roughness-ceiling", "baseline", "focal", "disparity-sigma", "stereo-stats",
+       "scale", "output"},
+      {"help", "fixed-roughness"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
   if (args.Has("help")) {
@@ -146,8 +193,12 @@ int Run(int argc, char** argv) {
   if (range_paths.empty()) return Fail("--range: no range file given", 2);
   if (range_paths.size() > 16) return Fail("--range: at most 16 frames", 2);
   options.noise.frames = static_cast<int>(range_paths.size());
+  auto measured = MeasuredDisparitySigma(args.Get("stereo-stats"), range_paths);
+  if (!measured) return Fail(measured.error().message, 2);
   auto slad = Slad::Create(options);
   if (!slad) return Fail(slad.error().message, 2);
+  if (Status st = slad->SetMeasuredDisparitySigma(*measured); !st)
+    return Fail(st.error().message, 2);
   ViewGeometry view;
   view.attitude = {DegToRad((*attitude)[0]), DegToRad((*attitude)[1]), DegToRad((*attitude)[2])};
   view.camera_pitch_rad = DegToRad(*pitch);
@@ -204,6 +255,8 @@ int Run(int argc, char** argv) {
     j["confidence"] = 0.0;
   }
   j["roughness_limit_m"] = site->roughness_limit_m;
+  j["disparity_sigma_px"] = site->disparity_sigma_px;
+  if (std::isfinite(*measured)) j["measured_disparity_sigma_px"] = *measured;
   j["frames"] = options.noise.frames;
   j["distance_margin_m"] = site->distance_margin_m;
   j["candidates_checked"] = site->candidates_checked;

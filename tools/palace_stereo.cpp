@@ -57,7 +57,8 @@ rectified left model range.pfm pairs with; what palace_slad reads), right_rect.c
 left_rect.png (the rectified left image, whose pixels disparity and range are in);
 stats.json (density, ms per stage, total_ms = images in memory to disparity and range, in
 the steady state: the pair is processed twice and the second call timed; first_call_ms is
-the first, which also allocates).
+the first, which also allocates; with the refinement on, disparity_sigma_px: the frame's
+expected disparity error from its images' noise and texture, which palace_slad reads).
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
@@ -188,6 +189,7 @@ int Run(int argc, char** argv) {
 
   json stats;
   cv::Mat disparity;
+  RefineStats refine;
   if (rectified) {
     DisparityOptions d{options.prefilter, options.match, options.refine};
     auto matcher = RectifiedDisparity::Create(d);
@@ -197,7 +199,7 @@ int Run(int argc, char** argv) {
     if (Status st = matcher->Compute(left, right, &disparity, &times); !st)
       return Fail(st.error().message);
     stats["first_call_ms"] = times.total_ms;
-    if (Status st = matcher->Compute(left, right, &disparity, &times); !st)
+    if (Status st = matcher->Compute(left, right, &disparity, &times, &refine); !st)
       return Fail(st.error().message);
     stats["timing_ms"] = {{"prefilter", times.prefilter_ms},
                           {"disparity", times.disparity_ms},
@@ -216,6 +218,7 @@ int Run(int argc, char** argv) {
     stats["first_call_ms"] = result.times.total_ms;
     if (Status st = pipeline->Compute(left, right, &result); !st) return Fail(st.error().message);
     disparity = result.disparity;
+    refine = result.refine;
     const auto& t = result.times;
     stats["timing_ms"] = {{"pyramid", t.pyramid_ms}, {"prefilter", t.prefilter_ms},
                           {"rectify", t.rectify_ms}, {"disparity", t.disparity_ms},
@@ -261,6 +264,16 @@ int Run(int argc, char** argv) {
   if (options.refine.window_px > 0) {
     stats["refine_max_sigma_px"] = options.refine.max_sigma_px;
     stats["refine_max_sigma_far_px"] = options.refine.max_sigma_far_px;
+    if (refine.windows > 0)
+      stats["refined_fraction"] =
+          static_cast<double>(refine.refined) / static_cast<double>(disparity.total());
+    // The frame's expected disparity error from its noise and texture (what palace_slad's
+    // --stereo-stats reads), and what it is made of.
+    if (std::isfinite(refine.disparity_sigma_px)) {
+      stats["disparity_sigma_px"] = refine.disparity_sigma_px;
+      stats["image_noise_dn"] = refine.image_noise_dn;
+      stats["texture_gradient_dn"] = refine.texture_gradient_dn;
+    }
   }
   if (Status st = WriteFloat(out / "disparity.pfm", disparity); !st)
     return Fail(st.error().message);

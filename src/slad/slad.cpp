@@ -107,8 +107,14 @@ double RangeNoiseModel::FrameFactor() const {
   return std::sqrt((1.0 + (n - 1.0) * frame_correlation) / n);
 }
 
+double RangeNoiseModel::DisparitySigma_px() const {
+  return std::isfinite(measured_disparity_sigma_px)
+             ? std::max(disparity_sigma_px, measured_disparity_sigma_px)
+             : disparity_sigma_px;
+}
+
 double RangeNoiseModel::RangeSigma_m(double range_m) const {
-  return range_m * range_m * disparity_sigma_px / (focal_px * baseline_m) * FrameFactor();
+  return range_m * range_m * DisparitySigma_px() / (focal_px * baseline_m) * FrameFactor();
 }
 
 Status ValidateSladOptions(const SladOptions& o) {
@@ -128,9 +134,12 @@ Status ValidateSladOptions(const SladOptions& o) {
                 std::to_string(o.noise.frames) + " and " +
                 std::to_string(o.noise.frame_correlation));
   if (!(o.noise.focal_px > 0) || !(o.noise.baseline_m > 0) || !(o.noise.disparity_sigma_px >= 0) ||
-      !(o.noise.correlated_pixels >= 1))
+      !(o.noise.correlated_pixels >= 1) ||
+      !(std::isnan(o.noise.measured_disparity_sigma_px) ||
+        (o.noise.measured_disparity_sigma_px > 0 && o.noise.measured_disparity_sigma_px <= 10)))
     return Fail(
-        "noise model: focal and baseline > 0, disparity sigma >= 0, correlated pixels >= 1");
+        "noise model: focal and baseline > 0, disparity sigma >= 0, correlated pixels >= 1, "
+        "measured disparity sigma NaN or in (0, 10] px");
   if (!(o.margin_cells >= 0) || !(o.margin_pixels >= 0)) return Fail("margins must be >= 0");
   if (o.smoothing_cells != 0 &&
       (o.smoothing_cells < 1 || o.smoothing_cells % 2 == 0 || o.smoothing_cells > 63))
@@ -145,6 +154,14 @@ Expected<Slad> Slad::Create(const SladOptions& options) {
   Slad s;
   s.m_options = options;
   return s;
+}
+
+Status Slad::SetMeasuredDisparitySigma(double sigma_px) {
+  if (!std::isnan(sigma_px) && !(sigma_px > 0 && sigma_px <= 10))
+    return Fail("measured disparity sigma must be NaN (none) or in (0, 10] px, got " +
+                std::to_string(sigma_px));
+  m_options.noise.measured_disparity_sigma_px = sigma_px;
+  return Status::Ok();
 }
 
 Expected<SladSite> Slad::Run(const cv::Mat& range_m, const camera::CahvorModel& left_model,
@@ -206,6 +223,7 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
                                 const ViewGeometry& view, SladTimes* times) {
   const SladOptions& o = m_options;
   SladSite site;
+  site.disparity_sigma_px = o.noise.DisparitySigma_px();
   auto t0 = std::chrono::steady_clock::now();
   ElevationOptions elevation = o.elevation;
   if (elevation.pixel_angle_rad == 0) elevation.pixel_angle_rad = 1.0 / o.noise.focal_px;
@@ -269,7 +287,7 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
   m_limit.create(N, N, CV_32FC1);
   int noisy = 0, known = 0;
   const auto sigma_k =
-      static_cast<float>(o.noise_k * o.noise.disparity_sigma_px * o.noise.FrameFactor() /
+      static_cast<float>(o.noise_k * o.noise.DisparitySigma_px() * o.noise.FrameFactor() /
                          (o.noise.focal_px * o.noise.baseline_m));
   const double window_px = smoothing * cell * o.noise.focal_px;
   const auto pixels_k = static_cast<float>(window_px * window_px / o.noise.correlated_pixels);

@@ -17,7 +17,7 @@ Expected<RectifiedDisparity> RectifiedDisparity::Create(const DisparityOptions& 
 }
 
 Status RectifiedDisparity::Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity,
-                                   StageTimes* times) {
+                                   StageTimes* times, RefineStats* refine) {
   if (left.empty() || right.empty())
     return MakeError(ErrorCode::kInvalidArgument, "stereo: an image is empty");
   if (left.size() != right.size() || left.type() != right.type())
@@ -31,9 +31,10 @@ Status RectifiedDisparity::Compute(const cv::Mat& left, const cv::Mat& right, cv
   PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_left, m_right, disparity, &left, &right));
   const double disparity_ms = MsSince(t1);
   const auto t2 = std::chrono::steady_clock::now();
+  if (refine != nullptr) *refine = RefineStats{};
   if (left.type() == CV_8UC1)
     PALACE_RETURN_IF_ERROR(
-        RefineDisparity(left, right, m_options.refine, &m_refine_buffers, disparity));
+        RefineDisparity(left, right, m_options.refine, &m_refine_buffers, disparity, refine));
   if (times) {
     times->prefilter_ms = prefilter_ms;
     times->disparity_ms = disparity_ms;

@@ -81,7 +81,7 @@ Status StereoPipeline::Compute(const cv::Mat& left, const cv::Mat& right, Stereo
   t.disparity_ms = MsSince(t0);
   t0 = Clock::now();
   PALACE_RETURN_IF_ERROR(RefineDisparity(m_rectified_raw[0], m_rectified_raw[1], m_options.refine,
-                                         &m_refine_buffers, &result->disparity));
+                                         &m_refine_buffers, &result->disparity, &result->refine));
   t.refine_ms = MsSince(t0);
   t0 = Clock::now();
   PALACE_RETURN_IF_ERROR(RangeFromDisparity(result->disparity, m_rectified.left,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -71,6 +72,59 @@ bool Fraction(const Sums& s, float n, float* t, float* residual, float* var_out)
   return true;
 }
 
+constexpr int kSampleRows = 8;
+
+// Histograms of positive floats in bins of 1/64 octave: a float's exponent and top six mantissa
+// bits, 2⁻²⁰ to 2²⁰ (values beyond go to the end bins). A sample costs a shift, where sorting
+// the samples for their median cost a millisecond a frame.
+constexpr int kBinShift = 23 - 6;
+constexpr std::uint32_t kFirstBin = (127u - 20u) << 6, kBins = 40u << 6;
+void Count(float value, std::uint32_t* histogram) {
+  const auto bin = (std::bit_cast<std::uint32_t>(std::max(value, 0.0f)) >> kBinShift);
+  histogram[std::clamp(bin, kFirstBin, kFirstBin + kBins - 1) - kFirstBin] += 1;
+}
+
+// The median of the counted values: the centre of the bin holding it (within 0.3 %).
+double Median(const std::vector<std::uint32_t>& histogram, std::uint64_t count) {
+  std::uint64_t seen = 0;
+  std::uint32_t bin = 0;
+  while (bin + 1 < kBins && (seen += histogram[bin]) * 2 <= count)
+    ++bin;
+  return std::bit_cast<float>(((bin + kFirstBin) << kBinShift) | (1u << (kBinShift - 1)));
+}
+
+// RefineStats from the bands' windows (subpixel_refinement.hpp); the bands' histograms are summed
+// into the first.
+RefineStats Summarise(RefineBuffers* b, int bands, float n) {
+  RefineStats s;
+  RefineColumnBuffer& all = b->bands[0];
+  s.windows = all.windows;
+  s.refined = all.refined;
+  for (int i = 1; i < bands; ++i) {
+    const RefineColumnBuffer& band = b->bands[static_cast<std::size_t>(i)];
+    s.windows += band.windows;
+    s.refined += band.refined;
+    for (std::uint32_t k = 0; k < kBins; ++k) {
+      all.noise[k] += band.noise[k];
+      all.gradient[k] += band.gradient[k];
+    }
+  }
+  std::uint64_t count = 0;
+  for (const std::uint32_t c : all.noise)
+    count += c;
+  if (count == 0) return s;
+  const double noise2 = Median(all.noise, count) / 2.0;                 // σ_n²
+  const double gradient2 = Median(all.gradient, count) - 2.0 * noise2;  // g²
+  s.image_noise_dn = std::sqrt(noise2);
+  s.texture_gradient_dn = std::sqrt(std::max(0.0, gradient2));
+  // No texture above the noise: as uncertain as the refinement reports at all.
+  const double bound2 = gradient2 > 0 ? 2.0 * noise2 / (static_cast<double>(n) * gradient2) *
+                                            (1.0 + noise2 / gradient2)
+                                      : 1.0;
+  s.disparity_sigma_px = std::min(1.0, kDisparitySigmaFactor * std::sqrt(bound2));
+  return s;
+}
+
 }  // namespace
 
 Status ValidateRefineOptions(const RefineOptions& o) {
@@ -97,8 +151,9 @@ Status ValidateRefineOptions(const RefineOptions& o) {
 }
 
 Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOptions& options,
-                       RefineBuffers* b, cv::Mat* disparity) {
+                       RefineBuffers* b, cv::Mat* disparity, RefineStats* stats) {
   PALACE_RETURN_IF_ERROR(ValidateRefineOptions(options));
+  if (stats != nullptr) *stats = RefineStats{};
   if (options.window_px == 0) return Status::Ok();
   if (left.empty() || right.empty() || left.type() != CV_8UC1 || right.type() != CV_8UC1 ||
       left.size() != right.size())
@@ -120,9 +175,13 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
   if (b->bands.size() < static_cast<std::size_t>(bands))
     b->bands.resize(static_cast<std::size_t>(bands));
   const auto buffer_size = static_cast<std::size_t>(W + 2 * r + 1);
-  for (RefineColumnBuffer& band : b->bands)
+  for (RefineColumnBuffer& band : b->bands) {
     for (auto* v : {&band.e, &band.d, &band.ed, &band.dd, &band.ee})
       if (v->size() < buffer_size) v->resize(buffer_size);
+    for (auto* v : {&band.noise, &band.gradient})
+      v->assign(kBins, 0);  // no allocation after the first call
+    band.windows = band.refined = 0;
+  }
   // A disparity WholePixel can take (holes, infinities and values off the image are left alone).
   const auto width = static_cast<float>(W);
   auto usable = [width](float d) { return d > -1.0f && d < width; };
@@ -137,11 +196,15 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
     ColumnSums(b->left, b->right, y, r, x - r, x + r + 1, k, columns);
     return WindowAt(columns, 2 * r + 1);
   };
+  // The statistics' samples: Fraction's sums are N times what they stand for.
+  const float per_residual = 1.0f / (n * (n - 2.0f)), per_var = 1.0f / (n * n);
   // Rows are independent (a row reads and writes only its own disparities): bands of rows in
   // parallel, each with its own column sums.
   auto refine_rows = [&](int y_begin, int y_end, RefineColumnBuffer* columns) {
+    long windows = 0, refined_count = 0;  // in registers, not through columns
     for (int y = y_begin; y < y_end; ++y) {
       float* out = disparity->ptr<float>(y);
+      const bool sampled = stats != nullptr && y % kSampleRows == 0;
       int x = r;
       while (x < W - r) {
         // A run of valid pixels with one whole-pixel shift k: their windows slide along the run's
@@ -175,6 +238,11 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
             if (!inside(i, ki) || !Fraction(window(i, y, ki), n, &t, &residual, &var)) continue;
             t = std::clamp(t, 0.0f, 1.0f);
           }
+          ++windows;
+          if (sampled) {
+            Count(residual * per_residual, columns->noise.data());  // Σ(e(t) − ē(t))² / (N − 2)
+            Count(var * per_var, columns->gradient.data());         // var(Δ)
+          }
           if (!(residual <= max_sigma2 * var)) continue;  // the window cannot tell: the fit stays
           // A window that fits well enough for max_far2 is trusted over the cost fit even a pixel
           // or more away from it (the semi-global sum smooths over what it cannot match, as the
@@ -183,10 +251,13 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
           const float refined = static_cast<float>(ki) + t;
           if (std::abs(refined - out[i]) > 0.5f && !(residual <= max_far2 * var)) continue;
           out[i] = refined;
+          ++refined_count;
         }
         x = end;
       }
     }
+    columns->windows = windows;
+    columns->refined = refined_count;
   };
   const int rows = H - 2 * r;
   auto band = [&](int i) {
@@ -194,6 +265,7 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
                 &b->bands[static_cast<std::size_t>(i)]);
   };
   detail::RunBands(bands, band);
+  if (stats != nullptr) *stats = Summarise(b, bands, n);
   return Status::Ok();
 }
 

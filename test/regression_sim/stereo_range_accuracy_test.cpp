@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "palace/sim/rangefinder.hpp"
 #include "palace/sim/stereo_renderer.hpp"
@@ -18,6 +19,12 @@ struct RangeError {
   double mean_relative = 0;
   double density = 0;
   int checked = 0;
+  // Disparity error against the truth over the checked pixels (d·(1 − r / r_true): the
+  // disparity a pixel needed, from its range error) as a robust standard deviation (1.4826 ·
+  // median |error|: the noise, not the few gross errors at edges), and the frame's own expected
+  // disparity error (stereo::RefineStats).
+  double disparity_sigma_px = 0;
+  double expected_disparity_px = 0;
 };
 
 // Renders the scene at a pose and compares stereo range with the exact ray cast along each
@@ -43,7 +50,9 @@ RangeError MeasureRangeError(const sim::World& world, const sim::VehiclePose& po
   const sim::WorldRayCaster caster(world);
   RangeError e;
   e.density = result.density;
+  e.expected_disparity_px = result.refine.disparity_sigma_px;
   double sum = 0;
+  std::vector<double> disparity_errors;
   for (int y = 0; y < result.range.range_m.rows; y += 5) {
     for (int x = 0; x < result.range.range_m.cols; x += 5) {
       const float r = result.range.range_m.at<float>(y, x);
@@ -53,10 +62,17 @@ RangeError MeasureRangeError(const sim::World& world, const sim::VehiclePose& po
       const auto truth = caster.Cast(ray.origin, ray.direction);
       if (!truth) continue;
       sum += std::abs(static_cast<double>(r) - *truth) / *truth;
+      const double d = result.disparity.at<float>(y, x);
+      disparity_errors.push_back(std::abs(d * (1.0 - static_cast<double>(r) / *truth)));
       ++e.checked;
     }
   }
   e.mean_relative = e.checked ? sum / e.checked : 1.0;
+  if (!disparity_errors.empty()) {
+    const auto mid = disparity_errors.begin() + disparity_errors.size() / 2;
+    std::nth_element(disparity_errors.begin(), mid, disparity_errors.end());
+    e.disparity_sigma_px = 1.4826 * *mid;
+  }
   return e;
 }
 
@@ -119,6 +135,31 @@ TEST(StereoRangeAccuracy, DimLightRefinementBeatsTheFit) {
   EXPECT_GT(refined.checked, 5000);
   EXPECT_LT(refined.mean_relative, 0.95 * fit.mean_relative);     // measured 0.42 against 0.47 %
   EXPECT_LT(refined.mean_relative, 0.95 * strict.mean_relative);  // 0.47 %
+}
+
+// The frame's expected disparity error (what SLAD's noise model takes from a dim frame) follows
+// the error the stereo makes, from a lit lot to the campaign's darkest, from the images alone:
+// kDisparitySigmaFactor was measured on rendered flat ground (docs/stereo.md); here a lot with
+// other texture, painted lines and boxes, 12 m up, 30° from vertical.
+TEST(StereoRangeAccuracy, TheFramesExpectedDisparityErrorFollowsTheMeasuredOne) {
+  auto world = sim::ReadWorld(PALACE_SOURCE_DIR "/data/worlds/thesis_fig4_11.yaml");
+  ASSERT_TRUE(world) << world.error().message;
+  sim::VehiclePose pose;
+  pose.p_inertial_m = Eigen::Vector3d(-6.0, 0.4, -12.0);
+  pose.attitude = {DegToRad(1.0), DegToRad(-1.0), DegToRad(5.0)};
+  double previous = 0;
+  for (const double light : {0.85, 0.4375, 0.25}) {  // the campaign's 80, 25 and 0 %
+    world->lighting.level = light;
+    const RangeError e = MeasureRangeError(*world, pose, DegToRad(-60), stereo::StereoOptions{});
+    std::printf("light %.3f: disparity error %.3f px (robust sigma), expected %.3f px\n", light,
+                e.disparity_sigma_px, e.expected_disparity_px);
+    ASSERT_GT(e.checked, 5000);
+    // Measured 0.088 / 0.090, 0.173 / 0.177 and 0.341 / 0.337 px.
+    EXPECT_GT(e.expected_disparity_px, 0.8 * e.disparity_sigma_px) << light;
+    EXPECT_LT(e.expected_disparity_px, 1.25 * e.disparity_sigma_px) << light;
+    EXPECT_GT(e.expected_disparity_px, previous) << light;  // dimmer, noisier
+    previous = e.expected_disparity_px;
+  }
 }
 
 // A 10 cm box 12 m from the camera (the §4.1.2 set-up of Fig. 4.4: 10 m up, cameras 30° from

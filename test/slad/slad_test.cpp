@@ -348,6 +348,58 @@ TEST(Slad, AveragedFramesLowerTheRoughnessLimit) {
   EXPECT_NE(refused.error().message.find("frames"), std::string::npos);
 }
 
+// The stereo's estimate of a frame's disparity error (a dim or noisy frame) raises the noise
+// model's σ_d where it is larger than the calibration and never lowers it; the site reports the
+// σ_d in force, and the estimate holds until set again.
+TEST(Slad, AMeasuredDisparityErrorAboveTheCalibrationRaisesTheLimit) {
+  RangeNoiseModel model;
+  model.measured_disparity_sigma_px = 0.05;
+  EXPECT_DOUBLE_EQ(model.DisparitySigma_px(), 0.1);
+  model.measured_disparity_sigma_px = 0.25;
+  EXPECT_DOUBLE_EQ(model.DisparitySigma_px(), 0.25);
+  EXPECT_NEAR(model.RangeSigma_m(30) / RangeNoiseModel{}.RangeSigma_m(30), 2.5, 1e-12);
+
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  const cv::Mat range = RangeImage(NoisyGround(15), rig.left, view);
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  // The site for a measured σ_d (NaN: none).
+  const auto site_with = [&](double measured_px) {
+    EXPECT_TRUE(slad->SetMeasuredDisparitySigma(measured_px));
+    auto site = slad->Run(range, rig.left, view);
+    EXPECT_TRUE(site);
+    return site ? *site : SladSite{};
+  };
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  const SladSite calibrated = site_with(none);
+  ASSERT_TRUE(calibrated.found) << calibrated.reason;
+  EXPECT_DOUBLE_EQ(calibrated.disparity_sigma_px, 0.1);
+  const SladSite clean = site_with(0.05);  // a clean frame: no change
+  EXPECT_DOUBLE_EQ(clean.disparity_sigma_px, 0.1);
+  EXPECT_DOUBLE_EQ(clean.roughness_limit_m, calibrated.roughness_limit_m);
+  const SladSite dim = site_with(0.15);
+  ASSERT_TRUE(dim.found) << dim.reason;
+  EXPECT_DOUBLE_EQ(dim.disparity_sigma_px, 0.15);
+  EXPECT_GT(dim.roughness_limit_m, calibrated.roughness_limit_m);
+  EXPECT_LE(dim.roughness_limit_m, 0.3 + 1e-6);
+  // So noisy that the ground cannot be judged: descend.
+  const SladSite dark = site_with(1.0);
+  EXPECT_FALSE(dark.found);
+  EXPECT_NE(dark.reason.find("descend"), std::string::npos) << dark.reason;
+  // The estimate holds until set again; NaN clears it.
+  EXPECT_DOUBLE_EQ(slad->Run(range, rig.left, view)->disparity_sigma_px, 1.0);
+  EXPECT_DOUBLE_EQ(site_with(none).roughness_limit_m, calibrated.roughness_limit_m);
+  for (const double bad : {0.0, -0.1, 11.0, std::numeric_limits<double>::infinity()}) {
+    const Status st = slad->SetMeasuredDisparitySigma(bad);
+    ASSERT_FALSE(st) << bad;
+    EXPECT_NE(st.error().message.find("measured disparity sigma"), std::string::npos);
+  }
+  SladOptions o;
+  o.noise.measured_disparity_sigma_px = -1;
+  EXPECT_FALSE(Slad::Create(o));
+}
+
 TEST(Slad, EmptyOrHoleOnlyMapsGiveNoSiteNeverOne) {
   const auto rig = sim::DefaultStereoRig();
   auto slad = Slad::Create(SladOptions{});

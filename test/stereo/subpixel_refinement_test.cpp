@@ -19,8 +19,10 @@ namespace {
 
 // A band-limited texture — a sum of plane waves up to 0.3 cycles per pixel — sampled at x by the
 // right camera and at x − d by the left one (left x ↔ right x − d) and quantised to 8 bits as a
-// camera would: a sub-pixel shift of known size, free of any interpolator's own bias.
-void ShiftedTexture(double d, cv::Mat* left, cv::Mat* right) {
+// camera would: a sub-pixel shift of known size, free of any interpolator's own bias. The lower
+// half of the rows may be shifted `step` px more (relief: a surface nearer the cameras).
+void ShiftedTexture(double d, cv::Mat* left, cv::Mat* right, double amplitude = 14,
+                    double step = 0) {
   constexpr int kWaves = 40;
   cv::RNG rng(7);
   double wx[kWaves], wy[kWaves], phase[kWaves];
@@ -34,15 +36,25 @@ void ShiftedTexture(double d, cv::Mat* left, cv::Mat* right) {
     double v = 0;
     for (int k = 0; k < kWaves; ++k)
       v += std::sin(wx[k] * x + wy[k] * y + phase[k]);
-    return cv::saturate_cast<std::uint8_t>(128 + 14 * v);
+    return cv::saturate_cast<std::uint8_t>(128 + amplitude * v);
   };
   right->create(120, 200, CV_8UC1);
   left->create(120, 200, CV_8UC1);
   for (int y = 0; y < right->rows; ++y)
     for (int x = 0; x < right->cols; ++x) {
       right->at<std::uint8_t>(y, x) = texture(x, y);
-      left->at<std::uint8_t>(y, x) = texture(x - d, y);
+      left->at<std::uint8_t>(y, x) = texture(x - d - (y >= right->rows / 2 ? step : 0), y);
     }
+}
+
+// Gaussian read noise of sigma_dn grey levels added to an 8-bit image (rounded, clipped).
+void AddNoise(double sigma_dn, std::uint64_t seed, cv::Mat* image) {
+  cv::Mat noise(image->size(), CV_32FC1), noisy;
+  cv::theRNG().state = seed;
+  cv::randn(noise, 0, sigma_dn);
+  image->convertTo(noisy, CV_32F);
+  noisy += noise;
+  noisy.convertTo(*image, CV_8U);
 }
 
 // Mean and largest |error| over the interior after refining a start `start` px off the truth.
@@ -187,6 +199,85 @@ TEST(SubpixelRefinement, MovesBeyondHalfAPixelMeetTheTighterLimit) {
   EXPECT_GT(fraction_moved(13.0f, RefineOptions{}), 0.9);  // the default: this texture is certain
 }
 
+// What the refinement reports of a frame comes from its intensities: the read noise added to
+// both images is found, the texture's contrast is found with the noise taken out, the expected
+// disparity error grows with the noise and bounds the error the refinement makes, and relief (a
+// disparity step between the halves of the image) leaves all of it where it was.
+TEST(SubpixelRefinement, ReportsTheFramesNoiseAndExpectedErrorNotItsRelief) {
+  struct Measured {
+    RefineStats stats;
+    double error_rms_px = 0;
+  };
+  const auto measure = [](double noise_dn, double step_px) {
+    cv::Mat left, right;
+    ShiftedTexture(12.3, &left, &right, /*amplitude=*/3, step_px);
+    AddNoise(noise_dn, 5, &left);
+    AddNoise(noise_dn, 6, &right);
+    cv::Mat truth(left.size(), CV_32FC1, cv::Scalar(12.3f));
+    truth.rowRange(left.rows / 2, left.rows).setTo(static_cast<float>(12.3 + step_px));
+    cv::Mat disparity = truth.clone();
+    RefineOptions all;  // every window refined, so the error is the refinement's own
+    all.max_sigma_px = all.max_sigma_far_px = 1;
+    RefineBuffers buffers;
+    Measured m;
+    EXPECT_TRUE(RefineDisparity(left, right, all, &buffers, &disparity, &m.stats));
+    double sum = 0;
+    int n = 0;
+    for (int y = 10; y < left.rows - 10; ++y) {
+      if (std::abs(y - left.rows / 2) < 6) continue;  // windows across the step
+      for (int x = 40; x < left.cols - 10; ++x, ++n) {
+        const double e = disparity.at<float>(y, x) - truth.at<float>(y, x);
+        sum += e * e;
+      }
+    }
+    m.error_rms_px = std::sqrt(sum / n);
+    return m;
+  };
+  const Measured quiet = measure(0, 0), some = measure(2, 0), much = measure(4, 0),
+                 relief = measure(4, 7);
+  std::printf(
+      "noise 0/2/4 dn, 4 with relief: image noise %.2f %.2f %.2f %.2f dn, texture %.1f "
+      "%.1f %.1f %.1f dn, expected %.3f %.3f %.3f %.3f px, refined error %.3f %.3f %.3f "
+      "%.3f px rms\n",
+      quiet.stats.image_noise_dn, some.stats.image_noise_dn, much.stats.image_noise_dn,
+      relief.stats.image_noise_dn, quiet.stats.texture_gradient_dn, some.stats.texture_gradient_dn,
+      much.stats.texture_gradient_dn, relief.stats.texture_gradient_dn,
+      quiet.stats.disparity_sigma_px, some.stats.disparity_sigma_px, much.stats.disparity_sigma_px,
+      relief.stats.disparity_sigma_px, quiet.error_rms_px, some.error_rms_px, much.error_rms_px,
+      relief.error_rms_px);
+  ASSERT_GT(quiet.stats.windows, 10000);
+  EXPECT_GT(quiet.stats.refined, quiet.stats.windows / 2);
+  // σ_n: the added noise, over what the quiet pair already has (quantisation, interpolation).
+  for (const auto& [m, dn] : {std::pair{&some, 2.0}, std::pair{&much, 4.0}})
+    EXPECT_NEAR(m->stats.image_noise_dn, std::hypot(dn, quiet.stats.image_noise_dn), 0.15 * dn);
+  EXPECT_NEAR(much.stats.texture_gradient_dn, quiet.stats.texture_gradient_dn,
+              0.15 * quiet.stats.texture_gradient_dn);
+  EXPECT_LT(quiet.stats.disparity_sigma_px, some.stats.disparity_sigma_px);
+  EXPECT_LT(some.stats.disparity_sigma_px, much.stats.disparity_sigma_px);
+  // Conservative: at least the error made; on white noise, about kDisparitySigmaFactor times it
+  // (the factor is for resampled images, whose noise is correlated).
+  for (const Measured* m : {&some, &much}) {
+    EXPECT_GE(m->stats.disparity_sigma_px, m->error_rms_px);
+    EXPECT_LE(m->stats.disparity_sigma_px, 1.5 * kDisparitySigmaFactor * m->error_rms_px);
+  }
+  EXPECT_NEAR(relief.stats.image_noise_dn, much.stats.image_noise_dn,
+              0.1 * much.stats.image_noise_dn);
+  EXPECT_NEAR(relief.stats.disparity_sigma_px, much.stats.disparity_sigma_px,
+              0.1 * much.stats.disparity_sigma_px);
+  // Without the refinement there is nothing to report.
+  cv::Mat left, right;
+  ShiftedTexture(12.3, &left, &right);
+  cv::Mat disparity(left.size(), CV_32FC1, cv::Scalar(12.3f));
+  RefineOptions off;
+  off.window_px = 0;
+  RefineBuffers buffers;
+  RefineStats none;
+  none.windows = 5;
+  ASSERT_TRUE(RefineDisparity(left, right, off, &buffers, &disparity, &none));
+  EXPECT_EQ(none.windows, 0);
+  EXPECT_TRUE(std::isnan(none.disparity_sigma_px));
+}
+
 // The AVX-512, AVX2 and baseline builds of the column sums agree to the bit (those this CPU can
 // run): the sums are whole numbers, exact in every build.
 TEST(SubpixelRefinement, EveryInstructionSetGivesTheSameDisparities) {
@@ -224,11 +315,15 @@ TEST(SubpixelRefinement, ThreadsGiveTheSameDisparities) {
   cv::randu(start, 11.6, 13.0);
   cv::Mat one = start.clone(), four = start.clone();
   RefineBuffers buffers;
-  ASSERT_TRUE(RefineDisparity(left, right, RefineOptions{}, &buffers, &one));
+  RefineStats one_stats, four_stats;
+  ASSERT_TRUE(RefineDisparity(left, right, RefineOptions{}, &buffers, &one, &one_stats));
   RefineOptions threaded;
   threaded.threads = 4;
-  ASSERT_TRUE(RefineDisparity(left, right, threaded, &buffers, &four));
+  ASSERT_TRUE(RefineDisparity(left, right, threaded, &buffers, &four, &four_stats));
   EXPECT_EQ(std::memcmp(one.data, four.data, one.total() * one.elemSize()), 0);
+  EXPECT_EQ(one_stats.windows, four_stats.windows);
+  EXPECT_EQ(one_stats.refined, four_stats.refined);
+  EXPECT_EQ(one_stats.disparity_sigma_px, four_stats.disparity_sigma_px);
   EXPECT_GT(cv::countNonZero(one != start), one.total() / 2);
   RefineOptions bad;
   bad.threads = 0;

@@ -1,6 +1,7 @@
 // palace_campaign end to end: a tiny SLAD campaign, its shards merged back, and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -49,8 +50,9 @@ class CampaignTool : public CliTest {
   // A stereo setting that changes a trial's result (`option` on the command line, `key` in the
   // records and the summary): recorded in every trial and the summary, and a campaign of the
   // default setting is not merged with it (merge names what differs).
-  void ExpectRecordedAndNotMixed(const std::string& option, const std::string& key, int value,
-                                 int fallback, const std::string& refusal) {
+  void ExpectRecordedAndNotMixed(const std::string& option, const std::string& key,
+                                 const json& value, const json& fallback,
+                                 const std::string& refusal) {
     ASSERT_EQ(Slad("--only safe_areas=0#0 " + option, "set").exit_code, 0);
     const std::vector<json> trials = ReadLines(Path("set/trials.jsonl"));
     ASSERT_EQ(trials.size(), 1u);
@@ -201,6 +203,22 @@ TEST_F(CampaignTool, HoverFramesAreRecordedAndNotMixed) {
 // --paths 3 runs the stereo without the diagonal paths.
 TEST_F(CampaignTool, StereoPathsAreRecordedAndNotMixed) {
   ExpectRecordedAndNotMixed("--paths 3", "paths", 3, 5, "semi-global paths 5 differs from 3");
+}
+
+// --calibrated-noise keeps SLAD's noise model at its calibrated 0.1 px; by default it follows the
+// stereo's estimate of each frame's disparity error where larger. Records carry the estimate
+// either way and the σ_d in force.
+TEST_F(CampaignTool, NoiseModelIsRecordedAndNotMixed) {
+  ExpectRecordedAndNotMixed("--calibrated-noise", "noise_model", "calibrated", "measured",
+                            "noise model 'measured' differs from 'calibrated'");
+  const json calibrated = ReadLines(Path("set/trials.jsonl")).at(0);
+  const json measured = ReadLines(Path("default/trials.jsonl")).at(0);
+  EXPECT_DOUBLE_EQ(calibrated.at("disparity_sigma_px").get<double>(), 0.1);
+  EXPECT_TRUE(calibrated.at("measured_disparity_sigma_px").is_number()) << calibrated.dump();
+  const double estimate = measured.at("measured_disparity_sigma_px").get<double>();
+  EXPECT_GT(estimate, 0.03);
+  EXPECT_LT(estimate, 0.3);
+  EXPECT_DOUBLE_EQ(measured.at("disparity_sigma_px").get<double>(), std::max(0.1, estimate));
 }
 
 // Every record names the sources the campaign was built from; shards of different builds are

@@ -2,6 +2,7 @@
 // and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -65,6 +66,15 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
   EXPECT_EQ(site["palace_build"].get<std::string>().rfind("palace ", 0), 0u) << site.dump();
   const double u = site["pixel"][0], v = site["pixel"][1];
   EXPECT_TRUE(u >= 0 && u < 640 && v >= 0 && v < 480);
+  // The noise model took the frame's expected disparity error from palace_stereo's stats.json
+  // beside the range map, where larger than the calibrated 0.1 px.
+  std::ifstream stats_in(Path("s/stats.json"));
+  const auto stats = nlohmann::json::parse(stats_in);
+  const double expected = stats.at("disparity_sigma_px").get<double>();
+  EXPECT_GT(expected, 0.03);
+  EXPECT_LT(expected, 0.3);
+  EXPECT_DOUBLE_EQ(site["measured_disparity_sigma_px"].get<double>(), expected);
+  EXPECT_DOUBLE_EQ(site["disparity_sigma_px"].get<double>(), std::max(0.1, expected));
   for (const char* f :
        {"elevation.png", "slope.png", "roughness.png", "safe_distance.png", "cost.png",
         "safe_landing.png", "slad_maps.png", "left_site.png", "elevation.pfm", "cost.pfm"})
@@ -86,6 +96,31 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
            " --attitude 0,0,0 --camera-pitch -60 -o " + Path("truth"));
   ASSERT_EQ(truth.exit_code, 0) << truth.output;
   EXPECT_TRUE(Site("truth")["found"].get<bool>());
+  EXPECT_FALSE(Site("truth").contains("measured_disparity_sigma_px"));  // no stats.json there
+  EXPECT_DOUBLE_EQ(Site("truth")["disparity_sigma_px"].get<double>(), 0.1);
+
+  // A dim frame's stats raise the model's σ_d and with it the limit; "none" reads nothing.
+  Write("dim.json", R"({"disparity_sigma_px": 0.2})");
+  const std::string on_stereo = "palace_slad --range " + Path("s/range.pfm") + " --model " +
+                                Path("s/left_rect.cahvor") + " --attitude 0,0,0 --camera-pitch -60";
+  const ToolRun dim =
+      Tool(on_stereo + " --stereo-stats " + Path("dim.json") + " -o " + Path("dim"));
+  ASSERT_EQ(dim.exit_code, 0) << dim.output;
+  EXPECT_DOUBLE_EQ(Site("dim")["disparity_sigma_px"].get<double>(), 0.2);
+  EXPECT_GE(Site("dim")["roughness_limit_m"].get<double>(),
+            site["roughness_limit_m"].get<double>());
+  const ToolRun off = Tool(on_stereo + " --stereo-stats none -o " + Path("off"));
+  ASSERT_EQ(off.exit_code, 0) << off.output;
+  EXPECT_DOUBLE_EQ(Site("off")["disparity_sigma_px"].get<double>(), 0.1);
+  Write("bare.json", R"({"density": 0.9})");
+  const ToolRun bare =
+      Tool(on_stereo + " --stereo-stats " + Path("bare.json") + " -o " + Path("o"));
+  EXPECT_EQ(bare.exit_code, 2);
+  EXPECT_NE(bare.output.find("bare.json: no disparity_sigma_px"), std::string::npos) << bare.output;
+  const ToolRun count = Tool(on_stereo + " --stereo-stats " + Path("dim.json") + "," +
+                             Path("dim.json") + " -o " + Path("o"));
+  EXPECT_EQ(count.exit_code, 2);
+  EXPECT_NE(count.output.find("2 files for 1 range frames"), std::string::npos) << count.output;
 
   // Two hover frames (here the same one twice) averaged: the same decision, the frames counted,
   // the limit no higher; a list of frames must be range.pfm files.

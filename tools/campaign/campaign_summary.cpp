@@ -116,6 +116,7 @@ json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info
                    {"pyramid_level", info.pyramid_level},
                    {"frames", info.frames},
                    {"paths", info.paths},
+                   {"noise_model", info.noise_model},
                    {"palace_builds", info.palace_builds},
                    {"shard", info.shard.empty() ? json(nullptr) : json(info.shard)},
                    {"experiments", info.experiments}};
@@ -230,6 +231,7 @@ Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
         m.info.pyramid_level = r->pyramid_level;
         m.info.frames = r->frames;
         m.info.paths = r->paths;
+        m.info.noise_model = r->noise_model;
       } else {
         const auto differs = [&](const char* what, long mine, long theirs) {
           return MakeError(ErrorCode::kInvalidArgument,
@@ -246,6 +248,11 @@ Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
           return differs("pyramid level", r->pyramid_level, m.info.pyramid_level);
         if (r->frames != m.info.frames) return differs("frames", r->frames, m.info.frames);
         if (r->paths != m.info.paths) return differs("semi-global paths", r->paths, m.info.paths);
+        if (r->noise_model != m.info.noise_model)
+          return MakeError(ErrorCode::kInvalidArgument,
+                           where + ": noise model '" + r->noise_model + "' differs from '" +
+                               m.info.noise_model + "' in " + first_file +
+                               " (merge only shards of one campaign)");
       }
       if (r->trial < 0 || r->trial >= r->trials_per_condition)
         return MakeError(ErrorCode::kInvalidArgument,

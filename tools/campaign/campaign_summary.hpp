@@ -19,6 +19,7 @@ struct CampaignInfo {
   int pyramid_level = 0;
   int frames = 1;                          // stereo frames averaged per trial
   int paths = 5;                           // semi-global matching paths of the stereo
+  std::string noise_model = "measured";    // SLAD's noise model (TrialRecord::noise_model)
   std::vector<std::string> palace_builds;  // the sources the trials were built from, distinct
   std::string shard;                       // "2/4"; "" when the run covers every trial
   std::vector<std::string> sources;        // merge: the shard folders

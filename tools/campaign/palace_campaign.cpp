@@ -64,6 +64,9 @@ a safe one is in full view).
   --truth-cell M        truth grid cell in metres (default 0.05)
   --fixed-roughness     SLAD's roughness limit fixed at 0.15 m, as in the thesis
                         (default: SLAD's dynamic limit from the stereo noise)
+  --calibrated-noise    SLAD's stereo noise model at its calibrated 0.1 px in every frame
+                        (default: raised to the stereo's own estimate of the frame's
+                        disparity error, from its images' noise and texture, where larger)
   --gl-backend auto|egl|osmesa   (default auto; also PALACE_GL_BACKEND)
   --save-failures       pictures of every false positive and false negative, in
                         DIR/pictures/<condition>_<trial>/: left_site.png (SLAD's answer),
@@ -147,7 +150,7 @@ int RunSlad(int argc, char** argv) {
       argc, argv,
       {"trials", "experiments", "seed", "shard", "pyramid-level", "threads", "noise-sigma",
        "supersample", "truth-cell", "gl-backend", "only", "frames", "paths", "output"},
-      {"help", "fixed-roughness", "save-failures", "save-trials"});
+      {"help", "fixed-roughness", "calibrated-noise", "save-failures", "save-trials"});
   if (!parsed) return Fail("slad: " + parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
   if (args.Has("help")) {
@@ -198,6 +201,7 @@ int RunSlad(int argc, char** argv) {
   o.stereo_paths = *paths;
   o.truth_cell_m = *cell;
   o.fixed_roughness = args.Has("fixed-roughness");
+  o.calibrated_noise = args.Has("calibrated-noise");
   o.backend = *backend;
   if (args.Has("only")) {
     auto only = ParseTrialList(args.Get("only"), o.experiments, o.trials);
@@ -252,6 +256,7 @@ int RunSlad(int argc, char** argv) {
   info.pyramid_level = o.pyramid_level;
   info.frames = o.frames;
   info.paths = o.stereo_paths;
+  info.noise_model = o.calibrated_noise ? "calibrated" : "measured";
   info.palace_builds = {tools::BuildVersion()};
   if (args.Has("shard"))
     info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);

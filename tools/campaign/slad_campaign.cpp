@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "build_info.hpp"
@@ -224,7 +225,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   // after the first are rendered and ranged first, so m_frame and m_stereo end as frame 0's.
   const int frames = m_options.frames;
   m_frame_ranges.resize(static_cast<std::size_t>(frames));
-  double stereo_ms = 0;
+  double stereo_ms = 0, measured_sigma = 0;
   for (int k = frames - 1; k >= 0; --k) {
     if (Status st = (*renderer)->RenderInto(pose, static_cast<std::uint64_t>(k), &m_frame); !st)
       return fail("render", st.error());
@@ -233,6 +234,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
         !st)
       return fail("stereo", st.error());
     stereo_ms += MsSince(t_stereo);
+    measured_sigma += m_stereo.refine.disparity_sigma_px / frames;  // NaN if any has none
     if (frames > 1) m_stereo.range.range_m.copyTo(m_frame_ranges[static_cast<std::size_t>(k)]);
   }
   rec.render_ms = MsSince(t0) - stereo_ms;
@@ -240,6 +242,8 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   rec.stereo_density = m_stereo.density;
   rec.frames = frames;
   rec.paths = m_options.stereo_paths;
+  rec.noise_model = m_options.calibrated_noise ? "calibrated" : "measured";
+  if (std::isfinite(measured_sigma)) rec.measured_disparity_sigma_px = measured_sigma;
   rec.palace_build = tools::BuildVersion();
   if (frames > 1) {
     if (Status st = stereo::AverageRanges(m_frame_ranges, &m_range); !st)
@@ -251,6 +255,11 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   if (!slad) return slad.error();
   const camera::CahvorModel rect_left(m_pipeline->rectified().left);
   const slad::ViewGeometry view{pose.attitude, m_rig.camera_pitch_rad};
+  const double in_force = m_options.calibrated_noise || !std::isfinite(measured_sigma)
+                              ? std::numeric_limits<double>::quiet_NaN()
+                              : measured_sigma;
+  if (Status st = (*slad)->SetMeasuredDisparitySigma(in_force); !st)
+    return fail("SLAD", st.error());
   if (m_warm.insert(c.grid_cells).second) {
     // The first run of a grid size allocates its maps: run it once untimed (Fig. 4.19 wants
     // the time per frame of a running system).
@@ -264,6 +273,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   rec.reason = site->reason;
   rec.confidence = site->confidence;
   rec.roughness_limit_m = site->roughness_limit_m;
+  rec.disparity_sigma_px = site->disparity_sigma_px;
 
   // The truth over what the left camera sees, with the same lander limits.
   t0 = Clock::now();

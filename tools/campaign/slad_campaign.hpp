@@ -40,6 +40,9 @@ struct SladCampaignOptions {
   double truth_cell_m = 0.05;    // truth grid cell
   int truth_stride = 4;          // every n-th truth cell is tried as a visible safe site
   bool fixed_roughness = false;  // R_limit = R_max (the thesis) instead of SLAD's dynamic limit
+  // SLAD's noise model at its calibration (0.1 px) only, not raised to the stereo's per-frame
+  // estimate of the disparity error (stereo::RefineStats) where that is larger.
+  bool calibrated_noise = false;
   sim::GlBackend backend = sim::GlBackend::kAuto;
   // When set, trials leave their pictures in pictures_dir/<condition>_<trial>/
   // (trial_pictures.hpp): the false positives and negatives, or all with pictures_of_all

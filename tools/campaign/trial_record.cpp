@@ -58,6 +58,9 @@ json ToJson(const TrialRecord& r) {
             {"confidence", r.confidence},
             {"reason", r.reason},
             {"roughness_limit_m", r.roughness_limit_m},
+            {"disparity_sigma_px", r.disparity_sigma_px},
+            {"measured_disparity_sigma_px",
+             r.measured_disparity_sigma_px ? json(*r.measured_disparity_sigma_px) : json(nullptr)},
             {"slad_ms", r.slad_ms},
             {"stereo_ms", r.stereo_ms},
             {"stereo_density", r.stereo_density},
@@ -76,6 +79,7 @@ json ToJson(const TrialRecord& r) {
             {"pyramid_level", r.pyramid_level},
             {"frames", r.frames},
             {"paths", r.paths},
+            {"noise_model", r.noise_model},
             {"palace_build", r.palace_build}};
   if (r.outcome == Outcome::kError) j["error"] = r.error;
   return j;
@@ -103,6 +107,7 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.pyramid_level = j.at("pyramid_level").get<int>();
     r.frames = j.value("frames", 1);  // records from before --frames averaged one
     r.paths = j.value("paths", 5);    // records from before --paths used five
+    r.noise_model = j.value("noise_model", std::string("calibrated"));  // before the estimate
     r.palace_build = j.value("palace_build", std::string());
     r.found = j.value("found", false);
     const auto pair = [&j](const char* key) -> std::optional<Eigen::Vector2d> {
@@ -120,6 +125,9 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.confidence = j.value("confidence", 0.0);
     r.reason = j.value("reason", std::string());
     r.roughness_limit_m = j.value("roughness_limit_m", 0.0);
+    r.disparity_sigma_px = j.value("disparity_sigma_px", 0.0);
+    if (j.contains("measured_disparity_sigma_px") && j["measured_disparity_sigma_px"].is_number())
+      r.measured_disparity_sigma_px = j["measured_disparity_sigma_px"].get<double>();
     r.slad_ms = j.value("slad_ms", 0.0);
     r.stereo_ms = j.value("stereo_ms", 0.0);
     r.render_ms = j.value("render_ms", 0.0);

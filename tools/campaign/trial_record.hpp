@@ -29,6 +29,9 @@ struct TrialRecord {
   int pyramid_level = 0;
   int frames = 1;  // stereo frames averaged per trial (hovering)
   int paths = 5;   // semi-global matching paths of the stereo (5 or 3)
+  // SLAD's stereo noise model: "measured" (raised to the stereo's per-frame estimate where
+  // larger) or "calibrated" (0.1 px always; every record from before the estimate existed).
+  std::string noise_model = "measured";
   // The sources the campaign was built from ("palace 0.1.0+<git describe>", build_info.hpp;
   // empty in records written before it was recorded).
   std::string palace_build;
@@ -41,6 +44,8 @@ struct TrialRecord {
   double confidence = 0;
   std::string reason;  // SLAD's "no safe site" reason
   double roughness_limit_m = 0;
+  double disparity_sigma_px = 0;                      // the noise model's σ_d in force
+  std::optional<double> measured_disparity_sigma_px;  // the stereo's estimate (frames' mean)
   double slad_ms = 0, stereo_ms = 0, render_ms = 0, truth_ms = 0;
   double stereo_density = 0;  // valid fraction of the disparity image
   // The truth.

@@ -7,7 +7,8 @@
 //     σ_Z(Z) = Z² σ_d / (f b) (range_map.hpp), so R_limit = max(R_max, k·σ_R) where σ_R is the
 //     expected noise of the smoothed elevation at the landing area's range, up to a ceiling
 //     (0.3 m) above which the ground is not judged. It is reported, so a user knows the
-//     smallest obstacle the answer accounts for at that height;
+//     smallest obstacle the answer accounts for at that height. σ_d follows the frame: the
+//     stereo's estimate from its images' noise and texture raises it in dim light;
 //   * every site is checked before it is returned: all cells of the footprint disk known, the
 //     plane over the disk within 80 % of A_max, every cell of the disk within 80 % of R_limit
 //     of it (constraint_margin), and no hazard closer than D_min; the lowest-cost candidates are
@@ -18,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <chrono>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -33,7 +35,13 @@ namespace palace::slad {
 struct RangeNoiseModel {
   double focal_px = 520.0;  // of the images the range map came from
   double baseline_m = 1.0;
-  double disparity_sigma_px = 0.1;  // 1σ sub-pixel disparity error
+  // 1σ sub-pixel disparity error, calibrated for palace's stereo at nominal light (docs/slad.md).
+  double disparity_sigma_px = 0.1;
+  // The stereo's own estimate for the frame, from its images' noise and texture
+  // (stereo::RefineStats::disparity_sigma_px); NaN: none. The model assumes the larger of the
+  // two: a dim or noisy frame raises the limit it needs, and no frame lowers it below the
+  // calibration.
+  double measured_disparity_sigma_px = std::numeric_limits<double>::quiet_NaN();
   // Pixels whose errors are correlated (the matching window), so that averaging n pixels cuts
   // the noise by √(n / correlated_pixels), not √n.
   double correlated_pixels = 25.0;
@@ -44,6 +52,7 @@ struct RangeNoiseModel {
   int frames = 1;
   double frame_correlation = 0.4;
   double FrameFactor() const;  // √((1 + (n − 1)ρ) / n): the averaged frames' noise over one's
+  double DisparitySigma_px() const;  // the σ_d in force: the larger of the two above
   double RangeSigma_m(double range_m) const;
 };
 
@@ -84,7 +93,8 @@ struct SladSite {
   double confidence = 0;
   double slope_rad = 0, roughness_m = 0, clearance_m = 0;  // measured over the footprint
   double roughness_limit_m = 0;                            // the R_limit in force
-  double distance_margin_m = 0;                            // the margin beyond base / 2 in force
+  double disparity_sigma_px = 0;  // the noise model's σ_d in force (RangeNoiseModel)
+  double distance_margin_m = 0;   // the margin beyond base / 2 in force
   int candidates_checked = 0;
 };
 
@@ -106,6 +116,11 @@ class Slad {
   // used to find the site's pixel.
   Expected<SladSite> RunOnPoints(const cv::Mat& points_rig, const camera::CahvorModel& left_model,
                                  const ViewGeometry& view, SladTimes* times = nullptr);
+
+  // The stereo's estimate of the next frames' disparity error (RangeNoiseModel::
+  // measured_disparity_sigma_px; NaN: none), in force until set again. Out of range (not NaN
+  // and not in (0, 10] px) is an error.
+  Status SetMeasuredDisparitySigma(double sigma_px);
 
   const SladOptions& options() const { return m_options; }
   const ElevationMap& elevation() const { return m_elevation; }

@@ -28,9 +28,10 @@ struct StageTimes {
 class RectifiedDisparity {
  public:
   static Expected<RectifiedDisparity> Create(const DisparityOptions& options);
-  // left, right: 8-bit grey, same size. disparity: CV_32FC1, NaN where invalid.
+  // left, right: 8-bit grey, same size. disparity: CV_32FC1, NaN where invalid. refine: what
+  // the sub-pixel refinement measured (empty when it did not run).
   Status Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity,
-                 StageTimes* times = nullptr);
+                 StageTimes* times = nullptr, RefineStats* refine = nullptr);
 
  private:
   explicit RectifiedDisparity(DisparityMatcher matcher) : m_matcher(std::move(matcher)) {}

@@ -28,6 +28,7 @@ struct StereoResult {
   cv::Mat disparity;   // CV_32FC1, rectified-left pixels at the pyramid level, NaN = hole
   RangeMap range;      // through rectified().left
   double density = 0;  // valid fraction of the disparity image
+  RefineStats refine;  // the refinement's windows: image noise, texture, expected disparity error
   StageTimes times;
 };
 

@@ -18,6 +18,8 @@
 // sum lands 1 px off.
 #pragma once
 
+#include <cstdint>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -42,10 +44,36 @@ struct RefineOptions {
 
 Status ValidateRefineOptions(const RefineOptions& options);
 
+// What the refinement's windows say about the pair, for the range-noise model (SLAD): the
+// image noise and the texture's contrast give the disparity error a frame can have, from the
+// intensities alone, so that relief (which changes disparities, not the images' noise or
+// contrast) is never taken for noise. Medians over the windows of every eighth row (from
+// histograms of 64 bins an octave: within 0.3 %).
+//   σ_n² = median of Σ(e(t) − ē(t))² / (N − 2) / 2   (each image's noise: e is a difference)
+//   g² = median of var(Δ) − 2σ_n²                     (the texture's own gradient, noise removed)
+//   σ_d = c·√(2σ_n² / (N·g²) · (1 + σ_n² / g²))
+// The root is least squares' error for one window's shift: the first term the noise on the
+// texture, the second the product of the two images' noises in cov(e, Δ), which matters once
+// the noise nears the texture's contrast (a dim frame). c = kDisparitySigmaFactor, measured
+// (docs/stereo.md): on rendered flat ground the rms error was 1.48–1.67 times the root (mean
+// 1.62, 10–30 m, 0–80 % light, 0.5–2 grey levels of read noise), as resampling correlates the
+// noise. NaN where nothing was solved (refinement off, no texture); σ_d at most 1 px.
+inline constexpr double kDisparitySigmaFactor = 1.62;
+struct RefineStats {
+  long windows = 0;  // windows solved
+  long refined = 0;  // disparities the refinement replaced
+  double image_noise_dn = std::numeric_limits<double>::quiet_NaN();       // σ_n
+  double texture_gradient_dn = std::numeric_limits<double>::quiet_NaN();  // g
+  double disparity_sigma_px = std::numeric_limits<double>::quiet_NaN();   // σ_d
+};
+
 // The column sums of one row's runs (one set per thread), and the images as floats: reused
 // across calls.
 struct RefineColumnBuffer {
   std::vector<float> e, d, ed, dd, ee;
+  // Histograms of the sampled windows' residual variance (2σ_n²) and var(Δ), for RefineStats.
+  std::vector<std::uint32_t> noise, gradient;
+  long windows = 0, refined = 0;
 };
 struct RefineBuffers {
   cv::Mat left, right;
@@ -55,7 +83,9 @@ struct RefineBuffers {
 // left, right: the rectified 8-bit images the disparity was matched on (before any prefilter);
 // disparity: CV_32FC1 of their size (left pixel x matches right x − d), NaN = hole, refined in
 // place; holes stay holes. Allocates only when the buffers are too small for the images.
+// stats (optional) is filled from this call's windows (sampling every eighth row: 0.1–0.2 ms at
+// 640×480).
 Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOptions& options,
-                       RefineBuffers* buffers, cv::Mat* disparity);
+                       RefineBuffers* buffers, cv::Mat* disparity, RefineStats* stats = nullptr);
 
 }  // namespace palace::stereo

@@ -25,10 +25,13 @@ Status RectifiedDisparity::Compute(const cv::Mat& left, const cv::Mat& right, cv
                      "stereo: the left and right images differ in size or type");
   const auto t0 = std::chrono::steady_clock::now();
   PALACE_RETURN_IF_ERROR(Prefilter(left, m_options.prefilter, &m_left, &m_buffers));
-  PALACE_RETURN_IF_ERROR(Prefilter(right, m_options.prefilter, &m_right, &m_buffers));
+  // The census cost reads the raw right image only (disparity_matcher.hpp).
+  const bool census = m_options.match.cost == MatchCost::kCensus;
+  if (!census) PALACE_RETURN_IF_ERROR(Prefilter(right, m_options.prefilter, &m_right, &m_buffers));
   const double prefilter_ms = MsSince(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_left, m_right, disparity, &left, &right));
+  PALACE_RETURN_IF_ERROR(
+      m_matcher.Compute(m_left, census ? right : m_right, disparity, &left, &right));
   const double disparity_ms = MsSince(t1);
   const auto t2 = std::chrono::steady_clock::now();
   if (refine != nullptr) *refine = RefineStats{};

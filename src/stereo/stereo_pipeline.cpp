@@ -62,22 +62,25 @@ Status StereoPipeline::Compute(const cv::Mat& left, const cv::Mat& right, Stereo
   }
   t.pyramid_ms = MsSince(start);
   auto t0 = Clock::now();
-  for (int i = 0; i < 2; ++i)
+  // The census cost reads the raw right image only (disparity_matcher.hpp): no prefiltered one.
+  const bool census = m_options.match.cost == MatchCost::kCensus;
+  for (int i = 0; i < (census ? 1 : 2); ++i)
     PALACE_RETURN_IF_ERROR(
         Prefilter(m_reduced[i], m_options.prefilter, &m_filtered[i], &m_prefilter_buffers));
   t.prefilter_ms = MsSince(t0);
   t0 = Clock::now();
   Remap(m_filtered[0], m_rectified.left_map_x, m_rectified.left_map_y, &m_rectified_images[0]);
-  Remap(m_filtered[1], m_rectified.right_map_x, m_rectified.right_map_y, &m_rectified_images[1]);
-  if (m_options.match.cost == MatchCost::kCensus || m_options.refine.window_px > 0) {
+  if (!census)
+    Remap(m_filtered[1], m_rectified.right_map_x, m_rectified.right_map_y, &m_rectified_images[1]);
+  if (census || m_options.refine.window_px > 0) {
     Remap(m_reduced[0], m_rectified.left_map_x, m_rectified.left_map_y, &m_rectified_raw[0]);
     Remap(m_reduced[1], m_rectified.right_map_x, m_rectified.right_map_y, &m_rectified_raw[1]);
   }
   t.rectify_ms = MsSince(t0);
   t0 = Clock::now();
-  PALACE_RETURN_IF_ERROR(m_matcher.Compute(m_rectified_images[0], m_rectified_images[1],
-                                           &result->disparity, &m_rectified_raw[0],
-                                           &m_rectified_raw[1]));
+  PALACE_RETURN_IF_ERROR(
+      m_matcher.Compute(m_rectified_images[0], census ? m_rectified_raw[1] : m_rectified_images[1],
+                        &result->disparity, &m_rectified_raw[0], &m_rectified_raw[1]));
   t.disparity_ms = MsSince(t0);
   t0 = Clock::now();
   PALACE_RETURN_IF_ERROR(RefineDisparity(m_rectified_raw[0], m_rectified_raw[1], m_options.refine,

@@ -64,8 +64,9 @@ class DisparityMatcher {
 
   // left, right: prefiltered CV_8UC1 images of one size, rectified (rows aligned); the texture
   // test reads the left one. left_raw, right_raw: the same images before prefiltering, needed
-  // for the census cost. disparity: CV_32FC1, NaN where invalid. Reuses its buffers across
-  // calls of one size.
+  // for the census cost, which reads no prefiltered right image (so the pipelines pass the raw
+  // one as right and skip its prefilter). disparity: CV_32FC1, NaN where invalid. Reuses its
+  // buffers across calls of one size.
   Status Compute(const cv::Mat& left, const cv::Mat& right, cv::Mat* disparity,
                  const cv::Mat* left_raw = nullptr, const cv::Mat* right_raw = nullptr);
 
@@ -87,7 +88,7 @@ class DisparityMatcher {
   void ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin, int y_end,
                    BandBuffers* buffers, cv::Mat* disparity) const;
   MatchOptions m_options;
-  cv::Mat m_texture;  // CV_32S window sums of |response|
+  cv::Mat m_texture;  // CV_32F window sums of |response − 128|
   std::vector<BandBuffers> m_bands;
   cv::Mat m_fixed;                       // CV_16S disparity × 16 for the speckle filter
   cv::Mat m_census[2];                   // CV_32SC1 census signatures

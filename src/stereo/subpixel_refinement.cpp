@@ -178,8 +178,9 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
   for (RefineColumnBuffer& band : b->bands) {
     for (auto* v : {&band.e, &band.d, &band.ed, &band.dd, &band.ee})
       if (v->size() < buffer_size) v->resize(buffer_size);
-    for (auto* v : {&band.noise, &band.gradient})
-      v->assign(kBins, 0);  // no allocation after the first call
+    if (stats != nullptr)
+      for (auto* v : {&band.noise, &band.gradient})
+        v->assign(kBins, 0);  // no allocation after the first call
     band.windows = band.refined = 0;
   }
   // A disparity WholePixel can take (holes, infinities and values off the image are left alone).

@@ -55,8 +55,8 @@ struct MergedCampaign {
 };
 // Reads DIR/trials.jsonl of every folder. Refuses a folder without one, malformed lines
 // (naming file and line), a (condition, trial) found twice, and records of different
-// campaigns (seed, trials per condition, pyramid level, frames or paths differ). Shards built
-// from different sources are merged with a warning naming them.
+// campaigns (seed, trials per condition, pyramid level, frames, paths or noise model differ).
+// Shards built from different sources are merged with a warning naming them.
 Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs);
 
 }  // namespace palace::campaign

@@ -256,7 +256,7 @@ int RunSlad(int argc, char** argv) {
   info.pyramid_level = o.pyramid_level;
   info.frames = o.frames;
   info.paths = o.stereo_paths;
-  info.noise_model = o.calibrated_noise ? "calibrated" : "measured";
+  info.noise_model = o.NoiseModelName();
   info.palace_builds = {tools::BuildVersion()};
   if (args.Has("shard"))
     info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);

@@ -242,7 +242,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   rec.stereo_density = m_stereo.density;
   rec.frames = frames;
   rec.paths = m_options.stereo_paths;
-  rec.noise_model = m_options.calibrated_noise ? "calibrated" : "measured";
+  rec.noise_model = m_options.NoiseModelName();
   if (std::isfinite(measured_sigma)) rec.measured_disparity_sigma_px = measured_sigma;
   rec.palace_build = tools::BuildVersion();
   if (frames > 1) {

@@ -43,6 +43,8 @@ struct SladCampaignOptions {
   // SLAD's noise model at its calibration (0.1 px) only, not raised to the stereo's per-frame
   // estimate of the disparity error (stereo::RefineStats) where that is larger.
   bool calibrated_noise = false;
+  // TrialRecord::noise_model's name of that choice: "calibrated" or "measured".
+  const char* NoiseModelName() const { return calibrated_noise ? "calibrated" : "measured"; }
   sim::GlBackend backend = sim::GlBackend::kAuto;
   // When set, trials leave their pictures in pictures_dir/<condition>_<trial>/
   // (trial_pictures.hpp): the false positives and negatives, or all with pictures_of_all

@@ -64,9 +64,10 @@ writes: site.json (found, pixel [u, v], point [north, east, down] in the gravity
 at the camera, metres, confidence, reason when none, the limits in force, frames averaged);
 elevation.png, slope.png, roughness.png, safe_distance.png, cost.png, safe_landing.png
 (Fig. 2.7, site circled), slad_maps.png (the six together), left_site.png (the image with the
-X, Fig. 2.6) when an image is found; site.json's disparity_sigma_px is the noise model's
-sigma in force; elevation.pfm, slope_deg.pfm, roughness.pfm,
-distance.pfm, cost.pfm for scripts.
+X, Fig. 2.6) when an image is found; site.json's roughness_limit_m is the limit over the site's
+footprint, or for no site the median over the judged ground (null if none was judged); its
+disparity_sigma_px is the noise model's sigma in force; elevation.pfm, slope_deg.pfm,
+roughness.pfm, distance.pfm, cost.pfm for scripts.
 Exit status: 0 success (a site or an honest "no safe site"), 1 bad input or failure, 2 bad
 command line.
 )";
@@ -254,7 +255,9 @@ int Run(int argc, char** argv) {
     j["reason"] = site->reason;
     j["confidence"] = 0.0;
   }
-  j["roughness_limit_m"] = site->roughness_limit_m;
+  // No site: the median limit over the judged ground; null when none was judged.
+  j["roughness_limit_m"] =
+      std::isfinite(site->roughness_limit_m) ? json(site->roughness_limit_m) : json(nullptr);
   j["disparity_sigma_px"] = site->disparity_sigma_px;
   if (std::isfinite(*measured)) j["measured_disparity_sigma_px"] = *measured;
   j["frames"] = options.noise.frames;

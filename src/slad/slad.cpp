@@ -316,6 +316,21 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
       limit[c] = l;
     }
   }
+  // A "no site" answer reports the limit the seen ground was judged with: the median over the
+  // cells with a finite one (every fourth row and column), NaN where none was judged.
+  auto judged_limit = [&] {
+    sample.clear();
+    for (int r = 0; r < N; r += 4) {
+      const float* limit = m_limit.ptr<float>(r);
+      const float* range = m_elevation.range_m.ptr<float>(r);
+      for (int c = 0; c < N; c += 4)
+        if (std::isfinite(range[c]) && std::isfinite(limit[c])) sample.push_back(limit[c]);
+    }
+    if (sample.empty()) return std::numeric_limits<double>::quiet_NaN();
+    const auto mid = sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2);
+    std::nth_element(sample.begin(), mid, sample.end());
+    return static_cast<double>(*mid);
+  };
   HazardOptions h;
   h.lander_base_m = o.lander_base_m;
   h.max_slope_rad = o.max_slope_rad;
@@ -349,6 +364,7 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
           "; the range noise at " + Metres(typical_range) + " hides obstacles lower than the " +
           Metres(o.max_roughness_limit_m) + " the roughness limit may reach on " +
           std::to_string(100 * noisy / std::max(1, known)) + " % of the seen ground: descend";
+    site.roughness_limit_m = judged_limit();
     times->select_ms = MsSince(t0);
     return site;
   }
@@ -414,6 +430,7 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
   }
   site.reason = "no candidate passed the footprint check (" +
                 std::to_string(site.candidates_checked) + " tried; last: " + last_failure + ")";
+  site.roughness_limit_m = judged_limit();
   times->select_ms = MsSince(t0);
   return site;
 }

@@ -260,6 +260,10 @@ TEST(Slad, NoClearingMeansNoSite) {
   ASSERT_TRUE(site);
   EXPECT_FALSE(site->found) << "site at " << site->point_level.transpose();
   EXPECT_FALSE(site->reason.empty());
+  // "No site" still says what the ground was judged with: near the floor from 12 m (the median
+  // over the seen ground, whose far part the range noise lifts a little).
+  EXPECT_GE(site->roughness_limit_m, 0.15 - 1e-6);
+  EXPECT_LE(site->roughness_limit_m, 0.2);
 }
 
 TEST(Slad, SlopeAboveTheLimitIsAHazard) {
@@ -301,6 +305,7 @@ TEST(Slad, TheRoughnessLimitRisesWithRangeNoise) {
   auto a = strict->Run(range, rig.left, view);
   ASSERT_TRUE(a);
   EXPECT_FALSE(a->found);  // the thesis's Fig. 4.22: noise reads as roughness above 12 m
+  EXPECT_NEAR(a->roughness_limit_m, 0.15, 1e-6);  // judged with the fixed limit
   auto dynamic = Slad::Create(SladOptions{});
   ASSERT_TRUE(dynamic);
   auto b = dynamic->Run(range, rig.left, view);
@@ -409,6 +414,7 @@ TEST(Slad, EmptyOrHoleOnlyMapsGiveNoSiteNeverOne) {
   ASSERT_TRUE(a);
   EXPECT_FALSE(a->found);
   EXPECT_NE(a->reason.find("no range data"), std::string::npos);
+  EXPECT_TRUE(std::isnan(a->roughness_limit_m));  // nothing judged
   auto b = slad->Run(cv::Mat(), rig.left, Nominal());
   ASSERT_TRUE(b);
   EXPECT_FALSE(b->found);

@@ -150,6 +150,7 @@ TEST_F(SladTool, AnEmptyRangeMapIsNoSiteNotAnError) {
   const auto site = Site("o");
   EXPECT_FALSE(site["found"].get<bool>());
   EXPECT_NE(site["reason"].get<std::string>().find("no range data"), std::string::npos);
+  EXPECT_TRUE(site["roughness_limit_m"].is_null()) << site.dump();  // nothing was judged
 }
 
 TEST_F(SladTool, BadInputIsNamed) {

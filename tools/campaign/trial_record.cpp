@@ -1,5 +1,8 @@
 #include "trial_record.hpp"
 
+#include <cmath>
+#include <limits>
+
 namespace palace::campaign {
 
 using json = nlohmann::json;
@@ -57,7 +60,8 @@ json ToJson(const TrialRecord& r) {
             {"site_down_m", r.site_down_m ? json(*r.site_down_m) : json(nullptr)},
             {"confidence", r.confidence},
             {"reason", r.reason},
-            {"roughness_limit_m", r.roughness_limit_m},
+            {"roughness_limit_m",
+             std::isfinite(r.roughness_limit_m) ? json(r.roughness_limit_m) : json(nullptr)},
             {"disparity_sigma_px", r.disparity_sigma_px},
             {"measured_disparity_sigma_px",
              r.measured_disparity_sigma_px ? json(*r.measured_disparity_sigma_px) : json(nullptr)},
@@ -124,7 +128,10 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.world_ne = pair("world_ne");
     r.confidence = j.value("confidence", 0.0);
     r.reason = j.value("reason", std::string());
-    r.roughness_limit_m = j.value("roughness_limit_m", 0.0);
+    // null: nothing was judged (no range data, or all of it too noisy).
+    r.roughness_limit_m = j.contains("roughness_limit_m") && j["roughness_limit_m"].is_number()
+                              ? j["roughness_limit_m"].get<double>()
+                              : std::numeric_limits<double>::quiet_NaN();
     r.disparity_sigma_px = j.value("disparity_sigma_px", 0.0);
     if (j.contains("measured_disparity_sigma_px") && j["measured_disparity_sigma_px"].is_number())
       r.measured_disparity_sigma_px = j["measured_disparity_sigma_px"].get<double>();

@@ -92,7 +92,9 @@ struct SladSite {
   int row = -1, col = -1;                                 // grid cell
   double confidence = 0;
   double slope_rad = 0, roughness_m = 0, clearance_m = 0;  // measured over the footprint
-  double roughness_limit_m = 0;                            // the R_limit in force
+  // The R_limit in force: over the footprint for a site; for "no safe site", the median over the
+  // judged ground (NaN when none was judged, e.g. no range data or all too noisy).
+  double roughness_limit_m = std::numeric_limits<double>::quiet_NaN();
   double disparity_sigma_px = 0;  // the noise model's σ_d in force (RangeNoiseModel)
   double distance_margin_m = 0;   // the margin beyond base / 2 in force
   int candidates_checked = 0;

@@ -7,7 +7,7 @@ add_custom_target(palace_build_info
   BYPRODUCTS ${PALACE_BUILD_INFO}
   COMMENT "palace build version"
   VERBATIM)
-add_library(palace_tools_build_info STATIC ${PALACE_BUILD_INFO})
+add_library(palace_tools_build_info STATIC ${PALACE_BUILD_INFO} version_option.cpp)
 target_include_directories(palace_tools_build_info PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(palace_tools_build_info palace_build_info)
 palace_set_warnings(palace_tools_build_info)
@@ -24,18 +24,15 @@ foreach(tool palace_render palace_trajectory)
     DEPS palace::sim opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
   target_compile_definitions(${tool} PRIVATE PALACE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endforeach()
-target_link_libraries(palace_render PRIVATE palace_tools_build_info)
 palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
-  DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
-       palace_tools_build_info)
+  DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 palace_add_tool(palace_slad SOURCES palace_slad.cpp
-  DEPS palace::slad palace::stereo opencv_imgcodecs nlohmann_json::nlohmann_json
-       palace_tools_build_info)
+  DEPS palace::slad palace::stereo opencv_imgcodecs nlohmann_json::nlohmann_json)
 # palace_campaign: Monte Carlo campaigns on rendered scenes (docs/campaign.md).
 palace_add_tool(palace_campaign
   SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp campaign/experiments.cpp
           campaign/trial_record.cpp campaign/campaign_summary.cpp campaign/campaign_plot.cpp
           campaign/trial_pictures.cpp
   DEPS palace::sim palace::stereo palace::slad opencv_imgcodecs opencv_imgproc
-       nlohmann_json::nlohmann_json palace_tools_build_info)
+       nlohmann_json::nlohmann_json)
 target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)

@@ -7,4 +7,8 @@ namespace palace::tools {
 
 const char* BuildVersion();
 
+// Every tool's --version: when any argument is "--version", prints "<program> (<BuildVersion()>)"
+// on stdout and returns true (the tool then exits 0).
+bool PrintVersion(int argc, char** argv);
+
 }  // namespace palace::tools

@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "build_info.hpp"
 #include "palace/calib/board.hpp"
 #include "palace/calib/board_detector.hpp"
 #include "palace/calib/image_set.hpp"
@@ -79,6 +80,7 @@ options:
                              palace baseline within 2 mm of OpenCV's (own corners)
   -q, --quiet                no progress on stderr
   -h, --help                 this text
+  --version                  the sources it was built from
 
 exit status: 0 done (and, with --check, every target holds), 1 bad input, calibration
 failure or a failed target, 2 bad command line.
@@ -737,6 +739,7 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   try {
     return Run(argc, argv);
   } catch (const cv::Exception& e) {

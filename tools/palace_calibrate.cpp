@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "build_info.hpp"
 #include "palace/calib/board_detector.hpp"
 #include "palace/calib/calibration_report.hpp"
 #include "palace/calib/image_set.hpp"
@@ -41,6 +42,7 @@ options:
   --threads N         solver threads (default: all cores)
   -q, --quiet         no progress on stderr
   -h, --help          this text
+  --version           the sources it was built from
 
 outputs in DIR:
   left.cahvor, right.cahvor       CAHVOR models (JPL text), rig frame
@@ -79,6 +81,7 @@ bool ParseInt(const std::string& s, int min_value, int* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   Args a;
   std::vector<std::string> args(argv + 1, argv + argc);
   for (std::size_t i = 0; i < args.size(); ++i) {

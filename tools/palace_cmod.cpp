@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "build_info.hpp"
 #include "palace/camera/model_conversion.hpp"
 #include "palace/camera/model_io.hpp"
 
@@ -37,6 +38,7 @@ commands:
                           --with-origin: "ox oy oz x y z"); "nan nan nan" where undefined
 
 Blank lines and lines starting with '#' on stdin are copied through.
+--version prints the sources it was built from.
 Exit status: 0 success, 1 bad model or data, 2 bad command line.
 )";
 
@@ -167,6 +169,7 @@ int ForEachLine(int numbers_per_line, Fn fn) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::fputs(kUsage, args.empty() ? stderr : stdout);

@@ -69,6 +69,7 @@ other:
                         (default 1)
   -o, --output DIR      output folder (created)
   -h, --help
+  --version
 
 single frame writes: left.png right.png (8-bit grey), range.pfm (left camera, metres along
 each pixel's ray, NaN where sky), points.pfm (3 channels: x y z in the rig frame, metres),
@@ -554,5 +555,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   return Run(argc, argv);
 }

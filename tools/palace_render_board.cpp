@@ -17,6 +17,7 @@
 #include <system_error>
 #include <vector>
 
+#include "build_info.hpp"
 #include "palace/calib/board.hpp"
 #include "palace/calib/synthetic_board.hpp"
 #include "palace/camera/model_io.hpp"
@@ -51,6 +52,7 @@ options:
   --noise DN           Gaussian noise sigma in grey levels (default 2; 0 = none)
   --supersample N      sub-samples per pixel along each axis, 1..16 (default 3)
   -h, --help           this text
+  --version            the sources it was built from
 
 Writes DIR/left_NN.png and DIR/right_NN.png per view, DIR/truth_left.cahvor and
 DIR/truth_right.cahvor (the models used), and DIR/truth.json: the board, both models (C, A,
@@ -334,6 +336,7 @@ int Run(const Arguments& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   Arguments args;
   if (const std::optional<int> stop = ParseArguments(argc, argv, args)) return *stop;
   return Run(args);

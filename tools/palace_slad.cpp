@@ -59,6 +59,7 @@ the lowest-cost site whose whole footprint passes the constraints, or "no safe s
   --scale N           pixels per cell in the map PNGs (default 1)
   -o, --output DIR    output folder (created)
   -h, --help
+  --version
 
 writes: site.json (found, pixel [u, v], point [north, east, down] in the gravity-aligned frame
 at the camera, metres, confidence, reason when none, the limits in force, frames averaged);
@@ -329,6 +330,7 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   try {
     return Run(argc, argv);
   } catch (const std::exception& e) {

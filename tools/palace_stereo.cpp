@@ -49,6 +49,7 @@ and range map.
   --threads N           row bands matched and refined in parallel (default 1)
   -o, --output DIR      output folder (created)
   -h, --help
+  --version
 
 writes: disparity.pfm (float32, rectified-left pixels, NaN where invalid), disparity.png
 (colour, black = hole), and with models range.pfm (metres along each rectified-left pixel's
@@ -288,5 +289,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   return Run(argc, argv);
 }

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string>
 
+#include "build_info.hpp"
 #include "cli_args.hpp"
 #include "palace/sim/trajectory.hpp"
 
@@ -33,6 +34,7 @@ both:
   --seed N              (default 1): the same seed, the same trajectory
   -o, --output FILE     the CSV to write
   -h, --help
+  --version
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
@@ -119,5 +121,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   return Run(argc, argv);
 }

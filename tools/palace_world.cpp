@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "build_info.hpp"
 #include "palace/core/frames.hpp"
 #include "palace/sim/lot_generator.hpp"
 #include "palace/sim/world.hpp"
@@ -36,6 +37,7 @@ commands:
   thesis NAME -o FILE          the scene of a thesis figure; 'thesis --list' names them
   check FILE                   validate a world file and print a JSON summary
 
+--version prints the sources it was built from.
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
@@ -300,6 +302,7 @@ int Check(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || IsHelp(args[0]) || args[0] == "help") {
     std::cout.flush();

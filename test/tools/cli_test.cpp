@@ -21,6 +21,20 @@ constexpr const char* kGoodCahvor =
     "Dimensions = 640 480\nC = 0 0 0\nA = 0 0 1\nH = 500 0 320\nV = 0 500 240\n"
     "O = 0 0 1\nR = 0 -0.1 0\n";
 
+// Every tool names the sources it was built from, the same string its JSON records carry as
+// palace_build, and exits 0 (--version wins over any other argument).
+TEST_F(CliTest, EveryToolAnswersVersion) {
+  for (const char* tool :
+       {"palace_cmod", "palace_calibrate", "palace_world", "palace_render", "palace_trajectory",
+        "palace_stereo", "palace_slad", "palace_campaign"}) {
+    const ToolRun r = Tool(std::string(tool) + " --version");
+    EXPECT_EQ(r.exit_code, 0) << tool << ": " << r.output;
+    EXPECT_EQ(r.output.rfind(std::string(tool) + " (palace ", 0), 0u) << r.output;
+    const ToolRun with_others = Tool(std::string(tool) + " slad --bogus --version");
+    EXPECT_EQ(with_others.exit_code, 0) << tool << ": " << with_others.output;
+  }
+}
+
 TEST_F(CliTest, CmodUsageErrors) {
   EXPECT_EQ(Tool("palace_cmod").exit_code, 2);
   const ToolRun help = Tool("palace_cmod --help");

@@ -83,6 +83,7 @@ twice and shards of different campaigns) and writes the same outputs for the who
 writes: trials.jsonl (one JSON object per trial), summary.json (counts and rates per
 condition), slad_<experiment>.png per experiment and slad_grid_time.png (with grid);
 prints the table of outcomes beside the thesis's findings; progress goes to stderr.
+--version prints the sources it was built from.
 Exit status: 0 success, 1 failure, 2 bad command line.
 )";
 
@@ -314,5 +315,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   return Run(argc, argv);
 }

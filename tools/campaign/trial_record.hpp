@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -42,9 +43,10 @@ struct TrialRecord {
   std::optional<Eigen::Vector2d> world_ne;  // the site, inertial north-east metres
   std::optional<double> site_down_m;        // its down (0 on the ground): a sanity check
   double confidence = 0;
-  std::string reason;             // SLAD's "no safe site" reason
-  double roughness_limit_m = 0;   // SladSite's; NaN (null in JSON) when nothing was judged
-  double disparity_sigma_px = 0;  // the noise model's σ_d in force
+  std::string reason;  // SLAD's "no safe site" reason
+  // SladSite's; NaN (null in JSON) when nothing was judged, as in a trial that failed before SLAD.
+  double roughness_limit_m = std::numeric_limits<double>::quiet_NaN();
+  double disparity_sigma_px = 0;                      // the noise model's σ_d in force
   std::optional<double> measured_disparity_sigma_px;  // the stereo's estimate (frames' mean)
   double slad_ms = 0, stereo_ms = 0, render_ms = 0, truth_ms = 0;
   double stereo_density = 0;  // valid fraction of the disparity image

@@ -41,57 +41,17 @@ void FillGaps(const cv::Mat& z, cv::Mat* filled) {
   }
 }
 
-// Window sums of the plane-fit moments over known cells, by box filters: 1, x, y, z, xx, xy,
-// yy, xz, yz, with x = column and y = row taken from the grid's centre and z from a reference
-// elevation, so float sums keep their precision.
-constexpr int kMoments = 9;
-void CellMoments(const cv::Mat& z, double z_ref, cv::Mat scratch[kMoments]) {
-  const int N = z.rows;
-  const float centre = 0.5f * static_cast<float>(N - 1);
-  for (int k = 0; k < kMoments; ++k)
-    scratch[k].create(N, N, CV_32FC1);
-  for (int r = 0; r < N; ++r) {
-    const float* zr = z.ptr<float>(r);
-    float* m[kMoments];
-    for (int k = 0; k < kMoments; ++k)
-      m[k] = scratch[k].ptr<float>(r);
-    const float y = static_cast<float>(r) - centre;
-    for (int c = 0; c < N; ++c) {
-      if (!std::isfinite(zr[c])) {
-        for (int k = 0; k < kMoments; ++k)
-          m[k][c] = 0;
-        continue;
-      }
-      const float x = static_cast<float>(c) - centre, v = static_cast<float>(double{zr[c]} - z_ref);
-      m[0][c] = 1;
-      m[1][c] = x;
-      m[2][c] = y;
-      m[3][c] = v;
-      m[4][c] = x * x;
-      m[5][c] = x * y;
-      m[6][c] = y * y;
-      m[7][c] = x * v;
-      m[8][c] = y * v;
-    }
-  }
-}
-
-void WindowMoments(const cv::Mat scratch[kMoments], int half, cv::Mat moments[kMoments]) {
-  const cv::Size window(2 * half + 1, 2 * half + 1);
-  for (int k = 0; k < kMoments; ++k)
-    cv::boxFilter(scratch[k], moments[k], CV_32F, window, cv::Point(-1, -1), false,
-                  cv::BORDER_CONSTANT);
-}
-
 // The least-squares plane of one cell's window from its moments (m[k][c]): gradient per cell
 // (gx, gy) and the plane's value (relative to the reference elevation) at (x, y). False when
 // the known cells lie on a line.
 struct Plane {
   float gx, gy, at;
 };
-inline bool FitPlane(const float* const m[kMoments], int c, float x, float y, Plane* p) {
+// Moments in WindowMoments' order: 1, v, x, y, xx, xy, yy, xv, yv.
+inline bool FitPlane(const float* const m[detail::kPlaneMoments], int c, float x, float y,
+                     Plane* p) {
   const float inv_n = 1.0f / m[0][c];
-  const float mx = m[1][c] * inv_n, my = m[2][c] * inv_n, mz = m[3][c] * inv_n;
+  const float mx = m[2][c] * inv_n, my = m[3][c] * inv_n, mz = m[1][c] * inv_n;
   const float cxx = m[4][c] * inv_n - mx * mx, cxy = m[5][c] * inv_n - mx * my;
   const float cyy = m[6][c] * inv_n - my * my;
   const float cxz = m[7][c] * inv_n - mx * mz, cyz = m[8][c] * inv_n - my * mz;
@@ -165,16 +125,12 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   const int half = std::max(1, static_cast<int>(std::lround(0.5 * o.lander_base_m / cell)));
   const int r_half =
       std::clamp(static_cast<int>(std::lround(0.5 * o.roughness_window_m / cell)), 1, half);
-  CellMoments(z, z_ref, out->scratch);
-  WindowMoments(out->scratch, half, out->moments);
-  WindowMoments(out->scratch, r_half, out->local_moments);
-  {  // Z̄: the mean of the known cells of the smoothing window.
-    const cv::Size window(o.smoothing_cells, o.smoothing_cells);
-    cv::boxFilter(out->scratch[3], out->smoothed_m, CV_32F, window, cv::Point(-1, -1), false,
-                  cv::BORDER_CONSTANT);
-    cv::boxFilter(out->scratch[0], out->smoothed_count, CV_32F, window, cv::Point(-1, -1), false,
-                  cv::BORDER_CONSTANT);
-  }
+  // Window sums of the plane moments, row by row: the lander's window (slope), the roughness
+  // plane's window, and the Z̄ window (count and Σv only).
+  const detail::MomentWindow windows[3] = {
+      {half, detail::kPlaneMoments}, {r_half, detail::kPlaneMoments}, {o.smoothing_cells / 2, 2}};
+  out->window_moments.Start(z, z_ref, windows, 3);
+  out->smoothed_m.create(N, N, CV_32FC1);
   const float min_known =
       static_cast<float>(o.min_known_fraction * (2 * half + 1) * (2 * half + 1));
   const float tan2_max = static_cast<float>(std::tan(o.max_slope_rad) * std::tan(o.max_slope_rad));
@@ -188,16 +144,17 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   out->fringe_source.create(N, N, CV_8UC1);
   const float min_known_local =
       static_cast<float>(o.min_known_fraction * (2 * r_half + 1) * (2 * r_half + 1));
-  for (int r = 0; r < N; ++r) {
-    const float* m[kMoments];
-    const float* lm[kMoments];
-    for (int k = 0; k < kMoments; ++k) {
-      m[k] = out->moments[k].ptr<float>(r);
-      lm[k] = out->local_moments[k].ptr<float>(r);
+  while (out->window_moments.Next()) {
+    const int r = out->window_moments.row();
+    const float* m[detail::kPlaneMoments];
+    const float* lm[detail::kPlaneMoments];
+    for (int k = 0; k < detail::kPlaneMoments; ++k) {
+      m[k] = out->window_moments.Sums(0, k);
+      lm[k] = out->window_moments.Sums(1, k);
     }
     const float* zr = z.ptr<float>(r);
-    const float* sum = out->smoothed_m.ptr<float>(r);
-    const float* count = out->smoothed_count.ptr<float>(r);
+    const float* count = out->window_moments.Sums(2, 0);
+    const float* sum = out->window_moments.Sums(2, 1);
     const float* limit = out->roughness_limit_m.ptr<float>(r);
     float* smooth = out->smoothed_m.ptr<float>(r);
     float* slope = out->slope_rad.ptr<float>(r);

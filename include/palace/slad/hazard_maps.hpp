@@ -31,14 +31,15 @@
 //                      clearance term that prefers up to one lander base of
 //                      room beyond D_min (ours);
 //   smoothed cost      the cost averaged with its neighbours (3×3), as §2.1.3 ends.
-// Slope and roughness come from box-filtered plane-fit moments, so every cell costs the same
-// whatever the window.
+// Slope and roughness come from window sums of plane-fit moments (running sums), so every cell
+// costs the same whatever the window.
 #pragma once
 
 #include <opencv2/core.hpp>
 
 #include "palace/core/expected.hpp"
 #include "palace/slad/elevation_map.hpp"
+#include "palace/slad/window_moments.hpp"
 
 namespace palace::slad {
 
@@ -68,7 +69,7 @@ struct HazardMaps {
   cv::Mat smoothed_cost;      // CV_32FC1
   double d_min_m = 0;         // base / 2 + margin
   // Working images, reused.
-  cv::Mat moments[9], local_moments[9], scratch[9], smoothed_count;
+  detail::WindowMoments window_moments;
   cv::Mat padded_hazard, padded_clear, padded_distance, fringe_source, near_source;
 };
 

@@ -32,9 +32,34 @@ bool Finite(const cv::Vec3f& p) {
 // One triangle of the range lattice rasterised onto the grid: every cell centre inside takes
 // the linear interpolation of elevation, range and vertical cosine; the highest surface wins.
 struct Vertex {
-  double u, v;           // grid coordinates: column, row (cell centres at integers)
-  double up, range, vc;  // elevation, range, |down| / range
+  double u, v;       // grid coordinates: column, row (cell centres at integers)
+  double up, range;  // elevation, range (> 0); the vertical cosine is |up| / range
+  double vc() const { return std::abs(up) / range; }
 };
+
+constexpr double kEdge = -1e-9;  // centres on a shared edge belong to both triangles
+
+// The cell centre (col, r) into the map if triangle abc (det, inv: its set-up) holds it.
+inline void RasterCentre(const Vertex& a, const Vertex& b, const Vertex& c, double inv, int col,
+                         int r, ElevationMap* m) {
+  const double pu = col - a.u, pv = r - a.v;
+  const double wb = (pu * (c.v - a.v) - (c.u - a.u) * pv) * inv;
+  const double wc = ((b.u - a.u) * pv - pu * (b.v - a.v)) * inv;
+  const double wa = 1.0 - wb - wc;
+  if (wa < kEdge || wb < kEdge || wc < kEdge) return;
+  const auto z = static_cast<float>(wa * a.up + wb * b.up + wc * c.up);
+  float& up = m->elevation_m.ptr<float>(r)[col];
+  if (!(z <= up)) {  // also replaces NaN (unset)
+    up = z;
+    m->range_m.ptr<float>(r)[col] = static_cast<float>(wa * a.range + wb * b.range + wc * c.range);
+    m->vertical_cos.ptr<float>(r)[col] =
+        static_cast<float>(wa * a.vc() + wb * b.vc() + wc * c.vc());
+  }
+}
+
+inline double Det(const Vertex& a, const Vertex& b, const Vertex& c) {
+  return (b.u - a.u) * (c.v - a.v) - (c.u - a.u) * (b.v - a.v);
+}
 
 void RasterTriangle(const Vertex& a, const Vertex& b, const Vertex& c, ElevationMap* m) {
   const int N = m->cells();
@@ -45,28 +70,22 @@ void RasterTriangle(const Vertex& a, const Vertex& b, const Vertex& c, Elevation
   const int c_begin = std::max(0, -Floor(-u0)), c_end = std::min(N - 1, Floor(u1));
   const int r_begin = std::max(0, -Floor(-v0)), r_end = std::min(N - 1, Floor(v1));
   if (c_begin > c_end || r_begin > r_end) return;  // covers no cell centre
-  const double det = (b.u - a.u) * (c.v - a.v) - (c.u - a.u) * (b.v - a.v);
+  const double det = Det(a, b, c);
   if (std::abs(det) < 1e-12) return;
   const double inv = 1.0 / det;
-  constexpr double kEdge = -1e-9;  // centres on a shared edge belong to both triangles
-  for (int r = r_begin; r <= r_end; ++r) {
-    float* up = m->elevation_m.ptr<float>(r);
-    float* range = m->range_m.ptr<float>(r);
-    float* vc = m->vertical_cos.ptr<float>(r);
-    for (int col = c_begin; col <= c_end; ++col) {
-      const double pu = col - a.u, pv = r - a.v;
-      const double wb = (pu * (c.v - a.v) - (c.u - a.u) * pv) * inv;
-      const double wc = ((b.u - a.u) * pv - pu * (b.v - a.v)) * inv;
-      const double wa = 1.0 - wb - wc;
-      if (wa < kEdge || wb < kEdge || wc < kEdge) continue;
-      const auto z = static_cast<float>(wa * a.up + wb * b.up + wc * c.up);
-      if (!(z <= up[col])) {  // also replaces NaN (unset)
-        up[col] = z;
-        range[col] = static_cast<float>(wa * a.range + wb * b.range + wc * c.range);
-        vc[col] = static_cast<float>(wa * a.vc + wb * b.vc + wc * c.vc);
-      }
-    }
-  }
+  for (int r = r_begin; r <= r_end; ++r)
+    for (int col = c_begin; col <= c_end; ++col)
+      RasterCentre(a, b, c, inv, col, r, m);
+}
+
+// The block abdc's two triangles (abc, bdc) when the block's bounds hold one cell centre, the
+// common case (blocks are mostly smaller than a cell): which triangle holds it, without either
+// triangle's bounds and loops, which were most of the map's time.
+void RasterBlockCentre(const Vertex& a, const Vertex& b, const Vertex& c, const Vertex& d, int col,
+                       int r, ElevationMap* m) {
+  const double det_abc = Det(a, b, c), det_bdc = Det(b, d, c);
+  if (std::abs(det_abc) >= 1e-12) RasterCentre(a, b, c, 1.0 / det_abc, col, r, m);
+  if (std::abs(det_bdc) >= 1e-12) RasterCentre(b, d, c, 1.0 / det_bdc, col, r, m);
 }
 
 }  // namespace
@@ -208,8 +227,7 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
   }
   const double jump = 1.0 + options.max_range_jump;
   auto vertex = [&](const cv::Vec3f& p, const cv::Vec2f& uv, float range) {
-    const double down = p[2], r = std::max(1e-9, double{range});
-    return Vertex{uv[0], uv[1], -down, r, std::abs(down) / r};
+    return Vertex{uv[0], uv[1], -double{p[2]}, std::max(1e-9, double{range})};
   };
   for (int y = 0; y + stride < points.rows; y += stride) {
     const cv::Vec3f* p0 = points.ptr<cv::Vec3f>(y);
@@ -227,12 +245,15 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
           std::min(std::min(q0[x][1], q0[x + stride][1]), std::min(q1[x][1], q1[x + stride][1]));
       const float v_hi =
           std::max(std::max(q0[x][1], q0[x + stride][1]), std::max(q1[x][1], q1[x + stride][1]));
-      // Does [lo, hi] hold a whole number (a cell centre)? NaN fails the range test, so a block
-      // with a missing point is skipped here too.
-      if (!(u_lo > -kFar && u_hi < kFar && v_lo > -kFar && v_hi < kFar)) continue;
-      if (Floor(u_hi) < -Floor(-u_lo) || Floor(v_hi) < -Floor(-v_lo)) continue;
-      if (!Finite(p0[x]) || !Finite(p0[x + stride]) || !Finite(p1[x]) || !Finite(p1[x + stride]))
+      // A missing point's uv is NaN, which std::min and std::max may drop: test each.
+      if (std::isnan(q0[x][0]) || std::isnan(q0[x + stride][0]) || std::isnan(q1[x][0]) ||
+          std::isnan(q1[x + stride][0]))
         continue;
+      // Does [lo, hi] hold a whole number (a cell centre)?
+      if (!(u_lo > -kFar && u_hi < kFar && v_lo > -kFar && v_hi < kFar)) continue;
+      const int col_lo = -Floor(-u_lo), col_hi = Floor(u_hi);
+      const int row_lo = -Floor(-v_lo), row_hi = Floor(v_hi);
+      if (col_hi < col_lo || row_hi < row_lo) continue;
       const float lo = std::min(std::min(r0[x], r0[x + stride]), std::min(r1[x], r1[x + stride]));
       const float hi = std::max(std::max(r0[x], r0[x + stride]), std::max(r1[x], r1[x + stride]));
       if (!(lo > 0) || double{hi} > double{lo} * jump) continue;  // occlusion edge: not a surface
@@ -241,6 +262,11 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
                    b = vertex(p0[x + stride], q0[x + stride], r0[x + stride]);
       const Vertex c = vertex(p1[x], q1[x], r1[x]),
                    d = vertex(p1[x + stride], q1[x + stride], r1[x + stride]);
+      if (col_lo == col_hi && row_lo == row_hi) {
+        if (col_lo >= 0 && col_lo < N && row_lo >= 0 && row_lo < N)
+          RasterBlockCentre(a, b, c, d, col_lo, row_lo, out);
+        continue;
+      }
       RasterTriangle(a, b, c, out);
       RasterTriangle(b, d, c, out);
     }

@@ -25,13 +25,17 @@ void WindowMoments::Start(const cv::Mat& z, double z_ref, const MomentWindow* wi
   for (int w = 0; w < m_windows; ++w)
     m_pad = std::max(m_pad, m_window[w].half);
   m_prefix_stride = m_n + 1 + 2 * m_pad;
+  // The pad follows the lander's window in cells, which changes from frame to frame with the
+  // grid's extent: room for the widest (half ≤ N) at once, so no later frame allocates.
+  m_prefix.reserve(static_cast<std::size_t>(3 * m_n + 1) * kPlaneMoments);
   m_prefix.resize(static_cast<std::size_t>(m_prefix_stride) * kPlaneMoments);
 }
 
 // Adds sign × one row's column moments to window w's column sums: 1, v, y, yy, yv of the known
-// cells (x is constant down a column, so the x moments come from these in the row pass). Every
-// term is exact in doubles (products of a float and a half-integer below 2^10), so a row that
-// leaves takes away exactly what it brought.
+// cells (x is constant down a column, so the x moments come from these in the row pass). The
+// terms (a float less the reference, times a half-integer below 2^10) are exact in doubles at a
+// scene's elevations, so a row that leaves takes away what it brought, to a rounding far below
+// the floats' the sums are read as: nothing drifts down the grid.
 void WindowMoments::Accumulate(int w, int source_row, double sign) {
   const int n = m_n;
   const float* zr = m_z.ptr<float>(source_row);

@@ -70,6 +70,27 @@ TEST(WindowMoments, EqualsBruteForceSumsForEveryWindowAndCell) {
   EXPECT_FALSE(sums.Next());
 }
 
+TEST(WindowMoments, NothingDriftsDownAFullSizeGrid) {
+  // 400 rows of adds and takes: the last rows' sums must still be the brute force's.
+  const int n = 400;
+  const cv::Mat z = RoughGridWithHoles(n, 11);
+  const MomentWindow windows[2] = {{20, kPlaneMoments}, {6, kPlaneMoments}};
+  WindowMoments sums;
+  sums.Start(z, -28.7, windows, 2);
+  while (sums.Next()) {
+    const int r = sums.row();
+    if (r != 0 && r != 233 && r != n - 21 && r != n - 1) continue;
+    for (int w = 0; w < 2; ++w)
+      for (int c : {0, 5, 199, 377, n - 1}) {
+        double m[9];
+        BruteForce(z, -28.7, r, c, windows[w].half, m);
+        for (int k = 0; k < kPlaneMoments; ++k)
+          ASSERT_NEAR(sums.Sums(w, k)[c], m[k], 1e-6 * (1 + std::abs(m[k])))
+              << "window " << w << " moment " << k << " at (" << r << ", " << c << ")";
+      }
+  }
+}
+
 TEST(WindowMoments, RestartsCleanOnANewGrid) {
   // The second grid must not inherit the first's column sums.
   const MomentWindow windows[1] = {{2, kPlaneMoments}};

@@ -10,12 +10,12 @@
 //
 // summed over the cells of the window that are known, cells beyond the grid counting as
 // unknown. WindowMoments produces one row of those sums at a time for up to three windows at
-// once, by separable running sums in doubles (every term exact, so nothing drifts over the
-// grid): column sums updated by the row entering and the row leaving each window, then row
-// sums by prefix differences (x is constant down a column, so five column sums give all nine). The
-// moments are computed from the elevations as each row enters or leaves, never stored as images:
-// the 20 OpenCV box filters of stored moment images that this replaces were half of the hazard
-// maps' time.
+// once, by separable running sums in doubles (whose rounding stays far below the floats the
+// sums are read as, so nothing drifts over the grid): column sums updated by the row entering and
+// the row leaving each window, then row sums by prefix differences (x is constant down a column, so
+// five column sums give all nine). The moments are computed from the elevations as each row enters
+// or leaves, never stored as images: the 20 OpenCV box filters of stored moment images that this
+// replaces were half of the hazard maps' time.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -202,12 +202,12 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
   out->lattice_stride = stride;
   out->north_max_m = 0.5 * (n_lo + n_hi) + 0.5 * side;
   out->east_min_m = 0.5 * (e_lo + e_hi) - 0.5 * side;
-  out->elevation_m.create(N, N, CV_32FC1);
-  out->elevation_m.setTo(kNoData);
-  out->range_m.create(N, N, CV_32FC1);
-  out->range_m.setTo(kNoData);
-  out->vertical_cos.create(N, N, CV_32FC1);
-  out->vertical_cos.setTo(kNoData);
+  // Filled row by row: cv::Mat::setTo puts its scalar on the heap at every call.
+  for (cv::Mat* m : {&out->elevation_m, &out->range_m, &out->vertical_cos}) {
+    m->create(N, N, CV_32FC1);
+    for (int r = 0; r < N; ++r)
+      std::fill_n(m->ptr<float>(r), N, kNoData);
+  }
 
   // Grid coordinates of every point once (u = column, v = row, cell centres at integers);
   // most 2×2 blocks are smaller than a cell and cover no cell centre, which the block's bounds

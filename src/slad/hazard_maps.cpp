@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 #include <string>
+
+#include "palace/slad/grid_filters.hpp"
 
 namespace palace::slad {
 namespace {
@@ -208,9 +209,8 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   // above its plane within the window (a pit, a trench, a noise dip) stay hazards. The site's
   // own disk is fitted and every cell of it checked before it is returned (slad.cpp), so a
   // pit beside a car cannot pass there.
-  cv::dilate(out->fringe_source, out->near_source,
-             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r_half + 1, 2 * r_half + 1)),
-             cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  detail::DilateSquare(out->fringe_source, r_half, &out->near_source, &out->row_any,
+                       &out->column_counts);
   for (int r = 0; r < N; ++r) {
     std::uint8_t* hazard = out->hazard.ptr<std::uint8_t>(r);
     const std::uint8_t* near = out->near_source.ptr<std::uint8_t>(r);
@@ -219,14 +219,7 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
   }
 
   // Distance to the nearest hazard, the map's outside counting as hazard (unseen = unsafe).
-  cv::copyMakeBorder(out->hazard, out->padded_hazard, 1, 1, 1, 1, cv::BORDER_CONSTANT,
-                     cv::Scalar(1));
-  // distanceTransform measures to the nearest zero: clear cells are the non-zero ones.
-  cv::compare(out->padded_hazard, 0, out->padded_clear, cv::CMP_EQ);
-  cv::distanceTransform(out->padded_clear, out->padded_distance, cv::DIST_L2, cv::DIST_MASK_PRECISE,
-                        CV_32F);
-  out->padded_distance(cv::Rect(1, 1, N, N)).copyTo(out->distance_m);
-  out->distance_m *= cell;
+  detail::DistanceToHazard(out->hazard, cell, &out->distance_m, &out->distance_scratch);
 
   // Cost, eqs. 2.4–2.5, with the clearance term; then the 3×3 average.
   out->d_min_m = 0.5 * o.lander_base_m + o.distance_margin_m;
@@ -255,7 +248,7 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       cost[c] = static_cast<float>(std::min(1.0, a * rr + w * tight) / (1.0 + w));
     }
   }
-  cv::blur(out->cost, out->smoothed_cost, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  detail::Mean3x3(out->cost, &out->smoothed_cost);
   return Status::Ok();
 }
 

@@ -2,12 +2,21 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <random>
 #include <vector>
 
 #include "palace/sim/stereo_rig.hpp"
+
+// Heap allocations by operator new while counting (the replacement is at the end of this file).
+namespace palace::slad::test_heap {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace palace::slad::test_heap
 
 namespace palace::slad {
 namespace {
@@ -159,6 +168,44 @@ TEST(Slad, TheSiteKeepsTheFootprintClearOfEveryBox) {
   EXPECT_GT(nearest, 1.5) << "site at " << ne.transpose();
   EXPECT_LT((ne - clearing).norm(), 2.0);
   EXPECT_GE(site->clearance_m, 1.5 + site->distance_margin_m);
+}
+
+// The flight loop decides a frame every 100 ms: after the first frame of a grid size, SLAD must
+// not touch the heap (its images, OpenCV's included, are reused; the ones checked here must
+// keep their buffers).
+TEST(Slad, AFrameAfterTheFirstAllocatesNothing) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  Scene scene;
+  const Eigen::Vector2d centre = AxisOnGround(rig.left, view, 12);
+  for (double e = -6; e <= 6; e += 3)
+    scene.boxes.push_back(BoxAt(centre + Eigen::Vector2d(4, e), 0.6, 0.5, 12));
+  const cv::Mat range = RangeImage(scene, rig.left, view);
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  ASSERT_TRUE(slad->Run(range, rig.left, view));  // rays, buffers
+  const HazardMaps& maps = slad->maps();
+  const std::vector<const cv::Mat*> images = {&slad->elevation().elevation_m,
+                                              &maps.filled_m,
+                                              &maps.smoothed_m,
+                                              &maps.slope_rad,
+                                              &maps.roughness_m,
+                                              &maps.hazard,
+                                              &maps.distance_m,
+                                              &maps.cost,
+                                              &maps.smoothed_cost};
+  std::vector<const uchar*> buffers;
+  for (const cv::Mat* m : images)
+    buffers.push_back(m->data);
+  test_heap::allocations = 0;
+  test_heap::counting = true;
+  auto site = slad->Run(range, rig.left, view);
+  test_heap::counting = false;
+  ASSERT_TRUE(site);
+  ASSERT_TRUE(site->found) << site->reason;
+  EXPECT_EQ(test_heap::allocations.load(), 0);
+  for (std::size_t i = 0; i < images.size(); ++i)
+    EXPECT_EQ(images[i]->data, buffers[i]) << "image " << i << " was made again";
 }
 
 // The nearest hazard cell to a level-frame point, metres (the hazard map's cell centres).
@@ -442,3 +489,23 @@ TEST(Slad, RefusesBadInputsWithTheirNames) {
 
 }  // namespace
 }  // namespace palace::slad
+
+// Counts operator new while palace::slad::test_heap::counting (any thread). The default array and
+// aligned forms go through this one or through malloc, and every form frees with free.
+void* operator new(std::size_t size) {
+  if (palace::slad::test_heap::counting.load(std::memory_order_relaxed))
+    palace::slad::test_heap::allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+// The replaced operator new allocates with malloc, so free is the matching release (GCC cannot
+// see the replacement and warns).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+#pragma GCC diagnostic pop

@@ -4,14 +4,47 @@
 //               palace's stereo at full resolution once; then Slad::Run on that range map per
 //               iteration: points, elevation map, hazard maps, site selection. N = grid cells
 //               per side. The model's rays are computed in the first run, as in flight.
+//               One thread (OpenCV's too). Counters: ms per stage, and allocs, the heap
+//               allocations (operator new, from any thread) per frame after the first: the
+//               flight loop's should be few (OpenCV's own image buffers, cv::fastMalloc, are
+//               not counted; SLAD's images are reused, so they are not made again).
 #include <benchmark/benchmark.h>
 
+#include <atomic>
+#include <cstdlib>
 #include <memory>
+#include <new>
+#include <opencv2/core/utility.hpp>
 
 #include "palace/core/frames.hpp"
 #include "palace/sim/stereo_renderer.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
+
+namespace {
+
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+// The replaced operator new above allocates with malloc, so free is the matching release (GCC
+// cannot see the replacement and warns).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+#pragma GCC diagnostic pop
 
 namespace {
 
@@ -81,12 +114,16 @@ void BM_Slad(benchmark::State& state) {
     state.SkipWithError(s.error().message.c_str());
     return;
   }
+  cv::setNumThreads(1);
   slad::SladTimes times;
   (void)s->Run(scene.range_m, scene.left_rect, scene.view, &times);  // rays, buffers
   double elevation = 0, hazard = 0, select = 0;
   bool found = false;
+  g_allocations = 0;
   for (auto _ : state) {
+    g_counting = true;
     auto site = s->Run(scene.range_m, scene.left_rect, scene.view, &times);
+    g_counting = false;
     if (!site) {
       state.SkipWithError(site.error().message.c_str());
       return;
@@ -101,6 +138,7 @@ void BM_Slad(benchmark::State& state) {
   state.counters["hazard_ms"] = hazard / n;
   state.counters["select_ms"] = select / n;
   state.counters["found"] = found ? 1 : 0;
+  state.counters["allocs"] = static_cast<double>(g_allocations.load()) / n;
 }
 BENCHMARK(BM_Slad)->DenseRange(100, 500, 100)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -36,9 +36,11 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "palace/core/expected.hpp"
 #include "palace/slad/elevation_map.hpp"
+#include "palace/slad/grid_filters.hpp"
 #include "palace/slad/window_moments.hpp"
 
 namespace palace::slad {
@@ -70,7 +72,9 @@ struct HazardMaps {
   double d_min_m = 0;         // base / 2 + margin
   // Working images, reused.
   detail::WindowMoments window_moments;
-  cv::Mat padded_hazard, padded_clear, padded_distance, fringe_source, near_source;
+  detail::DistanceScratch distance_scratch;
+  cv::Mat fringe_source, near_source, row_any;
+  std::vector<int> column_counts;
 };
 
 // roughness_limit_m: CV_32FC1 of the map's size, the limit per cell, or empty for

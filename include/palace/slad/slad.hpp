@@ -104,7 +104,9 @@ struct SladTimes {
   double points_ms = 0, elevation_ms = 0, hazard_ms = 0, select_ms = 0, total_ms = 0;
 };
 
-// Holds the maps of the last run (reused: no allocation after the first run of a grid size).
+// Holds the maps of the last run, reused: after the first run of a grid size, a run allocates
+// nothing (tested) but the messages it writes: why a candidate failed its footprint check, and
+// the reason of a "no safe site".
 class Slad {
  public:
   static Expected<Slad> Create(const SladOptions& options);

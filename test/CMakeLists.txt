@@ -76,7 +76,7 @@ palace_add_test_suite(stereo LABELS unit
 # tools/: the Middlebury helpers shared with the bench; src/: the matcher's internal kernels.
 target_include_directories(palace_stereo_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools
                                                        ${PROJECT_SOURCE_DIR}/src)
-palace_add_test_suite(slad LABELS unit DEPS palace::slad palace::sim opencv_imgproc)
+palace_add_test_suite(slad LABELS unit DEPS palace::slad palace::sim opencv_imgproc palace_heap_count)
 palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 # Rendered-scene regressions (renderer truth, stereo range): one ctest entry per test, so they
 # run beside the calibration regression instead of after it.

@@ -11,6 +11,11 @@ add_library(palace_tools_build_info STATIC ${PALACE_BUILD_INFO} version_option.c
 target_include_directories(palace_tools_build_info PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(palace_tools_build_info palace_build_info)
 palace_set_warnings(palace_tools_build_info)
+# Counts operator new (heap_count.hpp) in the programs that link it: a test and the SLAD bench.
+# An object library, so the replacement operator new is always linked in.
+add_library(palace_heap_count OBJECT heap_count.cpp)
+target_include_directories(palace_heap_count INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+palace_set_warnings(palace_heap_count)
 
 palace_add_tool(palace_cmod SOURCES palace_cmod.cpp DEPS palace::core)
 foreach(tool palace_render_board palace_calibrate)

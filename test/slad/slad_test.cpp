@@ -10,13 +10,8 @@
 #include <random>
 #include <vector>
 
+#include "heap_count.hpp"
 #include "palace/sim/stereo_rig.hpp"
-
-// Heap allocations by operator new while counting (the replacement is at the end of this file).
-namespace palace::slad::test_heap {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace palace::slad::test_heap
 
 namespace palace::slad {
 namespace {
@@ -197,13 +192,12 @@ TEST(Slad, AFrameAfterTheFirstAllocatesNothing) {
   std::vector<const uchar*> buffers;
   for (const cv::Mat* m : images)
     buffers.push_back(m->data);
-  test_heap::allocations = 0;
-  test_heap::counting = true;
+  tools::StartCountingAllocations();
   auto site = slad->Run(range, rig.left, view);
-  test_heap::counting = false;
+  const long allocations = tools::StopCountingAllocations();
   ASSERT_TRUE(site);
   ASSERT_TRUE(site->found) << site->reason;
-  EXPECT_EQ(test_heap::allocations.load(), 0);
+  EXPECT_EQ(allocations, 0);
   for (std::size_t i = 0; i < images.size(); ++i)
     EXPECT_EQ(images[i]->data, buffers[i]) << "image " << i << " was made again";
 }
@@ -489,23 +483,3 @@ TEST(Slad, RefusesBadInputsWithTheirNames) {
 
 }  // namespace
 }  // namespace palace::slad
-
-// Counts operator new while palace::slad::test_heap::counting (any thread). The default array and
-// aligned forms go through this one or through malloc, and every form frees with free.
-void* operator new(std::size_t size) {
-  if (palace::slad::test_heap::counting.load(std::memory_order_relaxed))
-    palace::slad::test_heap::allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-// The replaced operator new allocates with malloc, so free is the matching release (GCC cannot
-// see the replacement and warns).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop

@@ -19,6 +19,6 @@ palace_set_warnings(palace_bench_stereo)
 
 add_executable(palace_bench_slad slad_bench.cpp)
 target_link_libraries(palace_bench_slad PRIVATE palace::slad palace::sim palace::stereo
-  benchmark::benchmark)
+  palace_heap_count benchmark::benchmark)
 target_compile_definitions(palace_bench_slad PRIVATE PALACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 palace_set_warnings(palace_bench_slad)

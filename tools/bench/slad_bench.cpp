@@ -10,41 +10,14 @@
 //               not counted; SLAD's images are reused, so they are not made again).
 #include <benchmark/benchmark.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <memory>
-#include <new>
 #include <opencv2/core/utility.hpp>
 
+#include "heap_count.hpp"
 #include "palace/core/frames.hpp"
 #include "palace/sim/stereo_renderer.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
-
-namespace {
-
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-// The replaced operator new above allocates with malloc, so free is the matching release (GCC
-// cannot see the replacement and warns).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop
 
 namespace {
 
@@ -119,11 +92,11 @@ void BM_Slad(benchmark::State& state) {
   (void)s->Run(scene.range_m, scene.left_rect, scene.view, &times);  // rays, buffers
   double elevation = 0, hazard = 0, select = 0;
   bool found = false;
-  g_allocations = 0;
+  long allocations = 0;
   for (auto _ : state) {
-    g_counting = true;
+    tools::StartCountingAllocations();
     auto site = s->Run(scene.range_m, scene.left_rect, scene.view, &times);
-    g_counting = false;
+    allocations += tools::StopCountingAllocations();
     if (!site) {
       state.SkipWithError(site.error().message.c_str());
       return;
@@ -138,7 +111,7 @@ void BM_Slad(benchmark::State& state) {
   state.counters["hazard_ms"] = hazard / n;
   state.counters["select_ms"] = select / n;
   state.counters["found"] = found ? 1 : 0;
-  state.counters["allocs"] = static_cast<double>(g_allocations.load()) / n;
+  state.counters["allocs"] = static_cast<double>(allocations) / n;
 }
 BENCHMARK(BM_Slad)->DenseRange(100, 500, 100)->Unit(benchmark::kMillisecond)->UseRealTime();
 

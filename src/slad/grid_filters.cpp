@@ -38,23 +38,34 @@ void DistanceToHazard(const cv::Mat& hazard, double cell_m, cv::Mat* distance_m,
     }
   }
   // Along the rows: d²(c) = min over q of (c − q)² + f(q), q from −1 (the column left of the
-  // grid, all hazard: f = 0) to cols (likewise), the lower envelope of those parabolas.
+  // grid, all hazard: f = 0) to cols (likewise), the lower envelope of those parabolas. In
+  // positions p = q + 1 over a row of f with its two border zeros, and with 1 / (2 (q − p)) from
+  // a table: a division per parabola was a third of the transform's time.
+  const int n = cols + 2;
+  s->row.resize(n);
+  s->half_inverse.resize(n);
+  for (int d = 1; d < n; ++d)
+    s->half_inverse[d] = 0.5 / d;
   const double inf = std::numeric_limits<double>::infinity();
   int* v = s->vertex.data();
   double* z = s->bound.data();
+  double* f = s->row.data();
+  const double* half_inverse = s->half_inverse.data();
   for (int r = 0; r < rows; ++r) {
     const float* sq = s->column_sq.data() + static_cast<std::ptrdiff_t>(r) * cols;
-    auto f = [&](int q) { return q < 0 || q >= cols ? 0.0 : double{sq[q]}; };
+    f[0] = f[n - 1] = 0;
+    for (int c = 0; c < cols; ++c)
+      f[c + 1] = sq[c];
     int k = 0;
-    v[0] = -1;
+    v[0] = 0;
     z[0] = -inf;
     z[1] = inf;
-    for (int q = 0; q <= cols; ++q) {
-      const double fq = f(q) + static_cast<double>(q) * q;
+    for (int q = 1; q < n; ++q) {
+      const double fq = f[q] + static_cast<double>(q) * q;
       double meet;
       while (true) {
         const int p = v[k];
-        meet = (fq - (f(p) + static_cast<double>(p) * p)) / (2.0 * (q - p));
+        meet = (fq - (f[p] + static_cast<double>(p) * p)) * half_inverse[q - p];
         if (meet > z[k] || k == 0) break;
         --k;
       }
@@ -65,11 +76,11 @@ void DistanceToHazard(const cv::Mat& hazard, double cell_m, cv::Mat* distance_m,
     }
     float* out = distance_m->ptr<float>(r);
     k = 0;
-    for (int c = 0; c < cols; ++c) {
-      while (z[k + 1] < c)
+    for (int q = 1; q <= cols; ++q) {
+      while (z[k + 1] < q)
         ++k;
-      const double d2 = static_cast<double>(c - v[k]) * (c - v[k]) + f(v[k]);
-      out[c] = static_cast<float>(std::sqrt(d2) * cell_m);
+      const double d2 = static_cast<double>(q - v[k]) * (q - v[k]) + f[v[k]];
+      out[q - 1] = static_cast<float>(std::sqrt(d2) * cell_m);
     }
   }
 }

@@ -11,10 +11,12 @@ namespace palace::slad::detail {
 
 // Buffers of DistanceToHazard, kept between frames.
 struct DistanceScratch {
-  std::vector<float> column_sq;  // squared distance along each column, N × N
-  std::vector<int> nearest;      // per column: the last hazard row seen
-  std::vector<int> vertex;       // lower envelope: the parabolas' positions
-  std::vector<double> bound;     // and where each takes over
+  std::vector<float> column_sq;      // squared distance along each column, N × N
+  std::vector<int> nearest;          // per column: the last hazard row seen
+  std::vector<int> vertex;           // lower envelope: the parabolas' positions
+  std::vector<double> bound;         // and where each takes over
+  std::vector<double> row;           // one row's squared column distances, with the border's zeros
+  std::vector<double> half_inverse;  // 1 / (2d)
 };
 
 // Euclidean distance, in metres, from each cell centre to the nearest hazard cell centre

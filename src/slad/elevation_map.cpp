@@ -39,7 +39,7 @@ struct Vertex {
 
 constexpr double kEdge = -1e-9;  // centres on a shared edge belong to both triangles
 
-// The cell centre (col, r) into the map if triangle abc (det, inv: its set-up) holds it.
+// The cell centre (col, r) into the map if triangle abc holds it (inv: 1 / its determinant).
 inline void RasterCentre(const Vertex& a, const Vertex& b, const Vertex& c, double inv, int col,
                          int r, ElevationMap* m) {
   const double pu = col - a.u, pv = r - a.v;

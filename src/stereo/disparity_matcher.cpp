@@ -14,6 +14,45 @@
 namespace palace::stereo {
 namespace {
 
+// The texture test's window sums of |v − 128| over (2r + 1)² pixels, the border replicated (as
+// OpenCV's unnormalised box filter of the absolute difference, which it replaces: integer sums,
+// so the same floats, but in buffers kept between frames where OpenCV's set up a filter object
+// and scratch on the heap at every call).
+void TextureSums(const cv::Mat& prefiltered, int r, cv::Mat* sums,
+                 std::vector<std::int32_t>* columns, std::vector<std::int32_t>* row) {
+  const int H = prefiltered.rows, W = prefiltered.cols;
+  sums->create(H, W, CV_32FC1);
+  columns->assign(static_cast<std::size_t>(W), 0);
+  row->resize(static_cast<std::size_t>(W + 2 * r));
+  std::int32_t* col = columns->data();
+  auto add_row = [&](int y, int sign) {
+    const std::uint8_t* p = prefiltered.ptr<std::uint8_t>(std::clamp(y, 0, H - 1));
+    for (int x = 0; x < W; ++x)
+      col[x] += sign * std::abs(int{p[x]} - 128);
+  };
+  for (int y = -r; y <= r; ++y)
+    add_row(y, 1);
+  for (int y = 0; y < H; ++y) {
+    if (y > 0) {
+      add_row(y + r, 1);
+      add_row(y - r - 1, -1);
+    }
+    // Along the row: the column sums with the border's columns replicated, then a running sum.
+    std::int32_t* ext = row->data();
+    for (int j = 0; j < W + 2 * r; ++j)
+      ext[j] = col[std::clamp(j - r, 0, W - 1)];
+    std::int32_t window = 0;
+    for (int j = 0; j < 2 * r; ++j)
+      window += ext[j];
+    float* out = sums->ptr<float>(y);
+    for (int x = 0; x < W; ++x) {
+      window += ext[x + 2 * r];
+      out[x] = static_cast<float>(window);
+      window -= ext[x];
+    }
+  }
+}
+
 // std::lround for |v| < 2³¹ without the library call (a quarter of the time, and vectorised): the
 // fraction v − trunc(v) is exact in floats, so halves round away from zero as lround does.
 int RoundHalfAway(float v) {
@@ -203,9 +242,7 @@ Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::
     Census5x5(*right_raw, &m_census_border, &m_census[1]);
   }
   // Texture: window sum of |response − 128|.
-  cv::absdiff(left, cv::Scalar(128), m_magnitude);
-  cv::boxFilter(m_magnitude, m_texture, CV_32F, cv::Size(2 * r + 1, 2 * r + 1), cv::Point(-1, -1),
-                false, cv::BORDER_REPLICATE);
+  TextureSums(left, r, &m_texture, &m_texture_columns, &m_texture_row);
 
   const int bands = std::min(m_options.threads, std::max(1, (H - 2 * r) / 16));
   const auto row_values = static_cast<std::size_t>(W) * static_cast<std::size_t>(D);
@@ -253,7 +290,7 @@ Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::
         f[x] = std::isnan(d[x]) ? short{-16} : static_cast<short>(RoundHalfAway(16.0f * d[x]));
     }
     cv::filterSpeckles(m_fixed, -16, m_options.speckle_window_px,
-                       std::round(16.0 * m_options.speckle_range_px));
+                       std::round(16.0 * m_options.speckle_range_px), m_speckle_buffer);
     for (int y = 0; y < H; ++y) {
       float* d = disparity->ptr<float>(y);
       const short* f = m_fixed.ptr<short>(y);

@@ -12,7 +12,7 @@ palace_set_warnings(palace_bench_render)
 
 add_executable(palace_bench_stereo stereo_bench.cpp)
 target_link_libraries(palace_bench_stereo PRIVATE palace::stereo opencv_calib3d opencv_imgcodecs
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json palace_heap_count)
 target_compile_definitions(palace_bench_stereo PRIVATE
   PALACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 palace_set_warnings(palace_bench_stereo)

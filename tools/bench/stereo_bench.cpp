@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "heap_count.hpp"
 #include "middlebury.hpp"
 #include "palace/core/pfm.hpp"
 #include "palace/stereo/disparity_pipeline.hpp"
@@ -232,6 +233,21 @@ int main(int argc, char** argv) {
   row("palace-3paths", three_ms, three_stages);
   std::printf("%-15s %9.2f ms  %5.2fx\n", "StereoBM", bm_ms, 1.0);
   std::printf("%-15s %9.2f ms  %5.2fx StereoBM\n", "StereoSGBM", sgbm_ms, sgbm_ms / bm_ms);
+  // Heap allocations of one more frame, each method warm (the flight loop's should be none).
+  auto allocations = [&](const std::function<void()>& frame) {
+    palace::tools::StartCountingAllocations();
+    frame();
+    return palace::tools::StopCountingAllocations();
+  };
+  const long palace_allocs = allocations([&] { (void)pipeline->Compute(l, r, &out, &stages); });
+  const long bm_allocs = allocations([&] { bm->compute(l, r, out); });
+  const long sgbm_allocs = allocations([&] { sgbm->compute(l, r, out); });
+  std::printf(
+      "heap allocations per frame (operator new, warm): palace %ld, StereoBM %ld, "
+      "StereoSGBM %ld\n",
+      palace_allocs, bm_allocs, sgbm_allocs);
+  report["allocations_per_frame"] = {
+      {"palace", palace_allocs}, {"StereoBM", bm_allocs}, {"StereoSGBM", sgbm_allocs}};
   report["speed_ms"] = {{"palace", palace_ms},       {"palace-block", block_ms},
                         {"palace-norefine", fit_ms}, {"palace-3paths", three_ms},
                         {"StereoBM", bm_ms},         {"StereoSGBM", sgbm_ms}};

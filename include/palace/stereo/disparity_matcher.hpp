@@ -90,9 +90,10 @@ class DisparityMatcher {
   MatchOptions m_options;
   cv::Mat m_texture;  // CV_32F window sums of |response − 128|
   std::vector<BandBuffers> m_bands;
-  cv::Mat m_fixed;                       // CV_16S disparity × 16 for the speckle filter
-  cv::Mat m_census[2];                   // CV_32SC1 census signatures
-  cv::Mat m_census_border, m_magnitude;  // scratch, reused
+  cv::Mat m_fixed;                            // CV_16S disparity × 16 for the speckle filter
+  cv::Mat m_census[2];                        // CV_32SC1 census signatures
+  cv::Mat m_census_border, m_speckle_buffer;  // scratch, reused
+  std::vector<std::int32_t> m_texture_columns, m_texture_row;  // scratch, reused
 };
 
 }  // namespace palace::stereo

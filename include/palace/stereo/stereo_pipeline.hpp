@@ -1,9 +1,9 @@
 // The five steps of thesis §2.1.2 on a calibrated CAHVOR pair: pyramid reduction, prefilter,
 // rectification, disparity, range map. Rectification tables are computed once, in Create, for
-// the chosen pyramid level; Compute reuses every buffer of its own. After the first frame the
-// heap is touched only inside two OpenCV calls: the prefilter's GaussianBlur (8 allocations a
-// frame) and the rectification's remap (12, its row stripes' scratch), and 2 more (measured
-// 2026-12-18; docs/stereo.md).
+// the chosen pyramid level; Compute reuses every buffer of its own. After the first frame it
+// still makes 22 heap allocations a frame (measured 2026-12-18; docs/stereo.md): 8 inside the
+// prefilter's cv::GaussianBlur, 12 inside the rectification's cv::remap (its row stripes'
+// scratch) and 2 others.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages palace needs to build, test and run.
 # Idempotent: when every package is already present it exits without touching apt.
+#   scripts/install-deps.sh [--cross-aarch64]
+#   --cross-aarch64  also the aarch64 cross compiler and qemu's user-mode emulator, for
+#                    scripts/check-aarch64.sh
 set -euo pipefail
 
 PACKAGES=(
@@ -21,6 +24,12 @@ PACKAGES=(
   # oracle for the CAHVOR tests (mrcal's Python bindings, needs /usr/bin/python3)
   python3-mrcal python3-numpy
 )
+for arg in "$@"; do
+  case "$arg" in
+    --cross-aarch64) PACKAGES+=(g++-aarch64-linux-gnu qemu-user) ;;
+    *) echo "install-deps: unknown option $arg" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -6,7 +6,10 @@
 #      those measure figures (range error, calibration residuals) on long runs whose code the
 #      unit and integration tests already drive under the sanitizers, and take half of the
 #      sanitized suite's time (CI must stay well under 20 minutes on two cores)
-# and fails if either build or any test fails. Both are unity builds (CMAKE_UNITY_BUILD: each
+#   3. the stereo suite once more with the portable kernels alone (build/portable,
+#      PALACE_PORTABLE_SIMD: what an aarch64 or any non-x86 flight computer builds and runs;
+#      src/stereo/simd_targets.hpp), the Middlebury accuracy included; about a minute
+# and fails if any build or any test fails. Both are unity builds (CMAKE_UNITY_BUILD: each
 # target compiled from a few combined sources, which parses the heavy headers once per batch):
 # on two cores that cut the two builds from ~14 to ~9 minutes. A file-local name defined twice
 # in one target therefore fails here first; give such helpers distinct names.
@@ -35,4 +38,9 @@ run_suite release '' -DCMAKE_BUILD_TYPE=Release
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   run_suite asan regression -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DPALACE_SANITIZERS=address,undefined -DPALACE_BUILD_BENCHMARKS=OFF
-echo "=== palace: Release and ASan+UBSan suites passed ==="
+echo "=== palace: portable stereo kernels ==="
+cmake -S . -B build/portable -G Ninja -DCMAKE_UNITY_BUILD=ON -DCMAKE_BUILD_TYPE=Release \
+  -DPALACE_PORTABLE_SIMD=ON -DPALACE_BUILD_BENCHMARKS=OFF
+cmake --build build/portable -j "${jobs}" --target palace_stereo_tests
+build/portable/test/palace_stereo_tests --gtest_brief=1  # every test, SharedData* included
+echo "=== palace: Release, ASan+UBSan and portable suites passed ==="

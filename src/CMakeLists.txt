@@ -16,6 +16,9 @@ palace_add_library(stereo
   SOURCES ${PALACE_STEREO_SOURCES}
   PUBLIC_DEPS palace::core opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_calib3d Threads::Threads)
+if(PALACE_PORTABLE_SIMD)
+  target_compile_definitions(palace_lib_stereo PRIVATE PALACE_PORTABLE_SIMD)
+endif()
 
 file(GLOB PALACE_SLAD_SOURCES CONFIGURE_DEPENDS slad/*.cpp)
 palace_add_library(slad

@@ -77,6 +77,20 @@ palace_add_test_suite(stereo LABELS unit
 # tools/: the Middlebury helpers shared with the bench; src/: the matcher's internal kernels.
 target_include_directories(palace_stereo_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools
                                                        ${PROJECT_SOURCE_DIR}/src)
+# Every stereo kernel's output digest, equal across the instruction-set builds this CPU runs;
+# scripts/check-aarch64.sh compares it with an aarch64 build's under qemu.
+add_executable(palace_stereo_kernel_digest stereo/kernel_digest.cpp)
+target_link_libraries(palace_stereo_kernel_digest PRIVATE palace::stereo)
+target_include_directories(palace_stereo_kernel_digest PRIVATE ${PROJECT_SOURCE_DIR}/src)
+palace_set_warnings(palace_stereo_kernel_digest)
+add_test(NAME stereo.kernel_digest COMMAND palace_stereo_kernel_digest)
+set_tests_properties(stereo.kernel_digest PROPERTIES LABELS unit)
+# x86-only code (intrinsics, target attributes, CPU checks) stays behind the guards of
+# src/stereo/simd_targets.hpp, so that every other CPU builds the portable code.
+add_test(NAME stereo.x86_code_is_guarded
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/stereo/x86_guard_check.cmake)
+set_tests_properties(stereo.x86_code_is_guarded PROPERTIES LABELS unit)
 palace_add_test_suite(slad LABELS unit DEPS palace::slad palace::sim opencv_imgproc palace_heap_count)
 palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 # Rendered-scene regressions (renderer truth, stereo range): one ctest entry per test, so they

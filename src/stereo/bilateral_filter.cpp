@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "simd_targets.hpp"
+
 namespace palace::stereo {
 namespace {
 
@@ -34,9 +36,9 @@ __attribute__((always_inline)) inline void AddTaps(const std::uint8_t* const* n,
 }
 
 // Every tap of one output row into sum and weight (zeroed here).
-__attribute__((target_clones("avx2", "default"))) void FilterRow(
-    const std::uint8_t* const* rows, const std::uint8_t* centre, int width, int taps,
-    const float* space_weight, const float* range_weight, float* sum, float* weight) {
+PALACE_CLONES_AVX2 void FilterRow(const std::uint8_t* const* rows, const std::uint8_t* centre,
+                                  int width, int taps, const float* space_weight,
+                                  const float* range_weight, float* sum, float* weight) {
   std::fill_n(sum, width, 0.0f);
   std::fill_n(weight, width, 0.0f);
   int k = 0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "simd_targets.hpp"
+
 namespace palace::stereo {
 namespace {
 
@@ -43,11 +45,9 @@ int Reflect101(int p, int n) {
 // One output row: the column pass in 16 bits (Σ kᵢ·v ≤ 255·256, exact), the row edges
 // replicated into the padding, then the row pass in 32 bits. Built for AVX2 and the baseline,
 // the CPU's picked at load time: the loops are the whole cost and vectorise in both.
-__attribute__((target_clones("avx2", "default"))) void GaussianRow(const std::uint8_t* const* rows,
-                                                                   const std::int32_t* taps, int n,
-                                                                   int W, std::uint16_t* column,
-                                                                   std::uint32_t* sums,
-                                                                   std::uint8_t* out) {
+PALACE_CLONES_AVX2 void GaussianRow(const std::uint8_t* const* rows, const std::int32_t* taps,
+                                    int n, int W, std::uint16_t* column, std::uint32_t* sums,
+                                    std::uint8_t* out) {
   const int r = n / 2;
   std::uint16_t* c = column + r;
   for (int x = 0; x < W; ++x)
@@ -102,9 +102,8 @@ namespace {
 // One output row of PyrDown8u, all in 16 bits (Σ ≤ 255·256): the column pass over the five
 // source rows at full width, its ends reflected into the padding, then the row pass at every
 // second column.
-__attribute__((target_clones("avx2", "default"))) void PyrDownRow(const std::uint8_t* const* rows,
-                                                                  int W, std::uint16_t* column,
-                                                                  std::uint8_t* out) {
+PALACE_CLONES_AVX2 void PyrDownRow(const std::uint8_t* const* rows, int W, std::uint16_t* column,
+                                   std::uint8_t* out) {
   std::uint16_t* c = column + 2;
   for (int x = 0; x < W; ++x)
     c[x] = static_cast<std::uint16_t>(rows[0][x] + 4 * (rows[1][x] + rows[3][x]) + 6 * rows[2][x] +

@@ -1,11 +1,14 @@
 #include "matching_kernels.hpp"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
+
+#include "simd_targets.hpp"
+#if PALACE_X86_DISPATCH
+#include <immintrin.h>
+#endif
 
 // The vector helpers are always inlined, so no vector crosses a call and the ABI note about
 // 32-byte vectors without AVX does not apply.
@@ -16,6 +19,7 @@
 namespace palace::stereo::detail {
 namespace {
 
+#if PALACE_X86_DISPATCH
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,avx2,popcnt")
 #define PALACE_KERNEL_ISA 2
@@ -33,6 +37,7 @@ namespace avx2 {
 }  // namespace avx2
 #undef PALACE_KERNEL_ISA
 #pragma GCC pop_options
+#endif
 
 #define PALACE_KERNEL_ISA 0
 namespace baseline {
@@ -50,11 +55,13 @@ namespace {
 std::atomic<Isa> g_isa{Isa::kUnknown};
 
 Isa Detect() {
+#if PALACE_X86_DISPATCH
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
       __builtin_cpu_supports("avx512vpopcntdq"))
     return Isa::kAvx512;
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt")) return Isa::kAvx2;
+#endif
   return Isa::kBaseline;
 }
 
@@ -90,6 +97,7 @@ const char* IsaName(Isa isa) {
 }
 
 // Name(Params) calls the build ActiveIsa() names.
+#if PALACE_X86_DISPATCH
 #define PALACE_DISPATCH(Name, Params, Args) \
   void Name Params {                        \
     switch (ActiveIsa()) {                  \
@@ -101,6 +109,12 @@ const char* IsaName(Isa isa) {
         return baseline::Name Args;         \
     }                                       \
   }
+#else
+#define PALACE_DISPATCH(Name, Params, Args) \
+  void Name Params {                        \
+    return baseline::Name Args;             \
+  }
+#endif
 
 PALACE_DISPATCH(CensusRow, (const std::uint8_t* const rows[5], int W, std::uint32_t* out),
                 (rows, W, out))

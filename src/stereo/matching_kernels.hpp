@@ -3,9 +3,10 @@
 // Layout: a row of costs is W pixels × D disparities, disparity innermost and stored reversed,
 // k = D − 1 − d, so that for a left pixel x the right pixels x − d are the contiguous run
 // Rp[x + 1 + k] of the right row padded with D values on the left. D is a multiple of 16 (the
-// matcher validates it), so every loop over k is a whole number of 16-lane vectors. Each kernel
-// is built for AVX-512 (BW, VL and vector popcount), AVX2 and the baseline (SSE2), and the
-// widest the CPU runs is called.
+// matcher validates it), so every loop over k is a whole number of 16-lane vectors. On x86-64
+// each kernel is built for AVX-512 (BW, VL and vector popcount), AVX2 and the baseline (SSE2),
+// and the widest the CPU runs is called; elsewhere only the portable build exists
+// (simd_targets.hpp), and the same bits come out (scripts/check-aarch64.sh).
 #pragma once
 
 #include <cstddef>
@@ -15,7 +16,8 @@ namespace palace::stereo::detail {
 
 enum class Isa { kUnknown = -1, kAvx512 = 0, kAvx2 = 1, kBaseline = 2 };
 Isa ActiveIsa();
-// Forces a narrower build (tests compare them); false if the CPU cannot run it.
+// Forces a narrower build (tests compare them); false if the CPU cannot run it or it is not
+// built (only kBaseline is, off x86-64).
 bool SetIsa(Isa isa);
 const char* IsaName(Isa isa);
 

@@ -6,6 +6,8 @@
 #include <optional>
 #include <string>
 
+#include "simd_targets.hpp"
+
 namespace palace::stereo {
 
 Status ValidatePrefilter(const PrefilterOptions& o) {
@@ -40,9 +42,7 @@ struct ToGrey {
 // are integers, so they are OpenCV's exactly; but cv::Laplacian set up a filter object and its
 // buffers on the heap at every call, and cv::Mat::convertTo another buffer. Built for AVX2 and
 // the baseline (whose rounding of floats does not vectorise).
-__attribute__((target_clones("avx2", "default"))) void Laplacian3ToGrey(const cv::Mat& in,
-                                                                        const ToGrey& grey,
-                                                                        cv::Mat* out) {
+PALACE_CLONES_AVX2 void Laplacian3ToGrey(const cv::Mat& in, const ToGrey& grey, cv::Mat* out) {
   const int H = in.rows, W = in.cols;
   out->create(H, W, CV_8UC1);
   for (int y = 0; y < H; ++y) {

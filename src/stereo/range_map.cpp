@@ -8,6 +8,8 @@
 #include <map>
 #include <sstream>
 
+#include "simd_targets.hpp"
+
 namespace palace::stereo {
 
 namespace {
@@ -16,10 +18,8 @@ namespace {
 // d = (H − xA) × (V − yA) = H×V + x·(V×A) + y·(A×H) (the A×A term vanishes), so d is linear in
 // the pixel and d·A = (H×V)·A the same for every pixel: depth z along A gives the point
 // C + (z / d·A)·d and the range (z / d·A)·|d| without normalising a ray per pixel.
-__attribute__((target_clones("avx2", "default"))) void RangeRow(const float* disparity, int W,
-                                                                const double* d0, const double* dx,
-                                                                const double* C, double fb_over_dA,
-                                                                float* point, float* range) {
+PALACE_CLONES_AVX2 void RangeRow(const float* disparity, int W, const double* d0, const double* dx,
+                                 const double* C, double fb_over_dA, float* point, float* range) {
   constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
   for (int x = 0; x < W; ++x) {
     const double dxx = d0[0] + x * dx[0], dyy = d0[1] + x * dx[1], dzz = d0[2] + x * dx[2];

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "matching_kernels.hpp"
+#include "simd_targets.hpp"
 
 namespace palace::stereo {
 namespace {
@@ -81,10 +82,8 @@ bool Fraction(const Sums& s, float n, float* t, float* residual, float* var_out)
 // is Fraction's, lane by lane, so the floats are the same. The caller tests var ≥ n² (Fraction's
 // false). Reads up to seven columns and writes up to seven results past the run.
 using Lanes8f = float __attribute__((vector_size(32)));
-__attribute__((target_clones("avx2", "default"))) void RunFractions(const detail::RefineColumns& c,
-                                                                    int count, int window, float n,
-                                                                    float* t, float* residual,
-                                                                    float* var) {
+PALACE_CLONES_AVX2 void RunFractions(const detail::RefineColumns& c, int count, int window, float n,
+                                     float* t, float* residual, float* var) {
   // Through memcpy and references: no vector is passed by value (its ABI differs by build).
   const auto add = [](Lanes8f& sum, const float* p) {
     Lanes8f v;
@@ -117,10 +116,10 @@ __attribute__((target_clones("avx2", "default"))) void RunFractions(const detail
 // a neighbouring interval is flagged in `neighbour` for the caller's second solve. Adds the
 // windows solved and the values replaced.
 using Lanes8i = int __attribute__((vector_size(32)));
-__attribute__((target_clones("avx2", "default"))) void RunDecide(
-    const float* t, const float* residual, const float* var, int count, float n, int k,
-    float max_sigma2, float max_far2, float* out, std::int32_t* neighbour, long* windows,
-    long* refined) {
+PALACE_CLONES_AVX2 void RunDecide(const float* t, const float* residual, const float* var,
+                                  int count, float n, int k, float max_sigma2, float max_far2,
+                                  float* out, std::int32_t* neighbour, long* windows,
+                                  long* refined) {
   Lanes8i solved_count = {}, refined_count = {};
   const auto k_f = static_cast<float>(k);
   for (int j = 0; j + 8 <= count; j += 8) {

@@ -6,12 +6,21 @@
 // not update __AVX2__ and friends after a target pragma, so the including file says). No
 // includes here.
 
-// 16 lanes of 16 bits, GCC vector extensions lowered to what the enclosing target has. (The
-// AVX-512 build keeps 256-bit vectors: 512-bit ones measured 10 % slower on the AMD Zen 4 here,
-// which splits them in two.)
+// GCC vector extensions lowered to what the enclosing target has. The x86 builds use 16 lanes
+// of 16 bits (the AVX-512 build keeps 256-bit vectors: 512-bit ones measured 10 % slower on the
+// AMD Zen 4 here, which splits them in two). The portable build uses 8, the width of an SSE2 or
+// NEON register: GCC lowers wider generic vectors on those partly lane by lane (the semi-global
+// row on aarch64 came out mostly scalar), and on x86-64 the portable build (SSE2) measured 8.7×
+// the AVX-512 build's time with them, 3.2× with 8 lanes. The lane count changes no result.
+#if PALACE_KERNEL_ISA >= 1
 using Vec = std::uint16_t __attribute__((vector_size(32)));
 constexpr int kLanes = 16;
 const Vec kIota = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+#else
+using Vec = std::uint16_t __attribute__((vector_size(16)));
+constexpr int kLanes = 8;
+const Vec kIota = {0, 1, 2, 3, 4, 5, 6, 7};
+#endif
 
 PALACE_INLINE Vec Load(const std::uint16_t* p) {
   Vec v;
@@ -35,11 +44,13 @@ PALACE_INLINE std::uint16_t HorizontalMin(Vec v) {
   return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(half)));
 }
 #else
+// Three halvings, each a shuffle and a lane-wise min (NEON's uminv does it in one; GCC finds
+// neither form from a loop over the lanes).
 PALACE_INLINE std::uint16_t HorizontalMin(Vec v) {
-  std::uint16_t m = v[0];
-  for (int i = 1; i < kLanes; ++i)
-    m = std::min<std::uint16_t>(m, v[i]);
-  return m;
+  v = Min(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3));
+  v = Min(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5));
+  v = Min(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6));
+  return v[0];
 }
 #endif
 
@@ -49,11 +60,13 @@ PALACE_INLINE std::uint32_t EqualMask(Vec v, Vec s) {
 #if PALACE_KERNEL_ISA >= 1
   return static_cast<std::uint32_t>(_mm256_movemask_epi8(__builtin_bit_cast(__m256i, Vec(v == s))));
 #else
-  std::uint32_t m = 0;
-  const Vec e = Vec(v == s);
-  for (int i = 0; i < kLanes; ++i)
-    m |= (e[i] & 3u) << (2 * i);
-  return m;
+  // Each lane's two bits in place, then gathered by three halvings (the bits are disjoint).
+  const Vec bits = {3, 3 << 2, 3 << 4, 3 << 6, 3 << 8, 3 << 10, 3 << 12, 3 << 14};
+  Vec m = Vec(v == s) & bits;
+  m |= __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3);
+  m |= __builtin_shufflevector(m, m, 2, 3, 0, 1, 6, 7, 4, 5);
+  m |= __builtin_shufflevector(m, m, 1, 0, 3, 2, 5, 4, 7, 6);
+  return m[0];
 #endif
 }
 
@@ -137,6 +150,23 @@ void CensusRow(const std::uint8_t* const rows[5], int W, std::uint32_t* __restri
   }
 }
 
+#if PALACE_KERNEL_ISA >= 1
+PALACE_INLINE unsigned PopCount(std::uint32_t v) {
+  return static_cast<unsigned>(__builtin_popcount(v));
+}
+#else
+// Bit counting in the lanes' own arithmetic, which the loop below vectorises on any CPU (GCC
+// leaves __builtin_popcount there scalar on SSE2 and on aarch64, one value at a time).
+PALACE_INLINE unsigned PopCount(std::uint32_t v) {
+  v = v - ((v >> 1) & 0x55555555u);
+  v = (v & 0x33333333u) + ((v >> 2) & 0x33333333u);
+  v = (v + (v >> 4)) & 0x0f0f0f0fu;
+  v += v >> 8;
+  v += v >> 16;
+  return v & 0x3fu;
+}
+#endif
+
 void UpdateCensusColumns(std::uint16_t* __restrict colsum, std::uint8_t* __restrict ring_row,
                          const std::uint32_t* __restrict left,
                          const std::uint32_t* __restrict right_padded, int W, int D) {
@@ -147,7 +177,7 @@ void UpdateCensusColumns(std::uint16_t* __restrict colsum, std::uint8_t* __restr
     const std::uint32_t* __restrict r = right_padded + x + 1;
     const std::uint32_t l = left[x];
     for (int k = 0; k < D; ++k) {
-      const auto h = static_cast<std::uint8_t>(__builtin_popcount(l ^ r[k]));
+      const auto h = static_cast<std::uint8_t>(PopCount(l ^ r[k]));
       c[k] = static_cast<std::uint16_t>(c[k] + h - h_old[k]);
       h_old[k] = h;
     }
@@ -306,26 +336,32 @@ void SemiGlobalRow(const std::uint16_t* cost, int D, int x0, int x1, std::uint16
 }
 
 // Sub-pixel refinement's column sums (subpixel_refinement.cpp): see RefineColumnSums. Eight
-// columns at a time, the rows innermost so the five sums stay in registers.
-using Vec8f = float __attribute__((vector_size(32)));
-PALACE_INLINE Vec8f LoadF(const float* p) {
-  Vec8f v;
+// columns at a time (four in the portable build), the rows innermost so the five sums stay in
+// registers.
+#if PALACE_KERNEL_ISA >= 1
+using VecF = float __attribute__((vector_size(32)));
+#else
+using VecF = float __attribute__((vector_size(16)));  // the portable width, as Vec
+#endif
+constexpr int kFloatLanes = static_cast<int>(sizeof(VecF) / sizeof(float));
+PALACE_INLINE VecF LoadF(const float* p) {
+  VecF v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-PALACE_INLINE void StoreF(float* p, Vec8f v) {
+PALACE_INLINE void StoreF(float* p, VecF v) {
   std::memcpy(p, &v, sizeof v);
 }
 
 void RefineColumnSums(const float* left, const float* right, std::ptrdiff_t step, int rows,
                       int count, const RefineColumns& out) {
   int i = 0;
-  for (; i + 8 <= count; i += 8) {
-    Vec8f se = {}, sd = {}, sed = {}, sdd = {}, see = {};
+  for (; i + kFloatLanes <= count; i += kFloatLanes) {
+    VecF se = {}, sd = {}, sed = {}, sdd = {}, see = {};
     for (int v = 0; v < rows; ++v) {
       const float* L = left + v * step + i;
       const float* R = right + v * step + i;
-      const Vec8f r0 = LoadF(R), e = LoadF(L) - r0, d = r0 - LoadF(R - 1);
+      const VecF r0 = LoadF(R), e = LoadF(L) - r0, d = r0 - LoadF(R - 1);
       se += e;
       sd += d;
       sed += e * d;

@@ -31,9 +31,9 @@ echo "=== check-aarch64: compile every source for aarch64 ==="
 # Each command with the host compiler swapped for the cross one and the object sent to a
 # scratch folder. (The cross compiler searches its own sysroot first, then /usr/include, so
 # the host's library headers — OpenCV, Eigen, Ceres, EGL — are found as on the host.)
-/usr/bin/python3 - "${work}" "${CXX_CROSS}" > "${work}/commands.sh" <<'PY'
+/usr/bin/python3 - "$(pwd)/${work}" "${CXX_CROSS}" > "${work}/commands.sh" <<'PY'
 import json, shlex, sys
-work, cxx = sys.argv[1], sys.argv[2]
+work, cxx = sys.argv[1], sys.argv[2]  # work: absolute, as each command runs in its own folder
 entries = json.load(open(f"{work}/host/compile_commands.json"))
 for i, e in enumerate(entries):
     args = shlex.split(e["command"])
@@ -45,8 +45,6 @@ for i, e in enumerate(entries):
           + f" || {{ echo 'FAILED: {e['file']}'; exit 1; }}")
 PY
 total=$(wc -l < "${work}/commands.sh")
-absolute_work=$(pwd)/${work}
-sed -i "s|${work}/objects|${absolute_work}/objects|g" "${work}/commands.sh"
 if ! tr '\n' '\0' < "${work}/commands.sh" | xargs -0 -P "${jobs}" -n 1 bash -c; then
   echo "check-aarch64: an aarch64 compile failed (above)" >&2
   exit 1

@@ -22,10 +22,12 @@ set(PALACE_SANITIZERS "" CACHE STRING
 include(GNUInstallDirs)
 include(cmake/PalaceWarnings.cmake)
 include(cmake/PalaceSanitizers.cmake)
+include(cmake/PalaceSysroot.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(Ceres 2.1 REQUIRED)
+palace_reroot_link_libraries(Ceres::ceres)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)

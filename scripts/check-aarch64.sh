@@ -7,8 +7,10 @@
 #   2. the stereo kernels' digest (test/stereo/kernel_digest.cpp: every kernel's output on fixed
 #      rows) built for aarch64, run under qemu, and compared with the host's: the portable code
 #      must give the same bits on both CPUs.
-# It does not link the whole project for aarch64 (that needs Debian's arm64 libraries), so the
-# full suite runs on the target itself. Installs the cross compiler and qemu-user first.
+# It compiles each source on its own (what a unity build can hide) against this machine's
+# headers, and links nothing but the digest: scripts/test-aarch64.sh links the whole project
+# against an arm64 root and runs the suite under qemu. Installs the cross compiler and qemu-user
+# first.
 #
 #   scripts/check-aarch64.sh        (about six minutes on two cores)
 set -euo pipefail

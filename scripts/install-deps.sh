@@ -2,8 +2,9 @@
 # Installs the Debian 12 packages palace needs to build, test and run.
 # Idempotent: when every package is already present it exits without touching apt.
 #   scripts/install-deps.sh [--cross-aarch64]
-#   --cross-aarch64  also the aarch64 cross compiler and qemu's user-mode emulator, for
-#                    scripts/check-aarch64.sh
+#   --cross-aarch64  also the aarch64 cross compiler, qemu's user-mode emulator and mmdebstrap
+#                    (which makes the arm64 root), for scripts/check-aarch64.sh and
+#                    scripts/test-aarch64.sh
 set -euo pipefail
 
 PACKAGES=(
@@ -26,7 +27,7 @@ PACKAGES=(
 )
 for arg in "$@"; do
   case "$arg" in
-    --cross-aarch64) PACKAGES+=(g++-aarch64-linux-gnu qemu-user) ;;
+    --cross-aarch64) PACKAGES+=(g++-aarch64-linux-gnu qemu-user qemu-user-binfmt mmdebstrap) ;;
     *) echo "install-deps: unknown option $arg" >&2; exit 2 ;;
   esac
 done

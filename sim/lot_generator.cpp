@@ -163,10 +163,15 @@ double FootprintDistance(const BoxSpec& b, const Eigen::Vector2d& p_ne_m) {
 }
 
 // A uniform point in the disk (rejection from the square: no trigonometry, so no libm
-// differences between platforms).
+// differences between platforms). The two draws are statements of their own: the order in
+// which a call's arguments are evaluated is the compiler's (GCC: the last first on x86-64, the
+// first first on aarch64), and in one call they gave aarch64 another lot from the same seed.
+// y is drawn first, as the x86-64 builds always did.
 Eigen::Vector2d PointInDisk(const Eigen::Vector2d& center, double radius_m, Rng& rng) {
   for (;;) {
-    const Eigen::Vector2d u(rng.Uniform(-1.0, 1.0), rng.Uniform(-1.0, 1.0));
+    const double y = rng.Uniform(-1.0, 1.0);
+    const double x = rng.Uniform(-1.0, 1.0);
+    const Eigen::Vector2d u(x, y);
     if (u.squaredNorm() <= 1.0) return center + radius_m * u;
   }
 }

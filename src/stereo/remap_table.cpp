@@ -18,8 +18,9 @@ std::string SizeText(cv::Size s) {
 
 // cvRound(v·32) of a float, saturated to int (as saturate_cast<int>): round half to even.
 int FixedPoint(float v) {
-  const float scaled = v * static_cast<float>(kFractions);                 // exact: a power of two
-  if (!(scaled > -2147483520.0f)) return std::numeric_limits<int>::min();  // also NaN
+  const float scaled = v * static_cast<float>(kFractions);  // exact: a power of two
+  // NaN too: outside the source on every CPU (OpenCV's conversion makes it 0 on aarch64).
+  if (!(scaled > -2147483520.0f)) return std::numeric_limits<int>::min();
   if (!(scaled < 2147483520.0f)) return std::numeric_limits<int>::max();
   return static_cast<int>(std::nearbyint(scaled));
 }

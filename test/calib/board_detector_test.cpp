@@ -548,7 +548,8 @@ TEST(DotBoardDetector, IgnoresDotsAroundTheBoard) {
   cv::RNG rng(1);
   const double s = spec.spacing_m;
   for (int placed = 0; placed < 200;) {
-    const cv::Point centre(rng.uniform(10, 790), rng.uniform(10, 590));
+    const int y = rng.uniform(10, 590), x = rng.uniform(10, 790);  // in this order on every CPU
+    const cv::Point centre(x, y);
     Eigen::Vector2d b;
     ASSERT_TRUE(PixelToBoard(view, inverse, centre.x, centre.y, b));
     if (b.x() > -1.5 * s && b.y() > -1.5 * s && b.x() < (spec.cols + 0.5) * s &&
@@ -573,8 +574,10 @@ TEST(DotBoardDetector, NotFoundWithoutABoard) {
   rng.fill(noise, cv::RNG::NORMAL, 128.0, 20.0);
   cv::Mat scattered(600, 800, CV_8U, cv::Scalar(200));
   for (int i = 0; i < 120; ++i) {
-    cv::circle(scattered, cv::Point(rng.uniform(20, 780), rng.uniform(20, 580)), rng.uniform(3, 9),
-               cv::Scalar(30), cv::FILLED);
+    // One draw a statement: the order of a call's arguments is the compiler's, and differs
+    // between x86-64 and aarch64 (this is x86-64's).
+    const int radius = rng.uniform(3, 9), y = rng.uniform(20, 580), x = rng.uniform(20, 780);
+    cv::circle(scattered, cv::Point(x, y), radius, cv::Scalar(30), cv::FILLED);
   }
   for (const cv::Mat& image : {flat, noise, scattered}) {
     const Expected<BoardDetection> found = DetectBoard(image, spec);

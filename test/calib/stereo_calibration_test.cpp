@@ -28,10 +28,14 @@ std::vector<RigidTransform> Poses(const TruthRig& rig, const BoardSpec& board, i
   const Eigen::Vector3d half((board.cols - 1) * board.spacing_m / 2,
                              (board.rows - 1) * board.spacing_m / 2, 0);
   while (static_cast<int>(poses.size()) < n) {
+    // One draw a statement, in the order x86-64 builds of one expression drew them: the order
+    // of a call's arguments is the compiler's, and differs on aarch64.
+    const double spin_rad = spin(rng), tilt_y_rad = tilt(rng), tilt_x_rad = tilt(rng);
     RigidTransform T;
-    T.R = RotX(tilt(rng)) * RotY(tilt(rng)) * RotZ(spin(rng));
+    T.R = RotX(tilt_x_rad) * RotY(tilt_y_rad) * RotZ(spin_rad);
     const double z = dist(rng);
-    T.t = Eigen::Vector3d(off(rng) * z + 0.15, off(rng) * z * 0.75, z) - T.R * half;
+    const double off_y = off(rng), off_x = off(rng);
+    T.t = Eigen::Vector3d(off_x * z + 0.15, off_y * z * 0.75, z) - T.R * half;
     bool inside = true;
     for (const auto& pb : BoardPoints(board)) {
       Eigen::Vector2d q;
@@ -44,6 +48,12 @@ std::vector<RigidTransform> Poses(const TruthRig& rig, const BoardSpec& board, i
     if (inside) poses.push_back(T);
   }
   return poses;
+}
+
+// Two draws, y first (as x86-64 builds of one expression drew them; see Poses).
+Eigen::Vector2d Noise2(std::normal_distribution<double>& noise, std::mt19937& rng) {
+  const double y = noise(rng), x = noise(rng);
+  return {x, y};
 }
 
 StereoObservations Observe(const TruthRig& rig, const BoardSpec& board,
@@ -61,9 +71,9 @@ StereoObservations Observe(const TruthRig& rig, const BoardSpec& board,
     for (const auto& pb : BoardPoints(board)) {
       Eigen::Vector2d q;
       left.Project(T * pb, &q);
-      v.left_px->push_back(q + Eigen::Vector2d(noise(rng), noise(rng)));
+      v.left_px->push_back(q + Noise2(noise, rng));
       right.Project(T * pb, &q);
-      v.right_px->push_back(q + Eigen::Vector2d(noise(rng), noise(rng)));
+      v.right_px->push_back(q + Noise2(noise, rng));
     }
     obs.views.push_back(std::move(v));
   }

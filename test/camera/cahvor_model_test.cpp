@@ -36,7 +36,8 @@ TEST(CahvorModel, ProjectUnprojectRoundTripOverTheImage) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-0.5, 639.5), v(-0.5, 479.5), range(0.5, 80.0);
   for (int i = 0; i < 10000; ++i) {
-    const Eigen::Vector2d q(u(rng), v(rng));
+    const double v_px = v(rng), u_px = u(rng);  // in this order on every CPU (not one call's)
+    const Eigen::Vector2d q(u_px, v_px);
     Ray ray;
     ASSERT_TRUE(m.Unproject(q, &ray)) << q.transpose();
     EXPECT_NEAR(ray.direction.norm(), 1.0, 1e-14);

@@ -45,7 +45,8 @@ TEST(TsaiModel, RoundTripAndJacobians) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0, 639), v(0, 479), range(0.3, 40);
   for (int i = 0; i < 2000; ++i) {
-    const Eigen::Vector2d q(u(rng), v(rng));
+    const double v_px = v(rng), u_px = u(rng);  // in this order on every CPU (not one call's)
+    const Eigen::Vector2d q(u_px, v_px);
     Ray ray;
     Eigen::Matrix<double, 3, 2> dv_dq;
     ASSERT_TRUE(t.Unproject(q, &ray, &dv_dq));

@@ -147,7 +147,10 @@ TEST_F(SyntheticCalibration, MeetsTheIssueFiguresWithPointTwoPixelCentroidNoise)
       for (auto* pts : {&v.left_px, &v.right_px}) {
         if (!pts->has_value()) continue;
         for (auto& q : **pts) {
-          q += Eigen::Vector2d(noise(rng), noise(rng));
+          // y first, in statements of their own: a call's arguments are evaluated in the
+          // compiler's order (x86-64 builds of one call drew y first; aarch64 draws x first).
+          const double dy = noise(rng), dx = noise(rng);
+          q += Eigen::Vector2d(dx, dy);
         }
       }
     }

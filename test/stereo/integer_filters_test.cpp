@@ -97,6 +97,17 @@ cv::Mat Remapped(const cv::Mat& image, const cv::Mat& map_x, const cv::Mat& map_
   return out;
 }
 
+// Pixels of `ours` that differ from OpenCV's remap, apart from (0, 0), whose map x is NaN: that
+// output is the border value (0) on every CPU. (OpenCV converts the NaN as the CPU does, to
+// INT_MIN on x86-64, outside the image, but to 0 on aarch64, where it samples column 0.)
+int DifferencesFromOpenCv(const cv::Mat& ours, const cv::Mat& image, const cv::Mat& map_x,
+                          const cv::Mat& map_y) {
+  EXPECT_EQ(ours.at<std::uint8_t>(0, 0), 0) << "a NaN map entry is outside the source";
+  cv::Mat theirs = Remapped(image, map_x, map_y);
+  theirs.at<std::uint8_t>(0, 0) = ours.at<std::uint8_t>(0, 0);
+  return Differences(ours, theirs);
+}
+
 TEST(RemapTable, MatchesOpenCvOnRandomMaps) {
   // Maps over and beyond the source, on 1/64-pixel steps (where the 1/32 rounding ties) and
   // off them, with NaN and far-away entries.
@@ -125,13 +136,13 @@ TEST(RemapTable, MatchesOpenCvOnRandomMaps) {
     const cv::Mat image = RandomImage(source, ties ? 3 : 4);
     cv::Mat ours;
     ASSERT_TRUE(table->Apply(image, &ours));
-    EXPECT_EQ(Differences(ours, Remapped(image, map_x, map_y)), 0) << "ties " << ties;
+    EXPECT_EQ(DifferencesFromOpenCv(ours, image, map_x, map_y), 0) << "ties " << ties;
     // A source with a row step of its own (a region of a larger image).
     const cv::Mat big = RandomImage({80, 40}, 9);
     const cv::Mat region(big, cv::Rect(7, 4, source.width, source.height));
     cv::Mat a;
     ASSERT_TRUE(table->Apply(region, &a));
-    EXPECT_EQ(Differences(a, Remapped(region, map_x, map_y)), 0);
+    EXPECT_EQ(DifferencesFromOpenCv(a, region, map_x, map_y), 0);
   }
 }
 

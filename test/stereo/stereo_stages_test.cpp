@@ -75,7 +75,8 @@ TEST(Rectification, RowsAlignAndDisparityGivesDepth) {
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < 200; ++i) {
     const double z = 5 + 25 * (0.5 + 0.5 * u(rng));
-    const Eigen::Vector3d p_rect(u(rng) * 0.5 * z, u(rng) * 0.4 * z, z);
+    const double y = u(rng), x = u(rng);  // in this order on every CPU (not one call's)
+    const Eigen::Vector3d p_rect(x * 0.5 * z, y * 0.4 * z, z);
     // Through the rectified frame's axes: R_frame_from_rect columns are H, V, A directions.
     const Eigen::Vector3d A = rect->left.A();
     const Eigen::Vector3d X = (rect->left.H() - rect->left.H().dot(A) * A).normalized();

@@ -28,7 +28,8 @@ std::vector<Eigen::Vector3d> Points() {
   std::vector<Eigen::Vector3d> p(kPoints);
   for (auto& v : p) {
     const double d = z(rng);
-    v = Eigen::Vector3d(xy(rng) * d, xy(rng) * d * 0.75, d);
+    const double y = xy(rng), x = xy(rng);  // in this order on every CPU (not one call's)
+    v = Eigen::Vector3d(x * d, y * d * 0.75, d);
   }
   return p;
 }
@@ -37,8 +38,10 @@ std::vector<Eigen::Vector2d> Pixels() {
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(0, 639), v(0, 479);
   std::vector<Eigen::Vector2d> q(kPoints);
-  for (auto& x : q)
-    x = Eigen::Vector2d(u(rng), v(rng));
+  for (auto& x : q) {
+    const double v_px = v(rng), u_px = u(rng);  // in this order on every CPU (not one call's)
+    x = Eigen::Vector2d(u_px, v_px);
+  }
   return q;
 }
 

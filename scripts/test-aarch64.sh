@@ -42,6 +42,7 @@ if [ ! -f "${stamp}" ] || [ "$(cat "${stamp}")" != "${ROOT_PACKAGES[*]}" ]; then
   sources=/etc/apt/sources.list.d/debian.sources
   [ -f "${sources}" ] || sources=/etc/apt/sources.list
   rm -rf "${root}"
+  mkdir -p "$(dirname "${root}")"
   include=$(IFS=,; echo "${ROOT_PACKAGES[*]}")
   # extract: the packages and their dependencies unpacked, no maintainer scripts run.
   mmdebstrap --mode=root --variant=extract --architectures=arm64 --include="${include}" \

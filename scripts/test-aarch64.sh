@@ -5,10 +5,10 @@
 #      mmdebstrap from this machine's own apt sources; about 1.3 GB, a minute or two);
 #   2. palace cross-compiled against it (build/aarch64, Release, unity; the x86-64 build's
 #      warnings-as-errors; cmake/toolchains/aarch64-linux-gnu.cmake);
-#   3. ctest under qemu-aarch64, every test that runs on aarch64 code: test executables, the
+#   3. ctest under qemu-aarch64, every test but package.* (below): the test executables, the
 #      tools they start and the renderer's Mesa (llvmpipe) are all arm64 code, emulated.
-# Emulation makes the suite slow (a multiple of the native time): by default the `unit` and
-# `integration` labels; pass ctest arguments to choose (e.g. -L regression, -R stereo).
+# Emulation makes the suite slow (about 15 minutes of tests on two cores):
+# ctest arguments choose a part (e.g. -L unit, -R stereo).
 # Not part of CI (scripts/test.sh); it complements scripts/check-aarch64.sh (every unit compiled
 # with the cross compiler alone, the kernel digests compared) with a linked build and its tests.
 #
@@ -84,16 +84,16 @@ if [ ! -f "${binfmt}/qemu-aarch64" ]; then
 fi
 # qemu finds the arm64 dynamic loader and libraries (and Mesa's drivers) in the root.
 export QEMU_LD_PREFIX="${root}"
-uname_m=$(qemu-aarch64 -L "${root}" "${root}/bin/uname" -m)
-echo "test-aarch64: programs of the root run as ${uname_m}"
+# An arm64 tool started directly, as the tests start them: through the kernel's handler.
+if ! version=$("${build}/tools/palace_cmod" --version); then
+  echo "test-aarch64: arm64 programs do not run (binfmt handler, ${binfmt}/qemu-aarch64)" >&2
+  exit 1
+fi
+echo "test-aarch64: arm64 programs run under qemu: ${version}"
 
 echo "=== test-aarch64: tests under qemu ==="
-args=("$@")
-if [ ${#args[@]} -eq 0 ]; then
-  args=(-L "unit|integration")
-fi
 # package.*: the downstream project it builds would need this machine's compiler to target
 # the root as well; the native suite covers it.
 ctest --test-dir "${build}" --output-on-failure -j "${jobs}" --timeout 3600 -E '^package\.' \
-  "${args[@]}"
+  "$@"
 echo "=== test-aarch64: passed ==="

@@ -7,7 +7,7 @@
 #      warnings-as-errors; cmake/toolchains/aarch64-linux-gnu.cmake);
 #   3. ctest under qemu-aarch64, every test but package.* (below): the test executables, the
 #      tools they start and the renderer's Mesa (llvmpipe) are all arm64 code, emulated.
-# Emulation makes the suite slow (about 15 minutes of tests on two cores):
+# Emulation makes the suite slow (about 13 minutes of tests on two cores):
 # ctest arguments choose a part (e.g. -L unit, -R stereo).
 # Not part of CI (scripts/test.sh); it complements scripts/check-aarch64.sh (every unit compiled
 # with the cross compiler alone, the kernel digests compared) with a linked build and its tests.

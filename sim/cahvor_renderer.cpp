@@ -43,6 +43,14 @@ Expected<std::unique_ptr<CahvorRenderer>> CahvorRenderer::Create(GlContext* cont
   if (!model.size().known()) {
     return MakeError(ErrorCode::kInvalidArgument, "the camera model has no image size");
   }
+  if (model.size().width_px > kMaxRenderSidePx || model.size().height_px > kMaxRenderSidePx ||
+      static_cast<long long>(model.size().width_px) * model.size().height_px > kMaxRenderPixels)
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "the camera model's image, " + std::to_string(model.size().width_px) + "x" +
+                         std::to_string(model.size().height_px) +
+                         ", is beyond what the renderer makes (" +
+                         std::to_string(kMaxRenderSidePx) + " px a side, " +
+                         std::to_string(kMaxRenderPixels) + " pixels)");
   std::unique_ptr<CahvorRenderer> r(new CahvorRenderer());
   r->m_model = model;
   r->m_supersample = supersample;

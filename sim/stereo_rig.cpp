@@ -85,6 +85,28 @@ Status ValidatePose(const VehiclePose& pose) {
   return Status::Ok();
 }
 
+Status ValidatePoseOverWorld(const VehiclePose& pose, const World& world) {
+  PALACE_RETURN_IF_ERROR(ValidatePose(pose));
+  const Eigen::Vector2d& size = world.ground.size_m;
+  const char* names[2] = {"N", "E"};
+  for (int i = 0; i < 2; ++i) {
+    if (std::abs(pose.p_inertial_m(i)) > 1.5 * size(i))
+      return MakeError(ErrorCode::kInvalidArgument,
+                       std::string("pose: ") + names[i] + " = " +
+                           FormatNumber(pose.p_inertial_m(i)) +
+                           " m is too far from the world's ground (" + FormatNumber(size(i)) +
+                           " m across, centred on 0: |" + names[i] + "| at most " +
+                           FormatNumber(1.5 * size(i)) + " m)");
+  }
+  const double max_height_m = 10 * size.maxCoeff();
+  if (-pose.p_inertial_m.z() > max_height_m)
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "pose: D = " + FormatNumber(pose.p_inertial_m.z()) +
+                         " m is too high above the world's ground (at most " +
+                         FormatNumber(max_height_m) + " m up: 10 ground sizes)");
+  return Status::Ok();
+}
+
 Status ValidateCameraPitch(double camera_pitch_rad) {
   if (!std::isfinite(camera_pitch_rad) || std::abs(camera_pitch_rad) > DegToRad(90) + 1e-12) {
     return MakeError(ErrorCode::kInvalidArgument, "camera pitch must be in [-90, 90] deg, got " +

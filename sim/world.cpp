@@ -342,9 +342,12 @@ const ViewpointSpec* FindViewpoint(const World& world, const std::string& name) 
 }
 
 Status ValidateWorld(const World& w) {
-  if (!(w.ground.size_m.minCoeff() > 0) || w.ground.size_m.maxCoeff() > kHuge) {
+  if (!(w.ground.size_m.minCoeff() > 0))
     return MakeError(ErrorCode::kInvalidArgument, "ground.size_m must be positive");
-  }
+  if (!(w.ground.size_m.maxCoeff() <= kHuge))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "ground.size_m must be at most " + internal::FormatNumber(kHuge) + " m, got " +
+                         internal::FormatNumber(w.ground.size_m.maxCoeff()));
   auto outside = [&](const std::string& what, std::size_t i, const Eigen::Vector2d& p) {
     return MakeError(ErrorCode::kInvalidArgument,
                      what + "[" + std::to_string(i) + "] lies outside the ground (" +

@@ -5,11 +5,18 @@ palace_add_library(core
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
+# Image files, read within palace's size limits and with every decoder error named.
+file(GLOB PALACE_IO_SOURCES CONFIGURE_DEPENDS io/*.cpp)
+palace_add_library(io
+  SOURCES ${PALACE_IO_SOURCES}
+  PUBLIC_DEPS palace::core opencv_core
+  PRIVATE_DEPS opencv_imgcodecs)
+
 file(GLOB PALACE_CALIB_SOURCES CONFIGURE_DEPENDS calib/*.cpp)
 palace_add_library(calib
   SOURCES ${PALACE_CALIB_SOURCES}
   PUBLIC_DEPS palace::core opencv_core opencv_imgproc
-  PRIVATE_DEPS Ceres::ceres opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS palace::io Ceres::ceres opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 file(GLOB PALACE_STEREO_SOURCES CONFIGURE_DEPENDS stereo/*.cpp)
 palace_add_library(stereo

@@ -67,6 +67,7 @@ endfunction()
 
 palace_add_test_suite(core LABELS unit DEPS palace::core)
 palace_add_test_suite(camera LABELS unit DEPS palace::core)
+palace_add_test_suite(io LABELS unit DEPS palace::io opencv_imgcodecs)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
 palace_add_test_suite(tools LABELS integration
   DEPS palace::core opencv_imgcodecs opencv_core nlohmann_json::nlohmann_json)

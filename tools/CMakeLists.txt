@@ -18,27 +18,34 @@ add_library(palace_heap_count OBJECT heap_count.cpp)
 target_include_directories(palace_heap_count INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 palace_set_warnings(palace_heap_count)
 
+# glog set up quietly for the tools that run Ceres (solver_logging.hpp).
+add_library(palace_tools_solver_logging STATIC solver_logging.cpp)
+target_link_libraries(palace_tools_solver_logging PUBLIC palace::io PRIVATE glog::glog)
+target_include_directories(palace_tools_solver_logging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+palace_set_warnings(palace_tools_solver_logging)
+
 palace_add_tool(palace_cmod SOURCES palace_cmod.cpp DEPS palace::core)
 foreach(tool palace_render_board palace_calibrate)
   palace_add_tool(${tool} SOURCES ${tool}.cpp
-    DEPS palace::calib opencv_imgcodecs nlohmann_json::nlohmann_json)
+    DEPS palace::calib palace::io palace_tools_solver_logging opencv_imgcodecs
+         nlohmann_json::nlohmann_json)
 endforeach()
 include(compare.cmake)
 palace_add_tool(palace_world SOURCES palace_world.cpp DEPS palace::sim nlohmann_json::nlohmann_json)
 foreach(tool palace_render palace_trajectory)
   palace_add_tool(${tool} SOURCES ${tool}.cpp
-    DEPS palace::sim opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+    DEPS palace::sim palace::io opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
   target_compile_definitions(${tool} PRIVATE PALACE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endforeach()
 palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
-  DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+  DEPS palace::stereo palace::io opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 palace_add_tool(palace_slad SOURCES palace_slad.cpp
-  DEPS palace::slad palace::stereo opencv_imgcodecs nlohmann_json::nlohmann_json)
+  DEPS palace::slad palace::stereo palace::io opencv_imgcodecs nlohmann_json::nlohmann_json)
 # palace_campaign: Monte Carlo campaigns on rendered scenes (docs/campaign.md).
 palace_add_tool(palace_campaign
   SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp campaign/experiments.cpp
           campaign/trial_record.cpp campaign/campaign_summary.cpp campaign/campaign_plot.cpp
           campaign/trial_pictures.cpp
-  DEPS palace::sim palace::stereo palace::slad opencv_imgcodecs opencv_imgproc
+  DEPS palace::sim palace::stereo palace::slad palace::io opencv_imgcodecs opencv_imgproc
        nlohmann_json::nlohmann_json)
 target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)

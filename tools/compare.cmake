@@ -1,1 +1,1 @@
-palace_add_tool(palace_calib_compare SOURCES palace_calib_compare.cpp DEPS palace::calib opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
+palace_add_tool(palace_calib_compare SOURCES palace_calib_compare.cpp DEPS palace::calib palace_tools_solver_logging opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -37,6 +37,7 @@
 #include "palace/calib/image_set.hpp"
 #include "palace/calib/stereo_calibration.hpp"
 #include "palace/core/time.hpp"
+#include "solver_logging.hpp"
 
 namespace {
 
@@ -740,6 +741,7 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (palace::tools::PrintVersion(argc, argv)) return 0;
+  palace::tools::QuietLibraryLogging(argv[0]);
   try {
     return Run(argc, argv);
   } catch (const cv::Exception& e) {

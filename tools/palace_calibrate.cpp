@@ -1,19 +1,25 @@
 // palace_calibrate: stereo calibration from board images → CAHVOR models (thesis §2.1.1).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "build_info.hpp"
 #include "palace/calib/board_detector.hpp"
+#include "palace/calib/calibration_checks.hpp"
 #include "palace/calib/calibration_report.hpp"
 #include "palace/calib/image_set.hpp"
 #include "palace/calib/stereo_calibration.hpp"
 #include "palace/camera/model_io.hpp"
+#include "palace/io/image_file.hpp"
+#include "solver_logging.hpp"
 
 namespace {
 
@@ -40,6 +46,7 @@ options:
   --min-views N       views with the board in both images needed (default 3)
   --outlier-sigmas K  drop observations beyond K robust sigmas (default 5)
   --threads N         solver threads (default: all cores)
+  --max-rms PX        fail when the overall rms is above PX (default 2)
   -q, --quiet         no progress on stderr
   -h, --help          this text
   --version           the sources it was built from
@@ -50,6 +57,12 @@ outputs in DIR:
   report.json                     rms_px (overall, per camera, per image), outliers,
                                   baseline_m, focal lengths, principal points, 1-sigma
   residuals.png                   residual vectors of every observation
+
+A result that is implausible for the images (rms above --max-rms; a focal length outside 0.1
+to 20 image widths or fy/fx beyond 1/1.5..1.5; a principal point outside the image; a
+baseline under 1 mm or over 25 board diagonals; optical axes over 45 deg apart) is a
+failure: no model is written, report.json says why ("plausible": false, "implausible").
+Every model written is read back with palace's own reader first.
 
 exit status: 0 calibrated, 1 bad input or calibration failure, 2 bad command line.
 )";
@@ -63,6 +76,7 @@ struct Args {
   std::string board, left, right, output;
   bool light_dots = false, quiet = false;
   calib::CalibrationOptions options;
+  calib::PlausibilityLimits limits;
 };
 
 // Parses a positive integer option value; false on anything else.
@@ -82,6 +96,7 @@ bool ParseInt(const std::string& s, int min_value, int* out) {
 
 int main(int argc, char** argv) {
   if (palace::tools::PrintVersion(argc, argv)) return 0;
+  palace::tools::QuietLibraryLogging(argv[0]);
   Args a;
   std::vector<std::string> args(argv + 1, argv + argc);
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -119,6 +134,13 @@ int main(int argc, char** argv) {
       if (!value(&v) || !ParseInt(v, 1, &a.options.threads)) {
         return Fail("--threads needs a positive integer", 2);
       }
+    } else if (k == "--max-rms") {
+      if (!value(&v)) return Fail("--max-rms needs a value", 2);
+      char* end = nullptr;
+      a.limits.max_rms_px = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !std::isfinite(a.limits.max_rms_px) ||
+          !(a.limits.max_rms_px > 0))
+        return Fail("--max-rms must be a positive number of pixels, got '" + v + "'", 2);
     } else if (k == "--outlier-sigmas") {
       if (!value(&v)) return Fail("--outlier-sigmas needs a value", 2);
       try {
@@ -182,28 +204,40 @@ int main(int argc, char** argv) {
   fs::create_directories(a.output, ec);
   if (ec) return Fail("cannot create " + a.output + ": " + ec.message());
   const fs::path out(a.output);
+  const std::vector<std::string> implausible =
+      calib::ImplausibleCalibration(*result, obs, a.limits);
+  {
+    // Written either way: when the result is refused, the report is how to see why.
+    nlohmann::json report =
+        nlohmann::json::parse(calib::CalibrationReportJson(*result, obs, notes));
+    report["plausible"] = implausible.empty();
+    report["implausible"] = implausible;
+    std::ofstream file(out / "report.json");
+    file << report.dump(2) << "\n";
+    if (!file) return Fail("cannot write " + (out / "report.json").string());
+  }
+  if (Status s = io::WriteImage((out / "residuals.png").string(),
+                                calib::DrawResidualVectors(*result, obs));
+      !s)
+    return Fail(s.error().message);
+  if (!implausible.empty()) {
+    std::string why;
+    for (const std::string& r : implausible)
+      why += "\n  " + r;
+    return Fail("the calibration is implausible, no model written (" +
+                (out / "report.json").string() + " has the details):" + why);
+  }
   for (const auto& [model, name] :
        {std::pair{&result->left, "left.cahvor"}, std::pair{&result->right, "right.cahvor"}}) {
-    if (Status s = camera::WriteCameraModel(*model, (out / name).string()); !s) {
+    if (Status s = calib::WriteCheckedCameraModel(*model, (out / name).string()); !s) {
       return Fail(s.error().message);
     }
   }
-  camera::TsaiModel left_tsai = result->left_camera.tsai;
-  if (Status s = camera::WriteCameraModel(left_tsai, (out / "left.tsai.yaml").string()); !s) {
-    return Fail(s.error().message);
-  }
-  if (Status s =
-          camera::WriteCameraModel(result->right_camera.tsai, (out / "right.tsai.yaml").string());
-      !s) {
-    return Fail(s.error().message);
-  }
-  {
-    std::ofstream report(out / "report.json");
-    report << calib::CalibrationReportJson(*result, obs, notes);
-    if (!report) return Fail("cannot write " + (out / "report.json").string());
-  }
-  if (!cv::imwrite((out / "residuals.png").string(), calib::DrawResidualVectors(*result, obs))) {
-    return Fail("cannot write " + (out / "residuals.png").string());
+  for (const auto& [tsai, name] : {std::pair{&result->left_camera.tsai, "left.tsai.yaml"},
+                                   std::pair{&result->right_camera.tsai, "right.tsai.yaml"}}) {
+    if (Status s = calib::WriteCheckedCameraModel(*tsai, (out / name).string()); !s) {
+      return Fail(s.error().message);
+    }
   }
 
   const auto& L = result->left_camera;

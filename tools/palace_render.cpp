@@ -18,6 +18,7 @@
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
+#include "palace/io/image_file.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/object_ids.hpp"
 #include "palace/sim/stereo_renderer.hpp"
@@ -491,11 +492,16 @@ int Run(int argc, char** argv) {
     if (!v) return Fail(v.error().message, 2);
     pose.p_inertial_m = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
     pose.attitude = {DegToRad((*v)[3]), DegToRad((*v)[4]), DegToRad((*v)[5])};
-    if (Status st = ValidatePose(pose); !st) return Fail("--" + st.error().message);
+    if (Status st = ValidatePoseOverWorld(pose, s.world); !st)
+      return Fail("--" + st.error().message);
   } else if (args.Has("trajectory")) {
     auto t = ReadTrajectoryCsv(args.Get("trajectory"));
     if (!t) return Fail(t.error().message);
     trajectory = std::move(*t);
+    for (std::size_t i = 0; i < trajectory->size(); ++i)
+      if (Status st = ValidatePoseOverWorld((*trajectory)[i].pose, s.world); !st)
+        return Fail(args.Get("trajectory") + ": sample " + std::to_string(i + 1) + ": " +
+                    st.error().message);
   } else {
     const ViewpointSpec* view = args.Has("view") ? FindViewpoint(s.world, args.Get("view"))
                                 : s.world.viewpoints.empty() ? nullptr
@@ -556,5 +562,6 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (palace::tools::PrintVersion(argc, argv)) return 0;
+  palace::io::SilenceOpenCvLogging();
   return Run(argc, argv);
 }

@@ -21,6 +21,7 @@
 #include "palace/calib/board.hpp"
 #include "palace/calib/synthetic_board.hpp"
 #include "palace/camera/model_io.hpp"
+#include "palace/io/image_file.hpp"
 
 namespace {
 
@@ -337,6 +338,7 @@ int Run(const Arguments& args) {
 
 int main(int argc, char** argv) {
   if (palace::tools::PrintVersion(argc, argv)) return 0;
+  palace::io::SilenceOpenCvLogging();
   Arguments args;
   if (const std::optional<int> stop = ParseArguments(argc, argv, args)) return *stop;
   return Run(args);

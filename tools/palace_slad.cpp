@@ -13,6 +13,7 @@
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
+#include "palace/io/image_file.hpp"
 #include "palace/slad/map_images.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/range_map.hpp"
@@ -130,11 +131,13 @@ Expected<double> MeasuredDisparitySigma(const std::string& spec,
     std::ifstream in(file);
     const json stats = json::parse(in, nullptr, /*allow_exceptions=*/false);
     if (!in || stats.is_discarded() || !stats.is_object())
-      return MakeError(ErrorCode::kInvalidArgument, file + ": not a readable stats.json");
+      return MakeError(
+          fs::exists(file) ? ErrorCode::kParseError : ErrorCode::kNotFound,
+          file + (fs::exists(file) ? ": not a readable stats.json" : ": no such file"));
     const auto it = stats.find("disparity_sigma_px");
     if (it == stats.end() && !given) return none;  // e.g. palace_stereo --refine-window 0
     if (it == stats.end() || !it->is_number() || !(it->get<double>() > 0))
-      return MakeError(ErrorCode::kInvalidArgument,
+      return MakeError(ErrorCode::kParseError,
                        file +
                            ": no disparity_sigma_px (palace_stereo with its refinement on "
                            "writes it)");
@@ -162,6 +165,11 @@ int Run(int argc, char** argv) {
     if (!args.Has(required)) return Fail(std::string("--") + required + " is required", 2);
   auto attitude = args.Numbers("attitude", 3);
   if (!attitude) return Fail(attitude.error().message, 2);
+  for (const double deg : *attitude)
+    if (std::abs(deg) > 360)
+      return Fail("--attitude: roll, pitch and yaw are degrees within ±360, got '" +
+                      args.Get("attitude") + "'",
+                  2);
   auto pitch = args.Number("camera-pitch", 0, -90, 90);
   auto grid = args.Number("grid", 400, 16, 2048);
   auto base = args.Number("lander-base", 3.0, 0.2, 30);
@@ -196,7 +204,11 @@ int Run(int argc, char** argv) {
   if (range_paths.size() > 16) return Fail("--range: at most 16 frames", 2);
   options.noise.frames = static_cast<int>(range_paths.size());
   auto measured = MeasuredDisparitySigma(args.Get("stereo-stats"), range_paths);
-  if (!measured) return Fail(measured.error().message, 2);
+  // A wrong number of files is the command line's fault (2); a file that is not there or not
+  // palace_stereo's stats is bad input (1).
+  if (!measured)
+    return Fail(measured.error().message,
+                measured.error().code == ErrorCode::kInvalidArgument ? 2 : 1);
   auto slad = Slad::Create(options);
   if (!slad) return Fail(slad.error().message, 2);
   if (Status st = slad->SetMeasuredDisparitySigma(*measured); !st)
@@ -209,6 +221,7 @@ int Run(int argc, char** argv) {
   const std::string ext = fs::path(range_paths[0]).extension().string();
   SladTimes times;
   Expected<SladSite> site = SladSite{};
+  cv::Size range_size;  // empty for a point cloud
   if (range_paths.size() > 1) {
     std::vector<cv::Mat> ranges;
     for (const std::string& path : range_paths) {
@@ -222,6 +235,7 @@ int Run(int argc, char** argv) {
     }
     cv::Mat mean;
     if (Status st = stereo::AverageRanges(ranges, &mean); !st) return Fail(st.error().message);
+    range_size = mean.size();
     site = slad->Run(mean, *model, view, &times);
   } else if (ext == ".ply") {
     auto lattice = LatticeFromPly(range_path, *model);
@@ -233,9 +247,36 @@ int Run(int argc, char** argv) {
     if (range->channels() != 1)
       return Fail(range_path + ": a range map has one channel, this has " +
                   std::to_string(range->channels()));
+    range_size = range->size();
     site = slad->Run(*range, *model, view, &times);
   }
   if (!site) return Fail(range_path + ": " + site.error().message);
+
+  // The picture to mark, read and checked before anything is written: it must be the image
+  // the range map's pixels are in (the rectified left image palace_stereo writes beside it).
+  fs::path image_path = args.Get("image");
+  if (image_path.empty()) {
+    for (const char* name : {"left_rect.png", "left.png"}) {
+      const fs::path candidate = fs::path(range_path).parent_path() / name;
+      if (fs::exists(candidate)) {
+        image_path = candidate;
+        break;
+      }
+    }
+  }
+  cv::Mat site_image;
+  if (!image_path.empty()) {
+    auto read = io::ReadImage(image_path.string(), io::ImageColour::kColour);
+    if (!read) return Fail(read.error().message);
+    site_image = std::move(*read);
+    const cv::Size expected =
+        range_size.empty() ? cv::Size(model->size().width_px, model->size().height_px) : range_size;
+    if (expected.width > 0 && site_image.size() != expected)
+      return Fail(image_path.string() + ": " + std::to_string(site_image.cols) + "x" +
+                  std::to_string(site_image.rows) + ", but the range map's pixels are " +
+                  std::to_string(expected.width) + "x" + std::to_string(expected.height) +
+                  " (give the rectified left image, palace_stereo's left_rect.png)");
+  }
 
   const fs::path out = args.Get("output");
   std::error_code ec;
@@ -307,21 +348,11 @@ int Run(int argc, char** argv) {
       if (Status st = tools::WritePfmImage((out / name).string(), *image); !st)
         return Fail(st.error().message);
   }
-  fs::path image_path = args.Get("image");
-  if (image_path.empty()) {
-    for (const char* name : {"left_rect.png", "left.png"}) {
-      const fs::path candidate = fs::path(range_path).parent_path() / name;
-      if (fs::exists(candidate)) {
-        image_path = candidate;
-        break;
-      }
-    }
-  }
-  if (!image_path.empty()) {
-    cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
-    if (image.empty()) return Fail(image_path.string() + ": cannot read the image");
-    if (!cv::imwrite((out / "left_site.png").string(), MarkSiteOnImage(image, *site)))
-      return Fail((out / "left_site.png").string() + ": cannot write");
+  if (!site_image.empty()) {
+    if (Status st =
+            io::WriteImage((out / "left_site.png").string(), MarkSiteOnImage(site_image, *site));
+        !st)
+      return Fail(st.error().message);
   }
   std::cout << j.dump(2) << "\n";
   return 0;
@@ -331,6 +362,7 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (palace::tools::PrintVersion(argc, argv)) return 0;
+  palace::io::SilenceOpenCvLogging();
   try {
     return Run(argc, argv);
   } catch (const std::exception& e) {

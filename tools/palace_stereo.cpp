@@ -13,6 +13,7 @@
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
+#include "palace/io/image_file.hpp"
 #include "palace/stereo/disparity_pipeline.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
 
@@ -25,8 +26,8 @@ using json = nlohmann::json;
 constexpr const char* kUsage = R"(usage: palace_stereo --left L.png --right R.png
                      (--left-model L.cahvor --right-model R.cahvor | --rectified) -o DIR
 
-Stereo ranging: pyramid reduction, prefilter, CAHVOR rectification, block-matching disparity
-and range map.
+Stereo ranging: pyramid reduction, prefilter, CAHVOR rectification, disparity by semi-global
+census matching (or plain block matching, --mode block) and range map.
 
   --left-model F --right-model F   CAHVOR/CAHV models of the pair (rig frame)
   --rectified           the pair is already rectified (rows aligned, as Middlebury pairs):
@@ -170,11 +171,12 @@ int Run(int argc, char** argv) {
   if (Status st = ValidateMatchOptions(options.match); !st) return Fail(st.error().message, 2);
   if (Status st = ValidateRefineOptions(options.refine); !st) return Fail(st.error().message, 2);
 
-  cv::Mat left = cv::imread(args.Get("left"), cv::IMREAD_UNCHANGED);
-  cv::Mat right = cv::imread(args.Get("right"), cv::IMREAD_UNCHANGED);
+  cv::Mat left, right;
   for (auto [image, name] : {std::pair{&left, "left"}, std::pair{&right, "right"}}) {
     const std::string path = args.Get(name);
-    if (image->empty()) return Fail(path + ": cannot read the image (missing or not an image)");
+    auto read = io::ReadImage(path);
+    if (!read) return Fail(read.error().message);
+    *image = std::move(*read);
     if (image->depth() != CV_8U) return Fail(path + ": must be an 8-bit image");
     if (image->channels() == 3) cv::cvtColor(*image, *image, cv::COLOR_BGR2GRAY);
     if (image->channels() != 1) return Fail(path + ": must be grey or colour");
@@ -292,5 +294,6 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (palace::tools::PrintVersion(argc, argv)) return 0;
+  palace::io::SilenceOpenCvLogging();
   return Run(argc, argv);
 }

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 
+#include "palace/io/image_file.hpp"
+
 namespace palace::calib {
 namespace {
 
@@ -49,16 +51,9 @@ Expected<std::vector<std::pair<std::string, std::string>>> FindStereoImagePairs(
 
 Expected<cv::Mat> ReadCalibrationImage(const std::string& path, camera::ImageSize* size,
                                        std::string* size_source) {
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    return MakeError(ErrorCode::kIoError, path + ": cannot read the image: " + e.what());
-  }
-  if (image.empty()) {
-    return MakeError(ErrorCode::kIoError,
-                     path + ": cannot read the image (missing or not an image)");
-  }
+  auto read = io::ReadImage(path, io::ImageColour::kGrey);
+  if (!read) return read.error();
+  cv::Mat image = std::move(*read);
   if (!size->known()) {
     *size = {image.cols, image.rows};
     *size_source = path;

@@ -14,7 +14,7 @@ namespace palace::calib {
 namespace {
 
 constexpr int kMaxSupersample = 16;
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kNoUv = std::numeric_limits<float>::quiet_NaN();
 
 // Uniform in [0, 1) from 53 bits of std::mt19937's output. mt19937's sequence is fixed by the
 // standard but the std:: distributions are not, so this keeps poses and noise the same with
@@ -214,7 +214,7 @@ Expected<BoardRenderer> BoardRenderer::Create(const camera::CahvorModel& model, 
   const std::size_t samples = static_cast<std::size_t>(width) *
                               static_cast<std::size_t>(renderer.m_height) *
                               static_cast<std::size_t>(s * s);
-  renderer.m_uv.assign(2 * samples, kNaN);
+  renderer.m_uv.assign(2 * samples, kNoUv);
   renderer.m_texture.assign(
       static_cast<std::size_t>(width) * static_cast<std::size_t>(renderer.m_height), 0);
 

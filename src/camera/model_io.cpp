@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -113,6 +114,13 @@ Expected<double> YamlScalar(const YAML::Node& node, const std::string& key) {
   return out;
 }
 
+std::string DimensionsLimitText(double width, double height) {
+  std::ostringstream s;
+  s << "'Dimensions' " << width << " x " << height << " is beyond palace's image limits ("
+    << kMaxImageSidePx << " px a side, " << kMaxImagePixels << " pixels)";
+  return s.str();
+}
+
 Expected<ImageSize> YamlDimensions(const YAML::Node& node) {
   const YAML::Node v = node["dimensions"];
   if (!v) return ImageSize{};
@@ -128,6 +136,10 @@ Expected<ImageSize> YamlDimensions(const YAML::Node& node) {
   }
   if (size.width_px <= 0 || size.height_px <= 0) {
     return MakeError(ErrorCode::kParseError, "'dimensions' must be positive");
+  }
+  if (size.width_px > kMaxImageSidePx || size.height_px > kMaxImageSidePx ||
+      std::int64_t{size.width_px} * size.height_px > kMaxImagePixels) {
+    return MakeError(ErrorCode::kParseError, DimensionsLimitText(size.width_px, size.height_px));
   }
   return size;
 }
@@ -306,6 +318,9 @@ Expected<CameraModel> ParseJplText(const std::string& text, const std::string& s
       return MakeError(ErrorCode::kParseError,
                        source_name + ": 'Dimensions' must be two positive integers");
     }
+    if (d[0] > kMaxImageSidePx || d[1] > kMaxImageSidePx || d[0] * d[1] > kMaxImagePixels)
+      return MakeError(ErrorCode::kParseError,
+                       source_name + ": " + DimensionsLimitText(d[0], d[1]));
     size = {static_cast<int>(d[0]), static_cast<int>(d[1])};
   }
   const CahvModel cahv(vec("C"), vec("A"), vec("H"), vec("V"), size);
@@ -410,6 +425,9 @@ std::string ToYaml(const CameraModel& model) {
 }
 
 Expected<CameraModel> ReadCameraModel(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    return MakeError(ErrorCode::kIoError, path + ": is a directory, not a camera model file");
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     return MakeError(ErrorCode::kIoError, "cannot open " + path + ": " + std::strerror(errno));

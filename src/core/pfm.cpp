@@ -7,10 +7,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "palace/camera/image_size.hpp"
+
 namespace palace {
 namespace {
 
-constexpr int kMaxSide = 1 << 15;
+constexpr int kMaxSide = camera::kMaxImageSidePx;
 
 Error FileError(const std::string& path, const std::string& what) {
   return Error{ErrorCode::kParseError, path + ": " + what};
@@ -59,15 +61,29 @@ Expected<PfmImage> ReadPfm(const std::string& path) {
   double scale = 0;
   if (!(in >> image.width >> image.height >> scale))
     return FileError(path, "PFM header needs width, height and scale");
-  if (image.width < 1 || image.height < 1 || image.width > kMaxSide || image.height > kMaxSide)
+  if (image.width < 1 || image.height < 1 || image.width > kMaxSide || image.height > kMaxSide ||
+      std::int64_t{image.width} * image.height > camera::kMaxImagePixels)
     return FileError(path, "PFM size " + std::to_string(image.width) + "x" +
-                               std::to_string(image.height) + " is out of range");
+                               std::to_string(image.height) + " is beyond palace's image limits (" +
+                               std::to_string(kMaxSide) + " px a side, " +
+                               std::to_string(camera::kMaxImagePixels) + " pixels)");
   if (!std::isfinite(scale) || scale == 0) return FileError(path, "PFM scale must be non-zero");
   in.get();  // the single whitespace byte before the raster
   const bool file_little = scale < 0;
   const bool swap = file_little != (std::endian::native == std::endian::little);
   const auto row_floats =
       static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
+  // A header that claims more than the file holds is refused before the raster is allocated.
+  const std::streamoff raster_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::streamoff file_bytes = in.tellg();
+  in.seekg(raster_start);
+  const auto raster_bytes = static_cast<std::streamoff>(row_floats * sizeof(float)) * image.height;
+  if (raster_start < 0 || file_bytes - raster_start < raster_bytes)
+    return FileError(path, "PFM raster is truncated: " + std::to_string(image.width) + "x" +
+                               std::to_string(image.height) + " needs " +
+                               std::to_string(raster_bytes) + " bytes, the file has " +
+                               std::to_string(file_bytes - raster_start));
   image.data.resize(row_floats * static_cast<std::size_t>(image.height));
   for (int y = image.height - 1; y >= 0; --y) {
     float* row = image.data.data() + static_cast<std::size_t>(y) * row_floats;

@@ -108,7 +108,7 @@ TEST_F(CliTest, CalibrateBadImageSets) {
   r = Tool("palace_calibrate " + board + "--left '" + Path("left_*.png") + "' --right '" +
            Path("right_*.png") + "' -o " + Path("out"));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find("right_1.png: cannot read the image"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("right_1.png: not an image palace reads"), std::string::npos) << r.output;
   // Images of different sizes.
   ASSERT_TRUE(cv::imwrite(Path("right_1.png"), cv::Mat(240, 320, CV_8UC1, cv::Scalar(128))));
   r = Tool("palace_calibrate " + board + "--left '" + Path("left_*.png") + "' --right '" +

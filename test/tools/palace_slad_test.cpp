@@ -115,7 +115,7 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
   Write("bare.json", R"({"density": 0.9})");
   const ToolRun bare =
       Tool(on_stereo + " --stereo-stats " + Path("bare.json") + " -o " + Path("o"));
-  EXPECT_EQ(bare.exit_code, 2);
+  EXPECT_EQ(bare.exit_code, 1);  // bad input, not a bad command line
   EXPECT_NE(bare.output.find("bare.json: no disparity_sigma_px"), std::string::npos) << bare.output;
   const ToolRun count = Tool(on_stereo + " --stereo-stats " + Path("dim.json") + "," +
                              Path("dim.json") + " -o " + Path("o"));

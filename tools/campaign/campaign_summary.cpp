@@ -196,7 +196,7 @@ Expected<std::string> WriteSummaryOutputs(const fs::path& dir,
 
 Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
   if (dirs.empty())
-    return MakeError(ErrorCode::kInvalidArgument, "merge: give the shard folders to merge");
+    return MakeError(ErrorCode::kInvalidArgument, "give the shard folders to merge");
   MergedCampaign m;
   std::string first_file;  // the file that set the campaign's parameters
   std::map<std::pair<std::string, int>, std::string> seen;
@@ -278,8 +278,7 @@ Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
     }
     m.info.sources.push_back(dir);
   }
-  if (m.records.empty())
-    return MakeError(ErrorCode::kInvalidArgument, "merge: the inputs hold no trials");
+  if (m.records.empty()) return MakeError(ErrorCode::kInvalidArgument, "the inputs hold no trials");
   SortRecords(&m.records);
   for (const Experiment& e : Experiments())
     if (experiments.count(e.name)) m.info.experiments.push_back(e.name);

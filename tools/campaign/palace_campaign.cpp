@@ -17,6 +17,7 @@
 #include "campaign_summary.hpp"
 #include "cli_args.hpp"
 #include "experiments.hpp"
+#include "palace/io/image_file.hpp"
 #include "slad_campaign.hpp"
 
 namespace {
@@ -316,5 +317,6 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (palace::tools::PrintVersion(argc, argv)) return 0;
+  palace::io::SilenceOpenCvLogging();
   return Run(argc, argv);
 }

@@ -24,6 +24,12 @@
 
 namespace palace::sim {
 
+// The largest camera image the renderer makes. It keeps about 150 bytes a pixel (rays, warp
+// tables, truth images) and a 6400×4800 model took 33 s and 4.5 GB a frame: 4096 px a side
+// and 12.6 Mpx (4096×3072, about 2 GB) is far above any camera the project flies.
+inline constexpr int kMaxRenderSidePx = 4096;
+inline constexpr long long kMaxRenderPixels = 4096LL * 3072;
+
 // Supersampling factors CahvorRenderer accepts: 1 (none), 2 or 3 samples per pixel and axis.
 constexpr int kMaxSupersample = 3;
 // kInvalidArgument unless supersample is 1 … kMaxSupersample.

@@ -14,6 +14,7 @@
 #include "palace/camera/cahvor_model.hpp"
 #include "palace/core/expected.hpp"
 #include "palace/core/frames.hpp"
+#include "palace/sim/world.hpp"
 
 namespace palace::sim {
 
@@ -47,6 +48,11 @@ struct VehiclePose {
 // NaN/inf components, |roll| or |pitch| ≥ 90°, and bodies at or below the ground (D ≥ 0) are
 // refused; the message names the component ("pose: D = 3 m is underground").
 Status ValidatePose(const VehiclePose& pose);
+// ValidatePose, and a body the cameras can see the world from: north and east within the
+// ground's extent plus its own size on each side (the rig looks 30° ahead, so a vehicle may
+// stand outside the lot looking in), at most 10 ground sizes up. A pose beyond renders sky
+// alone (a black image) and is refused instead.
+Status ValidatePoseOverWorld(const VehiclePose& pose, const World& world);
 Status ValidateCameraPitch(double camera_pitch_rad);
 
 RigidTransform TBodyFromRig(const StereoRig& rig);

@@ -45,6 +45,8 @@ function(palace_add_library name)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  # For palace::palace, which links every library.
+  set_property(GLOBAL APPEND PROPERTY PALACE_LIBRARIES palace::${name})
   palace_set_warnings(${target})
   install(TARGETS ${target} EXPORT palaceTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -65,11 +67,13 @@ add_subdirectory(src)
 add_subdirectory(sim)
 add_subdirectory(tools)
 
-# palace::palace: everything built so far, for find_package(palace) users.
+# palace::palace: every library (core, calib, stereo, slad, sim: each palace_add_library), for
+# find_package(palace) users; test/package links it alone and calls each.
 add_library(palace_palace INTERFACE)
 add_library(palace::palace ALIAS palace_palace)
 set_target_properties(palace_palace PROPERTIES EXPORT_NAME palace)
-target_link_libraries(palace_palace INTERFACE palace::core palace::calib palace::stereo palace::sim)
+get_property(_palace_libraries GLOBAL PROPERTY PALACE_LIBRARIES)
+target_link_libraries(palace_palace INTERFACE ${_palace_libraries})
 install(TARGETS palace_palace EXPORT palaceTargets)
 
 install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

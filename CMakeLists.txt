@@ -20,6 +20,9 @@ set(PALACE_SANITIZERS "" CACHE STRING
   "Comma-separated sanitizers to build with, e.g. address,undefined (empty = none)")
 
 include(GNUInstallDirs)
+# The bundled data (data/worlds), installed here; palace::core's DataDir() finds it from the
+# running executable's folder.
+set(PALACE_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/palace)
 include(cmake/PalaceWarnings.cmake)
 include(cmake/PalaceSanitizers.cmake)
 include(cmake/PalaceSysroot.cmake)
@@ -77,10 +80,11 @@ target_link_libraries(palace_palace INTERFACE ${_palace_libraries})
 install(TARGETS palace_palace EXPORT palaceTargets)
 
 install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/worlds DESTINATION ${PALACE_INSTALL_DATADIR})
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/palaceConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/palaceConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace PATH_VARS PALACE_INSTALL_DATADIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/palaceConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(EXPORT palaceTargets NAMESPACE palace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace)

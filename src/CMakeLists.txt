@@ -4,6 +4,18 @@ palace_add_library(core
   SOURCES ${PALACE_CORE_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
+# DataDir() (palace/core/data_dir.hpp) finds the data relative to the running executable, so a
+# moved install prefix keeps working: the path from the programs' folder to the data's is
+# compiled in, not the prefix. The build and source folders are too, for the fallback to the
+# source tree's data/ that only executables inside this build tree take.
+cmake_path(ABSOLUTE_PATH PALACE_INSTALL_DATADIR BASE_DIRECTORY ${CMAKE_INSTALL_PREFIX}
+  OUTPUT_VARIABLE _palace_full_datadir)
+file(RELATIVE_PATH _palace_bin_to_data ${CMAKE_INSTALL_FULL_BINDIR} ${_palace_full_datadir})
+set_source_files_properties(core/data_dir.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_property(SOURCE core/data_dir.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  PALACE_BIN_TO_DATA_DIR="${_palace_bin_to_data}"
+  PALACE_BUILD_TREE_DIR="${PROJECT_BINARY_DIR}"
+  PALACE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 file(GLOB PALACE_CALIB_SOURCES CONFIGURE_DEPENDS calib/*.cpp)
 palace_add_library(calib

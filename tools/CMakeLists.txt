@@ -28,7 +28,6 @@ palace_add_tool(palace_world SOURCES palace_world.cpp DEPS palace::sim nlohmann_
 foreach(tool palace_render palace_trajectory)
   palace_add_tool(${tool} SOURCES ${tool}.cpp
     DEPS palace::sim opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
-  target_compile_definitions(${tool} PRIVATE PALACE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endforeach()
 palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
   DEPS palace::stereo opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)

@@ -18,6 +18,7 @@
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
+#include "palace/core/data_dir.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/object_ids.hpp"
 #include "palace/sim/stereo_renderer.hpp"
@@ -35,7 +36,8 @@ Render the simulated world through the stereo rig (left and right CAHVOR cameras
 laser rangefinder on the left optical axis) and write the images with their ground truth.
 
 where:
-  --world FILE          world YAML (default: the bundled data/worlds/parking_lot.yaml)
+  --world FILE          world YAML (default: the bundled worlds/parking_lot.yaml of palace's
+                        data folder: $PALACE_DATA_DIR, else <prefix>/share/palace)
   --pose N,E,D,ROLL,PITCH,YAW
                         helicopter body in the inertial NED frame: metres and degrees
                         (eq. 2.11); D < 0 is above the ground
@@ -429,10 +431,11 @@ Status RenderSequence(const Settings& s, StereoRenderer* renderer, const Traject
   return Status::Ok();
 }
 
-std::string DefaultWorld() {
-  if (const char* dir = std::getenv("PALACE_DATA_DIR"))
-    return std::string(dir) + "/worlds/parking_lot.yaml";
-  return PALACE_DEFAULT_DATA_DIR "/worlds/parking_lot.yaml";
+// In palace's data folder, which follows the program when its install prefix moves.
+Expected<std::string> DefaultWorld() {
+  auto dir = DataDir();
+  if (!dir) return dir.error();
+  return (*dir / "worlds" / "parking_lot.yaml").string();
 }
 
 int Run(int argc, char** argv) {
@@ -457,7 +460,9 @@ int Run(int argc, char** argv) {
     return Fail("--left-model and --right-model go together", 2);
 
   Settings s;
-  s.world_path = args.Get("world", DefaultWorld());
+  auto world_path = args.Has("world") ? Expected<std::string>(args.Get("world")) : DefaultWorld();
+  if (!world_path) return Fail(world_path.error().message);
+  s.world_path = *world_path;
   auto world = ReadWorld(s.world_path);
   if (!world) return Fail(world.error().message);
   s.world = std::move(*world);

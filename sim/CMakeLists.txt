@@ -7,3 +7,10 @@ palace_add_library(sim
 # Its GL function-pointer types live in an anonymous namespace that GlContext::Impl uses:
 # compiled inside a unity source that is a warning (-Wsubobject-linkage), so it stays alone.
 set_source_files_properties(gl_context.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# palace/sim/gl_context.hpp includes <GL/glcorearb.h> (Khronos' core-profile header; Debian's
+# libgl-dev), so palace::sim's users compile against it: found here so that its absence is a
+# clear configure error, and again by palaceConfig.cmake for an installed palace. The compiler's
+# default search finds it (and the EGL headers gl_context.cpp includes), so it adds no include
+# folder: an -isystem of the (cross) root's /usr/include would break libstdc++'s #include_next.
+find_path(PALACE_GL_INCLUDE_DIR GL/glcorearb.h REQUIRED
+  DOC "The folder holding GL/glcorearb.h, which palace/sim/gl_context.hpp includes")

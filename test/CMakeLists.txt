@@ -98,6 +98,12 @@ palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 palace_add_test_suite(regression_sim LABELS regression DEPS palace::sim palace::stereo)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
   palace_trajectory palace_stereo palace_slad palace_campaign)
+if(PALACE_BUILD_BENCHMARKS)
+  # CliTest.EveryBenchAnswersVersion runs them (PALACE_TOOLS_DIR/bench/).
+  target_compile_definitions(palace_tools_tests PRIVATE PALACE_BENCHMARKS_BUILT)
+  add_dependencies(palace_tools_tests palace_bench_camera palace_bench_stereo palace_bench_slad
+    palace_bench_render)
+endif()
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,
 # which needs Debian's own /usr/bin/python3).

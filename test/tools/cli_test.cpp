@@ -35,6 +35,27 @@ TEST_F(CliTest, EveryToolAnswersVersion) {
   }
 }
 
+// The benches (tools/bench, built with PALACE_BUILD_BENCHMARKS) answer --version the same way,
+// so a timing names its commit; the Google Benchmark ones keep that library's --help.
+TEST_F(CliTest, EveryBenchAnswersVersion) {
+#ifndef PALACE_BENCHMARKS_BUILT
+  GTEST_SKIP() << "benchmarks not built (PALACE_BUILD_BENCHMARKS is OFF)";
+#else
+  for (const char* bench :
+       {"palace_bench_camera", "palace_bench_stereo", "palace_bench_slad", "palace_bench_render"}) {
+    const ToolRun r = Tool(std::string("bench/") + bench + " --version");
+    EXPECT_EQ(r.exit_code, 0) << bench << ": " << r.output;
+    EXPECT_EQ(r.output.rfind(std::string(bench) + " (palace ", 0), 0u) << r.output;
+    const ToolRun help = Tool(std::string("bench/") + bench + " --help");
+    EXPECT_EQ(help.exit_code, 0) << bench << ": " << help.output;
+    const bool google_benchmark = std::string(bench) != "palace_bench_stereo";
+    EXPECT_NE(help.output.find(google_benchmark ? "--benchmark_filter" : "usage: palace_bench"),
+              std::string::npos)
+        << bench << ": " << help.output;
+  }
+#endif
+}
+
 TEST_F(CliTest, CmodUsageErrors) {
   EXPECT_EQ(Tool("palace_cmod").exit_code, 2);
   const ToolRun help = Tool("palace_cmod --help");

@@ -1,24 +1,30 @@
 find_package(benchmark REQUIRED)
 
 # Benchmarks are built, never run by ctest: speed is measured by hand (machines are noisy).
+# Every bench answers --version as the tools do (tools/build_info.hpp); the Google Benchmark
+# programs get main() from bench_main.cpp.
+add_library(palace_bench_main OBJECT bench_main.cpp)
+target_link_libraries(palace_bench_main PUBLIC benchmark::benchmark palace_tools_build_info)
+palace_set_warnings(palace_bench_main)
+
 add_executable(palace_bench_camera cahvor_projection_bench.cpp)
-target_link_libraries(palace_bench_camera PRIVATE palace::core opencv_calib3d benchmark::benchmark)
+target_link_libraries(palace_bench_camera PRIVATE palace::core opencv_calib3d palace_bench_main)
 palace_set_warnings(palace_bench_camera)
 
 add_executable(palace_bench_render render_bench.cpp)
-target_link_libraries(palace_bench_render PRIVATE palace::sim benchmark::benchmark)
+target_link_libraries(palace_bench_render PRIVATE palace::sim palace_bench_main)
 target_compile_definitions(palace_bench_render PRIVATE PALACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 palace_set_warnings(palace_bench_render)
 
 add_executable(palace_bench_stereo stereo_bench.cpp)
 target_link_libraries(palace_bench_stereo PRIVATE palace::stereo opencv_calib3d opencv_imgcodecs
-  nlohmann_json::nlohmann_json palace_heap_count)
+  nlohmann_json::nlohmann_json palace_heap_count palace_tools_build_info)
 target_compile_definitions(palace_bench_stereo PRIVATE
   PALACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 palace_set_warnings(palace_bench_stereo)
 
 add_executable(palace_bench_slad slad_bench.cpp)
 target_link_libraries(palace_bench_slad PRIVATE palace::slad palace::sim palace::stereo
-  palace_heap_count benchmark::benchmark)
+  palace_heap_count palace_bench_main)
 target_compile_definitions(palace_bench_slad PRIVATE PALACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 palace_set_warnings(palace_bench_slad)

@@ -159,4 +159,4 @@ BENCHMARK(BM_OpenCvUndistortPoints);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// main(): bench_main.cpp.

@@ -131,4 +131,4 @@ BENCHMARK_CAPTURE(BM_LinearPair, osmesa, GlBackend::kOsmesa)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// main(): bench_main.cpp.

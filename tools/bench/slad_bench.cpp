@@ -116,4 +116,4 @@ BENCHMARK(BM_Slad)->DenseRange(100, 500, 100)->Unit(benchmark::kMillisecond)->Us
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// main(): bench_main.cpp.

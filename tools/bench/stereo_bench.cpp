@@ -11,6 +11,7 @@
 // (palace's row bands; OpenCV's own pool, cv::setNumThreads), for the flight computer's cores.
 //
 //   palace_bench_stereo [--data DIR] [--json FILE] [--repeats N] [--threads N] [--speed-only]
+//                       [--version]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "build_info.hpp"
 #include "heap_count.hpp"
 #include "middlebury.hpp"
 #include "palace/core/pfm.hpp"
@@ -112,6 +114,7 @@ std::vector<double> InterleavedMedianMs(const std::vector<std::function<void()>>
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
   std::string data = PALACE_SHARED_DATA_DIR "/stereo", json_path;
   int repeats = 15, threads = 1;
   bool speed_only = false;
@@ -119,7 +122,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       std::cout << "usage: palace_bench_stereo [--data DIR] [--json FILE] [--repeats N] "
-                   "[--threads N] [--speed-only]\n"
+                   "[--threads N] [--speed-only] [--version]\n"
                    "  --threads N  time the speed bench on N threads, every method (default 1;\n"
                    "               the accuracy figures are the same on any number)\n";
       return 0;

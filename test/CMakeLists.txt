@@ -132,6 +132,16 @@ add_test(NAME package.find_package
           --build-options -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/package_prefix ${_palace_consumer_flags}
           --test-command palace_consumer)
 set_tests_properties(package.install PROPERTIES LABELS integration FIXTURES_SETUP palace_package)
+# (The consumer renders with Mesa, so it takes the GL suites' LeakSanitizer settings.)
 set_tests_properties(package.find_package PROPERTIES LABELS integration
-  FIXTURES_REQUIRED palace_package TIMEOUT 300)
+  FIXTURES_REQUIRED palace_package TIMEOUT 300 ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}")
+# The installed programs find their data relative to their own prefix: a copy of the install
+# renders the bundled parking lot from the copy's share/palace.
+add_test(NAME package.relocated_render
+  COMMAND ${CMAKE_COMMAND} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/package_prefix
+          -DMOVED=${CMAKE_CURRENT_BINARY_DIR}/package_moved -DBINDIR=${CMAKE_INSTALL_BINDIR}
+          -DDATADIR=${PALACE_INSTALL_DATADIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/package/relocated_render.cmake)
+set_tests_properties(package.relocated_render PROPERTIES LABELS integration
+  FIXTURES_REQUIRED palace_package TIMEOUT 300 ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}")
 include(tools_compare.cmake)

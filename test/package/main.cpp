@@ -1,16 +1,139 @@
-// Links against the installed package and exercises one function of each component.
+// A downstream program built against the installed package through palace::palace alone: it
+// calls into every component (core, camera, calib, sim, stereo, slad) and checks the answers,
+// so a component missing from palace::palace, or a dependency missing from palaceConfig.cmake,
+// fails to build or link here. Exits 1 on the first wrong answer, naming it.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <string>
 
 #include "palace/calib/board.hpp"
 #include "palace/camera/cahvor_model.hpp"
+#include "palace/core/data_dir.hpp"
+#include "palace/core/expected.hpp"
+#include "palace/core/frames.hpp"
+#include "palace/sim/stereo_renderer.hpp"
+#include "palace/sim/stereo_rig.hpp"
+#include "palace/sim/world.hpp"
+#include "palace/slad/slad.hpp"
+#include "palace/stereo/stereo_pipeline.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace palace;
+
+bool Fail(const std::string& what) {
+  std::fprintf(stderr, "palace consumer: %s\n", what.c_str());
+  return false;
+}
+
+// core: DataDir() and its errors. PALACE_CONSUMER_DATA_DIR is palaceConfig.cmake's
+// palace_DATA_DIR (the installed data); this program lives outside the install prefix, so it
+// names the data through PALACE_DATA_DIR.
+bool CheckCore(fs::path* data_dir) {
+  ::setenv("PALACE_DATA_DIR", "/nonexistent/palace-data", 1);
+  auto missing = DataDir();
+  if (missing || missing.error().code != ErrorCode::kNotFound ||
+      std::string(ToString(missing.error().code)) != "not found")
+    return Fail("DataDir() accepted a PALACE_DATA_DIR that is not a folder");
+  ::setenv("PALACE_DATA_DIR", PALACE_CONSUMER_DATA_DIR, 1);
+  auto found = DataDir();
+  if (!found) return Fail(found.error().message);
+  if (!fs::exists(*found / "worlds" / "parking_lot.yaml"))
+    return Fail("no worlds/parking_lot.yaml in the installed data " + found->string());
+  *data_dir = *found;
+  return true;
+}
+
+// camera: a CAHVOR model's projection and unprojection agree.
+bool CheckCamera() {
+  const auto model =
+      camera::CahvorModel::FromIntrinsics({500, 500, 320, 240, 0, 0, 0, -0.1, 0}, {}, {640, 480});
+  const Eigen::Vector3d p(0.1, 0.2, 2.0);
+  Eigen::Vector2d q;
+  camera::Ray ray;
+  if (!model.Project(p, &q) || !model.Unproject(q, &ray)) return Fail("CAHVOR projection failed");
+  if ((ray.direction - p.normalized()).norm() > 1e-9)
+    return Fail("CAHVOR unprojection is not the inverse of projection");
+  return true;
+}
+
+// calib: a board spec.
+bool CheckCalib() {
+  auto board = calib::ParseBoardSpec("dots:10x7:0.04");
+  if (!board) return Fail(board.error().message);
+  if (board->feature_count() != 70) return Fail("dots:10x7 has not 70 features");
+  return true;
+}
+
+// sim: the installed parking lot rendered from its first viewpoint (headless GL).
+bool CheckSim(const fs::path& data_dir, sim::StereoRig* rig, sim::StereoFrame* frame) {
+  auto world = sim::ReadWorld((data_dir / "worlds" / "parking_lot.yaml").string());
+  if (!world) return Fail(world.error().message);
+  if (world->cars.empty() || world->viewpoints.empty())
+    return Fail("the installed parking lot has no cars or no viewpoint");
+  const sim::ViewpointSpec& view = world->viewpoints.front();
+  *rig = sim::DefaultStereoRig();
+  rig->camera_pitch_rad = view.camera_pitch_rad;
+  auto renderer = sim::StereoRenderer::Create(*world, *rig, {});
+  if (!renderer) return Fail(renderer.error().message);
+  auto rendered = (*renderer)->Render({view.position_ned_m, view.attitude}, 0);
+  if (!rendered) return Fail(rendered.error().message);
+  *frame = std::move(*rendered);
+  if (frame->left.grey_u8.cols != 640 || frame->right.grey_u8.rows != 480)
+    return Fail("the rendered images are not 640x480");
+  return true;
+}
+
+// stereo: the pipeline on the rendered pair finds most of the scene.
+bool CheckStereo(const sim::StereoRig& rig, const sim::StereoFrame& frame) {
+  auto pipeline = stereo::StereoPipeline::Create(rig.left, rig.right, {});
+  if (!pipeline) return Fail(pipeline.error().message);
+  stereo::StereoResult result;
+  if (auto s = pipeline->Compute(frame.left.grey_u8, frame.right.grey_u8, &result); !s)
+    return Fail(s.error().message);
+  if (result.density < 0.5)
+    return Fail("stereo density " + std::to_string(result.density) + " on the rendered lot");
+  return true;
+}
+
+// slad: flat ground 12 m below the default rig's left camera has a site on it.
+bool CheckSlad(const sim::StereoRig& rig) {
+  slad::ViewGeometry view;
+  view.camera_pitch_rad = DegToRad(-60);
+  const Eigen::Matrix3d R = view.RLevelFromRig();
+  const double height_m = 12;
+  cv::Mat range(480, 640, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  for (int y = 0; y < range.rows; ++y)
+    for (int x = 0; x < range.cols; ++x) {
+      camera::Ray ray;
+      if (!rig.left.Unproject(Eigen::Vector2d(x, y), &ray)) continue;
+      const double down = (R * ray.direction).z();
+      if (down > 1e-3 && height_m / down < 150)
+        range.at<float>(y, x) = static_cast<float>(height_m / down);
+    }
+  auto detector = slad::Slad::Create({});
+  if (!detector) return Fail(detector.error().message);
+  auto site = detector->Run(range, rig.left, view);
+  if (!site) return Fail(site.error().message);
+  if (!site->found) return Fail("no site on flat ground: " + site->reason);
+  if (std::abs(site->point_level.z() - height_m) > 0.05)
+    return Fail("the site is " + std::to_string(site->point_level.z()) + " m down, not 12");
+  return true;
+}
+
+}  // namespace
 
 int main() {
-  const auto model = palace::camera::CahvorModel::FromIntrinsics(
-      {500, 500, 320, 240, 0, 0, 0, -0.1, 0}, {}, {640, 480});
-  Eigen::Vector2d q;
-  if (!model.Project({0.1, 0.2, 2.0}, &q)) return 1;
-  auto board = palace::calib::ParseBoardSpec("dots:10x7:0.04");
-  if (!board || board->feature_count() != 70) return 1;
-  std::printf("palace consumer: %.3f %.3f\n", q.x(), q.y());
+  fs::path data_dir;
+  sim::StereoRig rig;
+  sim::StereoFrame frame;
+  if (!CheckCore(&data_dir) || !CheckCamera() || !CheckCalib() ||
+      !CheckSim(data_dir, &rig, &frame) || !CheckStereo(rig, frame) || !CheckSlad(rig))
+    return 1;
+  std::printf("palace consumer: every component answered (data: %s)\n", data_dir.c_str());
   return 0;
 }

@@ -20,6 +20,9 @@ set(PALACE_SANITIZERS "" CACHE STRING
   "Comma-separated sanitizers to build with, e.g. address,undefined (empty = none)")
 
 include(GNUInstallDirs)
+# The bundled data (data/worlds), installed here; palace::core's DataDir() finds it from the
+# running executable's folder.
+set(PALACE_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/palace)
 include(cmake/PalaceWarnings.cmake)
 include(cmake/PalaceSanitizers.cmake)
 include(cmake/PalaceSysroot.cmake)
@@ -45,6 +48,8 @@ function(palace_add_library name)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  # For palace::palace, which links every library.
+  set_property(GLOBAL APPEND PROPERTY PALACE_LIBRARIES palace::${name})
   palace_set_warnings(${target})
   install(TARGETS ${target} EXPORT palaceTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -65,18 +70,21 @@ add_subdirectory(src)
 add_subdirectory(sim)
 add_subdirectory(tools)
 
-# palace::palace: everything built so far, for find_package(palace) users.
+# palace::palace: every library (core, calib, stereo, slad, sim: each palace_add_library), for
+# find_package(palace) users; test/package links it alone and calls each.
 add_library(palace_palace INTERFACE)
 add_library(palace::palace ALIAS palace_palace)
 set_target_properties(palace_palace PROPERTIES EXPORT_NAME palace)
-target_link_libraries(palace_palace INTERFACE palace::core palace::calib palace::stereo palace::sim)
+get_property(_palace_libraries GLOBAL PROPERTY PALACE_LIBRARIES)
+target_link_libraries(palace_palace INTERFACE ${_palace_libraries})
 install(TARGETS palace_palace EXPORT palaceTargets)
 
 install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/worlds DESTINATION ${PALACE_INSTALL_DATADIR})
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/palaceConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/palaceConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace PATH_VARS PALACE_INSTALL_DATADIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/palaceConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(EXPORT palaceTargets NAMESPACE palace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/palace)

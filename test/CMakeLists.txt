@@ -99,6 +99,12 @@ palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 palace_add_test_suite(regression_sim LABELS regression DEPS palace::sim palace::stereo)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
   palace_trajectory palace_stereo palace_slad palace_campaign)
+# Every tool on hostile input (label hostile): lying headers, absurd sizes, NaN, directories.
+palace_add_test_suite(hostile LABELS integration hostile
+  DEPS palace::core opencv_imgcodecs opencv_core)
+add_dependencies(palace_hostile_tests palace_cmod palace_calibrate palace_calib_compare
+  palace_render_board palace_world palace_render palace_trajectory palace_stereo palace_slad
+  palace_campaign)
 if(PALACE_BUILD_BENCHMARKS)
   # CliTest.EveryBenchAnswersVersion runs them (PALACE_TOOLS_DIR/bench/).
   target_compile_definitions(palace_tools_tests PRIVATE PALACE_BENCHMARKS_BUILT)

@@ -128,6 +128,8 @@ Expected<double> MeasuredDisparitySigma(const std::string& spec,
   const bool given = !spec.empty();
   double sum = 0;
   for (const std::string& file : files) {
+    if (fs::is_directory(file))
+      return MakeError(ErrorCode::kParseError, file + ": is a directory, not a stats.json");
     std::ifstream in(file);
     const json stats = json::parse(in, nullptr, /*allow_exceptions=*/false);
     if (!in || stats.is_discarded() || !stats.is_object())

@@ -1,7 +1,9 @@
 // palace_trajectory: write pose trajectories (CSV) for palace_render sequences.
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "build_info.hpp"
 #include "cli_args.hpp"
@@ -38,6 +40,12 @@ both:
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
+// A point the helicopter can fly: within 100 km of the origin, above the ground and at most
+// 10 km up (the message names the option and echoes it as given).
+bool FlyablePoint(const std::vector<double>& ned) {
+  return std::abs(ned[0]) <= 1e5 && std::abs(ned[1]) <= 1e5 && ned[2] < 0 && ned[2] >= -1e4;
+}
+
 int Fail(const std::string& message, int code = 1) {
   std::cerr << "palace_trajectory: " << message << "\n";
   return code;
@@ -72,6 +80,12 @@ int Run(int argc, char** argv) {
     if (args.Has("center")) {
       auto c = args.Numbers("center", 3);
       if (!c) return Fail(c.error().message, 2);
+      if (!FlyablePoint(*c))
+        return Fail(
+            "--center: N and E within 100 km, D in [-10000, 0) m (above the ground), "
+            "got '" +
+                args.Get("center") + "'",
+            2);
       o.center_ned_m = Eigen::Vector3d((*c)[0], (*c)[1], (*c)[2]);
     }
     auto yaw = args.Number("yaw", 0, -360, 360);
@@ -89,6 +103,12 @@ int Run(int argc, char** argv) {
     if (args.Has("start")) {
       auto c = args.Numbers("start", 3);
       if (!c) return Fail(c.error().message, 2);
+      if (!FlyablePoint(*c))
+        return Fail(
+            "--start: N and E within 100 km, D in [-10000, 0) m (above the ground), "
+            "got '" +
+                args.Get("start") + "'",
+            2);
       o.start_ned_m = Eigen::Vector3d((*c)[0], (*c)[1], (*c)[2]);
     }
     if (args.Has("target")) {

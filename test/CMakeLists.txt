@@ -100,7 +100,8 @@ palace_add_test_suite(regression_sim LABELS regression DEPS palace::sim palace::
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
   palace_trajectory palace_stereo palace_slad palace_campaign)
 # Every tool on hostile input (label hostile): lying headers, absurd sizes, NaN, directories.
-palace_add_test_suite(hostile LABELS integration hostile
+# One ctest entry (WHOLE): gtest_discover_tests would drop the second label of a list.
+palace_add_test_suite(hostile LABELS integration hostile WHOLE
   DEPS palace::core opencv_imgcodecs opencv_core)
 add_dependencies(palace_hostile_tests palace_cmod palace_calibrate palace_calib_compare
   palace_render_board palace_world palace_render palace_trajectory palace_stereo palace_slad

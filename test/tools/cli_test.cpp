@@ -146,3 +146,42 @@ TEST_F(CliTest, CalibrateBadImageSets) {
 }
 
 }  // namespace
+
+// Issue 25's smaller items, each as a user met it.
+TEST_F(CliTest, HardeningSmallerItems) {
+  // --help describes the default matcher.
+  const ToolRun help = Tool("palace_stereo --help");
+  EXPECT_NE(help.output.find("semi-global"), std::string::npos) << help.output;
+  EXPECT_EQ(help.output.find("block-matching disparity"), std::string::npos) << help.output;
+  // A folder given as a model file says so.
+  fs::create_directories(m_dir / "model.cahvor");
+  const ToolRun folder = Tool("palace_cmod info " + Path("model.cahvor"));
+  EXPECT_EQ(folder.exit_code, 1);
+  EXPECT_NE(folder.output.find("model.cahvor: is a directory, not a camera model file"),
+            std::string::npos)
+      << folder.output;
+  // The world's size bound is named as an upper bound.
+  Write("big.yaml", "name: w\nground: {size_m: [1e7, 1e7]}\n");
+  const ToolRun big = Tool("palace_world check " + Path("big.yaml"));
+  EXPECT_EQ(big.exit_code, 1);
+  EXPECT_NE(big.output.find("ground.size_m must be at most 1e+06 m, got 1e+07"),
+            std::string::npos)
+      << big.output;
+  // A stats file that is not there is bad input (1), not a bad command line (2).
+  Write("m.cahvor", kGoodCahvor);
+  const ToolRun stats = Tool("palace_slad --range " + Path("none.pfm") + " --model " +
+                             Path("m.cahvor") + " --attitude 0,0,0 --camera-pitch -60 " +
+                             "--stereo-stats " + Path("missing.json") + " -o " + Path("o"));
+  EXPECT_EQ(stats.exit_code, 1) << stats.output;
+  EXPECT_NE(stats.output.find("missing.json: no such file"), std::string::npos) << stats.output;
+  // The merge's messages carry one "merge:".
+  const ToolRun merge = Tool("palace_campaign merge " + Path("no_shard") + " -o " + Path("m"));
+  EXPECT_EQ(merge.exit_code, 1);
+  EXPECT_EQ(merge.output.find("merge: merge:"), std::string::npos) << merge.output;
+  // A pose far off the world is refused, not rendered black.
+  const ToolRun pose = Tool("palace_render --pose 1e308,0,-12,0,0,0 -o " + Path("r"));
+  EXPECT_EQ(pose.exit_code, 1);
+  EXPECT_NE(pose.output.find("too far from the world's ground"), std::string::npos)
+      << pose.output;
+  EXPECT_FALSE(fs::exists(m_dir / "r/left.png"));
+}

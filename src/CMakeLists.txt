@@ -44,3 +44,10 @@ palace_add_library(slad
   SOURCES ${PALACE_SLAD_SOURCES}
   PUBLIC_DEPS palace::core opencv_core
   PRIVATE_DEPS opencv_imgproc)
+
+# Monocular position estimate and time synchronisation (thesis §2.3, §3.4): core only, so the
+# flight code never links the simulator.
+file(GLOB PALACE_MPE_SOURCES CONFIGURE_DEPENDS mpe/*.cpp)
+palace_add_library(mpe
+  SOURCES ${PALACE_MPE_SOURCES}
+  PUBLIC_DEPS palace::core)

@@ -35,8 +35,10 @@ Eigen::Vector2d ViewpointNorthEast(const Eigen::Vector2d& site_north_east_m, dou
 
 // The ground a level camera at height H sees (§3.3 step 5(d), Fig. 3.10), metres.
 struct GroundFootprint {
-  // Eq. 3.4 as printed: w = 2H tan(α_h / 2) cos(π/2 + θc − α_v / 2). The surveying step's
-  // width; it lies between the exact near and far widths below.
+  // Eq. 3.4 as printed: w = 2H tan(α_h / 2) cos(π/2 + θc − α_v / 2), the surveying step's
+  // width. It is not the width of either edge: 9 % below the exact width straight down, 9 %
+  // above the near edge's at θc = −60° (docs/mpe.md); the mission manager may prefer
+  // near_width_m, the narrowest strip seen, for a guaranteed overlap.
   double width_m = 0;
   // Eq. 3.5: l = H [tan(π/2 + θc + α_v / 2) − tan(π/2 + θc − α_v / 2)], the ground length
   // from the image's bottom (near) edge to its top (far) edge. Exact for a pinhole. Infinite

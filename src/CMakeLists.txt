@@ -44,3 +44,9 @@ palace_add_library(slad
   SOURCES ${PALACE_SLAD_SOURCES}
   PUBLIC_DEPS palace::core opencv_core
   PRIVATE_DEPS opencv_imgproc)
+
+# The feature tracker (thesis §2.2): Shi–Tomasi selection, NCC matching, template policies.
+file(GLOB PALACE_TRACK_SOURCES CONFIGURE_DEPENDS track/*.cpp)
+palace_add_library(track
+  SOURCES ${PALACE_TRACK_SOURCES}
+  PUBLIC_DEPS palace::core opencv_core)

@@ -1,0 +1,109 @@
+#include "palace/track/point_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace palace::track {
+
+const char* ToString(TemplatePolicy policy) {
+  switch (policy) {
+    case TemplatePolicy::kReplace:
+      return "replace";
+    case TemplatePolicy::kFirst:
+      return "first";
+    case TemplatePolicy::kHybrid:
+      return "hybrid";
+  }
+  return "?";
+}
+
+void PointTracker::Reserve(int template_side, int max_search_side) {
+  m_side = template_side;
+  m_patch_side = 2 * template_side + 1;
+  m_patch.assign(static_cast<std::size_t>(m_patch_side) * m_patch_side, 0.0f);
+  m_template.assign(static_cast<std::size_t>(m_side) * m_side, 0.0f);
+  m_matcher.Reserve(template_side, max_search_side);
+}
+
+void PointTracker::Anchor(const cv::Mat& grey, const Eigen::Vector2d& point_px,
+                          bool round_to_pixel) {
+  const int qx = static_cast<int>(std::lround(point_px.x()));
+  const int qy = static_cast<int>(std::lround(point_px.y()));
+  m_offset = round_to_pixel ? Eigen::Vector2d::Zero() : Eigen::Vector2d(point_px.x() - qx,
+                                                                        point_px.y() - qy);
+  const int h = m_patch_side / 2;
+  // Pixels beyond the image repeat its edge (a patch near the border still anchors).
+  for (int r = 0; r < m_patch_side; ++r) {
+    const int y = std::clamp(qy - h + r, 0, grey.rows - 1);
+    const uchar* row = grey.ptr<uchar>(y);
+    float* dst = m_patch.data() + static_cast<std::ptrdiff_t>(r) * m_patch_side;
+    for (int c = 0; c < m_patch_side; ++c)
+      dst[c] = row[std::clamp(qx - h + c, 0, grey.cols - 1)];
+  }
+  m_A.setIdentity();
+}
+
+double PointTracker::ScaleSinceReference() const { return std::sqrt(std::abs(m_A.determinant())); }
+
+void PointTracker::BuildTemplate() {
+  const int h = m_side / 2, ph = m_patch_side / 2;
+  if ((m_A - Eigen::Matrix2d::Identity()).cwiseAbs().maxCoeff() < 1e-9) {
+    for (int r = 0; r < m_side; ++r)
+      std::copy_n(m_patch.data() + static_cast<std::ptrdiff_t>(r + ph - h) * m_patch_side + ph - h,
+                  m_side, m_template.data() + static_cast<std::ptrdiff_t>(r) * m_side);
+    return;
+  }
+  // Template pixel u (an offset in the current image) shows patch point A⁻¹u.
+  const Eigen::Matrix2d A_inv = m_A.inverse();
+  const double limit = m_patch_side - 1.000001;
+  for (int r = 0; r < m_side; ++r) {
+    for (int c = 0; c < m_side; ++c) {
+      const Eigen::Vector2d p = A_inv * Eigen::Vector2d(c - h, r - h);
+      const double x = std::clamp(p.x() + ph, 0.0, limit), y = std::clamp(p.y() + ph, 0.0, limit);
+      const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+      const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+      const float* a = m_patch.data() + static_cast<std::ptrdiff_t>(y0) * m_patch_side + x0;
+      const float* b = a + m_patch_side;
+      m_template[static_cast<std::size_t>(r) * m_side + c] =
+          (1 - fy) * ((1 - fx) * a[0] + fx * a[1]) + fy * ((1 - fx) * b[0] + fx * b[1]);
+    }
+  }
+}
+
+bool PointTracker::Match(const cv::Mat& grey, const Eigen::Vector2d& predicted_px,
+                         int search_side, NccPeak* peak) {
+  BuildTemplate();
+  m_matcher.SetTemplate(m_template.data(), m_side);
+  // The template centre is where the point's prediction less its warped offset lies.
+  const Eigen::Vector2d warped_offset = m_A * m_offset;
+  const Eigen::Vector2d centre = predicted_px - warped_offset;
+  const Eigen::Vector2i c(static_cast<int>(std::lround(centre.x())),
+                          static_cast<int>(std::lround(centre.y())));
+  if (!m_matcher.Match(grey, c, search_side, peak)) return false;
+  peak->pixel += warped_offset;
+  return true;
+}
+
+void PointTracker::Accept(const cv::Mat& grey, const NccPeak& peak, TemplatePolicy policy,
+                          double refresh_coherence, double refresh_scale_ratio) {
+  m_refreshed = false;
+  switch (policy) {
+    case TemplatePolicy::kReplace:
+      Anchor(grey, peak.pixel, /*round_to_pixel=*/true);
+      m_refreshed = true;
+      return;
+    case TemplatePolicy::kFirst:
+      return;
+    case TemplatePolicy::kHybrid: {
+      const double s = ScaleSinceReference();
+      if (peak.score < refresh_coherence || s > refresh_scale_ratio ||
+          s < 1 / refresh_scale_ratio) {
+        Anchor(grey, peak.pixel, /*round_to_pixel=*/false);
+        m_refreshed = true;
+      }
+      return;
+    }
+  }
+}
+
+}  // namespace palace::track

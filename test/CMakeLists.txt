@@ -93,6 +93,10 @@ add_test(NAME stereo.x86_code_is_guarded
           -P ${CMAKE_CURRENT_SOURCE_DIR}/stereo/x86_guard_check.cmake)
 set_tests_properties(stereo.x86_code_is_guarded PROPERTIES LABELS unit)
 palace_add_test_suite(slad LABELS unit DEPS palace::slad palace::sim opencv_imgproc palace_heap_count)
+palace_add_test_suite(track LABELS unit DEPS palace::track opencv_imgproc opencv_imgcodecs
+  palace_heap_count)
+# tools/bench/track_sequences.hpp: the synthetic sequences shared with the bench.
+target_include_directories(palace_track_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 # Rendered-scene regressions (renderer truth, stereo range): one ctest entry per test, so they
 # run beside the calibration regression instead of after it.

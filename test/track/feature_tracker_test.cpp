@@ -1,0 +1,210 @@
+#include "palace/track/feature_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "heap_count.hpp"
+#include "texture.hpp"
+
+namespace palace::track {
+namespace {
+
+using testing::Texture;
+
+// The texture translated by (dx, dy) px (bicubic), the truth of a frame-0 point p being p + d.
+cv::Mat Shifted(const cv::Mat& image, double dx, double dy) {
+  cv::Mat out;
+  const cv::Matx23d m(1, 0, dx, 0, 1, dy);
+  cv::warpAffine(image, out, m, image.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  return out;
+}
+
+TEST(TrackerOptions, DefaultsAreValidAndEachBadValueIsNamed) {
+  EXPECT_TRUE(ValidateTrackerOptions(TrackerOptions{}));
+  auto expect_bad = [](TrackerOptions o, const char* name) {
+    const Status s = ValidateTrackerOptions(o);
+    ASSERT_FALSE(s) << name;
+    EXPECT_NE(s.error().message.find(name), std::string::npos) << s.error().message;
+    EXPECT_FALSE(FeatureTracker::Create(o));
+  };
+  TrackerOptions o;
+  o.template_side_px = 20;
+  expect_bad(o, "template_side_px");
+  o = {};
+  o.search_side_px = 21;
+  expect_bad(o, "search_side_px");
+  o = {};
+  o.search_side_px = 80;
+  expect_bad(o, "search_side_px");
+  o = {};
+  o.min_coherence = std::nan("");
+  expect_bad(o, "min_coherence");
+  o = {};
+  o.refresh_scale_ratio = 3;
+  expect_bad(o, "refresh_scale_ratio");
+  o = {};
+  o.lost_after_frames = 0;
+  expect_bad(o, "lost_after_frames");
+  o = {};
+  o.reacquire_search_side_px = 61;
+  expect_bad(o, "reacquire_search_side_px");
+}
+
+TEST(FeatureTracker, BadInputsAreClearErrors) {
+  auto t = FeatureTracker::Create(TrackerOptions{});
+  ASSERT_TRUE(t);
+  const cv::Mat image = Texture(160, 120, 1);
+  EXPECT_FALSE(t->Update(image));  // before Initialize
+  Status s = t->Initialize(cv::Mat(), Eigen::Vector2d(10, 10));
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("empty"), std::string::npos);
+  cv::Mat colour;
+  cv::cvtColor(image, colour, cv::COLOR_GRAY2BGR);
+  s = t->Initialize(colour, Eigen::Vector2d(10, 10));
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("8-bit grey"), std::string::npos);
+  s = t->Initialize(image, Eigen::Vector2d(200, 10));
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("outside the 160x120 image"), std::string::npos);
+  // A featureless region: the message gives the best eigenvalue found.
+  cv::Mat flat(120, 160, CV_8UC1, cv::Scalar(90));
+  s = t->Initialize(flat, Eigen::Vector2d(80, 60));
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(s.error().message.find("best Shi-Tomasi eigenvalue 0.000000"), std::string::npos)
+      << s.error().message;
+  ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(80, 60)));
+  auto r = t->Update(Texture(200, 120, 1));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("200x120"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("160x120"), std::string::npos) << r.error().message;
+  TrackPrediction bad;
+  bad.scale = 0;
+  EXPECT_FALSE(t->Update(image, &bad));
+}
+
+// R1: the feature may move from the request, never beyond max_selection_distance_px.
+TEST(FeatureTracker, ChoosesAFeatureWithinTheAllowedDistance) {
+  const cv::Mat image = Texture(200, 160, 2);
+  TrackerOptions o;
+  o.max_selection_distance_px = 6;
+  auto t = FeatureTracker::Create(o);
+  ASSERT_TRUE(t);
+  ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(100.4, 80.2)));
+  EXPECT_LE((t->initial_px() - Eigen::Vector2d(100.4, 80.2)).norm(), 6);
+  EXPECT_GE(t->initial_eigenvalue(), o.min_eigenvalue);
+}
+
+// R2, R4: sub-pixel translations, constant velocity predicting the next.
+TEST(FeatureTracker, TracksSubPixelTranslationsWithConstantVelocity) {
+  const cv::Mat image = Texture(320, 240, 4);
+  auto t = FeatureTracker::Create(TrackerOptions{});
+  ASSERT_TRUE(t);
+  ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(160, 120)));
+  const Eigen::Vector2d p0 = t->initial_px(), v(3.3, -1.7);
+  double worst = 0;
+  for (int k = 1; k <= 20; ++k) {
+    auto r = t->Update(Shifted(image, k * v.x(), k * v.y()));
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->state, TrackState::kTracking);
+    worst = std::max(worst, (r->pixel - (p0 + k * v)).norm());
+    if (k > 2) {
+      EXPECT_LT((r->predicted_px - (p0 + k * v)).norm(), 0.5);
+    }
+  }
+  EXPECT_LT(worst, 0.15);
+}
+
+// R6: a bar over the feature (no supports): coasting, then lost after lost_after_frames, then
+// reacquired within 1 px once the bar has passed.
+TEST(FeatureTracker, OcclusionCoastsThenLosesThenReacquires) {
+  const cv::Mat image = Texture(320, 240, 5);
+  TrackerOptions o;
+  o.support_points = 0;
+  auto t = FeatureTracker::Create(o);
+  ASSERT_TRUE(t);
+  ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(160, 120)));
+  const Eigen::Vector2d p0 = t->initial_px(), v(0.6, 0.3);
+  std::vector<TrackState> states;
+  TrackResult last;
+  for (int k = 1; k <= 30; ++k) {
+    cv::Mat frame = Shifted(image, k * v.x(), k * v.y());
+    const Eigen::Vector2d truth = p0 + k * v;
+    if (k >= 10 && k < 20) {  // a 40 px bar moving right 1 px a frame, covering the template
+      const int x = static_cast<int>(truth.x()) + (k - 15) - 20;
+      frame(cv::Rect(x, 0, 40, frame.rows)).setTo(128);
+    }
+    auto r = t->Update(frame);
+    ASSERT_TRUE(r) << r.error().message;
+    states.push_back(r->state);
+    if (k < 10) {
+      EXPECT_EQ(r->state, TrackState::kTracking) << k;
+    }
+    if (k == 20) {
+      EXPECT_EQ(r->state, TrackState::kReacquired);
+      EXPECT_LT((r->pixel - truth).norm(), 1.0);
+    }
+    last = *r;
+  }
+  EXPECT_EQ(states[9], TrackState::kCoasting);  // frame 10
+  EXPECT_EQ(states[9 + o.lost_after_frames - 1], TrackState::kLost);
+  EXPECT_EQ(states[18], TrackState::kLost);  // frame 19
+  EXPECT_EQ(last.state, TrackState::kTracking);
+  EXPECT_LT((last.pixel - (p0 + 30 * v)).norm(), 0.2);
+}
+
+// R6: the feature alone occluded: the support points' consensus carries it within 1 px.
+TEST(FeatureTracker, SupportPointsCarryTheFeatureThroughAnOcclusion) {
+  const cv::Mat image = Texture(320, 240, 6);
+  auto t = FeatureTracker::Create(TrackerOptions{});
+  ASSERT_TRUE(t);
+  ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(160, 120)));
+  ASSERT_GE(t->last().supports_active, 4);
+  const Eigen::Vector2d p0 = t->initial_px(), v(0.8, -0.5);
+  for (int k = 1; k <= 25; ++k) {
+    cv::Mat frame = Shifted(image, k * v.x(), k * v.y());
+    const Eigen::Vector2d truth = p0 + k * v;
+    const bool occluded = k >= 8 && k < 18;
+    if (occluded)
+      frame(cv::Rect(static_cast<int>(truth.x()) - 12, static_cast<int>(truth.y()) - 12, 25, 25))
+          .setTo(60);
+    auto r = t->Update(frame);
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_LT((r->pixel - truth).norm(), 1.0) << "frame " << k;
+    if (occluded) {
+      EXPECT_EQ(r->state, TrackState::kCoasting) << k;
+      EXPECT_GE(r->support_used, 3) << k;
+    }
+    if (k == 18) {
+      EXPECT_EQ(r->state, TrackState::kReacquired);
+    }
+  }
+}
+
+// R7: after the first frame, Update allocates nothing (matching, warping, supports, a skipped
+// frame included).
+TEST(FeatureTracker, UpdateAllocatesNothingAfterTheFirstFrame) {
+  const cv::Mat image = Texture(320, 240, 7);
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < 8; ++k)
+    frames.push_back(Shifted(image, 1.5 * k, 0.5 * k));
+  frames[5](cv::Rect(100, 60, 120, 120)).setTo(0);  // a frame with nothing to match
+  auto t = FeatureTracker::Create(TrackerOptions{});
+  ASSERT_TRUE(t);
+  ASSERT_TRUE(t->Initialize(frames[0], Eigen::Vector2d(160, 120)));
+  TrackPrediction prediction;
+  prediction.scale = 1.01;
+  prediction.rotation_rad = 0.01;
+  ASSERT_TRUE(t->Update(frames[1], &prediction));
+  tools::StartCountingAllocations();
+  long failures = 0;
+  for (int k = 2; k < 8; ++k)
+    failures += t->Update(frames[k], k % 2 ? &prediction : nullptr).has_value() ? 0 : 1;
+  const long allocations = tools::StopCountingAllocations();
+  EXPECT_EQ(failures, 0);
+  EXPECT_EQ(allocations, 0);
+}
+
+}  // namespace
+}  // namespace palace::track

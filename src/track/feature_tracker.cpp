@@ -208,7 +208,10 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
   NccPeak main_peak;
   const int search = was_lost ? o.reacquire_search_side_px : o.search_side_px;
   const double needed = was_lost ? o.reacquire_coherence : o.min_coherence;
-  bool main_ok = m_main.Match(grey, predicted, search, &main_peak) && main_peak.score >= needed;
+  // A best score on the effective window's edge is no peak: the true one may lie beyond (the
+  // feature moved further than the window, or its template left the image).
+  bool main_ok = m_main.Match(grey, predicted, search, &main_peak) && !main_peak.on_border &&
+                 main_peak.score >= needed;
   const double coherence = std::max(0.0, main_peak.score);
 
   // 3. The supports, each predicted by the feature's motion, and their consensus.
@@ -224,7 +227,7 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
     s.offset_px = offset;
     NccPeak peak;
     if (s.tracker.Match(grey, s_predicted, o.support_search_side_px, &peak) &&
-        peak.score >= o.min_coherence) {
+        !peak.on_border && peak.score >= o.min_coherence) {
       s.pixel = peak.pixel;
       s.misses = 0;
       m_votes_x[votes] = peak.pixel.x() - offset.x();

@@ -5,6 +5,21 @@
 
 namespace palace::track {
 
+namespace {
+
+// Bilinear grey level of an 8-bit image at (x, y), clamped inside.
+inline float BilinearAt(const cv::Mat& grey, double x, double y) {
+  x = std::clamp(x, 0.0, grey.cols - 1.000001);
+  y = std::clamp(y, 0.0, grey.rows - 1.000001);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const uchar* a = grey.ptr<uchar>(y0) + x0;
+  const uchar* b = grey.ptr<uchar>(y0 + 1) + x0;
+  return (1 - fy) * ((1 - fx) * a[0] + fx * a[1]) + fy * ((1 - fx) * b[0] + fx * b[1]);
+}
+
+}  // namespace
+
 const char* ToString(TemplatePolicy policy) {
   switch (policy) {
     case TemplatePolicy::kReplace:
@@ -22,6 +37,10 @@ void PointTracker::Reserve(int template_side, int max_search_side) {
   m_patch_side = 2 * template_side + 1;
   m_patch.assign(static_cast<std::size_t>(m_patch_side) * m_patch_side, 0.0f);
   m_template.assign(static_cast<std::size_t>(m_side) * m_side, 0.0f);
+  const std::size_t inner = static_cast<std::size_t>(m_side - 2) * (m_side - 2);
+  m_grad_x.assign(inner, 0.0f);
+  m_grad_y.assign(inner, 0.0f);
+  m_sample.assign(inner, 0.0f);
   m_matcher.Reserve(template_side, max_search_side);
 }
 
@@ -70,6 +89,62 @@ void PointTracker::BuildTemplate() {
   }
 }
 
+// The NCC peak's quadratic fit is biased by up to ≈ 0.2 px on real texture (the correlation
+// peak is not a paraboloid). A few Gauss–Newton steps of gain- and bias-normalised Lucas–Kanade
+// on the template's interior (its gradients fixed: the inverse formulation) bring that to a few
+// hundredths; they start from the fit and must stay within a pixel of the integer peak.
+void PointTracker::RefineTranslation(const cv::Mat& grey, NccPeak* peak) {
+  const int n = m_side, h = n / 2, inner = n - 2;
+  const std::size_t m = static_cast<std::size_t>(inner) * inner;
+  double gxx = 0, gxy = 0, gyy = 0, t_mean = 0, t_sq = 0;
+  for (int r = 1; r < n - 1; ++r) {
+    for (int c = 1; c < n - 1; ++c) {
+      const float* p = m_template.data() + static_cast<std::ptrdiff_t>(r) * n + c;
+      const std::size_t i = static_cast<std::size_t>(r - 1) * inner + (c - 1);
+      m_grad_x[i] = 0.5f * (p[1] - p[-1]);
+      m_grad_y[i] = 0.5f * (p[n] - p[-n]);
+      gxx += double{m_grad_x[i]} * double{m_grad_x[i]};
+      gxy += double{m_grad_x[i]} * double{m_grad_y[i]};
+      gyy += double{m_grad_y[i]} * double{m_grad_y[i]};
+      t_mean += double{*p};
+      t_sq += double{*p} * double{*p};
+    }
+  }
+  t_mean /= static_cast<double>(m);
+  const double t_sd = std::sqrt(std::max(t_sq / static_cast<double>(m) - t_mean * t_mean, 0.0));
+  const double det = gxx * gyy - gxy * gxy;
+  if (!(det > 1e-9 * (gxx + gyy) * (gxx + gyy)) || !(t_sd > 0)) return;
+  Eigen::Vector2d c = peak->pixel;
+  for (int iteration = 0; iteration < 5; ++iteration) {
+    double p_mean = 0, p_sq = 0;
+    for (int r = 1; r < n - 1; ++r)
+      for (int cc = 1; cc < n - 1; ++cc) {
+        const float v = BilinearAt(grey, c.x() + (cc - h), c.y() + (r - h));
+        m_sample[static_cast<std::size_t>(r - 1) * inner + (cc - 1)] = v;
+        p_mean += double{v};
+        p_sq += double{v} * double{v};
+      }
+    p_mean /= static_cast<double>(m);
+    const double p_sd = std::sqrt(std::max(p_sq / static_cast<double>(m) - p_mean * p_mean, 0.0));
+    if (!(p_sd > 0)) return;
+    const double gain = t_sd / p_sd;
+    double bx = 0, by = 0;
+    for (int r = 1; r < n - 1; ++r)
+      for (int cc = 1; cc < n - 1; ++cc) {
+        const std::size_t i = static_cast<std::size_t>(r - 1) * inner + (cc - 1);
+        const double e = (double{m_sample[i]} - p_mean) * gain -
+                         (double{m_template[static_cast<std::size_t>(r) * n + cc]} - t_mean);
+        bx += double{m_grad_x[i]} * e;
+        by += double{m_grad_y[i]} * e;
+      }
+    const Eigen::Vector2d step((gyy * bx - gxy * by) / det, (gxx * by - gxy * bx) / det);
+    c -= step;
+    if ((c - peak->integer_px.cast<double>()).cwiseAbs().maxCoeff() > 1) return;  // diverged
+    if (step.norm() < 0.005) break;
+  }
+  peak->pixel = c;
+}
+
 bool PointTracker::Match(const cv::Mat& grey, const Eigen::Vector2d& predicted_px,
                          int search_side, NccPeak* peak) {
   BuildTemplate();
@@ -80,6 +155,7 @@ bool PointTracker::Match(const cv::Mat& grey, const Eigen::Vector2d& predicted_p
   const Eigen::Vector2i c(static_cast<int>(std::lround(centre.x())),
                           static_cast<int>(std::lround(centre.y())));
   if (!m_matcher.Match(grey, c, search_side, peak)) return false;
+  if (!peak->on_border) RefineTranslation(grey, peak);
   peak->pixel += warped_offset;
   return true;
 }

@@ -113,7 +113,7 @@ if(PALACE_BUILD_BENCHMARKS)
   # CliTest.EveryBenchAnswersVersion runs them (PALACE_TOOLS_DIR/bench/).
   target_compile_definitions(palace_tools_tests PRIVATE PALACE_BENCHMARKS_BUILT)
   add_dependencies(palace_tools_tests palace_bench_camera palace_bench_stereo palace_bench_slad
-    palace_bench_render)
+    palace_bench_render palace_bench_track)
 endif()
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,

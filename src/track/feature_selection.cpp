@@ -58,8 +58,8 @@ Expected<FeatureCandidate> SelectFeature(const cv::Mat& grey, const Eigen::Vecto
   const int reach = static_cast<int>(std::floor(max_distance_px));
   const int cx = static_cast<int>(std::lround(requested_px.x()));
   const int cy = static_cast<int>(std::lround(requested_px.y()));
-  const cv::Rect region =
-      cv::Rect(cx - reach, cy - reach, 2 * reach + 1, 2 * reach + 1) & cv::Rect(0, 0, grey.cols, grey.rows);
+  const cv::Rect region = cv::Rect(cx - reach, cy - reach, 2 * reach + 1, 2 * reach + 1) &
+                          cv::Rect(0, 0, grey.cols, grey.rows);
   FeatureCandidate best;
   best.min_eigenvalue = -1;
   double best_distance = 0;

@@ -11,15 +11,17 @@ namespace palace::track {
 
 namespace {
 
-std::string SizeText(int cols, int rows) { return std::to_string(cols) + "x" + std::to_string(rows); }
+std::string SizeText(int cols, int rows) {
+  return std::to_string(cols) + "x" + std::to_string(rows);
+}
 
 Status CheckGrey(const cv::Mat& grey) {
   if (grey.empty()) return MakeError(ErrorCode::kInvalidArgument, "the image is empty");
   if (grey.type() != CV_8UC1)
     return MakeError(ErrorCode::kInvalidArgument,
                      "the image must be 8-bit grey (CV_8UC1), got OpenCV type " +
-                         std::to_string(grey.type()) + " with " +
-                         std::to_string(grey.channels()) + " channel(s)");
+                         std::to_string(grey.type()) + " with " + std::to_string(grey.channels()) +
+                         " channel(s)");
   return Status::Ok();
 }
 
@@ -48,7 +50,9 @@ double MedianOf(std::vector<double>& v, int n) {
   return m;
 }
 
-bool Odd(int v) { return v % 2 == 1; }
+bool Odd(int v) {
+  return v % 2 == 1;
+}
 
 }  // namespace
 
@@ -98,7 +102,8 @@ Status ValidateTrackerOptions(const TrackerOptions& o) {
       o.policy != TemplatePolicy::kHybrid)
     return bad("policy is not a TemplatePolicy");
   if (o.lost_after_frames < 1) return bad("lost_after_frames must be ≥ 1");
-  if (o.support_points < 0 || o.support_points > 16) return bad("support_points must be in [0, 16]");
+  if (o.support_points < 0 || o.support_points > 16)
+    return bad("support_points must be in [0, 16]");
   if (!finite_nonneg(o.support_inner_px) || !std::isfinite(o.support_outer_px) ||
       o.support_outer_px < o.support_inner_px)
     return bad("support ring must have 0 ≤ support_inner_px ≤ support_outer_px, finite");
@@ -174,10 +179,10 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
     return MakeError(ErrorCode::kInvalidArgument, "Update before a successful Initialize");
   PALACE_RETURN_IF_ERROR(CheckGrey(grey));
   if (grey.size() != m_size)
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "the image is " + SizeText(grey.cols, grey.rows) +
-                         " but the tracker was initialised on a " +
-                         SizeText(m_size.width, m_size.height) + " image");
+    return MakeError(ErrorCode::kInvalidArgument, "the image is " + SizeText(grey.cols, grey.rows) +
+                                                      " but the tracker was initialised on a " +
+                                                      SizeText(m_size.width, m_size.height) +
+                                                      " image");
   const TrackerOptions& o = m_options;
   const bool was_lost = m_last.state == TrackState::kLost;
   const bool main_was_missing =
@@ -226,8 +231,8 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
     s.tracker.Predict(A_s);
     s.offset_px = offset;
     NccPeak peak;
-    if (s.tracker.Match(grey, s_predicted, o.support_search_side_px, &peak) &&
-        !peak.on_border && peak.score >= o.min_coherence) {
+    if (s.tracker.Match(grey, s_predicted, o.support_search_side_px, &peak) && !peak.on_border &&
+        peak.score >= o.min_coherence) {
       s.pixel = peak.pixel;
       s.misses = 0;
       m_votes_x[votes] = peak.pixel.x() - offset.x();
@@ -283,7 +288,7 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
     observed = false;
     ++m_frames_without_position;
     result.state = m_frames_without_position >= o.lost_after_frames ? TrackState::kLost
-                                                                     : TrackState::kCoasting;
+                                                                    : TrackState::kCoasting;
   }
   if (observed) {
     // Constant velocity from the last observed position (over the frames skipped since).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace palace::track {
 
@@ -10,26 +11,42 @@ namespace {
 // Positions scored together: one block of sums stays in registers over the whole template.
 constexpr int kNccBlock = 16;
 
-std::size_t Sz(long long n) { return static_cast<std::size_t>(std::max(0LL, n)); }
+std::size_t Sz(long long n) {
+  return static_cast<std::size_t>(std::max(0LL, n));
+}
+
+// Four floats: GCC's and Clang's generic vectors (SSE on x86-64, NEON on aarch64; no
+// intrinsics, so no CPU guards).
+typedef float NccFloat4 __attribute__((vector_size(16)));
+
+inline NccFloat4 LoadFloat4(const float* p) {
+  NccFloat4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
 
 // One block of kNccBlock correlations Σ T'(u) I(x + u) along a score row: the template's rows
-// against the window's, the sums kept in registers (a fixed-size inner loop the compiler turns
-// into vector multiply-adds).
+// against the window's, the sums kept in four vector registers over the whole template (the
+// scores' loads and stores per template pixel were the time of the plain loop).
 inline void CorrelateBlock(const float* __restrict window, int window_stride,
                            const float* __restrict tmpl, int side, float* __restrict out) {
-  float acc[kNccBlock] = {};
+  NccFloat4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
   for (int ty = 0; ty < side; ++ty) {
     const float* w = window + static_cast<std::ptrdiff_t>(ty) * window_stride;
     const float* t = tmpl + static_cast<std::ptrdiff_t>(ty) * side;
     for (int tx = 0; tx < side; ++tx) {
-      const float tv = t[tx];
+      const NccFloat4 tv = {t[tx], t[tx], t[tx], t[tx]};
       const float* wx = w + tx;
-      for (int k = 0; k < kNccBlock; ++k)
-        acc[k] += tv * wx[k];
+      a0 += tv * LoadFloat4(wx);
+      a1 += tv * LoadFloat4(wx + 4);
+      a2 += tv * LoadFloat4(wx + 8);
+      a3 += tv * LoadFloat4(wx + 12);
     }
   }
-  for (int k = 0; k < kNccBlock; ++k)
-    out[k] = acc[k];
+  std::memcpy(out, &a0, sizeof a0);
+  std::memcpy(out + 4, &a1, sizeof a1);
+  std::memcpy(out + 8, &a2, sizeof a2);
+  std::memcpy(out + 12, &a3, sizeof a3);
 }
 
 double ParabolaOffset(double minus, double centre, double plus) {

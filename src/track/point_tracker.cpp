@@ -48,8 +48,8 @@ void PointTracker::Anchor(const cv::Mat& grey, const Eigen::Vector2d& point_px,
                           bool round_to_pixel) {
   const int qx = static_cast<int>(std::lround(point_px.x()));
   const int qy = static_cast<int>(std::lround(point_px.y()));
-  m_offset = round_to_pixel ? Eigen::Vector2d::Zero() : Eigen::Vector2d(point_px.x() - qx,
-                                                                        point_px.y() - qy);
+  m_offset = round_to_pixel ? Eigen::Vector2d::Zero()
+                            : Eigen::Vector2d(point_px.x() - qx, point_px.y() - qy);
   const int h = m_patch_side / 2;
   // Pixels beyond the image repeat its edge (a patch near the border still anchors).
   for (int r = 0; r < m_patch_side; ++r) {
@@ -62,7 +62,9 @@ void PointTracker::Anchor(const cv::Mat& grey, const Eigen::Vector2d& point_px,
   m_A.setIdentity();
 }
 
-double PointTracker::ScaleSinceReference() const { return std::sqrt(std::abs(m_A.determinant())); }
+double PointTracker::ScaleSinceReference() const {
+  return std::sqrt(std::abs(m_A.determinant()));
+}
 
 void PointTracker::BuildTemplate() {
   const int h = m_side / 2, ph = m_patch_side / 2;
@@ -145,8 +147,8 @@ void PointTracker::RefineTranslation(const cv::Mat& grey, NccPeak* peak) {
   peak->pixel = c;
 }
 
-bool PointTracker::Match(const cv::Mat& grey, const Eigen::Vector2d& predicted_px,
-                         int search_side, NccPeak* peak) {
+bool PointTracker::Match(const cv::Mat& grey, const Eigen::Vector2d& predicted_px, int search_side,
+                         NccPeak* peak) {
   BuildTemplate();
   m_matcher.SetTemplate(m_template.data(), m_side);
   // The template centre is where the point's prediction less its warped offset lies.

@@ -41,7 +41,8 @@ TEST_F(CliTest, EveryToolAnswersVersion) {
 #ifdef PALACE_BENCHMARKS_BUILT
 TEST_F(CliTest, EveryBenchAnswersVersion) {
   for (const char* bench :
-       {"palace_bench_camera", "palace_bench_stereo", "palace_bench_slad", "palace_bench_render"}) {
+       {"palace_bench_camera", "palace_bench_stereo", "palace_bench_slad", "palace_bench_render",
+        "palace_bench_track"}) {
     const ToolRun r = Tool(std::string("bench/") + bench + " --version");
     EXPECT_EQ(r.exit_code, 0) << bench << ": " << r.output;
     EXPECT_EQ(r.output.rfind(std::string(bench) + " (palace ", 0), 0u) << r.output;

@@ -28,12 +28,12 @@ const Eigen::Vector2d kRequests[] = {{185, 135}, {140, 105}, {175, 100}};
 TEST(SharedDataTrack, SubPixelTranslationOfAero1) {
   const cv::Mat& base = Aero1();
   ASSERT_FALSE(base.empty());
-  const Eigen::Vector2d shifts[] = {{0.25, 0}, {0, 0.5}, {0.5, 0.5}, {-0.3, 0.7}, {1.75, -2.4},
-                                    {-4.6, 3.2}};
+  const Eigen::Vector2d shifts[] = {{0.25, 0},   {0, 0.5},     {0.5, 0.5},
+                                    {-0.3, 0.7}, {1.75, -2.4}, {-4.6, 3.2}};
   double worst = 0, sum = 0;
   int n = 0;
-  for (const Eigen::Vector2d& request : {Eigen::Vector2d(320, 240), Eigen::Vector2d(200, 150),
-                                         Eigen::Vector2d(450, 300)}) {
+  for (const Eigen::Vector2d& request :
+       {Eigen::Vector2d(320, 240), Eigen::Vector2d(200, 150), Eigen::Vector2d(450, 300)}) {
     for (const Eigen::Vector2d& d : shifts) {
       TrackerOptions o;
       o.support_points = 0;
@@ -63,8 +63,8 @@ TEST(SharedDataTrack, HoverJitterReplaceDriftsHybridAndFirstDoNot) {
   const seq::Sequence s = seq::HoverJitter(Aero1(), 300, 1);
   double final_error[3] = {0, 0, 0};
   for (const Eigen::Vector2d& request : kRequests) {
-    for (TemplatePolicy p : {TemplatePolicy::kReplace, TemplatePolicy::kFirst,
-                             TemplatePolicy::kHybrid}) {
+    for (TemplatePolicy p :
+         {TemplatePolicy::kReplace, TemplatePolicy::kFirst, TemplatePolicy::kHybrid}) {
       TrackerOptions o;
       o.policy = p;
       const seq::RunStats st = seq::RunPalace(s, o, request, false);

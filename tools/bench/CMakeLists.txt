@@ -28,3 +28,11 @@ target_link_libraries(palace_bench_slad PRIVATE palace::slad palace::sim palace:
   palace_heap_count palace_bench_main)
 target_compile_definitions(palace_bench_slad PRIVATE PALACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 palace_set_warnings(palace_bench_slad)
+
+# Its own main (bench_main.cpp's plus --real-images, the accuracy table of docs/tracking.md).
+add_executable(palace_bench_track track_bench.cpp)
+target_link_libraries(palace_bench_track PRIVATE palace::track opencv_imgproc opencv_imgcodecs
+  benchmark::benchmark nlohmann_json::nlohmann_json palace_heap_count palace_tools_build_info)
+target_compile_definitions(palace_bench_track PRIVATE
+  PALACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+palace_set_warnings(palace_bench_track)

@@ -81,12 +81,12 @@ inline Sequence HoverJitter(const cv::Mat& base, int n, unsigned seed, bool brig
   Sequence seq;
   seq.name = brightness ? "brightness" : "hover jitter";
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> shift(-3, 3), turn(-2, 2), gain(0.6, 1.4),
-      offset(-30, 30);
+  std::uniform_real_distribution<double> shift(-3, 3), turn(-2, 2), gain(0.6, 1.4), offset(-30, 30);
   double previous_theta = 0;
   for (int k = 0; k < n; ++k) {
     const double theta = k == 0 ? 0 : turn(rng) * std::numbers::pi / 180;
-    const Eigen::Vector2d t = k == 0 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(shift(rng), shift(rng));
+    const Eigen::Vector2d t =
+        k == 0 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(shift(rng), shift(rng));
     Frame f;
     f.M = SimilarityAbout(BaseCentre(base), 1, theta, t);
     f.grey = brightness && k > 0 ? Warp(base, f.M, gain(rng), offset(rng)) : Warp(base, f.M);
@@ -166,8 +166,8 @@ inline RunStats RunPalace(const Sequence& seq, const TrackerOptions& options,
     return st.error = s.error().message, st;
   st.start_px = tracker->initial_px();
   for (std::size_t k = 1; k < seq.frames.size(); ++k) {
-    auto r = tracker->Update(seq.frames[k].grey,
-                             with_prediction ? &seq.frames[k].prediction : nullptr);
+    auto r =
+        tracker->Update(seq.frames[k].grey, with_prediction ? &seq.frames[k].prediction : nullptr);
     if (!r) return st.error = r.error().message, st;
     st.coasting += r->state == TrackState::kCoasting ? 1 : 0;
     st.lost += r->state == TrackState::kLost ? 1 : 0;
@@ -186,9 +186,11 @@ inline RunStats RunOpenCvReplace(const Sequence& seq, int template_side, int sea
   RunStats st;
   st.start_px = start_px;
   const int h = template_side / 2, sh = search_side / 2;
-  cv::Point p(static_cast<int>(std::lround(start_px.x())), static_cast<int>(std::lround(start_px.y())));
+  cv::Point p(static_cast<int>(std::lround(start_px.x())),
+              static_cast<int>(std::lround(start_px.y())));
   const cv::Rect image(0, 0, kFrameSize.width, kFrameSize.height);
-  cv::Mat tmpl = seq.frames[0].grey(cv::Rect(p.x - h, p.y - h, template_side, template_side)).clone();
+  cv::Mat tmpl =
+      seq.frames[0].grey(cv::Rect(p.x - h, p.y - h, template_side, template_side)).clone();
   cv::Mat scores;
   for (std::size_t k = 1; k < seq.frames.size(); ++k) {
     const cv::Mat& g = seq.frames[k].grey;

@@ -91,11 +91,11 @@ struct TrackPrediction {
 };
 
 struct TrackResult {
-  Eigen::Vector2d pixel{0, 0};      // the feature, image px
-  double coherence = 0;             // max(0, NCC) of the feature's match, [0, 1]
+  Eigen::Vector2d pixel{0, 0};  // the feature, image px
+  double coherence = 0;         // max(0, NCC) of the feature's match, [0, 1]
   TrackState state = TrackState::kTracking;
-  int support_used = 0;             // supports in the consensus that gave the position, or 0
-  int supports_active = 0;          // supports still tracked
+  int support_used = 0;     // supports in the consensus that gave the position, or 0
+  int supports_active = 0;  // supports still tracked
   Eigen::Vector2d predicted_px{0, 0};
   bool template_refreshed = false;  // the feature's reference was re-taken this frame
   double scale_since_reference = 1;

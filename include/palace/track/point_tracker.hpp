@@ -1,6 +1,6 @@
 // One tracked point: its reference patch, the affine warp of that patch into the current view,
-// the NCC match of the warped template (thesis §2.2 steps 3–5) and its sub-pixel refinement. FeatureTracker runs one for
-// the feature and one per support point.
+// the NCC match of the warped template (thesis §2.2 steps 3–5) and its sub-pixel refinement.
+// FeatureTracker runs one for the feature and one per support point.
 //
 // The reference is a patch of side 2·T + 1 (T the template side) copied from an image at an
 // integer anchor q; the point itself lies at q + offset (|offset| ≤ ½ px), so taking a reference
@@ -51,8 +51,8 @@ class PointTracker {
   void RefineTranslation(const cv::Mat& grey, NccPeak* peak);
 
   int m_side = 0, m_patch_side = 0;
-  std::vector<float> m_patch;     // reference, patch_side², row-major
-  std::vector<float> m_template;  // side², this frame's warped template
+  std::vector<float> m_patch;      // reference, patch_side², row-major
+  std::vector<float> m_template;   // side², this frame's warped template
   Eigen::Vector2d m_offset{0, 0};  // the point in the patch, from its centre, px
   Eigen::Matrix2d m_A = Eigen::Matrix2d::Identity();
   std::vector<float> m_grad_x, m_grad_y, m_sample;  // refinement, (side − 2)² each

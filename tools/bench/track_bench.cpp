@@ -13,6 +13,7 @@
 //     graffiti pair 1 → 3 with its homography; a table and JSON.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -217,6 +218,7 @@ int RealImages(const std::string& json_path) {
   prediction.H_cur_from_prev = H;
   sequences::RunStats gp, go;
   int within_p = 0, within_o = 0;
+  std::vector<double> errors_p, errors_o;
   for (int y = 100; y <= 540; y += 110) {
     for (int x = 150; x <= 650; x += 125) {
       auto t = FeatureTracker::Create(TrackerOptions{});
@@ -240,13 +242,19 @@ int RealImages(const std::string& json_path) {
           (Eigen::Vector2d(window.x + loc.x + 10, window.y + loc.y + 10) - truth).norm();
       sequences::AddError(&gp, ep);
       sequences::AddError(&go, eo);
+      errors_p.push_back(ep);
+      errors_o.push_back(eo);
       within_p += ep <= 1 ? 1 : 0;
       within_o += eo <= 1 ? 1 : 0;
     }
   }
   gp.mean_error_px /= std::max(1, gp.frames);
   go.mean_error_px /= std::max(1, go.frames);
-  // (For the pair, "final" is the median over the points.)
+  // For the pair, "final" is the median over the points.
+  for (auto [st, e] : {std::pair{&gp, &errors_p}, std::pair{&go, &errors_o}}) {
+    std::sort(e->begin(), e->end());
+    st->final_error_px = e->empty() ? 0 : (*e)[e->size() / 2];
+  }
   row("graffiti 1->3", "palace hybrid", gp);
   row("graffiti 1->3", "opencv one match", go);
   std::printf("graffiti 1->3: within 1 px: palace %d / %d, opencv %d / %d\n", within_p, gp.frames,

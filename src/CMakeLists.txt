@@ -51,3 +51,9 @@ file(GLOB PALACE_MPE_SOURCES CONFIGURE_DEPENDS mpe/*.cpp)
 palace_add_library(mpe
   SOURCES ${PALACE_MPE_SOURCES}
   PUBLIC_DEPS palace::core)
+
+# The feature tracker (thesis §2.2): Shi–Tomasi selection, NCC matching, template policies.
+file(GLOB PALACE_TRACK_SOURCES CONFIGURE_DEPENDS track/*.cpp)
+palace_add_library(track
+  SOURCES ${PALACE_TRACK_SOURCES}
+  PUBLIC_DEPS palace::core opencv_core)

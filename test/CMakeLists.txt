@@ -95,6 +95,11 @@ set_tests_properties(stereo.x86_code_is_guarded PROPERTIES LABELS unit)
 palace_add_test_suite(slad LABELS unit DEPS palace::slad palace::sim opencv_imgproc palace_heap_count)
 # MPE: palace::mpe alone is flight code; its tests take truth from the simulator's rig.
 palace_add_test_suite(mpe LABELS unit DEPS palace::mpe palace::sim palace_heap_count)
+
+palace_add_test_suite(track LABELS unit DEPS palace::track opencv_imgproc opencv_imgcodecs
+  palace_heap_count)
+# tools/bench/track_sequences.hpp: the synthetic sequences shared with the bench.
+target_include_directories(palace_track_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 # Rendered-scene regressions (renderer truth, stereo range): one ctest entry per test, so they
 # run beside the calibration regression instead of after it.
@@ -112,7 +117,7 @@ if(PALACE_BUILD_BENCHMARKS)
   # CliTest.EveryBenchAnswersVersion runs them (PALACE_TOOLS_DIR/bench/).
   target_compile_definitions(palace_tools_tests PRIVATE PALACE_BENCHMARKS_BUILT)
   add_dependencies(palace_tools_tests palace_bench_camera palace_bench_stereo palace_bench_slad
-    palace_bench_render)
+    palace_bench_render palace_bench_track)
 endif()
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,

@@ -60,6 +60,41 @@ int RoundHalfAway(float v) {
   return i + (fraction >= 0.5f ? 1 : 0) - (fraction <= -0.5f ? 1 : 0);
 }
 
+// Row bands. Semi-global paths from above restart at a band's first row, so where the bands
+// lie changes the disparities: their layout depends on the image alone, never on the thread
+// count, and threads only take bands in turn (issue 25: any --threads gives the very same
+// result, so flight logs replay bit for bit on machines of other core counts). Each band but
+// the first starts kWarmUpRows early; those rows carry the paths from above and nothing else, so
+// that the band's first rows see nearly what one pass from the image's top would (Middlebury:
+// 0.02–0.05 % of pixels differ from one pass, by < 0.6 px, against 0.6–1.0 % and up to 37 px
+// without; docs/stereo.md). The window sums are exact from any start. Bands: the most,
+// up to kMaxBands and a power of two (2 and 4 threads share them evenly), of at least
+// kMinBandRows rows. The first band, which needs no warm-up, takes kWarmUpRows more rows than
+// the others, so that every band is the same work. Block matching has no paths: any split gives
+// the same result, and its bands follow the threads.
+constexpr int kWarmUpRows = 16, kMaxBands = 4, kMinBandRows = 100;
+struct BandLayout {
+  int rows = 0, bands = 1, warm_up = 0;
+  // First row of band b ∈ [0, bands], counted from the first matched row.
+  int Begin(int b) const {
+    if (b == 0) return 0;
+    const long work = rows + static_cast<long>(bands - 1) * warm_up;
+    return static_cast<int>(work * b / bands) - (b - 1) * warm_up;
+  }
+};
+BandLayout MakeBandLayout(int rows, bool semi_global, int threads) {
+  BandLayout l;
+  l.rows = rows;
+  if (!semi_global) {
+    l.bands = std::min(threads, std::max(1, rows / 16));
+    return l;
+  }
+  l.warm_up = kWarmUpRows;
+  while (l.bands * 2 <= kMaxBands && rows / (l.bands * 2) >= kMinBandRows)
+    l.bands *= 2;
+  return l;
+}
+
 using detail::kPathGuardValue;
 using detail::PathStride;
 
@@ -106,8 +141,9 @@ Expected<DisparityMatcher> DisparityMatcher::Create(const MatchOptions& options)
   return m;
 }
 
-void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin,
-                                   int y_end, BandBuffers* b, cv::Mat* disparity) const {
+void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_warm,
+                                   int y_begin, int y_end, BandBuffers* b,
+                                   cv::Mat* disparity) const {
   const int W = left.cols, D = m_options.max_disparity, r = m_options.window_px / 2;
   const int n2 = (2 * r + 1) * (2 * r + 1);
   const bool semi_global = m_options.mode == MatchMode::kSemiGlobal;
@@ -149,7 +185,7 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
   };
   std::fill(b->colsum.begin(), b->colsum.end(), 0);
   std::fill(b->cost_ring.begin(), b->cost_ring.end(), 0);
-  for (int y = y_begin - r; y <= y_begin + r; ++y)
+  for (int y = y_warm - r; y <= y_warm + r; ++y)
     enter(y);
   detail::SemiGlobalRows sgm{};
   if (semi_global) {
@@ -164,15 +200,25 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
                               static_cast<float>((2 * r + 1) * (2 * r + 1));
   const std::uint32_t u = static_cast<std::uint32_t>(100 + m_options.uniqueness_pct);
   constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+  // Warm-up rows: the paths from above only, so that they reach y_begin nearly as a pass from
+  // the image's top row would (window sums are exact at any start and need none).
+  for (int y = y_warm; y < y_begin; ++y) {
+    if (y > y_warm) enter(y + r);
+    detail::WindowSums(colsum, W, D, r, cost);
+    for (int x = r; x < std::min(W - r, D - 1 + r); ++x)
+      std::fill_n(cost + static_cast<std::ptrdiff_t>(x) * D, D - 1 - (x - r), outside);
+    detail::SemiGlobalRow(cost, D, r, W - r, p1, p2, m_options.paths == 5, y == y_warm, &sgm, {},
+                          b->path_sum.data(), nullptr, nullptr, nullptr);
+  }
   for (int y = y_begin; y < y_end; ++y) {
-    if (y > y_begin) enter(y + r);
+    if (y > y_warm) enter(y + r);
     detail::WindowSums(colsum, W, D, r, cost);
     if (semi_global) {
       for (int x = r; x < std::min(W - r, D - 1 + r); ++x)
         std::fill_n(cost + static_cast<std::ptrdiff_t>(x) * D, D - 1 - (x - r), outside);
       if (right_matches.cost != nullptr)
         std::fill(b->right_cost.begin(), b->right_cost.end(), std::uint16_t{0xffff});
-      detail::SemiGlobalRow(cost, D, r, W - r, p1, p2, m_options.paths == 5, y == y_begin, &sgm,
+      detail::SemiGlobalRow(cost, D, r, W - r, p1, p2, m_options.paths == 5, y == y_warm, &sgm,
                             right_matches, b->path_sum.data(), best_k_row.data(), best_row.data(),
                             second_row.data());
     } else {
@@ -244,9 +290,13 @@ Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::
   // Texture: window sum of |response − 128|.
   TextureSums(left, r, &m_texture, &m_texture_columns, &m_texture_row);
 
-  const int bands = std::min(m_options.threads, std::max(1, (H - 2 * r) / 16));
+  const int rows = H - 2 * r;
+  const bool semi_global = m_options.mode == MatchMode::kSemiGlobal;
+  const BandLayout layout = MakeBandLayout(rows, semi_global, m_options.threads);
+  const int bands = layout.bands;
+  const int workers = std::min(m_options.threads, bands);
   const auto row_values = static_cast<std::size_t>(W) * static_cast<std::size_t>(D);
-  m_bands.resize(static_cast<std::size_t>(bands));
+  m_bands.resize(static_cast<std::size_t>(workers));
   for (BandBuffers& bb : m_bands) {
     bb.colsum.resize(row_values);
     bb.cost.resize(row_values);
@@ -272,13 +322,15 @@ Status DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, cv::
       bb.zero.assign(S, 0);
     }
   }
-  auto band = [&](int b) {
-    const int rows = H - 2 * r;
-    const int y0 = r + rows * b / bands, y1 = r + rows * (b + 1) / bands;
-    const auto i = static_cast<std::size_t>(b);
-    ComputeBand(left, right, y0, y1, &m_bands[i], disparity);
+  // Threads only schedule the bands: worker w takes a run of them, each from its own warm-up.
+  auto work = [&](int w) {
+    for (int b = bands * w / workers; b < bands * (w + 1) / workers; ++b) {
+      const int y0 = r + layout.Begin(b), y1 = r + layout.Begin(b + 1);
+      const int warm = std::max(r, y0 - layout.warm_up);
+      ComputeBand(left, right, warm, y0, y1, &m_bands[static_cast<std::size_t>(w)], disparity);
+    }
   };
-  m_threads.Run(bands, band);
+  m_threads.Run(workers, work);
 
   if (m_options.speckle_window_px > 0) {
     // OpenCV's speckle filter on fixed-point disparity (× 16), invalid = −16.

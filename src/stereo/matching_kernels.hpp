@@ -77,7 +77,9 @@ struct SemiGlobalRows {
 // (Hirschmüller: out = C + min(prev[k], prev[k ± 1] + p1, min prev + p2) − min prev) over
 // x ∈ [x0, x1), writes their sum to path_sum and the winner-take-all of that sum (as
 // WinnerTakeAllRow) for the same x, and folds the sum into right (as RightBestRow) unless
-// right.cost is null. first_row: no row above yet. Flips rows->current.
+// right.cost is null. first_row: no row above yet. Flips rows->current. best_k null: a band's
+// warm-up row (the matcher starts bands early so that their paths from above converge): those
+// paths alone are carried on; path_sum, best, second and right are not touched.
 void SemiGlobalRow(const std::uint16_t* cost, int D, int x0, int x1, std::uint16_t p1,
                    std::uint16_t p2, bool diagonals, bool first_row, SemiGlobalRows* rows,
                    RightMatches right, std::uint16_t* path_sum, std::int32_t* best_k,

@@ -236,8 +236,9 @@ void RightBestRow(const std::uint16_t* __restrict cost, int W, int D, int r, Rig
 }
 
 // kPaths: 1 + the paths from the row above (2: straight down only; 4: and both diagonals), fixed
-// at compile time so that the loop over them unrolls.
-template <int kPaths>
+// at compile time so that the loop over them unrolls. kWarmUp: the paths from above alone (a
+// band's warm-up row, see SemiGlobalRow): no left → right path, no sum, no backward pass.
+template <int kPaths, bool kWarmUp>
 PALACE_INLINE void SemiGlobalRowPaths(const std::uint16_t* __restrict cost, int D, int x0, int x1,
                                       std::uint16_t p1, std::uint16_t p2, bool first_row,
                                       SemiGlobalRows* rows, RightMatches right,
@@ -277,7 +278,8 @@ PALACE_INLINE void SemiGlobalRowPaths(const std::uint16_t* __restrict cost, int 
     std::uint16_t* out[4] = {h[(x - x0) & 1], cur + offset(x, 0), cur + offset(x, 1),
                              cur + offset(x, 2)};
     Vec m[kPaths], jump[kPaths], mn[kPaths];
-    for (int p = 0; p < kPaths; ++p) {
+    constexpr int kFirst = kWarmUp ? 1 : 0;
+    for (int p = kFirst; p < kPaths; ++p) {
       m[p] = Splat(prev_min[p]);
       jump[p] = Splat(static_cast<std::uint16_t>(prev_min[p] + p2));
       mn[p] = Splat(0xffff);
@@ -286,19 +288,23 @@ PALACE_INLINE void SemiGlobalRowPaths(const std::uint16_t* __restrict cost, int 
     for (int j = 0; j < D; j += kLanes) {
       const Vec c = Load(C + j);
       Vec sum{};
-      for (int p = 0; p < kPaths; ++p) {
+      for (int p = kFirst; p < kPaths; ++p) {
         const Vec v = PathStep(c, prev[p] + j, p1v, jump[p], m[p]);
         Store(out[p] + j, v);
         mn[p] = Min(mn[p], v);
         sum += v;
       }
-      Store(s + j, sum);
+      if constexpr (!kWarmUp) Store(s + j, sum);
     }
-    lr_min = HorizontalMin(mn[0]);
+    if constexpr (!kWarmUp) lr_min = HorizontalMin(mn[0]);
     for (int p = 1; p < kPaths; ++p)
       cur_min[x * 3 + p - 1] = HorizontalMin(mn[p]);
   }
 
+  if constexpr (kWarmUp) {
+    rows->current = 1 - rows->current;
+    return;
+  }
   // Backward: right → left, the total, and the decision on it.
   std::uint16_t rl_min = 0;
   for (int x = x1 - 1; x >= x0; --x) {
@@ -327,12 +333,19 @@ void SemiGlobalRow(const std::uint16_t* cost, int D, int x0, int x1, std::uint16
                    std::uint16_t p2, bool diagonals, bool first_row, SemiGlobalRows* rows,
                    RightMatches right, std::uint16_t* path_sum, std::int32_t* best_k,
                    std::uint32_t* best, std::uint32_t* second) {
-  if (diagonals)
-    SemiGlobalRowPaths<4>(cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k, best,
-                          second);
+  const bool warm_up = best_k == nullptr;
+  if (diagonals && warm_up)
+    SemiGlobalRowPaths<4, true>(cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k,
+                                best, second);
+  else if (diagonals)
+    SemiGlobalRowPaths<4, false>(cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k,
+                                 best, second);
+  else if (warm_up)
+    SemiGlobalRowPaths<2, true>(cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k,
+                                best, second);
   else
-    SemiGlobalRowPaths<2>(cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k, best,
-                          second);
+    SemiGlobalRowPaths<2, false>(cost, D, x0, x1, p1, p2, first_row, rows, right, path_sum, best_k,
+                                 best, second);
 }
 
 // Sub-pixel refinement's column sums (subpixel_refinement.cpp): see RefineColumnSums. Eight

@@ -94,6 +94,11 @@ Digest Run() {
     RightBestRow(cost.data(), W, D, r, right);
     h_right = Fold(right_d, Fold(right_cost, h_right));
     std::fill(right_cost.begin(), right_cost.end(), std::uint16_t{0xffff});
+    // Now and then a band's warm-up row first (the paths from above alone), which the next row's
+    // sums read.
+    if (y % 3 == 1)
+      SemiGlobalRow(cost.data(), D, r, W - r, 50, 400, y % 2 == 0, false, &rows, {},
+                    path_sum.data(), nullptr, nullptr, nullptr);
     // Five paths on even rows, three on odd ones: both kernels, and paths restarting between.
     SemiGlobalRow(cost.data(), D, r, W - r, 50, 400, y % 2 == 0, y == 0, &rows, right,
                   path_sum.data(), best_k.data(), best.data(), second.data());

@@ -48,7 +48,7 @@ struct MatchOptions {
   int lr_max_diff_px = 1;       // left–right consistency tolerance; < 0 disables the test
   int speckle_window_px = 100;  // islands smaller than this (pixels) are removed; 0 disables
   double speckle_range_px = 2;  // ... where disparity varies by at most this
-  int threads = 1;              // row bands computed in parallel
+  int threads = 1;              // threads taking the row bands; the result is the same for any
   // Semi-global penalties in window-cost units; 0: by the cost's scale over the n×n window,
   // census (≤ 24 per pixel) 2·n² and 16·n², SAD (≤ 2·cap per pixel) 8·n² and 32·n².
   int p1 = 0, p2 = 0;
@@ -86,7 +86,8 @@ class DisparityMatcher {
     std::vector<std::int32_t> best_k;                 // winner-take-all per pixel of the row
     std::vector<std::uint32_t> best, second;
   };
-  void ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_begin, int y_end,
+  // Rows [y_begin, y_end), the semi-global paths started at y_warm ≤ y_begin.
+  void ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_warm, int y_begin, int y_end,
                    BandBuffers* buffers, cv::Mat* disparity) const;
   MatchOptions m_options;
   cv::Mat m_texture;  // CV_32F window sums of |response − 128|

@@ -47,7 +47,8 @@ and range map.
                         and, where it moves the disparity more than half a pixel from the
                         matcher's, at most PX (default 0.05)
   --threads N           row bands prefiltered (bilateral), matched and refined in parallel
-                        (default 1)
+                        (default 1); the results are the same for every N (the matcher's
+                        bands are fixed by the image: at most two)
   -o, --output DIR      output folder (created)
   -h, --help
   --version

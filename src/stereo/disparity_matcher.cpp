@@ -66,13 +66,15 @@ int RoundHalfAway(float v) {
 // result, so flight logs replay bit for bit on machines of other core counts). Each band but
 // the first starts kWarmUpRows early; those rows carry the paths from above and nothing else, so
 // that the band's first rows see nearly what one pass from the image's top would (Middlebury:
-// 0.02–0.05 % of pixels differ from one pass, by < 0.6 px, against 0.6–1.0 % and up to 37 px
-// without; docs/stereo.md). The window sums are exact from any start. Bands: the most,
-// up to kMaxBands and a power of two (2 and 4 threads share them evenly), of at least
-// kMinBandRows rows. The first band, which needs no warm-up, takes kWarmUpRows more rows than
-// the others, so that every band is the same work. Block matching has no paths: any split gives
-// the same result, and its bands follow the threads.
-constexpr int kWarmUpRows = 16, kMaxBands = 4, kMinBandRows = 100;
+// 0.002–0.03 % of pixels differ from one pass, by < 0.6 px, against 0.6–1.0 % and up to 37 px
+// without; docs/stereo.md). The window sums are exact from any start. Bands: the most, up to
+// kMaxBands and a power of two (so that 2 and 4 threads share them evenly), of at least
+// kMinBandRows rows. Two, not four: each warm-up costs about 0.8 of its rows' matching, and four
+// bands cost 7 % of a one-thread frame at 640×480 against 2 % for two (2026-12-21). The first
+// band, which needs no warm-up, takes kWarmUpRows more rows than the others, so that every band
+// is the same work. Block matching has no paths: any split gives the same result, and its bands
+// follow the threads.
+constexpr int kWarmUpRows = 16, kMaxBands = 2, kMinBandRows = 100;
 struct BandLayout {
   int rows = 0, bands = 1, warm_up = 0;
   // First row of band b ∈ [0, bands], counted from the first matched row.

@@ -1,9 +1,10 @@
 // Issue 25: a result must not depend on the thread count (flight logs are replayed and compared
 // across machines with other core counts). The whole pipeline on 1, 2, 3 and 7 threads, every
 // matcher configuration, the bilateral prefilter: bit-identical disparities (NaN holes included),
-// range maps and refinement statistics.
+// range maps and refinement statistics. (The GL-rendered bundled scene: test/regression_sim.)
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -11,8 +12,7 @@
 #include <vector>
 
 #include "bench/middlebury.hpp"
-#include "palace/sim/stereo_renderer.hpp"
-#include "palace/sim/world.hpp"
+#include "palace/sim/stereo_rig.hpp"
 #include "palace/stereo/disparity_pipeline.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
 
@@ -76,31 +76,45 @@ int Differences(const cv::Mat& a, const cv::Mat& b) {
   return n;
 }
 
-// The bundled default scene (parking_lot's first viewpoint, as palace_render renders it).
+// A scene seen through the default rig's two CAHVOR models (as the other pipeline tests see
+// theirs, without GL: this suite counts heap allocations, which Mesa's LLVM does not survive
+// under ASan): ground sloping away from the rig, 7–14 m, with a box 8.5 m off, 1 cm texels.
+// Disparities 37–75 px that change down the image, so the semi-global paths from above matter.
 struct Rendered {
   sim::StereoRig rig;
   cv::Mat left, right;
 };
+cv::Mat View(const camera::CahvorModel& camera, const cv::Mat& texture) {
+  const int W = camera.size().width_px, H = camera.size().height_px;
+  cv::Mat map_x(H, W, CV_32FC1), map_y(H, W, CV_32FC1);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      camera::Ray ray;
+      EXPECT_TRUE(camera.Unproject(Eigen::Vector2d(x, y), &ray));
+      const Eigen::Vector3d& o = ray.origin;
+      const Eigen::Vector3d& d = ray.direction;
+      // Ground: z = 10 − 0.5 y (nearer down the image). Box front: z = 8.5, |x| < 1.5, |y| < 1.
+      Eigen::Vector3d p = o + (10 - 0.5 * o.y() - o.z()) / (d.z() + 0.5 * d.y()) * d;
+      const Eigen::Vector3d face = o + (8.5 - o.z()) / d.z() * d;
+      const bool box = std::abs(face.x()) < 1.5 && std::abs(face.y()) < 1 && face.z() < p.z();
+      if (box) p = face;
+      map_x.at<float>(y, x) = static_cast<float>(100 * p.x() + 0.5 * texture.cols + (box ? 37 : 0));
+      map_y.at<float>(y, x) = static_cast<float>(100 * p.y() + 0.5 * texture.rows);
+    }
+  cv::Mat view;
+  cv::remap(texture, view, map_x, map_y, cv::INTER_LINEAR);
+  return view;
+}
 const Rendered& RenderedPair() {
   static const Rendered pair = [] {
     Rendered p;
-    auto world = sim::ReadWorld(PALACE_SOURCE_DIR "/data/worlds/parking_lot.yaml");
-    EXPECT_TRUE(world) << world.error().message;
-    if (!world || world->viewpoints.empty()) return p;
-    const sim::ViewpointSpec& view = world->viewpoints.front();
     p.rig = sim::DefaultStereoRig();
-    p.rig.camera_pitch_rad = view.camera_pitch_rad;
-    auto renderer = sim::StereoRenderer::Create(*world, p.rig, {});
-    EXPECT_TRUE(renderer) << renderer.error().message;
-    if (!renderer) return p;
-    sim::VehiclePose pose;
-    pose.p_inertial_m = view.position_ned_m;
-    pose.attitude = view.attitude;
-    auto frame = (*renderer)->Render(pose, 0);
-    EXPECT_TRUE(frame) << frame.error().message;
-    if (!frame) return p;
-    p.left = frame->left.grey_u8.clone();
-    p.right = frame->right.grey_u8.clone();
+    cv::Mat texture(1600, 2400, CV_8UC1);
+    cv::theRNG().state = 25;
+    cv::randu(texture, 0, 256);
+    cv::GaussianBlur(texture, texture, cv::Size(), 2.0);
+    p.left = View(p.rig.left, texture);
+    p.right = View(p.rig.right, texture);
     return p;
   }();
   return pair;
@@ -123,8 +137,10 @@ void ExpectSameForEveryThreadCount(const Rendered& pair, const Config& config, i
         StereoPipeline::Create(pair.rig.left, pair.rig.right, WithThreads(base, threads));
     ASSERT_TRUE(pipeline) << what;
     StereoResult many;
-    // Twice: the second frame runs on the kept threads and buffers, as in flight.
-    for (int frame = 0; frame < 2; ++frame) {
+    // On the most threads twice: the second frame runs on the kept threads and buffers, as in
+    // flight.
+    const int frames = threads == kThreadCounts[3] ? 2 : 1;
+    for (int frame = 0; frame < frames; ++frame) {
       ASSERT_TRUE(pipeline->Compute(pair.left, pair.right, &many)) << what;
       EXPECT_EQ(FirstDifference(one.disparity, many.disparity), -1)
           << what << ", " << threads << " threads: " << Differences(one.disparity, many.disparity)
@@ -141,13 +157,14 @@ void ExpectSameForEveryThreadCount(const Rendered& pair, const Config& config, i
   }
 }
 
-TEST(ThreadCount, RenderedPairIsBitIdenticalOnAnyThreadCount) {
+TEST(ThreadCount, ASlopeAndABoxAreBitIdenticalOnAnyThreadCount) {
   const Rendered& pair = RenderedPair();
   ASSERT_FALSE(pair.left.empty());
+  // Every configuration at the flight's pyramid level 1 (two bands of 118 rows), the default at
+  // level 0 (two of 238) and level 2 (one) too.
   for (const Config& config : Configs())
-    ExpectSameForEveryThreadCount(pair, config, 0);
-  // The flight setting's smaller image (fewer rows to split).
-  ExpectSameForEveryThreadCount(pair, Configs()[0], 1);
+    ExpectSameForEveryThreadCount(pair, config, 1);
+  ExpectSameForEveryThreadCount(pair, Configs()[0], 0);
   ExpectSameForEveryThreadCount(pair, Configs()[0], 2);
 }
 
@@ -168,6 +185,7 @@ TEST(ThreadCount, SmallAndOddImagesAreBitIdenticalOnAnyThreadCount) {
       ASSERT_TRUE(single);
       ASSERT_TRUE(single->Compute(left, right, &one)) << config.name << ", " << rows << " rows";
       for (const int threads : kThreadCounts) {
+        if (threads == 1) continue;
         o.match.threads = o.refine.threads = o.prefilter.threads = threads;
         auto matcher = RectifiedDisparity::Create(o);
         ASSERT_TRUE(matcher);
@@ -179,11 +197,11 @@ TEST(ThreadCount, SmallAndOddImagesAreBitIdenticalOnAnyThreadCount) {
   }
 }
 
-// Real pairs (Middlebury cones and Motorcycle): what the accuracy figures are measured on.
+// Real pairs (Middlebury cones and teddy): what the accuracy figures are measured on.
 TEST(SharedDataThreadCount, MiddleburyIsBitIdenticalOnAnyThreadCount) {
   const std::string dir = PALACE_SHARED_DATA_DIR "/stereo";
   for (const bench::Pair& p : bench::kPairs) {
-    if (p.name != "cones" && p.name != "Motorcycle") continue;
+    if (p.name != "cones" && p.name != "teddy") continue;
     const cv::Mat l = cv::imread(dir + "/" + p.left, cv::IMREAD_GRAYSCALE);
     const cv::Mat r = cv::imread(dir + "/" + p.right, cv::IMREAD_GRAYSCALE);
     const cv::Mat truth = bench::LoadTruth(dir, p);

@@ -57,3 +57,7 @@ file(GLOB PALACE_TRACK_SOURCES CONFIGURE_DEPENDS track/*.cpp)
 palace_add_library(track
   SOURCES ${PALACE_TRACK_SOURCES}
   PUBLIC_DEPS palace::core opencv_core)
+if(PALACE_PORTABLE_SIMD)
+  # The NCC correlation's AVX2 clone (src/stereo/simd_targets.hpp) is left out too.
+  target_compile_definitions(palace_lib_track PRIVATE PALACE_PORTABLE_SIMD)
+endif()

@@ -4,49 +4,62 @@
 #include <cmath>
 #include <cstring>
 
+#include "../stereo/simd_targets.hpp"
+
+// The vector helpers are always inlined, so no vector crosses a call and the ABI note about
+// 32-byte vectors without AVX does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+#define PALACE_INLINE inline __attribute__((always_inline))
+
 namespace palace::track {
 
 namespace {
 
-// Positions scored together: one block of sums stays in registers over the whole template.
-constexpr int kNccBlock = 16;
+// Eight floats: GCC's and Clang's generic vectors (one AVX register in the AVX2 build, two SSE
+// or NEON registers elsewhere; no intrinsics, so no CPU guards).
+typedef float NccFloat8 __attribute__((vector_size(32)));
+constexpr int kNccLanes = 8;
+// Vectors of positions scored together: their sums stay in registers over the whole template
+// (eight accumulators, the broadcast tap and a load fit AVX2's sixteen registers).
+constexpr int kNccVectors = 8;
+constexpr int kNccBlock = kNccLanes * kNccVectors;
 
 std::size_t Sz(long long n) {
   return static_cast<std::size_t>(std::max(0LL, n));
 }
 
-// Four floats: GCC's and Clang's generic vectors (SSE on x86-64, NEON on aarch64; no
-// intrinsics, so no CPU guards).
-typedef float NccFloat4 __attribute__((vector_size(16)));
-
-inline NccFloat4 LoadFloat4(const float* p) {
-  NccFloat4 v;
+PALACE_INLINE NccFloat8 LoadFloat8(const float* p) {
+  NccFloat8 v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
-// One block of kNccBlock correlations Σ T'(u) I(x + u) along a score row: the template's rows
-// against the window's, the sums kept in four vector registers over the whole template (the
-// scores' loads and stores per template pixel were the time of the plain loop).
-inline void CorrelateBlock(const float* __restrict window, int window_stride,
-                           const float* __restrict tmpl, int side, float* __restrict out) {
-  NccFloat4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
-  for (int ty = 0; ty < side; ++ty) {
-    const float* w = window + static_cast<std::ptrdiff_t>(ty) * window_stride;
-    const float* t = tmpl + static_cast<std::ptrdiff_t>(ty) * side;
-    for (int tx = 0; tx < side; ++tx) {
-      const NccFloat4 tv = {t[tx], t[tx], t[tx], t[tx]};
-      const float* wx = w + tx;
-      a0 += tv * LoadFloat4(wx);
-      a1 += tv * LoadFloat4(wx + 4);
-      a2 += tv * LoadFloat4(wx + 8);
-      a3 += tv * LoadFloat4(wx + 12);
+// The correlations Σ T'(u) I(x + u) of every position: rows × blocks·kNccBlock, each block of
+// kNccBlock consecutive positions of a score row accumulated in registers over the template's
+// rows against the window's (the scores' loads and stores per template pixel were the time of
+// the plain loop). Built for AVX2 beside the baseline on x86-64 (simd_targets.hpp).
+PALACE_CLONES_AVX2 void Correlate(const float* __restrict window, int window_stride,
+                                  const float* __restrict tmpl, int side, int rows, int blocks,
+                                  float* __restrict out, int out_stride) {
+  for (int r = 0; r < rows; ++r) {
+    for (int b = 0; b < blocks; ++b) {
+      const float* wb = window + static_cast<std::ptrdiff_t>(r) * window_stride + b * kNccBlock;
+      NccFloat8 acc[kNccVectors] = {};
+      for (int ty = 0; ty < side; ++ty) {
+        const float* w = wb + static_cast<std::ptrdiff_t>(ty) * window_stride;
+        const float* t = tmpl + static_cast<std::ptrdiff_t>(ty) * side;
+        for (int tx = 0; tx < side; ++tx) {
+          const float tv = t[tx];
+#pragma GCC unroll 8
+          for (int k = 0; k < kNccVectors; ++k)
+            acc[k] += tv * LoadFloat8(w + tx + k * kNccLanes);
+        }
+      }
+      float* o = out + static_cast<std::ptrdiff_t>(r) * out_stride + b * kNccBlock;
+      std::memcpy(o, acc, sizeof acc);
     }
   }
-  std::memcpy(out, &a0, sizeof a0);
-  std::memcpy(out + 4, &a1, sizeof a1);
-  std::memcpy(out + 8, &a2, sizeof a2);
-  std::memcpy(out + 12, &a3, sizeof a3);
 }
 
 double ParabolaOffset(double minus, double centre, double plus) {
@@ -131,13 +144,12 @@ bool NccMatcher::Match(const cv::Mat& grey, const Eigen::Vector2i& centre_px, in
   m_scores.resize(Sz(static_cast<long long>(m_score_stride) * m_rows));
   const double n = static_cast<double>(t) * t;
   const double tnorm = m_norm;
+  Correlate(m_window.data(), stride, m_template.data(), t, m_rows, blocks, m_scores.data(),
+            m_score_stride);
   int best_r = 0, best_c = 0;
   float best = -2;
   for (int r = 0; r < m_rows; ++r) {
     float* out = m_scores.data() + static_cast<std::ptrdiff_t>(r) * m_score_stride;
-    const float* wrow = m_window.data() + static_cast<std::ptrdiff_t>(r) * stride;
-    for (int b = 0; b < blocks; ++b)
-      CorrelateBlock(wrow + b * kNccBlock, stride, m_template.data(), t, out + b * kNccBlock);
     // Normalise: the template is zero-mean, so Σ T' I = Σ T' I' and only the window's
     // variance is needed.
     const int* sa = m_sum.data() + static_cast<std::ptrdiff_t>(r) * (w + 1);

@@ -61,3 +61,5 @@ if(PALACE_PORTABLE_SIMD)
   # The NCC correlation's AVX2 clone (src/stereo/simd_targets.hpp) is left out too.
   target_compile_definitions(palace_lib_track PRIVATE PALACE_PORTABLE_SIMD)
 endif()
+# Nothing in the tracker reads errno: without it GCC vectorises the NCC normalisation's sqrt.
+target_compile_options(palace_lib_track PRIVATE -fno-math-errno)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "../stereo/simd_targets.hpp"
@@ -62,6 +63,57 @@ PALACE_CLONES_AVX2 void Correlate(const float* __restrict window, int window_str
   }
 }
 
+// Slides the column sums and sums of squares over the template's rows down one window row:
+// `enter` comes in, `leave` goes out (unsigned, so wrapping is defined; the true values stay
+// below 2^32).
+PALACE_CLONES_AVX2 void SlideColumns(const uchar* __restrict enter, const uchar* __restrict leave,
+                                     int w, std::uint32_t* __restrict sum,
+                                     std::uint32_t* __restrict sq) {
+  for (int c = 0; c < w; ++c) {
+    const std::uint32_t a = enter[c], b = leave[c];
+    sum[c] += a - b;
+    sq[c] += a * a - b * b;
+  }
+}
+
+// One score row: the window sums along the row from the column sums, then
+// score = Σ T'I / (|T'| sqrt(Σ I² − (Σ I)² / n)), 0 where the window is flat. The sums of
+// squares of a 255 px template's window reach 255⁴ < 2^32: unsigned, converted through int32.
+PALACE_CLONES_AVX2 void NormaliseRow(const std::uint32_t* __restrict col_sum,
+                                     const std::uint32_t* __restrict col_sq, int t, int cols,
+                                     double tnorm, std::uint32_t* __restrict win_sum,
+                                     std::uint32_t* __restrict win_sq, float* __restrict out) {
+  std::uint32_t s = 0, q = 0;
+  for (int c = 0; c < t; ++c) {
+    s += col_sum[c];
+    q += col_sq[c];
+  }
+  win_sum[0] = s;
+  win_sq[0] = q;
+  for (int c = 1; c < cols; ++c) {
+    s += col_sum[c + t - 1] - col_sum[c - 1];
+    q += col_sq[c + t - 1] - col_sq[c - 1];
+    win_sum[c] = s;
+    win_sq[c] = q;
+  }
+  const double n = static_cast<double>(t) * t, flat = 1e-6 * n;
+  for (int c = 0; c < cols; ++c) {
+    const double sd = static_cast<double>(static_cast<std::int32_t>(win_sum[c]));
+    const double qd =
+        static_cast<double>(static_cast<std::int32_t>(win_sq[c] ^ 0x80000000u)) + 2147483648.0;
+    const double var_n = qd - sd * sd / n;
+    const double denom = tnorm * std::sqrt(var_n > 0 ? var_n : 0.0);
+    // Flat windows score 0: divided by 1 and multiplied by 0 rather than branched over, so that
+    // the loop vectorises (GCC does not if-convert a division it would have to speculate; the
+    // selects as named values, not inside the expression, which GCC 12 lowers to branches).
+    const bool textured = denom > flat;
+    const double divisor = textured ? denom : 1.0;
+    const double keep = textured ? 1.0 : 0.0;
+    const double score = double{out[c]} / divisor * keep;
+    out[c] = static_cast<float>(score + 0.0);  // + 0: no −0 where flat
+  }
+}
+
 double ParabolaOffset(double minus, double centre, double plus) {
   const double curvature = minus - 2 * centre + plus;
   if (!(curvature < 0)) return 0;
@@ -75,8 +127,10 @@ void NccMatcher::Reserve(int template_side, int max_search_side) {
   m_template.reserve(Sz(t * t));
   const long long stride = s + kNccBlock;
   m_window.reserve(Sz(stride * (s + 1)));
-  m_sum.reserve(Sz((s + 1) * (s + 1)));
-  m_sum_sq.reserve(Sz((s + 1) * (s + 1)));
+  m_col_sum.reserve(Sz(s));
+  m_col_sq.reserve(Sz(s));
+  m_win_sum.reserve(Sz(s - t + 1));
+  m_win_sq.reserve(Sz(s - t + 1));
   m_scores.reserve(Sz((s - t + 1 + kNccBlock) * (s - t + 1)));
 }
 
@@ -111,60 +165,46 @@ bool NccMatcher::Match(const cv::Mat& grey, const Eigen::Vector2i& centre_px, in
   m_score_stride = blocks * kNccBlock;
   m_origin = Eigen::Vector2i(x0 + t / 2, y0 + t / 2);
 
-  // The window as floats, each row padded so that the last block reads zeros; its integral
-  // images (exact in integers: 161² pixels of 255² stay below 2^31 for the sums of squares).
+  // The window as floats, each row padded so that the last block reads zeros.
   const int stride = m_score_stride + t - 1;
   m_window.resize(Sz(static_cast<long long>(stride) * h));
-  m_sum.resize(Sz(static_cast<long long>(w + 1) * (h + 1)));
-  m_sum_sq.resize(m_sum.size());
-  std::fill(m_sum.begin(), m_sum.begin() + w + 1, 0);
-  std::fill(m_sum_sq.begin(), m_sum_sq.begin() + w + 1, 0LL);
   for (int r = 0; r < h; ++r) {
     const uchar* src = grey.ptr<uchar>(y0 + r) + x0;
     float* dst = m_window.data() + static_cast<std::ptrdiff_t>(r) * stride;
-    int* s_prev = m_sum.data() + static_cast<std::ptrdiff_t>(r) * (w + 1);
-    int* s_row = s_prev + (w + 1);
-    long long* q_prev = m_sum_sq.data() + static_cast<std::ptrdiff_t>(r) * (w + 1);
-    long long* q_row = q_prev + (w + 1);
-    int run = 0;
-    long long run_sq = 0;
-    s_row[0] = 0;
-    q_row[0] = 0;
-    for (int c = 0; c < w; ++c) {
-      const int v = src[c];
-      dst[c] = static_cast<float>(v);
-      run += v;
-      run_sq += v * v;
-      s_row[c + 1] = s_prev[c + 1] + run;
-      q_row[c + 1] = q_prev[c + 1] + run_sq;
-    }
+    for (int c = 0; c < w; ++c)
+      dst[c] = static_cast<float>(src[c]);
     std::fill(dst + w, dst + stride, 0.0f);
   }
 
   m_scores.resize(Sz(static_cast<long long>(m_score_stride) * m_rows));
-  const double n = static_cast<double>(t) * t;
-  const double tnorm = m_norm;
   Correlate(m_window.data(), stride, m_template.data(), t, m_rows, blocks, m_scores.data(),
             m_score_stride);
+
+  // Normalise row by row with the window sums and sums of squares at each position, slid
+  // down the window's columns and then along the row (integers, exact).
+  m_col_sum.assign(Sz(w), 0);
+  m_col_sq.assign(Sz(w), 0);
+  for (int r = 0; r < t; ++r) {
+    const uchar* src = grey.ptr<uchar>(y0 + r) + x0;
+    for (int c = 0; c < w; ++c) {
+      m_col_sum[Sz(c)] += src[c];
+      m_col_sq[Sz(c)] += std::uint32_t{src[c]} * src[c];
+    }
+  }
+  m_win_sum.resize(Sz(m_cols));
+  m_win_sq.resize(Sz(m_cols));
   int best_r = 0, best_c = 0;
   float best = -2;
   for (int r = 0; r < m_rows; ++r) {
+    if (r > 0)
+      SlideColumns(grey.ptr<uchar>(y0 + r + t - 1) + x0, grey.ptr<uchar>(y0 + r - 1) + x0, w,
+                   m_col_sum.data(), m_col_sq.data());
     float* out = m_scores.data() + static_cast<std::ptrdiff_t>(r) * m_score_stride;
-    // Normalise: the template is zero-mean, so Σ T' I = Σ T' I' and only the window's
-    // variance is needed.
-    const int* sa = m_sum.data() + static_cast<std::ptrdiff_t>(r) * (w + 1);
-    const int* sb = sa + static_cast<std::ptrdiff_t>(t) * (w + 1);
-    const long long* qa = m_sum_sq.data() + static_cast<std::ptrdiff_t>(r) * (w + 1);
-    const long long* qb = qa + static_cast<std::ptrdiff_t>(t) * (w + 1);
+    NormaliseRow(m_col_sum.data(), m_col_sq.data(), t, m_cols, m_norm, m_win_sum.data(),
+                 m_win_sq.data(), out);
     for (int c = 0; c < m_cols; ++c) {
-      const double s = sb[c + t] - sb[c] - sa[c + t] + sa[c];
-      const double q = static_cast<double>(qb[c + t] - qb[c] - qa[c + t] + qa[c]);
-      const double var_n = q - s * s / n;
-      const double denom = tnorm * std::sqrt(std::max(var_n, 0.0));
-      const float score = denom > 1e-6 * n ? static_cast<float>(double{out[c]} / denom) : 0.0f;
-      out[c] = score;
-      if (score > best) {
-        best = score;
+      if (out[c] > best) {
+        best = out[c];
         best_r = r;
         best_c = c;
       }

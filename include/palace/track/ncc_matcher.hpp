@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -58,8 +59,8 @@ class NccMatcher {
   double m_norm = 0;
   std::vector<float> m_template;  // zero-mean
   std::vector<float> m_window;    // the window as floats, rows padded for the blocked loop
-  std::vector<int> m_sum;         // integral images of the window, (h + 1) × (w + 1)
-  std::vector<long long> m_sum_sq;
+  std::vector<std::uint32_t> m_col_sum, m_col_sq;  // over the template's rows, per column
+  std::vector<std::uint32_t> m_win_sum, m_win_sq;  // over the template, per position of a row
   std::vector<float> m_scores;
   int m_rows = 0, m_cols = 0, m_score_stride = 0;
   Eigen::Vector2i m_origin{0, 0};

@@ -9,9 +9,11 @@
 // Pixels follow docs/conventions.md: (0, 0) is the centre of the top-left pixel.
 //
 // The template's zero-mean copy and norm are computed once (SetTemplate); each Match() converts
-// the window to floats once, takes the window's sums and sums of squares from integral images
-// and correlates with a register-blocked loop the compiler vectorises. Buffers are kept: after
-// Reserve() (or the first Match of the largest window) nothing is allocated.
+// the window to floats once, correlates 64 positions at a time with the sums kept in vector
+// registers (AVX2 on x86-64 where the CPU has it, src/stereo/simd_targets.hpp), and normalises
+// each score row with the window sums and sums of squares slid along the window (integers,
+// exact). Buffers are kept: after Reserve() (or the first Match of the largest window) nothing
+// is allocated.
 #pragma once
 
 #include <Eigen/Core>

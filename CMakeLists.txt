@@ -14,7 +14,7 @@ option(PALACE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PALACE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(PALACE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
 option(PALACE_PORTABLE_SIMD
-  "Build the stereo kernels' portable code only, as on non-x86 CPUs (x86-64 otherwise adds AVX2 and AVX-512 builds chosen at run time)"
+  "Build the stereo and tracker kernels' portable code only, as on non-x86 CPUs (x86-64 otherwise adds AVX2 and AVX-512 builds chosen at run time)"
   OFF)
 set(PALACE_SANITIZERS "" CACHE STRING
   "Comma-separated sanitizers to build with, e.g. address,undefined (empty = none)")

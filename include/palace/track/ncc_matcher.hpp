@@ -9,12 +9,15 @@
 // Pixels follow docs/conventions.md: (0, 0) is the centre of the top-left pixel.
 //
 // The template's zero-mean copy and norm are computed once (SetTemplate); each Match() converts
-// the window to floats once, takes the window's sums and sums of squares from integral images
-// and correlates with a register-blocked loop the compiler vectorises. Buffers are kept: after
-// Reserve() (or the first Match of the largest window) nothing is allocated.
+// the window to floats once, correlates 64 positions at a time with the sums kept in vector
+// registers (AVX2 on x86-64 where the CPU has it, src/stereo/simd_targets.hpp), and normalises
+// each score row with the window sums and sums of squares slid along the window (integers,
+// exact). Buffers are kept: after Reserve() (or the first Match of the largest window) nothing
+// is allocated.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -58,8 +61,8 @@ class NccMatcher {
   double m_norm = 0;
   std::vector<float> m_template;  // zero-mean
   std::vector<float> m_window;    // the window as floats, rows padded for the blocked loop
-  std::vector<int> m_sum;         // integral images of the window, (h + 1) × (w + 1)
-  std::vector<long long> m_sum_sq;
+  std::vector<std::uint32_t> m_col_sum, m_col_sq;  // over the template's rows, per column
+  std::vector<std::uint32_t> m_win_sum, m_win_sq;  // over the template, per position of a row
   std::vector<float> m_scores;
   int m_rows = 0, m_cols = 0, m_score_stride = 0;
   Eigen::Vector2i m_origin{0, 0};

@@ -6,7 +6,7 @@
 #      those measure figures (range error, calibration residuals) on long runs whose code the
 #      unit and integration tests already drive under the sanitizers, and take half of the
 #      sanitized suite's time (CI must stay well under 20 minutes on two cores)
-#   3. the stereo suite once more with the portable kernels alone (build/portable,
+#   3. the stereo and tracker suites once more with the portable kernels alone (build/portable,
 #      PALACE_PORTABLE_SIMD: what an aarch64 or any non-x86 flight computer builds and runs;
 #      src/stereo/simd_targets.hpp), the Middlebury accuracy included; about a minute
 # and fails if any build or any test fails. Both are unity builds (CMAKE_UNITY_BUILD: each
@@ -38,9 +38,10 @@ run_suite release '' -DCMAKE_BUILD_TYPE=Release
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   run_suite asan regression -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DPALACE_SANITIZERS=address,undefined -DPALACE_BUILD_BENCHMARKS=OFF
-echo "=== palace: portable stereo kernels ==="
+echo "=== palace: portable stereo and tracker kernels ==="
 cmake -S . -B build/portable -G Ninja -DCMAKE_UNITY_BUILD=ON -DCMAKE_BUILD_TYPE=Release \
   -DPALACE_PORTABLE_SIMD=ON -DPALACE_BUILD_BENCHMARKS=OFF
-cmake --build build/portable -j "${jobs}" --target palace_stereo_tests
+cmake --build build/portable -j "${jobs}" --target palace_stereo_tests palace_track_tests
 build/portable/test/palace_stereo_tests --gtest_brief=1  # every test, SharedData* included
+build/portable/test/palace_track_tests --gtest_brief=1
 echo "=== palace: Release, ASan+UBSan and portable suites passed ==="

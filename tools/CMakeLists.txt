@@ -48,3 +48,10 @@ palace_add_tool(palace_campaign
   DEPS palace::sim palace::stereo palace::slad palace::io opencv_imgcodecs opencv_imgproc
        nlohmann_json::nlohmann_json)
 target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+# palace_track: tracker and MPE on image sequences and rendered sequences (docs/tracking.md).
+# palace::sim only for the rig geometry of a rendered sequence (T_body_from_rig).
+palace_add_tool(palace_track
+  SOURCES palace_track.cpp track/frames_csv.cpp track/sequence_run.cpp track/contact_sheet.cpp
+  DEPS palace::track palace::mpe palace::sim palace::io opencv_imgcodecs opencv_imgproc
+       nlohmann_json::nlohmann_json)
+target_include_directories(palace_track PRIVATE ${PROJECT_SOURCE_DIR}/tools)

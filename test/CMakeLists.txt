@@ -104,15 +104,20 @@ palace_add_test_suite(regression LABELS regression DEPS palace::calib WHOLE)
 # Rendered-scene regressions (renderer truth, stereo range): one ctest entry per test, so they
 # run beside the calibration regression instead of after it.
 palace_add_test_suite(regression_sim LABELS regression DEPS palace::sim palace::stereo)
+# Rendered sequences through palace_track (tracker + MPE against truth): one ctest entry, the
+# sequences rendered once in SetUpTestSuite.
+palace_add_test_suite(regression_track LABELS regression WHOLE
+  DEPS palace::core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+add_dependencies(palace_regression_track_tests palace_trajectory palace_render palace_track)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
-  palace_trajectory palace_stereo palace_slad palace_campaign)
+  palace_trajectory palace_stereo palace_slad palace_campaign palace_track)
 # Every tool on hostile input (label hostile): lying headers, absurd sizes, NaN, directories.
 # One ctest entry (WHOLE): gtest_discover_tests would drop the second label of a list.
 palace_add_test_suite(hostile LABELS integration hostile WHOLE
   DEPS palace::core opencv_imgcodecs opencv_core)
 add_dependencies(palace_hostile_tests palace_cmod palace_calibrate palace_calib_compare
   palace_render_board palace_world palace_render palace_trajectory palace_stereo palace_slad
-  palace_campaign)
+  palace_campaign palace_track)
 if(PALACE_BUILD_BENCHMARKS)
   # CliTest.EveryBenchAnswersVersion runs them (PALACE_TOOLS_DIR/bench/).
   target_compile_definitions(palace_tools_tests PRIVATE PALACE_BENCHMARKS_BUILT)

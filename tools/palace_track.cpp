@@ -45,6 +45,8 @@ window, kept reference template, support points, coasting / lost / reacquired st
                       from the first frame's true position (GPS at site selection)
   --attitude-delay-s S  attitude samples arrive S seconds after their stamps (0..2, default 0;
                       thesis 3.4's 0.25 s)
+  --attitude-rate HZ  the attitude stream: frames.csv's per-frame attitudes slerped between
+                      frames to this rate, an AHRS stand-in (default 100; 0: the frames' only)
   --no-sync           use the newest attitude that has arrived instead of waiting for the one
                       at the exposure time (the original system's failure)
   --true-pixel        open loop: feed MPE the true pixel from frames.csv, no tracker
@@ -207,10 +209,12 @@ int RunSequenceMode(const tools::CliArgs& args, const track::TrackerOptions& opt
   so.dir = args.Get("sequence");
   auto delay = args.Number("attitude-delay-s", 0, 0, 2);
   auto every = args.Number("sheet-every", 0, 1, 100000);
-  for (const auto* e : {&delay, &every})
+  auto rate = args.Number("attitude-rate", 100, 0, 1000);
+  for (const auto* e : {&delay, &every, &rate})
     if (!*e) return Fail(e->error().message, 2);
   if (*every != std::floor(*every)) return Fail("--sheet-every must be a whole number", 2);
   so.attitude_delay_s = *delay;
+  so.attitude_rate_hz = *rate;
   so.synchronise = !args.Has("no-sync");
   so.true_pixel = args.Has("true-pixel");
   so.tracker = options;
@@ -288,7 +292,8 @@ int RunSequenceMode(const tools::CliArgs& args, const track::TrackerOptions& opt
       {"attitude_delay_s", so.attitude_delay_s},
       {"synchronise", so.synchronise},
       {"true_pixel", so.true_pixel},
-      {"attitude_period_s", run->attitude_period_s},
+      {"attitude_rate_hz", so.attitude_rate_hz},
+      {"attitude_samples", run->attitude_samples},
       {"landing_point_frame", run->landing_point_frame},
       {"template_px", options.template_side_px},
       {"search_px", options.search_side_px},
@@ -361,7 +366,8 @@ int Run(int argc, char** argv) {
     return Fail("give one of --images 'GLOB' and --sequence DIR", 2);
   if (!args.Has("output")) return Fail("an output folder is required (-o DIR)", 2);
   if (args.Has("images"))
-    for (const char* s : {"attitude-delay-s", "no-sync", "true-pixel", "sheet-every"})
+    for (const char* s :
+         {"attitude-delay-s", "attitude-rate", "no-sync", "true-pixel", "sheet-every"})
       if (args.Has(s)) return Fail(std::string("--") + s + " needs --sequence", 2);
   if (args.Has("sequence") && args.Has("pixel"))
     return Fail("--pixel is for --images (a sequence starts at its true pixel)", 2);

@@ -249,4 +249,93 @@ TEST_F(HostileTest, Campaign) {
   ExpectRefused("palace_campaign slad --trials 1 --shard 3/2 -o " + P("out"), "--shard", "out");
 }
 
+// palace_track: bad images, pixels, featureless regions, sizes; sequences with broken
+// frames.csv (missing or backward times, NaN attitude), models and images.
+TEST_F(HostileTest, Track) {
+  for (const char* image : kBadImages)
+    ExpectRefused("palace_track --images '" + P(image) + "' --pixel 10,10 -o " + P("out"), image,
+                  "out");
+  ExpectRefused("palace_track --images '" + P("good.png") + "' --pixel 1e308,10 -o " + P("out"),
+                "--pixel", "out");
+  ExpectRefused("palace_track --images '" + P("good.png") + "' --pixel nan,10 -o " + P("out"),
+                "--pixel", "out");
+  ExpectRefused("palace_track --images '" + P("good.png") + "' --pixel 64,10 -o " + P("out"),
+                "--pixel", "out");
+  cv::imwrite(P("flat.png"), cv::Mat(48, 64, CV_8UC1, cv::Scalar(100)));
+  ExpectRefused("palace_track --images '" + P("flat.png") + "' --pixel 32,24 -o " + P("out"),
+                "eigenvalue", "out");
+  fs::create_directories(m_dir / "sizes");
+  cv::Mat a(48, 64, CV_8UC1), b(40, 64, CV_8UC1);
+  cv::randu(a, 0, 255);
+  cv::randu(b, 0, 255);
+  cv::imwrite(P("sizes/a.png"), a);
+  cv::imwrite(P("sizes/b.png"), b);
+  ExpectRefused("palace_track --images '" + P("sizes/*.png") + "' --pixel 32,24 -o " + P("out"),
+                "b.png", "out");
+  for (const char* n : {"nan", "-1", "1e308"})
+    ExpectRefused(
+        "palace_track --sequence " + P("seq") + " --attitude-delay-s " + n + " -o " + P("out"),
+        "--attitude-delay-s", "out");
+  // Sequences: a folder with the models and a frames.csv per case.
+  const std::string header =
+      "frame,t_s,north_m,east_m,down_m,roll_deg,pitch_deg,yaw_deg,laser_true_m,"
+      "laser_measured_m,track_u,track_v,track_visible\n";
+  const std::string row0 = "0,0.0,0,0,-12,0,0,0,13.9,13.9,32,24,1\n";
+  const std::pair<const char*, std::string> cases[] = {
+      {"line 3: t_s", header + row0 + "1,,0,0,-12,0,0,0,13.9,13.9,32,24,1\n"},
+      {"line 3: t_s = 0.0 is not after", header + row0 + "1,0.0,0,0,-12,0,0,0,13.9,13.9,32,24,1\n"},
+      {"line 3: t_s = -0.1", header + row0 + "1,-0.1,0,0,-12,0,0,0,13.9,13.9,32,24,1\n"},
+      {"line 3: roll_deg", header + row0 + "1,0.1,0,0,-12,nan,0,0,13.9,13.9,32,24,1\n"},
+      {"line 3: yaw_deg", header + row0 + "1,0.1,0,0,-12,0,0,inf,13.9,13.9,32,24,1\n"},
+      {"line 2: frame", header + "x,0.0,0,0,-12,0,0,0,13.9,13.9,32,24,1\n"},
+      {"no column 't_s'", "frame,north_m\n0,1\n"},
+      {"no frames", header},
+      {"line 2: 3 fields", header + "0,0.0,0\n"},
+  };
+  int k = 0;
+  for (const auto& [names, csv] : cases) {
+    const std::string seq = "seq" + std::to_string(k++);
+    fs::create_directories(m_dir / seq / "frames");
+    Write(seq + "/frames.csv", csv);
+    Write(seq + "/sequence.json", "{\"camera_pitch_deg\": -60}");
+    Write(seq + "/left.cahvor", kGoodCahvor);
+    Write(seq + "/right.cahvor", kGoodRightCahvor);
+    ExpectRefused("palace_track --sequence " + P(seq) + " -o " + P("out"), names, "out");
+    ExpectRefused("palace_track --sequence " + P(seq) + " -o " + P("out"), "frames.csv", "out");
+  }
+  // A good frames.csv with bad models, sequence.json and images.
+  fs::create_directories(m_dir / "seqm" / "frames");
+  Write("seqm/frames.csv", header + row0);
+  Write("seqm/right.cahvor", kGoodRightCahvor);
+  for (const char* m : kBadModels) {
+    if (fs::exists(m_dir / m) && !fs::is_directory(m_dir / m))
+      fs::copy_file(m_dir / m, m_dir / "seqm" / "left.cahvor",
+                    fs::copy_options::overwrite_existing);
+    else
+      fs::remove_all(m_dir / "seqm" / "left.cahvor");
+    Write("seqm/sequence.json", "{\"camera_pitch_deg\": -60}");
+    ExpectRefused("palace_track --sequence " + P("seqm") + " -o " + P("out"), "left.cahvor", "out");
+  }
+  Write("seqm/left.cahvor", kGoodCahvor);
+  for (const char* j : {"{ not json", "{\"camera_pitch_deg\": 1e308}", "[]"}) {
+    Write("seqm/sequence.json", j);
+    ExpectRefused("palace_track --sequence " + P("seqm") + " -o " + P("out"), "sequence.json",
+                  "out");
+  }
+  Write("seqm/sequence.json", "{\"camera_pitch_deg\": -60}");
+  for (const char* image : kBadImages) {
+    fs::remove_all(m_dir / "seqm" / "frames" / "000000_left.png");
+    if (fs::exists(m_dir / image)) fs::copy(m_dir / image, m_dir / "seqm/frames/000000_left.png");
+    ExpectRefused("palace_track --sequence " + P("seqm") + " -o " + P("out"), "000000_left.png",
+                  "out");
+  }
+  fs::remove_all(m_dir / "seqm" / "frames" / "000000_left.png");
+  cv::imwrite(P("seqm/frames/000000_left.png"), b);  // 64x40 for a 64x48 model
+  ExpectRefused("palace_track --sequence " + P("seqm") + " -o " + P("out"), "64x40", "out");
+  cv::imwrite(P("seqm/frames/000000_left.png"), cv::Mat(48, 64, CV_8UC1, cv::Scalar(100)));
+  ExpectRefused("palace_track --sequence " + P("seqm") + " -o " + P("out"), "eigenvalue", "out");
+  ExpectRefused("palace_track --sequence " + P("absent_seq") + " -o " + P("out"), "absent_seq",
+                "out");
+}
+
 }  // namespace

@@ -86,6 +86,31 @@ std::string LeftImageName(int frame) {
   return name;
 }
 
+struct AttitudeSample {
+  TimeUs t_us = 0;
+  EulerAngles attitude;
+};
+
+// The AHRS stream: the frames' attitudes (the renderer's poses, the only truth there is) and,
+// between frames, their slerp at rate_hz, so that a delay is felt to 1 / rate_hz, not to a
+// frame period. rate_hz 0: the frames' samples alone.
+std::vector<AttitudeSample> AttitudeStream(const std::vector<FrameRow>& rows, double rate_hz) {
+  std::vector<AttitudeSample> stream;
+  const TimeUs step_us = rate_hz > 0 ? SecondsToUs(1 / rate_hz) : 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const TimeUs t0_us = SecondsToUs(rows[i].t_s);
+    stream.push_back({t0_us, rows[i].attitude});
+    if (i + 1 == rows.size() || step_us <= 0) continue;
+    const TimeUs t1_us = SecondsToUs(rows[i + 1].t_s);
+    for (TimeUs t_us = t0_us + step_us; t_us < t1_us - step_us / 4; t_us += step_us) {
+      const double f = static_cast<double>(t_us - t0_us) / static_cast<double>(t1_us - t0_us);
+      stream.push_back(
+          {t_us, mpe::AttitudeTraits::Interpolate(rows[i].attitude, rows[i + 1].attitude, f)});
+    }
+  }
+  return stream;
+}
+
 void AddFlag(std::string* flags, const char* flag) {
   if (!flags->empty()) *flags += ';';
   *flags += flag;
@@ -104,17 +129,18 @@ class SequenceRunner {
   Expected<SequenceRun> Run() {
     const auto& rows = m_in.rows;
     const std::size_t n = rows.size();
-    m_run.attitude_period_s = MedianSpacingS(rows);
+    const std::vector<AttitudeSample> stream = AttitudeStream(rows, m_options.attitude_rate_hz);
+    m_run.attitude_samples = static_cast<int>(stream.size());
     m_every = m_options.sheet_every > 0 ? m_options.sheet_every
                                         : std::max(1, static_cast<int>((n + 19) / 20));
     const TimeUs delay_us = SecondsToUs(m_options.attitude_delay_s);
     std::size_t next_attitude = 0;
     auto deliver_until = [&](TimeUs t_us) -> Status {
-      while (next_attitude < n && SecondsToUs(rows[next_attitude].t_s) + delay_us <= t_us) {
-        const TimeUs arrival_us = SecondsToUs(rows[next_attitude].t_s) + delay_us;
-        m_estimator.AddAttitude(SecondsToUs(rows[next_attitude].t_s), rows[next_attitude].attitude);
-        m_delivered = ++next_attitude;
-        PALACE_RETURN_IF_ERROR(ProcessReady(arrival_us));
+      while (next_attitude < stream.size() && stream[next_attitude].t_us <= t_us - delay_us) {
+        const AttitudeSample& a = stream[next_attitude++];
+        m_estimator.AddAttitude(a.t_us, a.attitude);
+        m_newest_attitude = a;
+        PALACE_RETURN_IF_ERROR(ProcessReady(a.t_us + delay_us));
       }
       return Status::Ok();
     };
@@ -135,7 +161,7 @@ class SequenceRunner {
       if (m_options.progress && n >= 100 && (i + 1) % 25 == 0)
         std::fprintf(stderr, "\rpalace_track: frame %zu/%zu", i + 1, n);
     }
-    PALACE_RETURN_IF_ERROR(deliver_until(std::numeric_limits<TimeUs>::max()));
+    PALACE_RETURN_IF_ERROR(deliver_until(std::numeric_limits<TimeUs>::max() / 2));
     if (m_options.progress && n >= 100) std::fprintf(stderr, "\n");
     if (m_run.landing_point_frame < 0)
       return MakeError(ErrorCode::kNotFound,
@@ -170,7 +196,9 @@ class SequenceRunner {
   Status ProcessReady(TimeUs now_us) {
     while (!m_pending.empty()) {
       const Pending& p = m_pending.front();
-      if (m_options.synchronise && m_delivered <= p.index) break;
+      if (m_options.synchronise &&
+          (!m_newest_attitude || m_newest_attitude->t_us < SecondsToUs(m_in.rows[p.index].t_s)))
+        break;
       PALACE_RETURN_IF_ERROR(Process(p, now_us));
       m_pending.pop_front();
     }
@@ -273,8 +301,8 @@ class SequenceRunner {
     std::optional<EulerAngles> attitude;
     if (m_options.synchronise)
       attitude = f.row.attitude;
-    else if (m_delivered > 0)
-      attitude = m_in.rows[m_delivered - 1].attitude;
+    else if (m_newest_attitude)
+      attitude = m_newest_attitude->attitude;
     PALACE_RETURN_IF_ERROR(Track(p, attitude, &f));
 
     const TimeUs t_us = SecondsToUs(f.row.t_s);
@@ -320,7 +348,7 @@ class SequenceRunner {
   mpe::MonocularEstimator m_estimator;
   track::FeatureTracker m_tracker;
   std::deque<Pending> m_pending;
-  std::size_t m_delivered = 0;  // attitude samples that have arrived: rows [0, m_delivered)
+  std::optional<AttitudeSample> m_newest_attitude;  // the newest that has arrived
   bool m_initialised = false;
   std::optional<EulerAngles> m_previous_attitude;
   double m_previous_t_s = 0;
@@ -335,14 +363,18 @@ class SequenceRunner {
 Expected<SequenceRun> RunSequence(const SequenceRunOptions& options) {
   auto inputs = LoadInputs(options.dir);
   if (!inputs) return inputs.error();
-  const double period_s = MedianSpacingS(inputs->rows);
+  const double frame_period_s = MedianSpacingS(inputs->rows);
+  const double period_s = options.attitude_rate_hz > 0
+                              ? std::min(frame_period_s, 1 / options.attitude_rate_hz)
+                              : frame_period_s;
   mpe::MonocularEstimatorOptions mo;
   mo.synchronise = options.synchronise;
   // One attitude per frame stands in for the AHRS stream: interpolation may span one spacing
   // (with margin), the laser may miss one return.
   mo.attitude_history.max_gap_us =
       std::max(mo.attitude_history.max_gap_us, SecondsToUs(1.5 * period_s));
-  mo.range_history.max_gap_us = std::max(mo.range_history.max_gap_us, SecondsToUs(2.5 * period_s));
+  mo.range_history.max_gap_us =
+      std::max(mo.range_history.max_gap_us, SecondsToUs(2.5 * frame_period_s));
   mo.attitude_history.window_us =
       std::max(mo.attitude_history.window_us, SecondsToUs(options.attitude_delay_s + 1));
   mo.range_history.window_us =

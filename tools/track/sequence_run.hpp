@@ -2,9 +2,9 @@
 // palace_render sequence as they would fly (thesis §2.2, §2.3, §3.4), against its truth.
 //
 // Time is simulated by events: image i arrives at its exposure time t_i, the laser with it, and
-// attitude sample k (one per frame: frames.csv's pose, standing in for the AHRS) arrives at
-// t_k + attitude_delay_s, keeping its source stamp t_k. Synchronised, a frame is tracked and
-// estimated once the attitude at its exposure time has arrived (the cure of §3.4: the delay
+// attitude sample k (frames.csv's poses, slerped between frames to a 100 Hz AHRS-like stream)
+// arrives at t_k + attitude_delay_s, keeping its source stamp t_k. Synchronised, a frame is tracked
+// and estimated once the attitude at its exposure time has arrived (the cure of §3.4: the delay
 // costs latency, not accuracy). Unsynchronised (--no-sync), each frame is processed on arrival
 // with the newest attitude there is (the original system's failure).
 #pragma once
@@ -25,6 +25,8 @@ namespace palace::tools {
 struct SequenceRunOptions {
   std::filesystem::path dir;  // palace_render -o DIR of a --trajectory run
   double attitude_delay_s = 0;
+  // The attitude stream's rate (the frames' samples slerped between, 0: the frames' alone).
+  double attitude_rate_hz = 100;
   bool synchronise = true;
   // Open loop: the true pixel (frames.csv track_u, track_v) is fed to MPE; no tracker.
   bool true_pixel = false;
@@ -51,8 +53,8 @@ struct SequenceFrame {
 struct SequenceRun {
   std::vector<SequenceFrame> frames;
   int landing_point_frame = -1;
-  double attitude_period_s = 0;  // the attitude stream's median spacing
-  cv::Mat contact_sheet;         // BGR
+  int attitude_samples = 0;  // in the stream
+  cv::Mat contact_sheet;     // BGR
 };
 
 // Errors name the input: the folder, frames.csv (line and column), a model, an image (size,

@@ -40,9 +40,8 @@ TEST_F(CliTest, EveryToolAnswersVersion) {
 // without benchmarks has no such test rather than a skipped one.)
 #ifdef PALACE_BENCHMARKS_BUILT
 TEST_F(CliTest, EveryBenchAnswersVersion) {
-  for (const char* bench :
-       {"palace_bench_camera", "palace_bench_stereo", "palace_bench_slad", "palace_bench_render",
-        "palace_bench_track"}) {
+  for (const char* bench : {"palace_bench_camera", "palace_bench_stereo", "palace_bench_slad",
+                            "palace_bench_render", "palace_bench_track"}) {
     const ToolRun r = Tool(std::string("bench/") + bench + " --version");
     EXPECT_EQ(r.exit_code, 0) << bench << ": " << r.output;
     EXPECT_EQ(r.output.rfind(std::string(bench) + " (palace ", 0), 0u) << r.output;
@@ -165,8 +164,7 @@ TEST_F(CliTest, HardeningSmallerItems) {
   Write("big.yaml", "name: w\nground: {size_m: [1e7, 1e7]}\n");
   const ToolRun big = Tool("palace_world check " + Path("big.yaml"));
   EXPECT_EQ(big.exit_code, 1);
-  EXPECT_NE(big.output.find("ground.size_m must be at most 1e+06 m, got 1e+07"),
-            std::string::npos)
+  EXPECT_NE(big.output.find("ground.size_m must be at most 1e+06 m, got 1e+07"), std::string::npos)
       << big.output;
   // A stats file that is not there is bad input (1), not a bad command line (2).
   Write("m.cahvor", kGoodCahvor);
@@ -182,7 +180,6 @@ TEST_F(CliTest, HardeningSmallerItems) {
   // A pose far off the world is refused, not rendered black.
   const ToolRun pose = Tool("palace_render --pose 1e308,0,-12,0,0,0 -o " + Path("r"));
   EXPECT_EQ(pose.exit_code, 1);
-  EXPECT_NE(pose.output.find("too far from the world's ground"), std::string::npos)
-      << pose.output;
+  EXPECT_NE(pose.output.find("too far from the world's ground"), std::string::npos) << pose.output;
   EXPECT_FALSE(fs::exists(m_dir / "r/left.png"));
 }

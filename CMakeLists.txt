@@ -34,6 +34,10 @@ palace_reroot_link_libraries(Ceres::ceres)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# LCM 1.3.1 (Debian liblcm-dev) has no CMake config: pkg-config, and lcm-gen for the types.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET GLOBAL lcm)
+find_program(LCM_GEN lcm-gen REQUIRED)
 
 # Every palace library: target palace_lib_<name> (tools own the palace_<name> names), used and
 # exported as palace::<name>, built as libpalace_<name>.
@@ -66,6 +70,7 @@ function(palace_add_tool name)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 
+add_subdirectory(lcmtypes)
 add_subdirectory(src)
 add_subdirectory(sim)
 add_subdirectory(tools)

@@ -165,3 +165,25 @@ add_test(NAME package.relocated_render
 set_tests_properties(package.relocated_render PROPERTIES LABELS integration
   FIXTURES_REQUIRED palace_package TIMEOUT 300 ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}")
 include(tools_compare.cmake)
+
+# LCM messages: every type round-trips through lcm::LCM on memq (unit).
+palace_add_test_suite(msgs LABELS unit DEPS palace::msgs)
+# udpm, only ever inside a private network namespace that has nothing but loopback: the
+# binary itself fails (never skips) if it sees any other interface up, so it cannot send
+# multicast off the machine even when run by hand (docs/messages.md, "Network").
+find_program(PALACE_UNSHARE unshare)
+find_program(PALACE_IP ip PATHS /usr/sbin /sbin)
+add_executable(palace_msgs_udpm_tests msgs/udpm_main.cpp)
+target_link_libraries(palace_msgs_udpm_tests PRIVATE palace::msgs GTest::gtest GTest::gtest_main)
+target_include_directories(palace_msgs_udpm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+palace_set_warnings(palace_msgs_udpm_tests)
+if(PALACE_UNSHARE AND PALACE_IP)
+  add_test(NAME msgs.udpm_loopback_namespace
+    COMMAND ${PALACE_UNSHARE} -n sh -c
+      "${PALACE_IP} link set lo up && ${PALACE_IP} route add 224.0.0.0/4 dev lo && \"$0\" --gtest_filter=Udpm*"
+      $<TARGET_FILE:palace_msgs_udpm_tests>)
+  set_tests_properties(msgs.udpm_loopback_namespace PROPERTIES LABELS integration TIMEOUT 120
+    FAIL_REGULAR_EXPRESSION "0 tests from 0 test suites ran")
+else()
+  message(WARNING "unshare or ip not found (util-linux, iproute2): msgs.udpm_loopback_namespace not added")
+endif()

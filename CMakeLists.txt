@@ -75,7 +75,7 @@ add_subdirectory(src)
 add_subdirectory(sim)
 add_subdirectory(tools)
 
-# palace::palace: every library (core, calib, stereo, slad, sim: each palace_add_library), for
+# palace::palace: every library (each palace_add_library, and palace::msgs of lcmtypes/), for
 # find_package(palace) users; test/package links it alone and calls each.
 add_library(palace_palace INTERFACE)
 add_library(palace::palace ALIAS palace_palace)

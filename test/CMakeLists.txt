@@ -168,6 +168,10 @@ include(tools_compare.cmake)
 
 # LCM messages: every type round-trips through lcm::LCM on memq (unit).
 palace_add_test_suite(msgs LABELS unit DEPS palace::msgs)
+add_test(NAME msgs.every_type_has_utime_seq
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/msgs/utime_seq_check.cmake)
+set_tests_properties(msgs.every_type_has_utime_seq PROPERTIES LABELS unit)
 # udpm, only ever inside a private network namespace that has nothing but loopback: the
 # binary itself fails (never skips) if it sees any other interface up, so it cannot send
 # multicast off the machine even when run by hand (docs/messages.md, "Network").

@@ -1,11 +1,12 @@
 // A downstream program built against the installed package through palace::palace alone: it
-// calls into every component (core, camera, calib, sim, stereo, slad) and checks the answers,
-// so a component missing from palace::palace, or a dependency missing from palaceConfig.cmake,
-// fails to build or link here. Exits 1 on the first wrong answer, naming it.
+// calls into every component (core, camera, calib, sim, stereo, slad, msgs) and checks the
+// answers, so a component missing from palace::palace, or a dependency missing from
+// palaceConfig.cmake, fails to build or link here. Exits 1 on the first wrong answer, naming it.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <lcm/lcm-cpp.hpp>
 #include <limits>
 #include <string>
 
@@ -14,11 +15,13 @@
 #include "palace/core/data_dir.hpp"
 #include "palace/core/expected.hpp"
 #include "palace/core/frames.hpp"
+#include "palace/msgs/lcm_url.hpp"
 #include "palace/sim/stereo_renderer.hpp"
 #include "palace/sim/stereo_rig.hpp"
 #include "palace/sim/world.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
+#include "palace/stereo_image_pair_t.hpp"
 
 namespace {
 
@@ -125,6 +128,31 @@ bool CheckSlad(const sim::StereoRig& rig) {
   return true;
 }
 
+// msgs: the installed generated headers, LCM itself (memq, no network) and the URL check.
+bool CheckMsgs() {
+  if (!msgs::LcmUrlProblem(msgs::kLocalUdpmUrl).empty() ||
+      msgs::LcmUrlProblem("udpm://239.255.76.67:7667?ttl=1").empty())
+    return Fail("LcmUrlProblem misjudged a udpm URL");
+  struct Catcher {
+    int count = 0;
+    void Handle(const lcm::ReceiveBuffer*, const std::string&, const stereo_image_pair_t* m) {
+      count += m->seq == 3 && m->left_data.size() == 4 ? 1 : 0;
+    }
+  } catcher;
+  lcm::LCM lcm("memq://");
+  if (!lcm.good()) return Fail("lcm::LCM(memq://) failed");
+  lcm.subscribe("PALACE_STEREO_IMAGES", &Catcher::Handle, &catcher);
+  stereo_image_pair_t pair{};
+  pair.utime = 1;
+  pair.seq = 3;
+  pair.left_data.assign(4, 7);
+  pair.left_size = 4;
+  lcm.publish("PALACE_STEREO_IMAGES", &pair);
+  if (lcm.handleTimeout(1000) <= 0 || catcher.count != 1)
+    return Fail("a stereo_image_pair_t did not round-trip on memq://");
+  return true;
+}
+
 }  // namespace
 
 int main() {
@@ -132,7 +160,8 @@ int main() {
   sim::StereoRig rig;
   sim::StereoFrame frame;
   if (!CheckCore(&data_dir) || !CheckCamera() || !CheckCalib() ||
-      !CheckSim(data_dir, &rig, &frame) || !CheckStereo(rig, frame) || !CheckSlad(rig))
+      !CheckSim(data_dir, &rig, &frame) || !CheckStereo(rig, frame) || !CheckSlad(rig) ||
+      !CheckMsgs())
     return 1;
   std::printf("palace consumer: every component answered (data: %s)\n", data_dir.c_str());
   return 0;

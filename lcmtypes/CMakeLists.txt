@@ -15,7 +15,8 @@ add_custom_command(
   DEPENDS ${PALACE_LCM_FILES}
   COMMENT "lcm-gen: C++ headers for the palace LCM types"
   VERBATIM)
-add_custom_target(palace_msgs_generate DEPENDS ${PALACE_LCM_HEADERS})
+# ALL: installed even when nothing in the build includes them (PALACE_BUILD_TESTS=OFF).
+add_custom_target(palace_msgs_generate ALL DEPENDS ${PALACE_LCM_HEADERS})
 
 add_library(palace_msgs INTERFACE)
 add_library(palace::msgs ALIAS palace_msgs)
@@ -34,7 +35,7 @@ set_property(GLOBAL APPEND PROPERTY PALACE_LIBRARIES palace::msgs)
 install(TARGETS palace_msgs EXPORT palaceTargets)
 # <prefix>/include/palace/lcmtypes/palace/<type>.hpp, and the .lcm sources beside them for
 # other languages' generators (Python, Java).
-install(DIRECTORY ${PALACE_LCM_HPATH}/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/palace/lcmtypes)
+install(FILES ${PALACE_LCM_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/palace/lcmtypes/palace)
 install(FILES ${PALACE_LCM_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/palace/lcmtypes/palace)
 
 # Optional: palace_msgs.jar for lcm-spy (docs/messages.md). Off by default; needs Debian's

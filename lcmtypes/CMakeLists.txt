@@ -31,6 +31,13 @@ target_include_directories(palace_msgs SYSTEM INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/palace/lcmtypes>)
 target_link_libraries(palace_msgs INTERFACE PkgConfig::LCM)
 target_compile_features(palace_msgs INTERFACE cxx_std_11)
+# GCC 12 miscompiles LCM 1.3.1's member-handler dispatch, (subs->handler->*subs->handlerMethod)
+# in lcm-cpp-impl.hpp, under -fsanitize=vptr: cb_func segfaults (a 5-line subscribe/publish on
+# memq reproduces it; subscribeFunction and -fno-sanitize=vptr do not). So code that includes
+# LCM's C++ API leaves that one check out; the rest of UBSan stays.
+if(PALACE_SANITIZERS MATCHES "undefined" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(palace_msgs INTERFACE $<BUILD_INTERFACE:-fno-sanitize=vptr>)
+endif()
 set_property(GLOBAL APPEND PROPERTY PALACE_LIBRARIES palace::msgs)
 install(TARGETS palace_msgs EXPORT palaceTargets)
 # <prefix>/include/palace/lcmtypes/palace/<type>.hpp, and the .lcm sources beside them for

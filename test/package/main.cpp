@@ -128,27 +128,29 @@ bool CheckSlad(const sim::StereoRig& rig) {
   return true;
 }
 
+void OnPair(const lcm::ReceiveBuffer*, const std::string&, const stereo_image_pair_t* m,
+            int* count) {
+  *count += m->seq == 3 && m->left_data.size() == 4 ? 1 : 0;
+}
+
 // msgs: the installed generated headers, LCM itself (memq, no network) and the URL check.
 bool CheckMsgs() {
   if (!msgs::LcmUrlProblem(msgs::kLocalUdpmUrl).empty() ||
       msgs::LcmUrlProblem("udpm://239.255.76.67:7667?ttl=1").empty())
     return Fail("LcmUrlProblem misjudged a udpm URL");
-  struct Catcher {
-    int count = 0;
-    void Handle(const lcm::ReceiveBuffer*, const std::string&, const stereo_image_pair_t* m) {
-      count += m->seq == 3 && m->left_data.size() == 4 ? 1 : 0;
-    }
-  } catcher;
+  // subscribeFunction, not a member handler: the consumer may be built with -fsanitize=vptr,
+  // which GCC 12 miscompiles in LCM's member-handler dispatch (lcmtypes/CMakeLists.txt).
+  int count = 0;
   lcm::LCM lcm("memq://");
   if (!lcm.good()) return Fail("lcm::LCM(memq://) failed");
-  lcm.subscribe("PALACE_STEREO_IMAGES", &Catcher::Handle, &catcher);
+  lcm.subscribeFunction("PALACE_STEREO_IMAGES", &OnPair, &count);
   stereo_image_pair_t pair{};
   pair.utime = 1;
   pair.seq = 3;
   pair.left_data.assign(4, 7);
   pair.left_size = 4;
   lcm.publish("PALACE_STEREO_IMAGES", &pair);
-  if (lcm.handleTimeout(1000) <= 0 || catcher.count != 1)
+  if (lcm.handleTimeout(1000) <= 0 || count != 1)
     return Fail("a stereo_image_pair_t did not round-trip on memq://");
   return true;
 }

@@ -172,10 +172,18 @@ Expected<VehicleInputs> FlightController::Step(const NavigationEstimate& nav,
   }
   const Eigen::Vector3d v_cmd(v_h_cmd.x(), v_h_cmd.y(), v_d_cmd);
 
-  // Velocity → acceleration (PI, integral clamped: anti-windup).
+  // Velocity → acceleration (PI). The integral estimates the steady disturbance (drag, steady
+  // wind): horizontally it integrates only near the commanded velocity, so that an acceleration
+  // transient does not wind it up into a speed overshoot (3.6 m/s against a 3 m/s limit without
+  // this); vertically always (heave gusts are held better). Clamped.
   const Eigen::Vector3d e_v = v_cmd - nav.v_inertial_mps;
+  const bool fc_h_near = e_v.head<2>().norm() < 0.5;
+  const Eigen::Vector3d e_v_integrated(fc_h_near ? e_v.x() : 0.0, fc_h_near ? e_v.y() : 0.0,
+                                       e_v.z());
   m_velocity_integral_mps2 =
-      (m_velocity_integral_mps2 + o.k_velocity_integral * dt_s * e_v).cwiseMax(-3.0).cwiseMin(3.0);
+      (m_velocity_integral_mps2 + o.k_velocity_integral * dt_s * e_v_integrated)
+          .cwiseMax(-3.0)
+          .cwiseMin(3.0);
   Eigen::Vector3d a_cmd = o.k_velocity * e_v + m_velocity_integral_mps2;
   a_cmd.head<2>() = FcLimitNorm(a_cmd.head<2>(), o.max_acceleration_mps2);
   a_cmd.z() = std::clamp(a_cmd.z(), -0.5 * g, 0.5 * g);

@@ -50,6 +50,14 @@ double W20Mps(TurbulenceLevel level) {
 }
 
 Expected<DrydenScales> DrydenLowAltitude(double height_m, TurbulenceLevel level) {
+  return DrydenLowAltitudeW20(height_m, W20Mps(level));
+}
+
+Expected<DrydenScales> DrydenLowAltitudeW20(double height_m, double w20_mps) {
+  if (!std::isfinite(w20_mps) || w20_mps < 0.0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "Dryden: W20 " + std::to_string(w20_mps) + " m/s must be finite and >= 0");
+  }
   if (!std::isfinite(height_m) || height_m <= 0.0) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "Dryden: height " + std::to_string(height_m) + " m must be finite and > 0");
@@ -61,7 +69,7 @@ Expected<DrydenScales> DrydenLowAltitude(double height_m, TurbulenceLevel level)
   s.L_u_m = h_m / std::pow(base, 1.2);  // h/(…)^1.2 keeps h's unit: metres in, metres out
   s.L_v_m = s.L_u_m;
   s.L_w_m = h_m;
-  s.sigma_w_mps = 0.1 * W20Mps(level);
+  s.sigma_w_mps = 0.1 * w20_mps;
   s.sigma_u_mps = s.sigma_w_mps / std::pow(base, 0.4);
   s.sigma_v_mps = s.sigma_u_mps;
   return s;
@@ -93,6 +101,9 @@ Expected<WindModel> WindModel::Create(const WindOptions& options) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "wind: step " + std::to_string(options.step_us) + " us outside [100, 100000]");
   }
+  if (!std::isfinite(options.w20_override_mps)) {
+    return MakeError(ErrorCode::kInvalidArgument, "wind: w20_override_mps must be finite");
+  }
   if (!(options.min_airspeed_mps > 0.0) || !std::isfinite(options.min_airspeed_mps)) {
     return MakeError(ErrorCode::kInvalidArgument, "wind: min_airspeed_mps must be finite and > 0");
   }
@@ -103,9 +114,11 @@ Status WindModel::Step(double height_m, double airspeed_mps) {
   if (!std::isfinite(airspeed_mps)) {
     return MakeError(ErrorCode::kInvalidArgument, "wind: airspeed must be finite");
   }
-  auto scales = DrydenLowAltitude(height_m, m_options.level);
+  const double w20_mps =
+      m_options.w20_override_mps >= 0.0 ? m_options.w20_override_mps : W20Mps(m_options.level);
+  auto scales = DrydenLowAltitudeW20(height_m, w20_mps);
   if (!scales) return scales.error();
-  if (m_options.level == TurbulenceLevel::kNone) return Status::Ok();
+  if (w20_mps == 0.0) return Status::Ok();
   const double V = std::max(std::abs(airspeed_mps), m_options.min_airspeed_mps);
   const double dt_s = static_cast<double>(m_options.step_us) * 1e-6;
   // One exact OU step of unit variance: x ← a x + √(1 − a²) n.

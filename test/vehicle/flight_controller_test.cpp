@@ -92,6 +92,9 @@ TEST(FlightController, SquareFlightInSteadyWindAchievesEveryWaypoint) {
                 static_cast<double>(steps) / hz);
     EXPECT_TRUE(loop.controller.waypoint_achieved()) << c;
     EXPECT_LT((loop.vehicle.state().p_inertial_m - corners[c]).norm(), 0.5);
+    EXPECT_LT(std::abs(std::remainder(loop.vehicle.attitude().yaw_rad - yaws[c], 2 * kPi)),
+              DegToRad(5.0))
+        << c;
   }
   std::printf("[vehicle] square: max horizontal speed %.2f m/s (limit 3)\n", max_speed_mps);
   EXPECT_LT(max_speed_mps, 3.3);

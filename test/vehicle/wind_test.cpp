@@ -149,6 +149,22 @@ TEST(WindModel, NoTurbulenceIsTheSteadyWind) {
   EXPECT_EQ(wind->wind_inertial_mps(), Eigen::Vector3d(3, -4, 0));
 }
 
+TEST(WindModel, W20OverrideScalesTheGusts) {
+  WindOptions a, b;
+  a.level = TurbulenceLevel::kModerate;
+  b.level = TurbulenceLevel::kNone;
+  b.w20_override_mps = 0.5 * W20Mps(TurbulenceLevel::kModerate);
+  auto wa = WindModel::Create(a);
+  auto wb = WindModel::Create(b);
+  ASSERT_TRUE(wa && wb);
+  for (int i = 0; i < 1000; ++i) {
+    ASSERT_TRUE(wa->Step(12.0, 0.0).ok());
+    ASSERT_TRUE(wb->Step(12.0, 0.0).ok());
+  }
+  EXPECT_NEAR((wb->gust_uvw_mps() - 0.5 * wa->gust_uvw_mps()).norm(), 0.0, 1e-12);
+  EXPECT_FALSE(DrydenLowAltitudeW20(12.0, -1.0));
+}
+
 TEST(WindModel, RefusesBadInputs) {
   WindOptions options;
   options.steady_inertial_mps.x() = std::nan("");

@@ -49,6 +49,8 @@ struct DrydenScales {
 };
 // height_m > 0 (clamped to [10 ft, 1000 ft]); a non-finite or non-positive height is an error.
 Expected<DrydenScales> DrydenLowAltitude(double height_m, TurbulenceLevel level);
+// The same for a W20 given directly (m/s, finite, ≥ 0): e.g. the thesis's §4.2 conditions.
+Expected<DrydenScales> DrydenLowAltitudeW20(double height_m, double w20_mps);
 
 // The Dryden one-sided spectra above, (m/s)² per (rad/s).
 double DrydenPsdLongitudinal(double omega_radps, double sigma_mps, double L_m, double V_mps);
@@ -57,6 +59,9 @@ double DrydenPsdTransverse(double omega_radps, double sigma_mps, double L_m, dou
 struct WindOptions {
   Eigen::Vector3d steady_inertial_mps = Eigen::Vector3d::Zero();  // N, E, D
   TurbulenceLevel level = TurbulenceLevel::kNone;
+  // When ≥ 0, this W20 (m/s) replaces the level's: intensities between the MIL levels, such as
+  // the thesis's §4.2 turbulence (10 / 50 / 90 % of the RMAX's 4.5 m/s safe wind).
+  double w20_override_mps = -1.0;
   TimeUs step_us = 10'000;  // the shaping filters' fixed step (100 Hz)
   double min_airspeed_mps = 5.0;
   std::uint32_t seed = 1;

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
@@ -208,12 +207,8 @@ int main(int argc, char** argv) {
       calib::ImplausibleCalibration(*result, obs, a.limits);
   {
     // Written either way: when the result is refused, the report is how to see why.
-    nlohmann::json report =
-        nlohmann::json::parse(calib::CalibrationReportJson(*result, obs, notes));
-    report["plausible"] = implausible.empty();
-    report["implausible"] = implausible;
     std::ofstream file(out / "report.json");
-    file << report.dump(2) << "\n";
+    file << calib::CalibrationReportJson(*result, obs, notes, implausible);
     if (!file) return Fail("cannot write " + (out / "report.json").string());
   }
   if (Status s = io::WriteImage((out / "residuals.png").string(),

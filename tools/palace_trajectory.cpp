@@ -2,6 +2,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,8 +43,12 @@ Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 
 // A point the helicopter can fly: within 100 km of the origin, above the ground and at most
 // 10 km up (the message names the option and echoes it as given).
-bool FlyablePoint(const std::vector<double>& ned) {
-  return std::abs(ned[0]) <= 1e5 && std::abs(ned[1]) <= 1e5 && ned[2] < 0 && ned[2] >= -1e4;
+std::optional<std::string> UnflyablePoint(const std::string& option, const std::vector<double>& ned,
+                                          const std::string& given) {
+  if (std::abs(ned[0]) <= 1e5 && std::abs(ned[1]) <= 1e5 && ned[2] < 0 && ned[2] >= -1e4)
+    return std::nullopt;
+  return "--" + option + ": N and E within 100 km, D in [-10000, 0) m (above the ground), got '" +
+         given + "'";
 }
 
 int Fail(const std::string& message, int code = 1) {
@@ -80,12 +85,7 @@ int Run(int argc, char** argv) {
     if (args.Has("center")) {
       auto c = args.Numbers("center", 3);
       if (!c) return Fail(c.error().message, 2);
-      if (!FlyablePoint(*c))
-        return Fail(
-            "--center: N and E within 100 km, D in [-10000, 0) m (above the ground), "
-            "got '" +
-                args.Get("center") + "'",
-            2);
+      if (auto why = UnflyablePoint("center", *c, args.Get("center"))) return Fail(*why, 2);
       o.center_ned_m = Eigen::Vector3d((*c)[0], (*c)[1], (*c)[2]);
     }
     auto yaw = args.Number("yaw", 0, -360, 360);
@@ -103,12 +103,7 @@ int Run(int argc, char** argv) {
     if (args.Has("start")) {
       auto c = args.Numbers("start", 3);
       if (!c) return Fail(c.error().message, 2);
-      if (!FlyablePoint(*c))
-        return Fail(
-            "--start: N and E within 100 km, D in [-10000, 0) m (above the ground), "
-            "got '" +
-                args.Get("start") + "'",
-            2);
+      if (auto why = UnflyablePoint("start", *c, args.Get("start"))) return Fail(*why, 2);
       o.start_ned_m = Eigen::Vector3d((*c)[0], (*c)[1], (*c)[2]);
     }
     if (args.Has("target")) {

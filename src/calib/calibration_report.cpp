@@ -54,7 +54,8 @@ double NiceBelow(double x) {
 }  // namespace
 
 std::string CalibrationReportJson(const StereoCalibrationResult& r, const StereoObservations& obs,
-                                  const std::vector<ViewNotes>& notes) {
+                                  const std::vector<ViewNotes>& notes,
+                                  const std::vector<std::string>& implausible) {
   json per_image = json::array();
   for (std::size_t i = 0; i < obs.views.size(); ++i) {
     const StereoView& v = obs.views[i];
@@ -114,6 +115,8 @@ std::string CalibrationReportJson(const StereoCalibrationResult& r, const Stereo
       {"outliers", outliers},
       {"solver", {{"iterations", r.solver_iterations}, {"report", r.solver_report}}},
   };
+  j["plausible"] = implausible.empty();
+  j["implausible"] = implausible;
   return j.dump(2) + "\n";
 }
 

@@ -63,3 +63,7 @@ if(PALACE_PORTABLE_SIMD)
 endif()
 # Nothing in the tracker reads errno: without it GCC vectorises the NCC normalisation's sqrt.
 target_compile_options(palace_lib_track PRIVATE -fno-math-errno)
+
+# The LCM bus's shared pieces (lock-step protocol, image encoding, network check); after
+# lcmtypes/ (palace::msgs), which the top-level CMakeLists adds first.
+add_subdirectory(bus)

@@ -170,6 +170,7 @@ include(tools_compare.cmake)
 
 # LCM messages: every type round-trips through lcm::LCM on memq (unit).
 palace_add_test_suite(msgs LABELS unit DEPS palace::msgs)
+palace_add_test_suite(bus LABELS unit DEPS palace::bus palace::sim)
 add_test(NAME msgs.every_type_has_utime_seq
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/msgs/utime_seq_check.cmake)
@@ -180,7 +181,7 @@ set_tests_properties(msgs.every_type_has_utime_seq PROPERTIES LABELS unit)
 find_program(PALACE_UNSHARE unshare)
 find_program(PALACE_IP ip PATHS /usr/sbin /sbin)
 add_executable(palace_msgs_udpm_tests msgs/udpm_main.cpp)
-target_link_libraries(palace_msgs_udpm_tests PRIVATE palace::msgs GTest::gtest GTest::gtest_main)
+target_link_libraries(palace_msgs_udpm_tests PRIVATE palace::msgs palace::bus GTest::gtest GTest::gtest_main)
 target_include_directories(palace_msgs_udpm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 palace_set_warnings(palace_msgs_udpm_tests)
 if(PALACE_UNSHARE AND PALACE_IP)

@@ -16,6 +16,10 @@ const char* ToString(ErrorCode code) {
       return "numerical failure";
     case ErrorCode::kUnsupported:
       return "unsupported";
+    case ErrorCode::kFailedPrecondition:
+      return "failed precondition";
+    case ErrorCode::kTimeout:
+      return "timeout";
     case ErrorCode::kInsufficientData:
       return "insufficient data";
   }

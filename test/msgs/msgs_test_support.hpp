@@ -20,11 +20,16 @@
 #include "palace/nav_source_t.hpp"
 #include "palace/position_estimate_t.hpp"
 #include "palace/skid_switches_t.hpp"
+#include "palace/sim_client_t.hpp"
+#include "palace/sim_step_ack_t.hpp"
+#include "palace/sim_step_t.hpp"
 #include "palace/slad_result_t.hpp"
 #include "palace/sonar_range_t.hpp"
 #include "palace/stereo_image_pair_t.hpp"
 #include "palace/tracker_status_t.hpp"
+#include "palace/vehicle_command_t.hpp"
 #include "palace/vehicle_heading_t.hpp"
+#include "palace/vehicle_status_t.hpp"
 #include "palace/vehicle_waypoint_t.hpp"
 #include "palace/waypoint_achieved_t.hpp"
 #include "palace/waypoint_t.hpp"
@@ -289,6 +294,54 @@ inline palace::landing_request_t Sample() {
   m.p_inertial_m[0] = 48.0;
   m.p_inertial_m[1] = 10.0;
   m.search_radius_m = 100.0;
+  return m;
+}
+
+template <>
+inline palace::sim_client_t Sample() {
+  auto m = Stamped<palace::sim_client_t>();
+  m.client_id = "palace_fly";
+  m.action = palace::sim_client_t::ACTION_UNREGISTER;
+  return m;
+}
+template <>
+inline palace::sim_step_t Sample() {
+  auto m = Stamped<palace::sim_step_t>();
+  m.step_us = 10000;
+  m.lockstep = true;
+  m.clients = {"palace_fly", "palace_mission"};
+  m.num_clients = 2;
+  return m;
+}
+template <>
+inline palace::sim_step_ack_t Sample() {
+  auto m = Stamped<palace::sim_step_ack_t>();
+  m.client_id = "palace_mission";
+  m.step = 1234;
+  return m;
+}
+template <>
+inline palace::vehicle_command_t Sample() {
+  auto m = Stamped<palace::vehicle_command_t>();
+  m.command = palace::vehicle_command_t::COMMAND_LAND;
+  m.p_inertial_m[0] = 12.5;
+  m.p_inertial_m[1] = -3.0;
+  m.yaw_rad = 0.5;
+  return m;
+}
+template <>
+inline palace::vehicle_status_t Sample() {
+  auto m = Stamped<palace::vehicle_status_t>();
+  m.mode = palace::vehicle_status_t::MODE_LANDED;
+  m.nav_source = 1;
+  m.waypoint_id = 4;
+  m.waypoint_achieved = true;
+  m.touched_down = true;
+  m.touchdown_hazard = true;
+  m.touchdown_p_inertial_m[2] = -0.9;
+  m.touchdown_speed_mps = 0.34;
+  m.rejected_count = 2;
+  m.last_rejection = "waypoint below ground";
   return m;
 }
 

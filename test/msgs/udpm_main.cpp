@@ -3,30 +3,17 @@
 // Any other interface up fails the test before a socket is opened, so it can never send
 // multicast off the machine, whoever runs it.
 #include <gtest/gtest.h>
-#include <ifaddrs.h>
-#include <net/if.h>
 
 #include <cstdio>
 #include <set>
 #include <string>
 
 #include "msgs/msgs_test_support.hpp"
+#include "palace/bus/network_check.hpp"
 #include "palace/msgs/lcm_url.hpp"
 
 namespace palace::msgs {
 namespace {
-
-// Names of the interfaces that are up and not loopback (getifaddrs: this process's network
-// namespace; /sys/class/net would show the namespace that mounted /sys).
-std::set<std::string> NonLoopbackInterfacesUp() {
-  std::set<std::string> names;
-  ifaddrs* list = nullptr;
-  if (getifaddrs(&list) != 0) return {"(getifaddrs failed)"};
-  for (const ifaddrs* a = list; a != nullptr; a = a->ifa_next)
-    if ((a->ifa_flags & IFF_UP) && !(a->ifa_flags & IFF_LOOPBACK)) names.insert(a->ifa_name);
-  freeifaddrs(list);
-  return names;
-}
 
 struct Counter {
   int count = 0;
@@ -43,12 +30,8 @@ struct Counter {
 };
 
 TEST(UdpmLoopbackOnly, TwentyStereoPairsArrive) {
-  const auto up = NonLoopbackInterfacesUp();
-  std::string names;
-  for (const auto& n : up)
-    names += " " + n;
-  ASSERT_TRUE(up.empty()) << "refusing to send multicast: interfaces up besides loopback:" << names
-                          << " (run inside unshare -n, see docs/messages.md)";
+  const Status loopback_only = bus::RequireLoopbackOnlyNetwork();
+  ASSERT_TRUE(loopback_only.ok()) << loopback_only.error().message;
   ASSERT_EQ(LcmUrlProblem(kLocalUdpmUrl), "");
 
   lcm::LCM lcm{std::string(kLocalUdpmUrl)};

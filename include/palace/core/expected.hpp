@@ -23,6 +23,8 @@ enum class ErrorCode {
   kNumericalFailure,  // an iteration did not converge or a system is singular
   kUnsupported,       // a valid input that this implementation does not handle
   kInsufficientData,  // too few observations for a well-posed estimate
+  kFailedPrecondition,  // the environment is not as the call requires (network, state)
+  kTimeout,             // a bounded wait ran out (a lock-step client that did not answer)
 };
 
 // Short lower-case name of an error code, for messages and JSON.

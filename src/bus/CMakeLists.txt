@@ -1,0 +1,7 @@
+# palace::bus: what every process on the LCM bus shares — the simulator's lock-step protocol,
+# stereo-image encoding for stereo_image_pair_t, and the loopback-only network check.
+file(GLOB PALACE_BUS_SOURCES CONFIGURE_DEPENDS *.cpp)
+palace_add_library(bus
+  SOURCES ${PALACE_BUS_SOURCES}
+  PUBLIC_DEPS palace::core palace::msgs opencv_core
+  PRIVATE_DEPS palace::io opencv_imgcodecs)

@@ -115,6 +115,23 @@ Status FlightController::RequestLanding(const Eigen::Vector2d& ne_m, double yaw_
   return Status::Ok();
 }
 
+Status FlightController::RequestHeading(double yaw_rad) {
+  if (!std::isfinite(yaw_rad))
+    return MakeError(ErrorCode::kInvalidArgument, "heading request: NaN or inf");
+  if (m_mode == FlightMode::kLanded)
+    return MakeError(ErrorCode::kUnsupported, "heading request: the vehicle has landed");
+  m_target_yaw_rad = FcWrapPi(yaw_rad);
+  return Status::Ok();
+}
+
+Status FlightController::SetHorizontalSpeedLimit(double speed_mps) {
+  if (!(speed_mps >= 0.0 && speed_mps <= 10.0))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "speed limit must be in [0, 10] m/s, got " + std::to_string(speed_mps));
+  m_speed_limit_mps = speed_mps;
+  return Status::Ok();
+}
+
 void FlightController::NotifyContact() {
   m_mode = FlightMode::kLanded;
 }
@@ -154,7 +171,9 @@ Expected<VehicleInputs> FlightController::Step(const NavigationEstimate& nav,
   const Eigen::Vector2d e_h = e_m.head<2>();
   const double v_stop = std::sqrt(2.0 * 0.5 * o.max_acceleration_mps2 * e_h.norm());
   const Eigen::Vector2d v_h_cmd =
-      FcLimitNorm(o.k_position * e_h, std::min(o.max_horizontal_speed_mps, v_stop + 0.1));
+      FcLimitNorm(o.k_position * e_h,
+                  std::min(m_speed_limit_mps > 0 ? m_speed_limit_mps : o.max_horizontal_speed_mps,
+                           v_stop + 0.1));
   double v_d_cmd = 0.0;
   if (m_mode == FlightMode::kHold || m_mode == FlightMode::kWaypoint) {
     v_d_cmd =

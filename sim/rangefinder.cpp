@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <algorithm>
 #include <limits>
 
 #include "scene_mesh.hpp"
@@ -16,6 +17,8 @@ WorldRayCaster::WorldRayCaster(const World& world) {
       return Eigen::Vector3d(mesh[k].position[0], mesh[k].position[1], mesh[k].position[2]);
     };
     const Eigen::Vector3d a = p(i);
+    for (std::size_t k = i; k < i + 3; ++k)
+      m_top_d_m = std::min(m_top_d_m, static_cast<double>(mesh[k].position[2]));
     m_triangles.push_back(
         {a, p(i + 1) - a, p(i + 2) - a, static_cast<int>(std::lround(mesh[i].object_id))});
   }

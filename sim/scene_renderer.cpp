@@ -288,7 +288,7 @@ Status SceneRenderer::RenderInto(const camera::CahvModel& camera, RenderedView* 
                static_cast<float>(C.z()));
   gl.Uniform3f(g.to_sun, static_cast<float>(std::cos(el) * std::cos(az)),
                static_cast<float>(std::cos(el) * std::sin(az)), static_cast<float>(-std::sin(el)));
-  gl.Uniform1f(g.light_level, static_cast<float>(m_lighting.level));
+  gl.Uniform1f(g.light_level, static_cast<float>(m_lighting.level * m_exposure_gain));
   gl.Uniform1f(g.seed, g.texture_seed);
   gl.BindVertexArray(g.vao);
   gl.DrawArrays(GL_TRIANGLES, 0, 3 * m_triangles);

@@ -1,5 +1,7 @@
 #include "palace/sim/stereo_renderer.hpp"
 
+#include <string>
+
 namespace palace::sim {
 
 Expected<std::unique_ptr<StereoRenderer>> StereoRenderer::Create(const World& world,
@@ -31,6 +33,16 @@ Expected<StereoFrame> StereoRenderer::Render(const VehiclePose& pose, std::uint6
   StereoFrame frame;
   PALACE_RETURN_IF_ERROR(RenderInto(pose, frame_index, &frame));
   return frame;
+}
+
+Status StereoRenderer::SetExposureGain(double gain) {
+  if (!(gain >= 0.05 && gain <= 20.0))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "stereo renderer: exposure gain must be in [0.05, 20], got " +
+                         std::to_string(gain));
+  m_left->set_exposure_gain(gain);
+  m_right->set_exposure_gain(gain);
+  return Status::Ok();
 }
 
 Status StereoRenderer::RenderInto(const VehiclePose& pose, std::uint64_t frame_index,

@@ -53,6 +53,19 @@ std::optional<double> TouchdownDetector::SkidClearance(const VehicleState& state
   return best;
 }
 
+std::array<bool, 4> TouchdownDetector::SkidContacts(const VehicleState& state) const {
+  std::array<bool, 4> contact{false, false, false, false};
+  const Eigen::Matrix3d R = state.q_inertial_from_body.toRotationMatrix();
+  const Eigen::Vector3d down(0, 0, 1);
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d c = state.p_inertial_m + R * m_options.skid_corners_body_m[i];
+    if (m_caster.top_d_m() - c.z() > m_options.contact_tolerance_m + 0.5) continue;
+    const auto d = m_caster.Cast(c - kTdCornerRaiseM * down, down);
+    contact[i] = d && *d - kTdCornerRaiseM <= m_options.contact_tolerance_m;
+  }
+  return contact;
+}
+
 std::optional<double> TouchdownDetector::SonarHeight(const VehicleState& state) const {
   const auto d = m_caster.Cast(state.p_inertial_m, Eigen::Vector3d(0, 0, 1));
   if (!d) return std::nullopt;
@@ -61,6 +74,14 @@ std::optional<double> TouchdownDetector::SonarHeight(const VehicleState& state) 
 
 std::optional<TouchdownReport> TouchdownDetector::Check(const VehicleState& state,
                                                         TimeUs t_us) const {
+  // Every corner far above the world's highest point: no contact, and no ray cast (the
+  // simulator checks at 200 Hz through the whole flight).
+  const Eigen::Matrix3d R_guard = state.q_inertial_from_body.toRotationMatrix();
+  double lowest_corner_d_m = -std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& c_body : m_options.skid_corners_body_m)
+    lowest_corner_d_m = std::max(lowest_corner_d_m, (state.p_inertial_m + R_guard * c_body).z());
+  if (m_caster.top_d_m() - lowest_corner_d_m > m_options.contact_tolerance_m + 0.5)
+    return std::nullopt;
   const auto clearance = SkidClearance(state);
   if (!clearance || *clearance > m_options.contact_tolerance_m) return std::nullopt;
 

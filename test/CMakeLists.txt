@@ -74,6 +74,7 @@ palace_add_test_suite(tools LABELS integration
 palace_add_test_suite(sim LABELS unit GL_THREADS DEPS palace::sim opencv_core)
 # Vehicle dynamics, wind, the CLAW stand-in and touchdown (no rendering).
 palace_add_test_suite(vehicle LABELS unit DEPS palace::sim)
+palace_add_test_suite(flight LABELS unit GL_THREADS DEPS palace::sim)
 palace_add_test_suite(stereo LABELS unit
   DEPS palace::stereo palace::sim opencv_imgproc opencv_imgcodecs opencv_calib3d
        palace_heap_count)

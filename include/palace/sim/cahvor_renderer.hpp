@@ -54,6 +54,8 @@ class CahvorRenderer {
   // Size of the intermediate linear image (GL renders supersample() times it per axis).
   cv::Size linear_size() const { return cv::Size(m_linear_w, m_linear_h); }
   int supersample() const { return m_supersample; }
+  // The shutter's exposure relative to nominal (SceneRenderer::set_exposure_gain).
+  void set_exposure_gain(double gain) { m_scene->set_exposure_gain(gain); }
   // Pixels of the last Render whose ray hit none of its candidate triangles and took the
   // nearest linear pixel's truth instead (slivers thinner than a linear pixel).
   int inexact_pixels() const { return m_inexact; }

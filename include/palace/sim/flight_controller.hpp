@@ -65,6 +65,11 @@ class FlightController {
   Status RequestLanding(const Eigen::Vector2d& ne_m, double yaw_rad);
   // The skids touched (from the touchdown detector or skid switches).
   void NotifyContact();
+  // Heading alone (vehicle_heading_t): the position target stays.
+  Status RequestHeading(double yaw_rad);
+  // Horizontal speed limit for the flight from now on (vehicle_waypoint_t.speed_mps), in
+  // (0, 10] m/s; 0 restores the options' limit.
+  Status SetHorizontalSpeedLimit(double speed_mps);
 
   // One control step: thrust and torque for the next vehicle step. attitude and rates are the
   // vehicle's; sonar_height_m is the skids' height above the surface below (nullopt: no return,
@@ -89,6 +94,7 @@ class FlightController {
   bool m_achieved = false;
   Eigen::Vector3d m_target_inertial_m = Eigen::Vector3d::Zero();
   double m_target_yaw_rad = 0.0;
+  double m_speed_limit_mps = 0.0;  // 0: the options' limit
   double m_yaw_command_rad = 0.0;
   bool m_yaw_initialised = false;
   Eigen::Vector3d m_velocity_integral_mps2 = Eigen::Vector3d::Zero();

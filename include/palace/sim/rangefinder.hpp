@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <random>
 #include <vector>
@@ -35,6 +36,10 @@ class WorldRayCaster {
   std::optional<RayHit> CastAmong(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                   const int* triangles, int count) const;
   int triangle_count() const { return static_cast<int>(m_triangles.size()); }
+  // D of the world's highest point (NED: the most negative vertex z; +inf for no triangles).
+  // A point further above it than some distance cannot be nearer than that to anything, which
+  // spares the flying simulator its per-step ray casts at altitude.
+  double top_d_m() const { return m_top_d_m; }
 
  private:
   struct Triangle {
@@ -45,6 +50,7 @@ class WorldRayCaster {
   static double Intersect(const Triangle& t, const Eigen::Vector3d& origin,
                           const Eigen::Vector3d& direction);
   std::vector<Triangle> m_triangles;
+  double m_top_d_m = std::numeric_limits<double>::infinity();
 };
 
 // Riegl LD90-3 class errors (thesis §5.4: ±5 cm accuracy, 3 cm noise): a per-unit bias drawn

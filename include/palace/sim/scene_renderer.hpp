@@ -46,6 +46,11 @@ class SceneRenderer {
 
   int triangle_count() const { return m_triangles; }
 
+  // Exposure relative to the nominal one (> 0): scales the radiance before the 8-bit target
+  // quantises and clips it, as a camera's shutter time does (auto-exposure, auto_exposure.hpp).
+  void set_exposure_gain(double gain) { m_exposure_gain = gain; }
+  double exposure_gain() const { return m_exposure_gain; }
+
   struct Gl;
 
  private:
@@ -54,6 +59,7 @@ class SceneRenderer {
   std::unique_ptr<Gl> m_gl;
   int m_width = 0, m_height = 0, m_triangles = 0;
   LightingSpec m_lighting;
+  double m_exposure_gain = 1.0;
 };
 
 }  // namespace palace::sim

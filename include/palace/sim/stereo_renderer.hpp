@@ -46,6 +46,9 @@ class StereoRenderer {
   // Exact rays into the same world (occlusion tests, truth of chosen points).
   const WorldRayCaster& ray_caster() const { return *m_caster; }
   double laser_bias_m() const { return m_rangefinder->bias_m(); }
+  // Both cameras' exposure relative to nominal, applied before quantisation (a shutter-time
+  // change; Options::sensor.exposure_gain is a digital gain after it). 0.05 – 20.
+  Status SetExposureGain(double gain);
 
  private:
   StereoRenderer() = default;

@@ -58,6 +58,9 @@ class TouchdownDetector {
   // The sonar's reading: the body reference point's height above the surface below minus the
   // skids' depth (so 0 at skid contact on flat ground), or nullopt.
   std::optional<double> SonarHeight(const VehicleState& state) const;
+  // Skid switches: each corner within the contact tolerance of the surface below it (no ray
+  // cast when every corner is far above the world's highest point).
+  std::array<bool, 4> SkidContacts(const VehicleState& state) const;
   // A report when a skid touches, nullopt otherwise.
   std::optional<TouchdownReport> Check(const VehicleState& state, TimeUs t_us) const;
 

@@ -59,6 +59,9 @@ class VehicleModel {
   // One fixed step of params.step_us. Non-finite inputs or wind are refused and leave the state
   // unchanged.
   Status Step(const VehicleInputs& inputs, const Eigen::Vector3d& wind_inertial_mps);
+  // The ground's reaction before take-off (the model has none): the simulator puts the
+  // vehicle back at rest where it stands.
+  void SetState(const VehicleState& state) { m_state = state; }
 
   const VehicleState& state() const { return m_state; }
   const VehicleParameters& params() const { return m_params; }

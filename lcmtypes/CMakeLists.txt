@@ -31,6 +31,12 @@ target_include_directories(palace_msgs SYSTEM INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/palace/lcmtypes>)
 target_link_libraries(palace_msgs INTERFACE PkgConfig::LCM)
 target_compile_features(palace_msgs INTERFACE cxx_std_11)
+# LCM 1.3.1's lcm_coretypes.h decodes doubles (and floats) by writing them through int64_t*
+# (int32_t*): __double_decode_array casts the double* it fills. Under strict aliasing GCC -O3
+# may keep a field's earlier value instead — a vehicle_waypoint_t decoded in palace_sim had
+# D = 0 where -12 was sent. Everything that includes the generated headers compiles without
+# that assumption (installed users too: the option is in the exported interface).
+target_compile_options(palace_msgs INTERFACE -fno-strict-aliasing)
 # GCC 12 miscompiles LCM 1.3.1's member-handler dispatch, (subs->handler->*subs->handlerMethod)
 # in lcm-cpp-impl.hpp, under -fsanitize=vptr: cb_func segfaults (a 5-line subscribe/publish on
 # memq reproduces it; subscribeFunction and -fno-sanitize=vptr do not). So code that includes

@@ -14,3 +14,10 @@ set_source_files_properties(gl_context.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION
 # folder: an -isystem of the (cross) root's /usr/include would break libstdc++'s #include_next.
 find_path(PALACE_GL_INCLUDE_DIR GL/glcorearb.h REQUIRED
   DOC "The folder holding GL/glcorearb.h, which palace/sim/gl_context.hpp includes")
+
+# palace_sim on the LCM bus (sim/bus/): the Simulation's samples as palace's messages, the
+# vehicle's requests, real-time and lock-step pacing.
+file(GLOB PALACE_SIM_BUS_SOURCES CONFIGURE_DEPENDS bus/*.cpp)
+palace_add_library(sim_bus
+  SOURCES ${PALACE_SIM_BUS_SOURCES}
+  PUBLIC_DEPS palace::sim palace::bus palace::msgs)

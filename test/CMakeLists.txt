@@ -124,7 +124,7 @@ if(PALACE_BUILD_BENCHMARKS)
   # CliTest.EveryBenchAnswersVersion runs them (PALACE_TOOLS_DIR/bench/).
   target_compile_definitions(palace_tools_tests PRIVATE PALACE_BENCHMARKS_BUILT)
   add_dependencies(palace_tools_tests palace_bench_camera palace_bench_stereo palace_bench_slad
-    palace_bench_render palace_bench_track)
+    palace_bench_render palace_bench_track palace_bench_image_transport)
 endif()
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,
@@ -191,6 +191,20 @@ if(PALACE_UNSHARE AND PALACE_IP)
       $<TARGET_FILE:palace_msgs_udpm_tests>)
   set_tests_properties(msgs.udpm_loopback_namespace PROPERTIES LABELS integration TIMEOUT 120
     FAIL_REGULAR_EXPRESSION "0 tests from 0 test suites ran")
+  # Rendered stereo pairs over udpm, publisher and subscriber threads, 5 s per encoding at
+  # 10 Hz (about 20 s): fails when a run loses more than 5 % of its frames, when no frame
+  # arrives, or when a gray8 or PNG frame decodes to anything but what was sent (the bench's
+  # exit status; any message of its own on stderr fails it too). Needs the bench, so not in a
+  # PALACE_BUILD_BENCHMARKS=OFF build (build/asan): there the codec's unit tests stand alone.
+  if(PALACE_BUILD_BENCHMARKS)
+    add_test(NAME bus.image_transport_udpm_namespace
+      COMMAND ${PALACE_UNSHARE} -n sh -c
+        "${PALACE_IP} link set lo up && ${PALACE_IP} route add 224.0.0.0/4 dev lo && \"$0\" --duration-s 5 --rate-hz 10 --frames 10 --max-loss-fraction 0.05"
+        $<TARGET_FILE:palace_bench_image_transport>)
+    set_tests_properties(bus.image_transport_udpm_namespace PROPERTIES LABELS integration
+      TIMEOUT 120 ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}"
+      FAIL_REGULAR_EXPRESSION "palace_bench_image_transport: ")
+  endif()
 else()
   message(WARNING "unshare or ip not found (util-linux, iproute2): msgs.udpm_loopback_namespace not added")
 endif()

@@ -36,3 +36,10 @@ target_link_libraries(palace_bench_track PRIVATE palace::track opencv_imgproc op
 target_compile_definitions(palace_bench_track PRIVATE
   PALACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 palace_set_warnings(palace_bench_track)
+
+# Stereo pairs over LCM udpm (gray8, PNG, JPEG): loss, latency, size, codec times. Its own main;
+# udpm only in a loopback-only namespace (scripts/bench-image-transport.sh).
+add_executable(palace_bench_image_transport image_transport_bench.cpp)
+target_link_libraries(palace_bench_image_transport PRIVATE palace::bus palace::sim palace::msgs
+  nlohmann_json::nlohmann_json palace_tools_build_info Threads::Threads)
+palace_set_warnings(palace_bench_image_transport)

@@ -141,6 +141,14 @@ Status CahvorRenderer::RenderInto(const camera::CahvorModel& posed, RenderedView
   }
   cv::remap(s > 1 ? m_linear_grey : m_linear.grey_u8, out->grey_u8, m_map_x, m_map_y,
             cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  if (!m_compute_truth) {
+    out->range_m.release();
+    out->object_id.release();
+    out->triangle_id.release();
+    out->point_ned.release();
+    m_inexact = 0;
+    return Status::Ok();
+  }
   out->range_m.create(h, w, CV_32FC1);
   out->object_id.create(h, w, CV_32SC1);
   out->triangle_id.create(h, w, CV_32SC1);

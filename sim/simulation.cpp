@@ -204,6 +204,7 @@ Expected<std::unique_ptr<Simulation>> Simulation::Create(const World& world,
     ro.sensor.noise_sigma_dn = options.camera_noise_sigma_dn;
     ro.laser = options.laser;
     ro.seed = MixSeed(options.seed, kCameraStream);
+    ro.truth = false;  // the flying cameras need grey images only
     auto renderer = StereoRenderer::Create(world, s.m_rig, ro);
     if (!renderer) return renderer.error().WithContext("simulation cameras");
     s.m_renderer = std::move(*renderer);

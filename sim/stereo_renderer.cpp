@@ -23,6 +23,8 @@ Expected<std::unique_ptr<StereoRenderer>> StereoRenderer::Create(const World& wo
   if (!right) return right.error().WithContext("right camera");
   r->m_left = std::move(*left);
   r->m_right = std::move(*right);
+  r->m_left->set_compute_truth(options.truth);
+  r->m_right->set_compute_truth(options.truth);
   r->m_caster = std::make_unique<WorldRayCaster>(world);
   r->m_rangefinder = std::make_unique<SimulatedRangefinder>(
       options.laser, static_cast<std::uint32_t>(options.seed * 2654435761u + 17u));

@@ -10,17 +10,28 @@ namespace palace::sim {
 using internal::FormatNumber;
 
 StereoRig DefaultStereoRig() {
-  const camera::ImageSize size{640, 480};
+  return *DefaultStereoRigOfSize(640, 480);
+}
+
+Expected<StereoRig> DefaultStereoRigOfSize(int width_px, int height_px) {
+  if (width_px < 64 || width_px > 4096 || width_px * 3 != height_px * 4)
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "built-in rig: the size must be 4:3 and 64 to 4096 px wide, got " +
+                         std::to_string(width_px) + "x" + std::to_string(height_px));
+  const double s = width_px / 640.0;
+  // Pixel centres: (0, 0) is the top-left pixel's centre, so u' = s (u + 0.5) − 0.5.
+  auto c = [s](double c_px) { return s * (c_px + 0.5) - 0.5; };
+  const camera::ImageSize size{width_px, height_px};
   camera::CahvorIntrinsics left;
-  left.fx_px = 520.0;
-  left.fy_px = 520.0;
-  left.cx_px = 319.5;
-  left.cy_px = 239.5;
+  left.fx_px = 520.0 * s;
+  left.fy_px = 520.0 * s;
+  left.cx_px = c(319.5);
+  left.cy_px = c(239.5);
   left.r1 = -0.05;
   left.r2 = 0.01;
   camera::CahvorIntrinsics right = left;
-  right.cx_px = 321.0;
-  right.cy_px = 238.0;
+  right.cx_px = c(321.0);
+  right.cy_px = c(238.0);
   right.r1 = -0.048;
   RigidTransform T_rig_from_right;
   T_rig_from_right.R = RotY(DegToRad(0.2)) * RotX(DegToRad(-0.1));

@@ -206,6 +206,21 @@ if(PALACE_UNSHARE AND PALACE_IP)
       TIMEOUT 120 ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}"
       FAIL_REGULAR_EXPRESSION "palace_bench_image_transport: ")
   endif()
+  # palace_sim and palace_fly as two processes on udpm, in the same kind of namespace.
+  add_executable(palace_flight_udpm_tests flight/udpm_main.cpp)
+  target_link_libraries(palace_flight_udpm_tests PRIVATE palace::bus nlohmann_json::nlohmann_json
+    GTest::gtest GTest::gtest_main)
+  target_compile_definitions(palace_flight_udpm_tests PRIVATE
+    PALACE_TOOLS_DIR="$<TARGET_FILE_DIR:palace_sim>")
+  add_dependencies(palace_flight_udpm_tests palace_sim palace_fly)
+  palace_set_warnings(palace_flight_udpm_tests)
+  add_test(NAME flight.udpm_loopback_namespace
+    COMMAND ${PALACE_UNSHARE} -n sh -c
+      "${PALACE_IP} link set lo up && ${PALACE_IP} route add 224.0.0.0/4 dev lo && \"$0\""
+      $<TARGET_FILE:palace_flight_udpm_tests>)
+  set_tests_properties(flight.udpm_loopback_namespace PROPERTIES LABELS integration TIMEOUT 900
+    ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}"
+    FAIL_REGULAR_EXPRESSION "0 tests from 0 test suites ran")
 else()
   message(WARNING "unshare or ip not found (util-linux, iproute2): msgs.udpm_loopback_namespace not added")
 endif()

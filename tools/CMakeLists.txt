@@ -55,3 +55,8 @@ palace_add_tool(palace_track
   DEPS palace::track palace::mpe palace::sim palace::io opencv_imgcodecs opencv_imgproc
        nlohmann_json::nlohmann_json)
 target_include_directories(palace_track PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+# The flying simulator on the bus, and its scripted client (docs/flight_sim.md).
+foreach(tool palace_sim palace_fly)
+  palace_add_tool(${tool} SOURCES ${tool}.cpp
+    DEPS palace::sim_bus palace::io nlohmann_json::nlohmann_json)
+endforeach()

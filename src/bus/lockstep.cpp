@@ -136,6 +136,7 @@ Expected<std::unique_ptr<LockstepClient>> LockstepClient::Create(lcm::LCM* lcm,
 }
 
 LockstepClient::~LockstepClient() {
+  if (m_registered) Unregister();
   m_lcm->unsubscribe(m_subscription);
 }
 

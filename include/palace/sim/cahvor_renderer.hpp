@@ -56,6 +56,9 @@ class CahvorRenderer {
   int supersample() const { return m_supersample; }
   // The shutter's exposure relative to nominal (SceneRenderer::set_exposure_gain).
   void set_exposure_gain(double gain) { m_scene->set_exposure_gain(gain); }
+  // false: grey only — the exact per-pixel truth (range, ids, points: most of a frame's time)
+  // is not computed and those images are left empty. The flying simulator's cameras need none.
+  void set_compute_truth(bool compute) { m_compute_truth = compute; }
   // Pixels of the last Render whose ray hit none of its candidate triangles and took the
   // nearest linear pixel's truth instead (slivers thinner than a linear pixel).
   int inexact_pixels() const { return m_inexact; }
@@ -83,6 +86,7 @@ class CahvorRenderer {
   double m_x0 = 0, m_y0 = 0;           // linear-image origin in the model's CAHV pixel coordinates
   int m_linear_w = 0, m_linear_h = 0;  // 1× linear image size
   int m_supersample = 1;
+  bool m_compute_truth = true;
 };
 
 }  // namespace palace::sim

@@ -31,6 +31,7 @@ class StereoRenderer {
     RangefinderErrorModel laser;
     std::uint64_t seed = 1;  // sensor noise and laser errors; the same seed, the same frames
     int supersample = 1;     // grey samples per pixel and axis, 1 … kMaxSupersample (edge AA)
+    bool truth = true;       // false: grey images only (CahvorRenderer::set_compute_truth)
   };
   static Expected<std::unique_ptr<StereoRenderer>> Create(const World& world, const StereoRig& rig,
                                                           const Options& options);

@@ -33,6 +33,10 @@ struct StereoRig {
 // 640×480, fx = fy = 520 px (63° horizontal field), 1 m baseline, mild barrel distortion and a
 // right camera 0.2° off parallel, so rectification is exercised as on a real rig.
 StereoRig DefaultStereoRig();
+// The built-in rig at another resolution of the same 4:3 field of view (focal length and
+// principal point scaled, distortion unchanged): 320×240 for fast simulation. 64 – 4096 px
+// wide, width:height = 4:3.
+Expected<StereoRig> DefaultStereoRigOfSize(int width_px, int height_px);
 
 // A rig from two CAHVOR (or CAHV) files in the rig frame. Refuses models without an image
 // size, of different sizes, or not side by side (baseline not along the left camera's x within

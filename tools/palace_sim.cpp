@@ -1,0 +1,365 @@
+// palace_sim: the flying simulator on LCM (issue 21) — vehicle, wind, sensors and cameras
+// from the true state, real time or lock-step. See kUsage and docs/flight_sim.md.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "build_info.hpp"
+#include "cli_args.hpp"
+#include "palace/core/data_dir.hpp"
+#include "palace/io/image_file.hpp"
+#include "palace/msgs/lcm_url.hpp"
+#include "palace/sim_bus/sim_bus.hpp"
+
+namespace {
+
+using namespace palace;
+using json = nlohmann::json;
+
+constexpr const char* kUsage = R"(usage: palace_sim [options]
+
+Fly the simulated helicopter over a world and publish what its sensors measure on LCM
+(docs/flight_sim.md, docs/messages.md): dynamic state (AHRS attitude + navigation) 100 Hz,
+GPS, laser, sonar, skid switches 10 Hz, stereo pairs rendered from the true state at 10 Hz,
+waypoint achieved and vehicle status; it flies the vehicle waypoint, heading and command
+requests it receives, on GPS or (after a PALACE_NAV_SOURCE switch) on palace's position
+estimate alone.
+
+world and vehicle:
+  --world FILE          world YAML (default: the bundled worlds/parking_lot.yaml)
+  --seed N              wind, sensor errors, image noise (default 1)
+  --start N,E,D,YAW     start: metres NED and degrees; D may be 'ground' (default 0,0,ground,0:
+                        on the skids at the origin)
+  --wind N,E,D          steady wind, m/s, the direction it blows towards (default 0,0,0)
+  --turbulence LEVEL    none|light|moderate|severe Dryden turbulence (MIL-F-8785C; default none)
+  --w20 MPS             the turbulence level's W20 instead (thesis-scale gusts: 0.45 to 4)
+pacing and bus:
+  --lcm URL             LCM provider (default: memq://, the simulator alone); udpm:// must carry
+                        ttl=0 (docs/messages.md, "Network")
+  --lockstep            simulated time advances when every registered client has answered the
+                        step (default)
+  --realtime            steps at wall-clock rate; requests are taken as they come
+  --clients N           lock-step: wait for N clients to register before step 0 (default 0)
+  --client-timeout S    lock-step: a step not answered in S seconds ends the run (default 10)
+  --duration S          simulated seconds to run (default 60; 0 with --realtime: until killed)
+  --until-landed        end the run 1 s after touchdown (or at --duration)
+  --truth-log FILE      CSV: true state, wind, navigation and every sensor sample at each step
+                        (byte-identical for the same seed, arguments and client requests)
+sensors:
+  --camera-rate HZ      stereo pairs per second (default 10; 0: no cameras, no GL)
+  --image-size WxH      the built-in rig at 640x480 (default) or another 4:3 size (320x240)
+  --image-encoding E    gray8|png|jpeg on PALACE_STEREO_IMAGES (default gray8)
+  --jpeg-quality Q      1..100 (default 90)
+  --lighting LEVEL      scene lighting 0..1 (default: the world's)
+  --no-auto-exposure    keep the exposure fixed (default: mean-brightness auto-exposure)
+  --gps-rate HZ         5 or 10 (default 10); --gps-denied-at S  GPS lost from S seconds on
+  --latency LIST        transport latency per channel, ms, added to delivery only (the stamps
+                        stay measurement times): state=130,gps=50,laser=0,sonar=0,skids=0,images=100
+other:
+  --summary FILE        JSON summary (also printed on stdout)
+  -q                    no progress on stderr
+)";
+
+int Fail(const std::string& message, int code = 1) {
+  std::cerr << "palace_sim: " << message << "\n";
+  return code;
+}
+
+Expected<std::string> DefaultWorld() {
+  auto dir = DataDir();
+  if (!dir) return dir.error();
+  return (*dir / "worlds" / "parking_lot.yaml").string();
+}
+
+Status ParseLatency(const std::string& text, sim::ChannelLatencies* l) {
+  for (const std::string& item : tools::SplitList(text)) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos)
+      return MakeError(ErrorCode::kInvalidArgument, "--latency: '" + item + "' is not CHANNEL=MS");
+    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
+    char* end = nullptr;
+    const double ms = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0' || !(ms >= 0 && ms <= 2000))
+      return MakeError(ErrorCode::kInvalidArgument, "--latency " + name + ": '" + value +
+                                                        "' is not a number of ms in [0, 2000]");
+    const TimeUs us = SecondsToUs(ms * 1e-3);
+    if (name == "state")
+      l->state_us = us;
+    else if (name == "gps")
+      l->gps_us = us;
+    else if (name == "laser")
+      l->laser_us = us;
+    else if (name == "sonar")
+      l->sonar_us = us;
+    else if (name == "skids")
+      l->skids_us = us;
+    else if (name == "images")
+      l->images_us = us;
+    else
+      return MakeError(
+          ErrorCode::kInvalidArgument,
+          "--latency: unknown channel '" + name + "' (state, gps, laser, sonar, skids, images)");
+  }
+  return Status::Ok();
+}
+
+Expected<sim::TurbulenceLevel> ParseTurbulence(const std::string& name) {
+  for (auto level : {sim::TurbulenceLevel::kNone, sim::TurbulenceLevel::kLight,
+                     sim::TurbulenceLevel::kModerate, sim::TurbulenceLevel::kSevere})
+    if (name == sim::TurbulenceLevelName(level)) return level;
+  return MakeError(ErrorCode::kInvalidArgument,
+                   "--turbulence: '" + name + "' is not none, light, moderate or severe");
+}
+
+int Run(int argc, char** argv) {
+  std::vector<char*> kept;
+  bool quiet = false;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i > 0 && (a == "-q" || a == "--quiet"))
+      quiet = true;
+    else
+      kept.push_back(argv[i]);
+  }
+  auto parsed = tools::CliArgs::Parse(
+      static_cast<int>(kept.size()), kept.data(),
+      {"world",     "seed",        "start",         "wind",           "turbulence",
+       "w20",       "lcm",         "clients",       "client-timeout", "duration",
+       "truth-log", "camera-rate", "image-size",    "image-encoding", "jpeg-quality",
+       "lighting",  "gps-rate",    "gps-denied-at", "latency",        "summary"},
+      {"help", "lockstep", "realtime", "no-auto-exposure", "until-landed"});
+  if (!parsed) return Fail(parsed.error().message, 2);
+  const tools::CliArgs& args = *parsed;
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!args.positional().empty())
+    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
+  if (args.Has("lockstep") && args.Has("realtime"))
+    return Fail("give one of --lockstep and --realtime", 2);
+  const bool realtime = args.Has("realtime");
+
+  // The world.
+  std::string world_path = args.Get("world");
+  if (world_path.empty()) {
+    auto w = DefaultWorld();
+    if (!w) return Fail(w.error().message);
+    world_path = *w;
+  }
+  auto world = sim::ReadWorld(world_path);
+  if (!world) return Fail(world.error().message, 2);
+  if (args.Has("lighting")) {
+    auto level = args.Number("lighting", 1, 0, 1);
+    if (!level) return Fail(level.error().message, 2);
+    world->lighting.level = *level;
+  }
+
+  sim::SimulationOptions o;
+  auto seed = args.Number("seed", 1, 0, 4294967295.0);
+  auto duration = args.Number("duration", 60, 0, 1e6);
+  auto clients = args.Number("clients", 0, 0, 64);
+  auto client_timeout = args.Number("client-timeout", 10, 0.01, 3600);
+  auto camera_rate = args.Number("camera-rate", 10, 0, 100);
+  auto jpeg_quality = args.Number("jpeg-quality", 90, 1, 100);
+  auto gps_rate = args.Number("gps-rate", 10, 1, 100);
+  auto denied_at = args.Number("gps-denied-at", -1, 0, 1e6);
+  auto w20 = args.Number("w20", -1, 0, 50);
+  for (const auto* e : {&seed, &duration, &clients, &client_timeout, &camera_rate, &jpeg_quality,
+                        &gps_rate, &denied_at, &w20})
+    if (!*e) return Fail(e->error().message, 2);
+  if (*seed != std::floor(*seed) || *clients != std::floor(*clients))
+    return Fail("--seed and --clients must be whole numbers", 2);
+  if (!realtime && *duration == 0) return Fail("--duration 0 (unbounded) needs --realtime", 2);
+  o.seed = static_cast<std::uint32_t>(*seed);
+  o.camera_rate_hz = *camera_rate;
+  o.gps_rate_hz = *gps_rate;
+  o.auto_exposure.enabled = !args.Has("no-auto-exposure");
+  if (args.Has("start")) {
+    const auto f = tools::SplitList(args.Get("start"));
+    if (f.size() != 4) return Fail("--start needs N,E,D,YAW (D may be 'ground')", 2);
+    double v[4] = {0, 0, 0, 0};
+    for (int i = 0; i < 4; ++i) {
+      if (i == 2 && f[2] == "ground") continue;
+      char* end = nullptr;
+      v[i] = std::strtod(f[i].c_str(), &end);
+      if (f[i].empty() || *end != '\0' || !std::isfinite(v[i]))
+        return Fail("--start: '" + f[i] + "' is not a finite number", 2);
+    }
+    o.start_ne_m = Eigen::Vector2d(v[0], v[1]);
+    if (f[2] != "ground") o.start_d_m = v[2];
+    o.start_yaw_rad = DegToRad(v[3]);
+  }
+  if (args.Has("wind")) {
+    auto wind = args.Numbers("wind", 3);
+    if (!wind) return Fail(wind.error().message, 2);
+    o.wind.steady_inertial_mps = Eigen::Vector3d((*wind)[0], (*wind)[1], (*wind)[2]);
+    if (o.wind.steady_inertial_mps.norm() > 20)
+      return Fail("--wind: more than 20 m/s is beyond the vehicle's class", 2);
+  }
+  if (args.Has("turbulence")) {
+    auto level = ParseTurbulence(args.Get("turbulence"));
+    if (!level) return Fail(level.error().message, 2);
+    o.wind.level = *level;
+  }
+  o.wind.w20_override_mps = *w20;
+  if (args.Has("latency"))
+    if (Status st = ParseLatency(args.Get("latency"), &o.latency); !st)
+      return Fail(st.error().message, 2);
+  if (args.Has("image-size")) {
+    int w = 0, h = 0;
+    char x = 0;
+    std::istringstream in(args.Get("image-size"));
+    if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
+      return Fail("--image-size: '" + args.Get("image-size") + "' is not WxH", 2);
+    auto rig = sim::DefaultStereoRigOfSize(w, h);
+    if (!rig) return Fail("--image-size: " + rig.error().message, 2);
+    o.rig = *rig;
+  }
+  sim_bus::SimBusOptions bo;
+  bo.pacing = realtime ? sim_bus::Pacing::kRealtime : sim_bus::Pacing::kLockstep;
+  bo.answer_timeout_us = SecondsToUs(*client_timeout);
+  bo.jpeg_quality = static_cast<int>(*jpeg_quality);
+  if (args.Has("image-encoding")) {
+    auto e = bus::ParseImageEncoding(args.Get("image-encoding"));
+    if (!e) return Fail(e.error().message, 2);
+    bo.image_encoding = *e;
+  }
+
+  // The bus.
+  const std::string url = args.Get("lcm", "memq://");
+  if (const std::string problem = msgs::LcmUrlProblem(url); !problem.empty())
+    return Fail("--lcm: " + problem, 2);
+  lcm::LCM lcm(url);
+  if (!lcm.good()) return Fail("--lcm " + url + ": LCM could not open the provider");
+
+  std::ofstream truth;
+  if (args.Has("truth-log")) {
+    truth.open(args.Get("truth-log"), std::ios::binary);
+    if (!truth) return Fail("--truth-log " + args.Get("truth-log") + ": cannot be written");
+    sim::Simulation::WriteTruthHeader(truth);
+  }
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto simulation = sim::Simulation::Create(*world, o);
+  if (!simulation) return Fail(simulation.error().message, 2);
+  sim::Simulation& s = **simulation;
+  auto bus = sim_bus::SimBus::Create(&lcm, &s, bo);
+  if (!bus) return Fail(bus.error().message);
+  if (*clients > 0 && !realtime) {
+    if (!quiet)
+      std::fprintf(stderr, "palace_sim: waiting for %d client(s) on %s\n",
+                   static_cast<int>(*clients), url.c_str());
+    if (Status st = (*bus)->server().WaitForClients(static_cast<int>(*clients),
+                                                    SecondsToUs(std::max(30.0, *client_timeout)));
+        !st)
+      return Fail(st.error().message);
+  }
+
+  const TimeUs end_us = SecondsToUs(*duration);
+  const TimeUs denied_us = *denied_at >= 0 ? SecondsToUs(*denied_at) : -1;
+  const auto run0 = std::chrono::steady_clock::now();
+  auto next_tick = run0;
+  TimeUs next_progress_us = 10'000'000;
+  int rc = 0;
+  std::string error;
+  const bool until_landed = args.Has("until-landed");
+  while (end_us == 0 || s.t_us() < end_us) {
+    if (until_landed && s.status().touchdown && s.t_us() >= s.status().touchdown->t_us + 1'000'000)
+      break;
+    if (denied_us >= 0 && s.t_us() >= denied_us && !s.status().on_ground) s.SetGpsDenied(true);
+    if (truth.is_open()) s.WriteTruthRow(truth);
+    if (Status st = (*bus)->RunStep(); !st) {
+      error = st.error().message;
+      rc = 1;
+      break;
+    }
+    if (realtime) {
+      // Wall-clock pacing; requests that arrive while waiting are applied at the next step.
+      next_tick += std::chrono::microseconds(o.step_us);
+      for (;;) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                              next_tick - std::chrono::steady_clock::now())
+                              .count();
+        if (left <= 0) break;
+        lcm.handleTimeout(static_cast<int>(left));
+      }
+    }
+    if (!quiet && s.t_us() >= next_progress_us) {
+      next_progress_us += 10'000'000;
+      const auto& p = s.truth().p_inertial_m;
+      std::fprintf(stderr, "palace_sim: t = %.0f s, at (%.1f, %.1f, %.1f), %s, %lld frames\n",
+                   UsToSeconds(s.t_us()), p.x(), p.y(), p.z(),
+                   s.status().on_ground ? "on the ground" : sim::FlightModeName(s.status().mode),
+                   static_cast<long long>((*bus)->published_frames()));
+    }
+  }
+  if (truth.is_open()) {
+    truth.flush();
+    if (!truth) return Fail("--truth-log " + args.Get("truth-log") + ": write failed");
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - run0).count();
+  const sim::VehicleStatus& st = s.status();
+  json summary = {
+      {"version", tools::BuildVersion()},
+      {"world", world_path},
+      {"seed", o.seed},
+      {"pacing", realtime ? "realtime" : "lockstep"},
+      {"lcm", url},
+      {"clients", (*bus)->server().clients()},
+      {"steps", s.step()},
+      {"sim_s", UsToSeconds(s.t_us())},
+      {"wall_s", wall_s},
+      {"setup_s", std::chrono::duration<double>(run0 - wall0).count()},
+      {"realtime_factor", wall_s > 0 ? UsToSeconds(s.t_us()) / wall_s : 0.0},
+      {"frames", (*bus)->published_frames()},
+      {"time_split_s",
+       {{"render", s.timing().render_us * 1e-6},
+        {"dynamics", s.timing().dynamics_us * 1e-6},
+        {"sensors", s.timing().sensors_us * 1e-6},
+        {"bus_publish", (*bus)->timing().publish_us * 1e-6},
+        {"bus_wait", (*bus)->timing().wait_us * 1e-6}}},
+      {"final_p_inertial_m",
+       {s.truth().p_inertial_m.x(), s.truth().p_inertial_m.y(), s.truth().p_inertial_m.z()}},
+      {"mode", st.on_ground ? "on_ground" : sim::FlightModeName(st.mode)},
+      {"rejected_requests", st.rejected_count},
+      {"last_rejection", st.last_rejection},
+      {"error", error},
+  };
+  if (st.touchdown) {
+    summary["touchdown"] = {
+        {"t_s", UsToSeconds(st.touchdown->t_us)},
+        {"p_inertial_m",
+         {st.touchdown->pose.p_inertial_m.x(), st.touchdown->pose.p_inertial_m.y(),
+          st.touchdown->pose.p_inertial_m.z()}},
+        {"vertical_speed_mps", st.touchdown->vertical_speed_mps},
+        {"hazard", st.touchdown->hazard},
+        {"footprint_slope_deg", RadToDeg(st.touchdown->footprint_slope_rad)},
+        {"footprint_roughness_m", st.touchdown->footprint_roughness_m},
+    };
+  }
+  std::cout << summary.dump(2) << "\n";
+  if (args.Has("summary")) {
+    std::ofstream out(args.Get("summary"));
+    out << summary.dump(2) << "\n";
+    if (!out) return Fail("--summary " + args.Get("summary") + ": cannot be written");
+  }
+  if (rc != 0) return Fail(error, rc);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (palace::tools::PrintVersion(argc, argv)) return 0;
+  palace::io::SilenceOpenCvLogging();
+  return Run(argc, argv);
+}

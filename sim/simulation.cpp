@@ -31,6 +31,28 @@ enum SeedStream : std::uint64_t {
 constexpr double kArmClearanceM = 0.3;  // climb this far off the ground before contact counts
 constexpr double kLiftOffM = 0.05;
 
+// Gaussian read noise at a table lookup per pixel: the renderer's Box–Muller per pixel was a
+// quarter of a 320×240 frame's time. A table of 2^16 N(0, 1) draws from the seed, indexed by a
+// xorshift stream per image (seed, frame, camera): deterministic, and no visible pattern at
+// 8 bits (the index repeats only after 2^64 pixels).
+void AddReadNoise(const std::vector<float>& table, double sigma_dn, std::uint64_t stream,
+                  cv::Mat* grey_u8) {
+  if (sigma_dn <= 0) return;
+  std::uint64_t x = stream | 1u;
+  const auto sigma = static_cast<float>(sigma_dn);
+  for (int y = 0; y < grey_u8->rows; ++y) {
+    unsigned char* row = grey_u8->ptr<unsigned char>(y);
+    for (int c = 0; c < grey_u8->cols; ++c) {
+      x ^= x >> 12;
+      x ^= x << 25;
+      x ^= x >> 27;
+      const auto index = static_cast<std::size_t>((x * 2685821657736338717ull) >> 48);
+      const float v = static_cast<float>(row[c]) + sigma * table[index] + 0.5f;
+      row[c] = static_cast<unsigned char>(std::clamp(v, 0.0f, 255.0f));
+    }
+  }
+}
+
 double UsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -201,13 +223,17 @@ Expected<std::unique_ptr<Simulation>> Simulation::Create(const World& world,
   if (options.camera_rate_hz > 0) {
     StereoRenderer::Options ro;
     ro.backend = options.gl_backend;
-    ro.sensor.noise_sigma_dn = options.camera_noise_sigma_dn;
+    ro.sensor.noise_sigma_dn = 0;  // read noise: AddReadNoise, a table lookup per pixel
     ro.laser = options.laser;
     ro.seed = MixSeed(options.seed, kCameraStream);
     ro.truth = false;  // the flying cameras need grey images only
     auto renderer = StereoRenderer::Create(world, s.m_rig, ro);
     if (!renderer) return renderer.error().WithContext("simulation cameras");
     s.m_renderer = std::move(*renderer);
+    internal::DeterministicRandom random(MixSeed(options.seed, kCameraStream + 100));
+    s.m_noise_table.resize(1u << 16);
+    for (float& v : s.m_noise_table)
+      v = static_cast<float>(random.Normal());
   }
   s.m_status.mode = s.m_controller->mode();
   PALACE_RETURN_IF_ERROR(s.Sample());
@@ -356,6 +382,11 @@ Status Simulation::Sample() {
       return st.error().WithContext("simulation camera frame " + std::to_string(frame.seq));
     frame.left = m_render_buffer.left.grey_u8.clone();
     frame.right = m_render_buffer.right.grey_u8.clone();
+    const std::uint64_t stream = MixSeed(m_options.seed, 2 * static_cast<std::uint64_t>(frame.seq));
+    AddReadNoise(m_noise_table, m_options.camera_noise_sigma_dn, stream << 32 | (2 * frame.seq),
+                 &frame.left);
+    AddReadNoise(m_noise_table, m_options.camera_noise_sigma_dn,
+                 (stream << 32 | (2 * frame.seq + 1)) ^ 0x9E3779B97F4A7C15ull, &frame.right);
     frame.mean_dn = m_exposure->Update(frame.left);
     m_measured.frame_seq = frame.seq;
     m_measured.exposure_gain = frame.exposure_gain;

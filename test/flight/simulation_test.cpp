@@ -150,40 +150,70 @@ TEST(Simulation, EverySampleIsStampedWithItsMeasurementTime) {
   EXPECT_GT(would_fail_on_arrival, checked / 2);
 }
 
-TEST(Simulation, HoverInModerateTurbulenceOnGps) {
+struct HoverFigures {
+  double rms_h_m, rms_v_m, rms_att_deg, rms_nav_m, max_tilt_deg;
+};
+
+// 300 s of hover at 12 m on GPS after 20 s of settling, facing north, wind from the south.
+HoverFigures Hover(double steady_mps, TurbulenceLevel level, double w20_mps) {
   SimulationOptions o = NoCameraOptions(3);
   o.start_d_m = -12.0;
-  o.wind.level = TurbulenceLevel::kModerate;
+  o.wind.steady_inertial_mps = Eigen::Vector3d(-steady_mps, 0, 0);
+  o.wind.level = level;
+  o.wind.w20_override_mps = w20_mps;
   auto sim = MakeSimulation(FlatWorld(), o);
-  ASSERT_TRUE(sim);
+  EXPECT_TRUE(sim);
+  if (!sim) return {};
   const Eigen::Vector3d hold(0, 0, -12);
-  ASSERT_TRUE(sim->RequestWaypoint(1, hold, 0.0, 0).ok());
-  ASSERT_FALSE(FlyUntil(sim.get(), 20, [] { return false; }));
-  double sum2_h = 0, sum2_v = 0, sum2_att = 0, sum2_nav = 0;
+  EXPECT_TRUE(sim->RequestWaypoint(1, hold, 0.0, 0).ok());
+  EXPECT_FALSE(FlyUntil(sim.get(), 20, [] { return false; }));
+  double sum2_h = 0, sum2_v = 0, sum2_att = 0, sum2_nav = 0, max_tilt = 0;
   int n = 0;
-  ASSERT_FALSE(FlyUntil(sim.get(), 300, [&] {
+  EXPECT_FALSE(FlyUntil(sim.get(), 300, [&] {
     const VehicleState& s = sim->truth();
     const Eigen::Vector3d e = s.p_inertial_m - hold;
     sum2_h += e.head<2>().squaredNorm();
     sum2_v += e.z() * e.z();
     const EulerAngles a = EulerFromRInertialFromBody(s.q_inertial_from_body.toRotationMatrix());
     sum2_att += a.roll_rad * a.roll_rad + a.pitch_rad * a.pitch_rad;
+    max_tilt = std::max(
+        max_tilt,
+        std::acos(std::clamp((s.q_inertial_from_body * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)));
     sum2_nav += (sim->navigation().p_inertial_m - s.p_inertial_m).squaredNorm();
     ++n;
     return false;
   }));
-  const double rms_h = std::sqrt(sum2_h / n), rms_v = std::sqrt(sum2_v / n);
-  const double rms_att_deg = RadToDeg(std::sqrt(sum2_att / n));
-  const double rms_nav = std::sqrt(sum2_nav / n);
-  std::printf(
-      "[flight] hover on GPS, moderate (MIL W20 15.4 m/s), 300 s: position rms horizontal "
-      "%.3f m, vertical %.3f m, attitude (roll, pitch) rms %.2f deg, navigation error "
-      "rms %.3f m\n",
-      rms_h, rms_v, rms_att_deg, rms_nav);
-  EXPECT_LT(rms_h, 2.0);
-  EXPECT_LT(rms_v, 2.0);
-  EXPECT_LT(rms_att_deg, 10.0);
-  EXPECT_GT(rms_h, 0.01);  // the gusts and GPS error do move it
+  return {std::sqrt(sum2_h / n), std::sqrt(sum2_v / n), RadToDeg(std::sqrt(sum2_att / n)),
+          std::sqrt(sum2_nav / n), RadToDeg(max_tilt)};
+}
+
+// MIL-F-8785C moderate, and the thesis's §4.2 levels: 10, 50, 90 % of the RMAX's 4.5 m/s
+// maximum safe wind as the steady wind, with Dryden gusts of W20 equal to it.
+TEST(Simulation, HoverOnGpsInTurbulence) {
+  struct Case {
+    const char* name;
+    double steady_mps;
+    TurbulenceLevel level;
+    double w20_mps;
+  };
+  const Case cases[] = {
+      {"MIL moderate (W20 15.4 m/s), calm mean", 0.0, TurbulenceLevel::kModerate, -1},
+      {"thesis low (0.45 m/s)", 0.45, TurbulenceLevel::kLight, 0.45},
+      {"thesis medium (2.25 m/s)", 2.25, TurbulenceLevel::kLight, 2.25},
+      {"thesis high (4.05 m/s)", 4.05, TurbulenceLevel::kLight, 4.05}};
+  for (const Case& c : cases) {
+    const HoverFigures f = Hover(c.steady_mps, c.level, c.w20_mps);
+    std::printf(
+        "[flight] hover on GPS, %s, 300 s: position rms horizontal %.3f m, vertical "
+        "%.3f m; attitude (roll, pitch) rms %.2f deg, max tilt %.1f deg; navigation "
+        "error rms %.3f m\n",
+        c.name, f.rms_h_m, f.rms_v_m, f.rms_att_deg, f.max_tilt_deg, f.rms_nav_m);
+    EXPECT_LT(f.rms_h_m, 2.0) << c.name;
+    EXPECT_LT(f.rms_v_m, 2.0) << c.name;
+    EXPECT_LT(f.rms_att_deg, 10.0) << c.name;
+    EXPECT_LT(f.max_tilt_deg, 30.5) << c.name;
+    EXPECT_GT(f.rms_h_m, 0.01) << c.name;  // the gusts and the GPS error do move it
+  }
 }
 
 TEST(Simulation, RefusedRequestsAreCountedNamedAndChangeNothing) {

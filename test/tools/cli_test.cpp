@@ -42,14 +42,15 @@ TEST_F(CliTest, EveryToolAnswersVersion) {
 TEST_F(CliTest, EveryBenchAnswersVersion) {
   for (const char* bench :
        {"palace_bench_camera", "palace_bench_stereo", "palace_bench_slad", "palace_bench_render",
-        "palace_bench_track", "palace_bench_image_transport"}) {
+        "palace_bench_track", "palace_bench_image_transport", "palace_bench_sim"}) {
     const ToolRun r = Tool(std::string("bench/") + bench + " --version");
     EXPECT_EQ(r.exit_code, 0) << bench << ": " << r.output;
     EXPECT_EQ(r.output.rfind(std::string(bench) + " (palace ", 0), 0u) << r.output;
     const ToolRun help = Tool(std::string("bench/") + bench + " --help");
     EXPECT_EQ(help.exit_code, 0) << bench << ": " << help.output;
     const bool google_benchmark = std::string(bench) != "palace_bench_stereo" &&
-                                  std::string(bench) != "palace_bench_image_transport";
+                                  std::string(bench) != "palace_bench_image_transport" &&
+                                  std::string(bench) != "palace_bench_sim";
     EXPECT_NE(help.output.find(google_benchmark ? "--benchmark_filter" : "usage: palace_bench"),
               std::string::npos)
         << bench << ": " << help.output;

@@ -43,3 +43,10 @@ add_executable(palace_bench_image_transport image_transport_bench.cpp)
 target_link_libraries(palace_bench_image_transport PRIVATE palace::bus palace::sim palace::msgs
   nlohmann_json::nlohmann_json palace_tools_build_info Threads::Threads)
 palace_set_warnings(palace_bench_image_transport)
+
+# The flying simulator's speed: a 3-minute lock-step mission with stereo (docs/flight_sim.md).
+add_executable(palace_bench_sim sim_bench.cpp)
+target_link_libraries(palace_bench_sim PRIVATE palace::sim_bus nlohmann_json::nlohmann_json
+  palace_tools_build_info)
+target_compile_definitions(palace_bench_sim PRIVATE PALACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+palace_set_warnings(palace_bench_sim)

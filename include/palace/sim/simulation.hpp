@@ -227,7 +227,8 @@ class Simulation {
   std::int64_t m_frame_seq = 0;
   bool m_measured_sonar_valid = false;  // the last sonar measurement, which the controller uses
   double m_measured_sonar_m = 0;
-  StereoFrame m_render_buffer;  // reused: the renderer's truth images stay allocated
+  StereoFrame m_render_buffer;
+  std::vector<float> m_noise_table;  // N(0, 1) draws for the cameras' read noise  // reused: the renderer's truth images stay allocated
 
   // Samples in flight: stamped, not yet delivered (per channel, in time order).
   std::deque<StateSample> m_state_q;

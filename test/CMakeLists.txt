@@ -113,7 +113,7 @@ palace_add_test_suite(regression_track LABELS regression WHOLE
   DEPS palace::core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 add_dependencies(palace_regression_track_tests palace_trajectory palace_render palace_track)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
-  palace_trajectory palace_stereo palace_slad palace_campaign palace_track)
+  palace_trajectory palace_stereo palace_slad palace_campaign palace_track palace_sim palace_fly)
 # Every tool on hostile input (label hostile): lying headers, absurd sizes, NaN, directories.
 # One ctest entry (WHOLE): gtest_discover_tests would drop the second label of a list.
 palace_add_test_suite(hostile LABELS integration hostile WHOLE
@@ -125,7 +125,7 @@ if(PALACE_BUILD_BENCHMARKS)
   # CliTest.EveryBenchAnswersVersion runs them (PALACE_TOOLS_DIR/bench/).
   target_compile_definitions(palace_tools_tests PRIVATE PALACE_BENCHMARKS_BUILT)
   add_dependencies(palace_tools_tests palace_bench_camera palace_bench_stereo palace_bench_slad
-    palace_bench_render palace_bench_track palace_bench_image_transport)
+    palace_bench_render palace_bench_track palace_bench_image_transport palace_bench_sim)
 endif()
 
 # Oracle: palace's CAHVOR projection against mrcal's LENSMODEL_CAHVOR (Debian python3-mrcal,

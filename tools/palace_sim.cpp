@@ -302,6 +302,7 @@ int Run(int argc, char** argv) {
     }
   }
   if (truth.is_open()) {
+    if (rc == 0) s.WriteTruthRow(truth);  // the final state: rows cover t = 0 .. the end
     truth.flush();
     if (!truth) return Fail("--truth-log " + args.Get("truth-log") + ": write failed");
   }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <deque>
 #include <map>
 #include <sstream>
 
@@ -273,6 +274,82 @@ TEST(Simulation, GpsDenialLeavesTheVehicleOnItsInertialEstimate) {
   EXPECT_EQ(invalid, 50);
   // Without fixes the estimate drifts on the accelerometer alone, but stays near for 5 s.
   EXPECT_LT((sim->navigation().p_inertial_m - sim->truth().p_inertial_m).norm(), 5.0);
+}
+
+}  // namespace
+}  // namespace palace::sim
+
+namespace palace::sim {
+namespace {
+
+using testing::FlatWorld;
+using testing::FlyUntil;
+using testing::MakeSimulation;
+using testing::NoCameraOptions;
+
+// Thesis step 7: GPS given up, the vehicle navigates on palace's position estimate alone. Fed
+// estimates stamped at their exposure and arriving 250 ms late (§3.4), it holds; fed none, it
+// drifts on its accelerometer.
+double HoverOnVision(bool feed, double* nav_error_m) {
+  SimulationOptions o = NoCameraOptions(6);
+  o.start_d_m = -12.0;
+  o.wind.level = TurbulenceLevel::kLight;
+  o.wind.w20_override_mps = 2.25;
+  o.accelerometer_noise_sigma_mps2 = 0.05;
+  auto sim = MakeSimulation(FlatWorld(), o);
+  if (!sim) return 1e9;
+  const Eigen::Vector3d hold(0, 0, -12);
+  EXPECT_TRUE(sim->RequestWaypoint(1, hold, 0.0, 0).ok());
+  EXPECT_FALSE(FlyUntil(sim.get(), 15, [] { return false; }));
+  EXPECT_TRUE(sim->SetNavSource(NavSource::kVision).ok());
+  sim->SetGpsDenied(true);
+  std::deque<std::pair<TimeUs, Eigen::Vector3d>> in_flight;  // (exposure, estimate)
+  double sum2 = 0, sum2_nav = 0;
+  int n = 0;
+  EXPECT_FALSE(FlyUntil(sim.get(), 120, [&] {
+    if (feed && sim->t_us() % 100'000 == 0)  // a 10 Hz estimate, 0.2 m of noise-free bias
+      in_flight.emplace_back(sim->t_us(), sim->truth().p_inertial_m + Eigen::Vector3d(0.2, 0, 0));
+    while (!in_flight.empty() && in_flight.front().first + 250'000 <= sim->t_us()) {
+      EXPECT_TRUE(
+          sim->SubmitPositionEstimate(in_flight.front().first, in_flight.front().second).ok());
+      in_flight.pop_front();
+    }
+    sum2 += (sim->truth().p_inertial_m - hold).head<2>().squaredNorm();
+    sum2_nav += (sim->navigation().p_inertial_m - sim->truth().p_inertial_m).squaredNorm();
+    ++n;
+    return false;
+  }));
+  *nav_error_m = std::sqrt(sum2_nav / n);
+  return std::sqrt(sum2 / n);
+}
+
+TEST(Simulation, AfterTheSwitchItNavigatesOnPositionEstimatesAlone) {
+  double nav_fed = 0, nav_blind = 0;
+  const double fed = HoverOnVision(true, &nav_fed);
+  const double blind = HoverOnVision(false, &nav_blind);
+  std::printf(
+      "[flight] 120 s hover on vision, GPS denied: horizontal rms %.3f m (navigation error "
+      "%.3f m) fed 10 Hz estimates 250 ms late; %.3f m (%.3f m) fed none\n",
+      fed, nav_fed, blind, nav_blind);
+  EXPECT_LT(fed, 0.6);  // the estimates' 0.2 m bias and the gusts
+  EXPECT_LT(nav_fed, 0.4);
+  EXPECT_GT(blind, 2 * fed);  // inertial only: it wanders
+}
+
+TEST(Simulation, PositionEstimatesAreIgnoredUntilTheSwitch) {
+  SimulationOptions o = NoCameraOptions(6);
+  o.start_d_m = -12.0;
+  auto sim = MakeSimulation(FlatWorld(), o);
+  ASSERT_TRUE(sim);
+  ASSERT_TRUE(sim->Advance().ok());
+  const Eigen::Vector3d before = sim->navigation().p_inertial_m;
+  EXPECT_TRUE(sim->SubmitPositionEstimate(sim->t_us(), Eigen::Vector3d(50, 50, -12)).ok());
+  EXPECT_EQ(sim->navigation().p_inertial_m, before);
+  ASSERT_TRUE(sim->SetNavSource(NavSource::kVision).ok());
+  const Status future = sim->SubmitPositionEstimate(sim->t_us() + 1'000'000, before);
+  ASSERT_FALSE(future.ok());
+  EXPECT_NE(future.error().message.find("future"), std::string::npos);
+  EXPECT_EQ(sim->status().rejected_count, 1);
 }
 
 }  // namespace

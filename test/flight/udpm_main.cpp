@@ -117,5 +117,32 @@ TEST_F(FlightUdpm, PalaceFlyFliesFourWaypointsInWindAndLandsTwiceTheSame) {
   EXPECT_TRUE(a.truth == b.truth) << "two udpm runs gave different truth logs";
 }
 
+// Real time: steps at the wall clock, requests taken from another process as they come.
+TEST_F(FlightUdpm, RealTimeRunsAtTheWallClockAndTakesRequests) {
+  const std::string tools = PALACE_TOOLS_DIR;
+  const std::string url = std::string(msgs::kLocalUdpmUrl);
+  std::ofstream(m_dir / "plan.csv") << "0,0,-10\n";
+  const std::string cmd =
+      "cd '" + m_dir.string() + "' && { (timeout 60 '" + tools + "/palace_sim' --lcm '" + url +
+      "' --realtime --duration 4 --camera-rate 0 --summary sim.json -q > sim.out 2>&1;"
+      " echo $? > sim.rc) & (timeout 60 '" +
+      tools +
+      "/palace_fly' --realtime --plan plan.csv"
+      " --lcm '" +
+      url + "' --timeout 3 -q > fly.out 2>&1; echo $? > fly.rc); wait; }";
+  ASSERT_EQ(ExitCode(std::system(cmd.c_str())), 0);
+  ASSERT_EQ(std::atoi(Slurp(m_dir / "sim.rc").c_str()), 0) << Slurp(m_dir / "sim.out");
+  // palace_fly gives up after 3 s (the climb to 10 m takes longer): exit 1, with the reason.
+  EXPECT_EQ(std::atoi(Slurp(m_dir / "fly.rc").c_str()), 1) << Slurp(m_dir / "fly.out");
+  const json sim = json::parse(Slurp(m_dir / "sim.json"));
+  std::printf("[flight] real time: %.2f s simulated in %.2f s wall, final D %.2f m\n",
+              sim["sim_s"].get<double>(), sim["wall_s"].get<double>(),
+              sim["final_p_inertial_m"][2].get<double>());
+  EXPECT_EQ(sim["pacing"], "realtime");
+  EXPECT_NEAR(sim["wall_s"].get<double>(), 4.0, 0.5);
+  EXPECT_LT(sim["final_p_inertial_m"][2].get<double>(), -1.5);  // it took off on the request
+  EXPECT_TRUE(sim["clients"].empty());                          // nobody held it in lock-step
+}
+
 }  // namespace
 }  // namespace palace

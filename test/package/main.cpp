@@ -10,6 +10,7 @@
 #include <limits>
 #include <string>
 
+#include "palace/bus/image_codec.hpp"
 #include "palace/calib/board.hpp"
 #include "palace/camera/cahvor_model.hpp"
 #include "palace/core/data_dir.hpp"
@@ -19,8 +20,10 @@
 #include "palace/sim/stereo_renderer.hpp"
 #include "palace/sim/stereo_rig.hpp"
 #include "palace/sim/world.hpp"
+#include "palace/sim_bus/sim_bus.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
+#include "palace/dynamic_state_t.hpp"
 #include "palace/stereo_image_pair_t.hpp"
 
 namespace {
@@ -155,6 +158,37 @@ bool CheckMsgs() {
   return true;
 }
 
+void OnState(const lcm::ReceiveBuffer*, const std::string&, const dynamic_state_t*, int* count) {
+  ++*count;
+}
+
+// bus and sim_bus: a PNG pair through the codec; the flying simulator (no cameras) on memq://
+// for 0.1 s publishes its 100 Hz dynamic state.
+bool CheckBus() {
+  const cv::Mat left(24, 32, CV_8UC1, cv::Scalar(90)), right(24, 32, CV_8UC1, cv::Scalar(160));
+  stereo_image_pair_t pair{};
+  if (Status st = bus::EncodeStereoPair(left, right, bus::ImageEncoding::kPng, 90, &pair); !st)
+    return Fail(st.error().message);
+  cv::Mat l, r;
+  if (Status st = bus::DecodeStereoPair(pair, &l, &r); !st) return Fail(st.error().message);
+  if (cv::norm(l, left, cv::NORM_INF) != 0 || cv::norm(r, right, cv::NORM_INF) != 0)
+    return Fail("a PNG stereo pair did not round-trip");
+  sim::World world;
+  sim::SimulationOptions options;
+  options.camera_rate_hz = 0;
+  auto simulation = sim::Simulation::Create(world, options);
+  if (!simulation) return Fail(simulation.error().message);
+  lcm::LCM lcm("memq://");
+  int states = 0;
+  lcm.subscribeFunction("PALACE_DYNAMIC_STATE", &OnState, &states);
+  auto simbus = sim_bus::SimBus::Create(&lcm, simulation->get(), {});
+  if (!simbus) return Fail(simbus.error().message);
+  for (int i = 0; i < 10; ++i)
+    if (Status st = (*simbus)->RunStep(); !st) return Fail(st.error().message);
+  if (states != 10) return Fail(std::to_string(states) + " dynamic states in 10 steps, not 10");
+  return true;
+}
+
 }  // namespace
 
 int main() {
@@ -163,7 +197,7 @@ int main() {
   sim::StereoFrame frame;
   if (!CheckCore(&data_dir) || !CheckCamera() || !CheckCalib() ||
       !CheckSim(data_dir, &rig, &frame) || !CheckStereo(rig, frame) || !CheckSlad(rig) ||
-      !CheckMsgs())
+      !CheckMsgs() || !CheckBus())
     return 1;
   std::printf("palace consumer: every component answered (data: %s)\n", data_dir.c_str());
   return 0;

@@ -222,7 +222,9 @@ TEST(ImageCodec, DecodeRefusesAnUnknownEncoding) {
   Msg m = Encoded(ImageEncoding::kGray8);
   for (const int value : {3, -1, 127}) {
     m.encoding = static_cast<std::int8_t>(value);
-    EXPECT_REFUSED(m, ("encoding = " + std::to_string(value)).c_str(), "ENCODING_GRAY8 (0)");
+    // Named, not a temporary: the macro's initializer list keeps only the pointer.
+    const std::string expected = "encoding = " + std::to_string(value);
+    EXPECT_REFUSED(m, expected.c_str(), "ENCODING_GRAY8 (0)");
   }
 }
 

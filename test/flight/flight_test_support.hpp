@@ -1,4 +1,5 @@
-// Helpers for the flight tests: a flat world and a Simulation without cameras.
+// Helpers for the flight tests: a Simulation without cameras, flown until a condition
+// (the flat world is the vehicle tests' FlatWorld()).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -8,14 +9,9 @@
 #include <memory>
 
 #include "palace/sim/simulation.hpp"
+#include "vehicle/closed_loop.hpp"  // FlatWorld()
 
 namespace palace::sim::testing {
-
-inline World FlatWorld() {
-  World w;
-  w.name = "flat";
-  return w;
-}
 
 inline SimulationOptions NoCameraOptions(std::uint32_t seed) {
   SimulationOptions o;

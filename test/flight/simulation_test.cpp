@@ -276,17 +276,6 @@ TEST(Simulation, GpsDenialLeavesTheVehicleOnItsInertialEstimate) {
   EXPECT_LT((sim->navigation().p_inertial_m - sim->truth().p_inertial_m).norm(), 5.0);
 }
 
-}  // namespace
-}  // namespace palace::sim
-
-namespace palace::sim {
-namespace {
-
-using testing::FlatWorld;
-using testing::FlyUntil;
-using testing::MakeSimulation;
-using testing::NoCameraOptions;
-
 // Thesis step 7: GPS given up, the vehicle navigates on palace's position estimate alone. Fed
 // estimates stamped at their exposure and arriving 250 ms late (§3.4), it holds; fed none, it
 // drifts on its accelerometer.

@@ -7,7 +7,8 @@ add_custom_target(palace_build_info
   BYPRODUCTS ${PALACE_BUILD_INFO}
   COMMENT "palace build version"
   VERBATIM)
-add_library(palace_tools_build_info STATIC ${PALACE_BUILD_INFO} version_option.cpp)
+add_library(palace_tools_build_info STATIC ${PALACE_BUILD_INFO} version_option.cpp cli.cpp)
+target_link_libraries(palace_tools_build_info PUBLIC palace::core nlohmann_json::nlohmann_json)
 target_include_directories(palace_tools_build_info PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(palace_tools_build_info palace_build_info)
 palace_set_warnings(palace_tools_build_info)

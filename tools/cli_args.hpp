@@ -1,5 +1,7 @@
 // Command-line parsing shared by palace's tools: "--name value" options, "--flag" switches and
-// positional arguments, with errors that name the option (tools exit 2 on them).
+// positional arguments, with errors that name the option (tools exit 2 on them). Short forms:
+// -h (--help), -o (--output), and -q (--quiet) for tools that list a "quiet" flag. The rest of
+// the command-line layer (RunTool, Fail, checked writes) is cli.hpp.
 #pragma once
 
 #include <cmath>
@@ -36,12 +38,14 @@ class CliArgs {
     CliArgs args;
     for (int i = 1; i < argc; ++i) {
       std::string a = argv[i];
-      if (a.rfind("--", 0) != 0 && !(a == "-o" || a == "-h")) {
+      const bool quiet_short = a == "-q" && flags.count("quiet");
+      if (a.rfind("--", 0) != 0 && !(a == "-o" || a == "-h" || quiet_short)) {
         args.m_positional.push_back(a);
         continue;
       }
       if (a == "-h") a = "--help";
       if (a == "-o") a = "--output";
+      if (quiet_short) a = "--quiet";  // -q, for the tools that have a "quiet" flag
       std::optional<std::string> inline_value;
       if (const auto eq = a.find('='); eq != std::string::npos) {
         inline_value = a.substr(eq + 1);

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "palace/calib/board.hpp"
 #include "palace/calib/board_detector.hpp"
 #include "palace/calib/image_set.hpp"
@@ -42,6 +43,7 @@
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using Clock = std::chrono::steady_clock;
 using Json = nlohmann::json;
 
@@ -87,10 +89,6 @@ exit status: 0 done (and, with --check, every target holds), 1 bad input, calibr
 failure or a failed target, 2 bad command line.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_calib_compare: error: " << message << "\n";
-  return code;
-}
 
 // One camera's fitted intrinsics: focal lengths, principal point and the two radial terms
 // (r1, r2 of CAHVOR for palace, k1, k2 for OpenCV).
@@ -739,8 +737,8 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
+// Exceptions from the libraries underneath (OpenCV) become messages, not aborts.
+int GuardedRun(int argc, char** argv) {
   palace::tools::QuietLibraryLogging(argv[0]);
   try {
     return Run(argc, argv);
@@ -749,4 +747,8 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     return Fail(e.what());
   }
+}
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_calib_compare", argc, argv, GuardedRun);
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "palace/calib/board_detector.hpp"
 #include "palace/calib/calibration_checks.hpp"
 #include "palace/calib/calibration_report.hpp"
@@ -24,6 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace palace;
+using tools::Fail;
 
 constexpr const char* kUsage =
     R"(usage: palace_calibrate --board SPEC --left GLOB --right GLOB -o DIR [options]
@@ -66,10 +68,6 @@ Every model written is read back with palace's own reader first.
 exit status: 0 calibrated, 1 bad input or calibration failure, 2 bad command line.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_calibrate: error: " << message << "\n";
-  return code;
-}
 
 struct Args {
   std::string board, left, right, output;
@@ -93,8 +91,7 @@ bool ParseInt(const std::string& s, int min_value, int* out) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
+int Main(int argc, char** argv) {
   palace::tools::QuietLibraryLogging(argv[0]);
   Args a;
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -253,4 +250,8 @@ int main(int argc, char** argv) {
   std::printf("  wrote            %s/{left,right}.cahvor, report.json, residuals.png\n",
               a.output.c_str());
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_calibrate", argc, argv, Main);
 }

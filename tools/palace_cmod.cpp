@@ -13,10 +13,13 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "palace/camera/model_conversion.hpp"
 #include "palace/camera/model_io.hpp"
 
 namespace {
+
+using palace::tools::Fail;
 
 using palace::camera::CameraModel;
 
@@ -42,10 +45,6 @@ Blank lines and lines starting with '#' on stdin are copied through.
 Exit status: 0 success, 1 bad model or data, 2 bad command line.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_cmod: " << message << "\n";
-  return code;
-}
 
 bool Project(const CameraModel& model, const Eigen::Vector3d& p, Eigen::Vector2d* q) {
   return std::visit([&](const auto& m) { return m.Project(p, q); }, model);
@@ -168,8 +167,7 @@ int ForEachLine(int numbers_per_line, Fn fn) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
+int Main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::fputs(kUsage, args.empty() ? stderr : stdout);
@@ -230,4 +228,8 @@ int main(int argc, char** argv) {
       std::cout << (with_origin ? "nan nan nan nan nan nan\n" : "nan nan nan\n");
     }
   });
+}
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_cmod", argc, argv, Main);
 }

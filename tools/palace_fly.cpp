@@ -9,6 +9,7 @@
 #include <string>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "cli_args.hpp"
 #include "palace/msgs/lcm_url.hpp"
 #include "palace/sim_bus/waypoint_flier.hpp"
@@ -16,6 +17,7 @@
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using json = nlohmann::json;
 
 constexpr const char* kUsage = R"(usage: palace_fly --plan CSV --lcm URL [options]
@@ -42,10 +44,6 @@ for the touchdown in PALACE_VEHICLE_STATUS. A refused request ends the flight wi
 Exit status: 0 flown (and landed), 1 the flight failed, 2 bad arguments.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_fly: " << message << "\n";
-  return code;
-}
 
 json ResultJson(const sim_bus::FlightResult& r) {
   json legs = json::array();
@@ -74,21 +72,13 @@ json ResultJson(const sim_bus::FlightResult& r) {
 }
 
 int Run(int argc, char** argv) {
-  std::vector<char*> kept;
-  bool quiet = false;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i > 0 && (a == "-q" || a == "--quiet"))
-      quiet = true;
-    else
-      kept.push_back(argv[i]);
-  }
   auto parsed = tools::CliArgs::Parse(
-      static_cast<int>(kept.size()), kept.data(),
+      argc, argv,
       {"plan", "lcm", "id", "takeoff-d", "waypoint-timeout", "timeout", "summary"},
-      {"help", "lockstep", "realtime", "no-land"});
+      {"help", "quiet", "lockstep", "realtime", "no-land"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
+  const bool quiet = args.Has("quiet");
   if (args.Has("help")) {
     std::cout << kUsage;
     return 0;
@@ -141,11 +131,8 @@ int Run(int argc, char** argv) {
   }
   const json result = ResultJson((*flier)->result());
   std::cout << result.dump(2) << "\n";
-  if (args.Has("summary")) {
-    std::ofstream out(args.Get("summary"));
-    out << result.dump(2) << "\n";
-    if (!out) return Fail("--summary " + args.Get("summary") + ": cannot be written");
-  }
+  if (args.Has("summary"))
+    PALACE_TOOL_CHECK(tools::WriteJsonFile(args.Get("summary"), result), tools::kExitFailure);
   // Leave the lock-step (the client unregisters) so that palace_sim does not wait for us.
   flier->reset();
   lcm.handleTimeout(0);
@@ -156,6 +143,5 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
-  return Run(argc, argv);
+  return palace::tools::RunTool("palace_fly", argc, argv, Run);
 }

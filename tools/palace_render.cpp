@@ -15,6 +15,7 @@
 #include <string>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
@@ -28,6 +29,7 @@
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using namespace palace::sim;
 using json = nlohmann::json;
 
@@ -84,10 +86,6 @@ sequences write frames/NNNNNN_{left,right}.png, frames.csv, sequence.json and th
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_render: " << message << "\n";
-  return code;
-}
 
 Status WritePng(const std::filesystem::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image))
@@ -566,7 +564,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
   palace::io::SilenceOpenCvLogging();
-  return Run(argc, argv);
+  return palace::tools::RunTool("palace_render", argc, argv, Run);
 }

@@ -18,12 +18,15 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "palace/calib/board.hpp"
 #include "palace/calib/synthetic_board.hpp"
 #include "palace/camera/model_io.hpp"
 #include "palace/io/image_file.hpp"
 
 namespace {
+
+using palace::tools::Fail;
 
 using palace::RigidTransform;
 using palace::calib::BoardSpec;
@@ -67,14 +70,9 @@ Exit status: 0 success, 1 failure (unreadable model, board that does not fit, wr
 2 bad command line.
 )";
 
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;
+using palace::tools::kExitFailure;
+using palace::tools::kExitUsage;
 
-int Fail(const std::string& message, int code = kExitFailure) {
-  std::cerr << "palace_render_board: " << message << "\n";
-  if (code == kExitUsage) std::cerr << "try 'palace_render_board --help'\n";
-  return code;
-}
 
 template <typename T>
 bool ParseNumber(const std::string& text, T& value) {
@@ -336,10 +334,13 @@ int Run(const Arguments& args) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
+int Main(int argc, char** argv) {
   palace::io::SilenceOpenCvLogging();
   Arguments args;
   if (const std::optional<int> stop = ParseArguments(argc, argv, args)) return *stop;
   return Run(args);
+}
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_render_board", argc, argv, Main, /*usage_hint=*/true);
 }

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "cli_args.hpp"
 #include "palace/core/data_dir.hpp"
 #include "palace/io/image_file.hpp"
@@ -21,6 +22,7 @@
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using json = nlohmann::json;
 
 constexpr const char* kUsage = R"(usage: palace_sim [options]
@@ -67,10 +69,6 @@ other:
   -q                    no progress on stderr
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_sim: " << message << "\n";
-  return code;
-}
 
 Expected<std::string> DefaultWorld() {
   auto dir = DataDir();
@@ -119,24 +117,16 @@ Expected<sim::TurbulenceLevel> ParseTurbulence(const std::string& name) {
 }
 
 int Run(int argc, char** argv) {
-  std::vector<char*> kept;
-  bool quiet = false;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i > 0 && (a == "-q" || a == "--quiet"))
-      quiet = true;
-    else
-      kept.push_back(argv[i]);
-  }
   auto parsed = tools::CliArgs::Parse(
-      static_cast<int>(kept.size()), kept.data(),
+      argc, argv,
       {"world",     "seed",        "start",         "wind",           "turbulence",
        "w20",       "lcm",         "clients",       "client-timeout", "duration",
        "truth-log", "camera-rate", "image-size",    "image-encoding", "jpeg-quality",
        "lighting",  "gps-rate",    "gps-denied-at", "latency",        "summary"},
-      {"help", "lockstep", "realtime", "no-auto-exposure", "until-landed"});
+      {"help", "quiet", "lockstep", "realtime", "no-auto-exposure", "until-landed"});
   if (!parsed) return Fail(parsed.error().message, 2);
   const tools::CliArgs& args = *parsed;
+  const bool quiet = args.Has("quiet");
   if (args.Has("help")) {
     std::cout << kUsage;
     return 0;
@@ -348,11 +338,8 @@ int Run(int argc, char** argv) {
     };
   }
   std::cout << summary.dump(2) << "\n";
-  if (args.Has("summary")) {
-    std::ofstream out(args.Get("summary"));
-    out << summary.dump(2) << "\n";
-    if (!out) return Fail("--summary " + args.Get("summary") + ": cannot be written");
-  }
+  if (args.Has("summary"))
+    PALACE_TOOL_CHECK(tools::WriteJsonFile(args.Get("summary"), summary), tools::kExitFailure);
   if (rc != 0) return Fail(error, rc);
   return 0;
 }
@@ -360,7 +347,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
   palace::io::SilenceOpenCvLogging();
-  return Run(argc, argv);
+  return palace::tools::RunTool("palace_sim", argc, argv, Run);
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
@@ -21,6 +22,7 @@
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using namespace palace::slad;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
@@ -74,10 +76,6 @@ Exit status: 0 success (a site or an honest "no safe site"), 1 bad input or fail
 command line.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_slad: " << message << "\n";
-  return code;
-}
 
 // A PLY's points back onto the model's pixel lattice (each on the pixel it projects to; the
 // nearest wins a shared pixel).
@@ -362,12 +360,16 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
+// Exceptions from the libraries underneath (OpenCV) become messages, not aborts.
+int GuardedRun(int argc, char** argv) {
   palace::io::SilenceOpenCvLogging();
   try {
     return Run(argc, argv);
   } catch (const std::exception& e) {
     return Fail(std::string("unexpected error: ") + e.what());
   }
+}
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_slad", argc, argv, GuardedRun);
 }

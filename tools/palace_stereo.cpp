@@ -10,6 +10,7 @@
 #include <string>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "cli_args.hpp"
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
@@ -20,6 +21,7 @@
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using namespace palace::stereo;
 using json = nlohmann::json;
 
@@ -66,10 +68,6 @@ expected disparity error from its images' noise and texture, which palace_slad r
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_stereo: " << message << "\n";
-  return code;
-}
 
 cv::Mat ColourDisparity(const cv::Mat& disparity, int max_disparity) {
   cv::Mat scaled;
@@ -294,7 +292,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
   palace::io::SilenceOpenCvLogging();
-  return Run(argc, argv);
+  return palace::tools::RunTool("palace_stereo", argc, argv, Run);
 }

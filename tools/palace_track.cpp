@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "cli_args.hpp"
 #include "palace/io/image_file.hpp"
 #include "palace/track/feature_tracker.hpp"
@@ -24,6 +25,7 @@
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -69,10 +71,6 @@ errors and tracker drift in stats.json, and contact_sheet.png (an X on every Nth
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_track: " << message << "\n";
-  return code;
-}
 
 std::string Num(double v, int decimals) {
   if (!std::isfinite(v)) return "";
@@ -397,7 +395,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
   palace::io::SilenceOpenCvLogging();
-  return Run(argc, argv);
+  return palace::tools::RunTool("palace_track", argc, argv, Run);
 }

@@ -7,12 +7,14 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "cli_args.hpp"
 #include "palace/sim/trajectory.hpp"
 
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using namespace palace::sim;
 
 constexpr const char* kUsage = R"(usage: palace_trajectory hover|glide [options] -o FILE.csv
@@ -51,10 +53,6 @@ std::optional<std::string> UnflyablePoint(const std::string& option, const std::
          given + "'";
 }
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_trajectory: " << message << "\n";
-  return code;
-}
 
 int Run(int argc, char** argv) {
   auto parsed =
@@ -136,6 +134,5 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
-  return Run(argc, argv);
+  return palace::tools::RunTool("palace_trajectory", argc, argv, Run);
 }

@@ -18,11 +18,14 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "palace/core/frames.hpp"
 #include "palace/sim/lot_generator.hpp"
 #include "palace/sim/world.hpp"
 
 namespace {
+
+using palace::tools::Fail;
 
 using nlohmann::json;
 using palace::sim::World;
@@ -75,10 +78,6 @@ Validates a world file (every field is checked, see docs/simulator.md) and print
 summary of its contents; on a bad file prints the error naming the field and exits 1.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_world: " << message << "\n";
-  return code;
-}
 
 bool IsHelp(const std::string& a) {
   return a == "--help" || a == "-h";
@@ -301,8 +300,7 @@ int Check(const std::vector<std::string>& args) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
+int Main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || IsHelp(args[0]) || args[0] == "help") {
     std::cout.flush();
@@ -313,4 +311,8 @@ int main(int argc, char** argv) {
   if (args[0] == "thesis") return Thesis(args);
   if (args[0] == "check") return Check(args);
   return Fail("unknown command '" + args[0] + "' (see --help)", 2);
+}
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_world", argc, argv, Main);
 }

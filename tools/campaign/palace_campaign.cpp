@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "campaign_summary.hpp"
 #include "cli_args.hpp"
 #include "experiments.hpp"
@@ -23,6 +24,7 @@
 namespace {
 
 using namespace palace;
+using tools::Fail;
 using namespace palace::campaign;
 namespace fs = std::filesystem;
 
@@ -88,10 +90,6 @@ prints the table of outcomes beside the thesis's findings; progress goes to stde
 Exit status: 0 success, 1 failure, 2 bad command line.
 )";
 
-int Fail(const std::string& message, int code = 1) {
-  std::cerr << "palace_campaign: " << message << "\n";
-  return code;
-}
 
 std::string Duration(double seconds) {
   char text[32];
@@ -316,7 +314,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
   palace::io::SilenceOpenCvLogging();
-  return Run(argc, argv);
+  return palace::tools::RunTool("palace_campaign", argc, argv, Run);
 }

@@ -1,0 +1,50 @@
+#include "cli.hpp"
+
+#include <cstdio>
+#include <fstream>
+
+#include "build_info.hpp"
+
+namespace palace::tools {
+namespace {
+
+struct ToolIdentity {
+  std::string name = "palace";
+  bool usage_hint = false;
+};
+
+ToolIdentity& Identity() {
+  static ToolIdentity identity;
+  return identity;
+}
+
+}  // namespace
+
+int RunTool(const char* name, int argc, char** argv, int (*body)(int, char**), bool usage_hint) {
+  Identity() = {name, usage_hint};
+  if (PrintVersion(argc, argv)) return kExitOk;
+  return body(argc, argv);
+}
+
+int Fail(const std::string& message, int code) {
+  const ToolIdentity& id = Identity();
+  std::fprintf(stderr, "%s: %s\n", id.name.c_str(), message.c_str());
+  if (code == kExitUsage && id.usage_hint) std::fprintf(stderr, "try '%s --help'\n", id.name.c_str());
+  std::fflush(stderr);
+  return code;
+}
+
+Status WriteTextFile(const std::filesystem::path& path, std::string_view text) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot be written");
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.close();
+  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": write failed");
+  return Status::Ok();
+}
+
+Status WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& json) {
+  return WriteTextFile(path, json.dump(2) + "\n");
+}
+
+}  // namespace palace::tools

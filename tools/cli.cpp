@@ -36,10 +36,10 @@ int Fail(const std::string& message, int code) {
 
 Status WriteTextFile(const std::filesystem::path& path, std::string_view text) {
   std::ofstream out(path, std::ios::binary);
-  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot be written");
+  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");
   out.write(text.data(), static_cast<std::streamsize>(text.size()));
   out.close();
-  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": write failed");
+  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");
   return Status::Ok();
 }
 

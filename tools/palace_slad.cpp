@@ -324,7 +324,7 @@ int Run(int argc, char** argv) {
                     {"hazard", times.hazard_ms},
                     {"select", times.select_ms},
                     {"total", times.total_ms}};
-  std::ofstream(out / "site.json") << j.dump(2) << "\n";
+  PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "site.json", j), tools::kExitFailure);
 
   if (!e.elevation_m.empty() && !slad->maps().cost.empty()) {
     const HazardMaps& m = slad->maps();

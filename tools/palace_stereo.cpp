@@ -284,7 +284,7 @@ int Run(int argc, char** argv) {
   if (!cv::imwrite((out / "disparity.png").string(),
                    ColourDisparity(disparity, options.match.max_disparity)))
     return Fail((out / "disparity.png").string() + ": cannot write");
-  std::ofstream(out / "stats.json") << stats.dump(2) << "\n";
+  PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "stats.json", stats), tools::kExitFailure);
   std::cout << stats.dump(2) << "\n";
   return 0;
 }

@@ -106,13 +106,6 @@ struct Timing {
   double mean_ms() const { return count > 0 ? sum_ms / count : 0.0; }
 };
 
-Status WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");
-  return Status::Ok();
-}
-
 Status CreateOutput(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -185,7 +178,7 @@ int RunImages(const tools::CliArgs& args, const track::TrackerOptions& options, 
   if (Status st = CreateOutput(out); !st) return Fail(st.error().message);
   for (const auto& [name, text] : {std::pair<std::string, std::string>{"track.csv", csv},
                                    {"stats.json", stats.dump(2) + "\n"}})
-    if (Status st = WriteText(out / name, text); !st) return Fail(st.error().message);
+    PALACE_TOOL_CHECK(tools::WriteTextFile(out / name, text), tools::kExitFailure);
   std::cout << stats.dump(2) << "\n";
   return 0;
 }
@@ -321,7 +314,7 @@ int RunSequenceMode(const tools::CliArgs& args, const track::TrackerOptions& opt
   for (const auto& [name, text] : {std::pair<std::string, std::string>{"track.csv", track_csv},
                                    {"mpe.csv", mpe_csv},
                                    {"stats.json", stats.dump(2) + "\n"}})
-    if (Status st = WriteText(out / name, text); !st) return Fail(st.error().message);
+    PALACE_TOOL_CHECK(tools::WriteTextFile(out / name, text), tools::kExitFailure);
   if (!run->contact_sheet.empty())
     if (Status st = io::WriteImage((out / "contact_sheet.png").string(), run->contact_sheet); !st)
       return Fail(st.error().message);

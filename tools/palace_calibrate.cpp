@@ -12,6 +12,7 @@
 
 #include "build_info.hpp"
 #include "cli.hpp"
+#include "cli_args.hpp"
 #include "palace/calib/board_detector.hpp"
 #include "palace/calib/calibration_checks.hpp"
 #include "palace/calib/calibration_report.hpp"
@@ -76,79 +77,65 @@ struct Args {
   calib::PlausibilityLimits limits;
 };
 
-// Parses a positive integer option value; false on anything else.
-bool ParseInt(const std::string& s, int min_value, int* out) {
-  try {
-    std::size_t used = 0;
-    const int v = std::stoi(s, &used);
-    if (used != s.size() || v < min_value) return false;
-    *out = v;
-    return true;
-  } catch (...) {
-    return false;
+// The command line (cli_args.hpp), checked: each bad value is named, exit 2.
+Expected<Args> ParseArgs(int argc, char** argv, bool* help) {
+  auto parsed = tools::CliArgs::Parse(
+      argc, argv,
+      {"board", "left", "right", "output", "min-views", "threads", "max-rms", "outlier-sigmas"},
+      {"help", "quiet", "light-dots", "fit-optical-axis", "no-r2"});
+  if (!parsed) return parsed.error();
+  const tools::CliArgs& cli = *parsed;
+  *help = cli.Has("help");
+  Args a;
+  if (*help) return a;
+  if (!cli.positional().empty())
+    return Error{ErrorCode::kInvalidArgument,
+                 "unknown argument '" + cli.positional()[0] + "' (see --help)"};
+  a.board = cli.Get("board");
+  a.left = cli.Get("left");
+  a.right = cli.Get("right");
+  a.output = cli.Get("output");
+  a.light_dots = cli.Has("light-dots");
+  a.quiet = cli.Has("quiet");
+  a.options.fit_optical_axis = cli.Has("fit-optical-axis");
+  if (cli.Has("no-r2")) a.options.fit_r2 = false;
+  auto min_views = cli.Number("min-views", a.options.min_stereo_views, 1, 1e6);
+  auto threads = cli.Number("threads", a.options.threads, 1, 1024);
+  for (auto* v : {&min_views, &threads})
+    if (!*v || **v != std::floor(**v))
+      return Error{ErrorCode::kInvalidArgument,
+                   std::string(v == &min_views ? "--min-views" : "--threads") +
+                       " needs a positive integer"};
+  a.options.min_stereo_views = static_cast<int>(*min_views);
+  a.options.threads = static_cast<int>(*threads);
+  if (cli.Has("max-rms")) {
+    auto rms = cli.Number("max-rms", 0, 0, 1e9);
+    if (!rms || !(*rms > 0))
+      return Error{ErrorCode::kInvalidArgument, "--max-rms must be a positive number of pixels, got '" +
+                                                    cli.Get("max-rms") + "'"};
+    a.limits.max_rms_px = *rms;
   }
+  if (cli.Has("outlier-sigmas")) {
+    auto k = cli.Number("outlier-sigmas", 0, -1e9, 1e9);
+    if (!k || !(*k > 1))
+      return Error{ErrorCode::kInvalidArgument, "--outlier-sigmas must be > 1"};
+    a.options.outlier_sigmas = *k;
+  }
+  return a;
 }
 
 }  // namespace
 
 int Main(int argc, char** argv) {
   palace::tools::QuietLibraryLogging(argv[0]);
-  Args a;
-  std::vector<std::string> args(argv + 1, argv + argc);
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& k = args[i];
-    auto value = [&](std::string* out) {
-      if (i + 1 >= args.size()) return false;
-      *out = args[++i];
-      return true;
-    };
-    std::string v;
-    if (k == "-h" || k == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (k == "--board") {
-      if (!value(&a.board)) return Fail("--board needs a value", 2);
-    } else if (k == "--left") {
-      if (!value(&a.left)) return Fail("--left needs a value", 2);
-    } else if (k == "--right") {
-      if (!value(&a.right)) return Fail("--right needs a value", 2);
-    } else if (k == "-o" || k == "--output") {
-      if (!value(&a.output)) return Fail("-o needs a value", 2);
-    } else if (k == "--light-dots") {
-      a.light_dots = true;
-    } else if (k == "--fit-optical-axis") {
-      a.options.fit_optical_axis = true;
-    } else if (k == "--no-r2") {
-      a.options.fit_r2 = false;
-    } else if (k == "-q" || k == "--quiet") {
-      a.quiet = true;
-    } else if (k == "--min-views") {
-      if (!value(&v) || !ParseInt(v, 1, &a.options.min_stereo_views)) {
-        return Fail("--min-views needs a positive integer", 2);
-      }
-    } else if (k == "--threads") {
-      if (!value(&v) || !ParseInt(v, 1, &a.options.threads)) {
-        return Fail("--threads needs a positive integer", 2);
-      }
-    } else if (k == "--max-rms") {
-      if (!value(&v)) return Fail("--max-rms needs a value", 2);
-      char* end = nullptr;
-      a.limits.max_rms_px = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !std::isfinite(a.limits.max_rms_px) ||
-          !(a.limits.max_rms_px > 0))
-        return Fail("--max-rms must be a positive number of pixels, got '" + v + "'", 2);
-    } else if (k == "--outlier-sigmas") {
-      if (!value(&v)) return Fail("--outlier-sigmas needs a value", 2);
-      try {
-        a.options.outlier_sigmas = std::stod(v);
-      } catch (...) {
-        a.options.outlier_sigmas = -1;
-      }
-      if (!(a.options.outlier_sigmas > 1)) return Fail("--outlier-sigmas must be > 1", 2);
-    } else {
-      return Fail("unknown argument '" + k + "' (see --help)", 2);
-    }
+  bool help = false;
+  auto parsed = ParseArgs(argc, argv, &help);
+  if (!parsed) return Fail(parsed.error(), tools::kExitUsage);
+  if (help) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
+  const Args& a = *parsed;
   if (a.board.empty() || a.left.empty() || a.right.empty() || a.output.empty()) {
     std::fputs(kUsage, stderr);
     return Fail("--board, --left, --right and -o are required", 2);

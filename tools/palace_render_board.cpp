@@ -19,6 +19,7 @@
 
 #include "build_info.hpp"
 #include "cli.hpp"
+#include "cli_args.hpp"
 #include "palace/calib/board.hpp"
 #include "palace/calib/synthetic_board.hpp"
 #include "palace/camera/model_io.hpp"
@@ -92,61 +93,51 @@ struct Arguments {
   palace::calib::BoardRenderOptions render;
 };
 
-// Parses argv into args; returns an exit code to stop with (after printing), or nullopt.
+// Parses argv into args (the shared parser, cli_args.hpp); returns an exit code to stop with
+// (after printing), or nullopt.
 std::optional<int> ParseArguments(int argc, char** argv, Arguments& args) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "-h" || arg == "--help") {
-      std::cout << kUsage;
-      return 0;
-    }
-    static const char* const kValued[] = {
-        "-o",     "--output", "--board", "--views", "--corner-views", "--seed",
-        "--left", "--right",  "--blur",  "--noise", "--supersample"};
-    if (std::find(std::begin(kValued), std::end(kValued), arg) == std::end(kValued)) {
-      return Fail("unknown option: " + arg, kExitUsage);
-    }
-    if (i + 1 >= argc) return Fail(arg + " needs a value", kExitUsage);
-    const std::string value = argv[++i];
-    const auto bad = [&arg, &value](const std::string& expected) {
-      return Fail(arg + " expects " + expected + ", got \"" + value + "\"", kExitUsage);
-    };
-    if (arg == "-o" || arg == "--output") {
-      args.output = value;
-    } else if (arg == "--board") {
-      args.board = value;
-    } else if (arg == "--views") {
-      if (!ParseNumber(value, args.views) || args.views < 1 || args.views > 10000) {
-        return bad("a count in 1..10000");
-      }
-    } else if (arg == "--corner-views") {
-      if (!ParseNumber(value, args.corner_views) || args.corner_views < 0 ||
-          args.corner_views > 4) {
-        return bad("a count in 0..4");
-      }
-    } else if (arg == "--seed") {
-      if (!ParseNumber(value, args.seed)) return bad("an integer in 0..4294967295");
-    } else if (arg == "--left") {
-      args.left_model = value;
-    } else if (arg == "--right") {
-      args.right_model = value;
-    } else if (arg == "--blur") {
-      if (!ParseNumber(value, args.render.blur_sigma_px) ||
-          !(args.render.blur_sigma_px >= 0.0 && args.render.blur_sigma_px <= 50.0)) {
-        return bad("a sigma in pixels in [0, 50]");
-      }
-    } else if (arg == "--noise") {
-      if (!ParseNumber(value, args.render.noise_sigma_dn) ||
-          !(args.render.noise_sigma_dn >= 0.0 && args.render.noise_sigma_dn <= 255.0)) {
-        return bad("a sigma in grey levels in [0, 255]");
-      }
-    } else {  // --supersample
-      if (!ParseNumber(value, args.render.supersample) || args.render.supersample < 1 ||
-          args.render.supersample > 16) {
-        return bad("an integer in 1..16");
-      }
-    }
+  auto parsed = palace::tools::CliArgs::Parse(
+      argc, argv,
+      {"output", "board", "views", "corner-views", "seed", "left", "right", "blur", "noise",
+       "supersample"},
+      {"help"});
+  if (!parsed) return Fail(parsed.error(), kExitUsage);
+  const palace::tools::CliArgs& cli = *parsed;
+  if (cli.Has("help")) {
+    std::cout << kUsage;
+    return 0;
   }
+  if (!cli.positional().empty())
+    return Fail("unknown option: " + cli.positional()[0], kExitUsage);
+  // Each value checked in place, with what it expects.
+  const auto bad = [&cli](const std::string& name, const std::string& expected) {
+    return Fail("--" + name + " expects " + expected + ", got \"" + cli.Get(name) + "\"",
+                kExitUsage);
+  };
+  args.output = cli.Get("output", args.output);
+  args.board = cli.Get("board", args.board);
+  args.left_model = cli.Get("left");
+  args.right_model = cli.Get("right");
+  if (cli.Has("views") &&
+      (!ParseNumber(cli.Get("views"), args.views) || args.views < 1 || args.views > 10000))
+    return bad("views", "a count in 1..10000");
+  if (cli.Has("corner-views") &&
+      (!ParseNumber(cli.Get("corner-views"), args.corner_views) || args.corner_views < 0 ||
+       args.corner_views > 4))
+    return bad("corner-views", "a count in 0..4");
+  if (cli.Has("seed") && !ParseNumber(cli.Get("seed"), args.seed))
+    return bad("seed", "an integer in 0..4294967295");
+  if (cli.Has("blur") && (!ParseNumber(cli.Get("blur"), args.render.blur_sigma_px) ||
+                          !(args.render.blur_sigma_px >= 0.0 && args.render.blur_sigma_px <= 50.0)))
+    return bad("blur", "a sigma in pixels in [0, 50]");
+  if (cli.Has("noise") &&
+      (!ParseNumber(cli.Get("noise"), args.render.noise_sigma_dn) ||
+       !(args.render.noise_sigma_dn >= 0.0 && args.render.noise_sigma_dn <= 255.0)))
+    return bad("noise", "a sigma in grey levels in [0, 255]");
+  if (cli.Has("supersample") &&
+      (!ParseNumber(cli.Get("supersample"), args.render.supersample) ||
+       args.render.supersample < 1 || args.render.supersample > 16))
+    return bad("supersample", "an integer in 1..16");
   if (args.output.empty()) return Fail("missing -o DIR", kExitUsage);
   if (args.left_model.empty() != args.right_model.empty()) {
     return Fail("--left and --right must be given together", kExitUsage);

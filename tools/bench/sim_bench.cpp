@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
+#include "cli_args.hpp"
 #include "palace/sim_bus/sim_bus.hpp"
 #include "palace/sim_bus/waypoint_flier.hpp"
 
@@ -83,43 +85,27 @@ Expected<Result> RunMission(const sim::World& world, int width, int height, doub
   return r;
 }
 
-int Fail(const std::string& m, int code = 1) {
-  std::cerr << "palace_bench_sim: " << m << "\n";
-  return code;
-}
+constexpr const char* kUsage =
+    "usage: palace_bench_sim [--sizes 320x240,640x480] [--duration-s 180] [--json FILE] "
+    "[--version]\n\nA lock-step mission (take-off, 30 m square, hold) with stereo at 10 Hz on "
+    "memq://, timed per image size.\n";
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
-  std::string sizes = "320x240,640x480", json_path;
-  double duration_s = 180;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) {
-        Fail(std::string(name) + " needs a value", 2);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << "usage: palace_bench_sim [--sizes 320x240,640x480] [--duration-s 180] "
-                   "[--json FILE] [--version]\n\nA lock-step mission (take-off, 30 m square, "
-                   "hold) with stereo at 10 Hz on memq://, timed per image size.\n";
-      return 0;
-    } else if (a == "--sizes") {
-      sizes = value("--sizes");
-    } else if (a == "--duration-s") {
-      duration_s = std::atof(value("--duration-s").c_str());
-      if (!(duration_s >= 1 && duration_s <= 360))
-        return Fail("--duration-s must be in [1, 360]", 2);
-    } else if (a == "--json") {
-      json_path = value("--json");
-    } else {
-      return Fail("unknown option '" + a + "'", 2);
-    }
+int Run(int argc, char** argv) {
+  using tools::Fail;
+  auto parsed = tools::CliArgs::Parse(argc, argv, {"sizes", "duration-s", "json"}, {"help"});
+  if (!parsed) return Fail(parsed.error(), tools::kExitUsage);
+  const tools::CliArgs& args = *parsed;
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return 0;
   }
+  if (!args.positional().empty())
+    return Fail("unexpected argument '" + args.positional()[0] + "'", tools::kExitUsage);
+  const std::string sizes = args.Get("sizes", "320x240,640x480");
+  const std::string json_path = args.Get("json");
+  auto duration = args.Number("duration-s", 180, 1, 360);
+  if (!duration) return Fail(duration.error(), tools::kExitUsage);
+  const double duration_s = *duration;
   auto world = sim::ReadWorld(std::string(PALACE_SOURCE_DIR) + "/data/worlds/parking_lot.yaml");
   if (!world) return Fail(world.error().message);
   json out = {{"version", tools::BuildVersion()},
@@ -150,10 +136,12 @@ int main(int argc, char** argv) {
                              {"bus_publish", r->publish_s},
                              {"bus_wait", r->wait_s}}}});
   }
-  if (!json_path.empty()) {
-    std::ofstream f(json_path);
-    f << out.dump(2) << "\n";
-    if (!f) return Fail("--json " + json_path + ": cannot be written");
-  }
+  if (!json_path.empty()) PALACE_TOOL_CHECK(tools::WriteJsonFile(json_path, out), 1);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_bench_sim", argc, argv, Run);
 }

@@ -33,6 +33,7 @@
 
 #include "build_info.hpp"
 #include "cli.hpp"
+#include "cli_args.hpp"
 #include "palace/calib/board.hpp"
 #include "palace/calib/board_detector.hpp"
 #include "palace/calib/image_set.hpp"
@@ -427,47 +428,41 @@ struct Args {
   bool check = false, quiet = false;
 };
 
+// The command line (cli_args.hpp); false with *exit_code set when the run stops here.
+bool ParseArgs(int argc, char** argv, Args* a, int* exit_code) {
+  auto parsed = tools::CliArgs::Parse(argc, argv,
+                                      {"board", "left", "right", "json", "published-left-fx"},
+                                      {"help", "quiet", "check"});
+  *exit_code = tools::kExitUsage;
+  if (!parsed) return Fail(parsed.error(), tools::kExitUsage) == 0;
+  const tools::CliArgs& cli = *parsed;
+  if (cli.Has("help")) {
+    std::fputs(kUsage, stdout);
+    *exit_code = tools::kExitOk;
+    return false;
+  }
+  if (!cli.positional().empty())
+    return Fail("unknown argument '" + cli.positional()[0] + "' (see --help)", 2) == 0;
+  a->board = cli.Get("board");
+  a->left = cli.Get("left");
+  a->right = cli.Get("right");
+  a->json = cli.Get("json");
+  a->check = cli.Has("check");
+  a->quiet = cli.Has("quiet");
+  if (cli.Has("published-left-fx")) {
+    auto fx = cli.Number("published-left-fx", 0, 0, 1e9);
+    if (!fx || !(*fx > 0))
+      return Fail("--published-left-fx needs a positive number of pixels, not '" +
+                      cli.Get("published-left-fx") + "'",
+                  2) == 0;
+    a->published_left_fx = *fx;
+  }
+  return true;
+}
+
 int Run(int argc, char** argv) {
   Args a;
-  std::vector<std::string> args(argv + 1, argv + argc);
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& k = args[i];
-    auto value = [&](std::string* out) {
-      if (i + 1 >= args.size()) return false;
-      *out = args[++i];
-      return true;
-    };
-    std::string v;
-    if (k == "-h" || k == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (k == "--board") {
-      if (!value(&a.board)) return Fail("--board needs a value", 2);
-    } else if (k == "--left") {
-      if (!value(&a.left)) return Fail("--left needs a value", 2);
-    } else if (k == "--right") {
-      if (!value(&a.right)) return Fail("--right needs a value", 2);
-    } else if (k == "--json") {
-      if (!value(&a.json)) return Fail("--json needs a file name", 2);
-    } else if (k == "--published-left-fx") {
-      if (!value(&v)) return Fail("--published-left-fx needs a value", 2);
-      std::size_t used = 0;
-      try {
-        a.published_left_fx = std::stod(v, &used);
-      } catch (...) {
-        used = 0;
-      }
-      if (used != v.size() || !(a.published_left_fx > 0) || !std::isfinite(a.published_left_fx)) {
-        return Fail("--published-left-fx needs a positive number of pixels, not '" + v + "'", 2);
-      }
-    } else if (k == "--check") {
-      a.check = true;
-    } else if (k == "-q" || k == "--quiet") {
-      a.quiet = true;
-    } else {
-      return Fail("unknown argument '" + k + "' (see --help)", 2);
-    }
-  }
+  if (int code = 0; !ParseArgs(argc, argv, &a, &code)) return code;
   if (a.board.empty() || a.left.empty() || a.right.empty()) {
     std::fputs(kUsage, stderr);
     return Fail("--board, --left and --right are required", 2);

@@ -29,9 +29,29 @@ int RunTool(const char* name, int argc, char** argv, int (*body)(int, char**), b
 int Fail(const std::string& message, int code) {
   const ToolIdentity& id = Identity();
   std::fprintf(stderr, "%s: %s\n", id.name.c_str(), message.c_str());
-  if (code == kExitUsage && id.usage_hint) std::fprintf(stderr, "try '%s --help'\n", id.name.c_str());
+  if (code == kExitUsage && id.usage_hint)
+    std::fprintf(stderr, "try '%s --help'\n", id.name.c_str());
   std::fflush(stderr);
   return code;
+}
+
+ToolArgs ParseToolArgs(int argc, char** argv, const char* usage,
+                       const std::set<std::string>& value_options,
+                       const std::set<std::string>& flags, bool allow_positional) {
+  ToolArgs out;
+  auto parsed = CliArgs::Parse(argc, argv, value_options, flags);
+  if (!parsed) {
+    out.exit_code = Fail(parsed.error(), kExitUsage);
+    return out;
+  }
+  out.args = std::move(*parsed);
+  if (out.args.Has("help")) {
+    std::fputs(usage, stdout);
+    out.exit_code = kExitOk;
+  } else if (!allow_positional && !out.args.positional().empty()) {
+    out.exit_code = Fail("unexpected argument '" + out.args.positional()[0] + "'", kExitUsage);
+  }
+  return out;
 }
 
 Status WriteTextFile(const std::filesystem::path& path, std::string_view text) {

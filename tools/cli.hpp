@@ -5,9 +5,12 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 
+#include "cli_args.hpp"
 #include "palace/core/expected.hpp"
 
 namespace palace::tools {
@@ -28,6 +31,16 @@ inline int Fail(const Error& error, int code = kExitFailure) {
   return Fail(error.message, code);
 }
 
+// The start every tool's Run shares: the command line parsed (cli_args.hpp), --help answered
+// with `usage` on stdout (exit 0), positional arguments refused unless allowed (exit 2).
+struct ToolArgs {
+  CliArgs args;
+  std::optional<int> exit_code;  // set: return it
+};
+ToolArgs ParseToolArgs(int argc, char** argv, const char* usage,
+                       const std::set<std::string>& value_options,
+                       const std::set<std::string>& flags, bool allow_positional = false);
+
 // Checked writes: an error names the file (a full disk or a missing folder is not silent).
 Status WriteTextFile(const std::filesystem::path& path, std::string_view text);
 Status WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& json);
@@ -35,8 +48,8 @@ Status WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& js
 }  // namespace palace::tools
 
 // In a tool's int-returning function: on an error, Fail with its message and `code`.
-#define PALACE_TOOL_CHECK(expr, code)                                \
-  do {                                                               \
+#define PALACE_TOOL_CHECK(expr, code)                                              \
+  do {                                                                             \
     if (const ::palace::Status palace_tool_status_ = (expr); !palace_tool_status_) \
-      return ::palace::tools::Fail(palace_tool_status_.error(), (code)); \
+      return ::palace::tools::Fail(palace_tool_status_.error(), (code));           \
   } while (false)

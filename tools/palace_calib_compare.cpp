@@ -90,7 +90,6 @@ exit status: 0 done (and, with --check, every target holds), 1 bad input, calibr
 failure or a failed target, 2 bad command line.
 )";
 
-
 // One camera's fitted intrinsics: focal lengths, principal point and the two radial terms
 // (r1, r2 of CAHVOR for palace, k1, k2 for OpenCV).
 struct CameraFit {
@@ -430,9 +429,9 @@ struct Args {
 
 // The command line (cli_args.hpp); false with *exit_code set when the run stops here.
 bool ParseArgs(int argc, char** argv, Args* a, int* exit_code) {
-  auto parsed = tools::CliArgs::Parse(argc, argv,
-                                      {"board", "left", "right", "json", "published-left-fx"},
-                                      {"help", "quiet", "check"});
+  auto parsed =
+      tools::CliArgs::Parse(argc, argv, {"board", "left", "right", "json", "published-left-fx"},
+                            {"help", "quiet", "check"});
   *exit_code = tools::kExitUsage;
   if (!parsed) return Fail(parsed.error(), tools::kExitUsage) == 0;
   const tools::CliArgs& cli = *parsed;

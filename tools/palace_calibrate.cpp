@@ -69,7 +69,6 @@ Every model written is read back with palace's own reader first.
 exit status: 0 calibrated, 1 bad input or calibration failure, 2 bad command line.
 )";
 
-
 struct Args {
   std::string board, left, right, output;
   bool light_dots = false, quiet = false;
@@ -103,22 +102,22 @@ Expected<Args> ParseArgs(int argc, char** argv, bool* help) {
   auto threads = cli.Number("threads", a.options.threads, 1, 1024);
   for (auto* v : {&min_views, &threads})
     if (!*v || **v != std::floor(**v))
-      return Error{ErrorCode::kInvalidArgument,
-                   std::string(v == &min_views ? "--min-views" : "--threads") +
-                       " needs a positive integer"};
+      return Error{
+          ErrorCode::kInvalidArgument,
+          std::string(v == &min_views ? "--min-views" : "--threads") + " needs a positive integer"};
   a.options.min_stereo_views = static_cast<int>(*min_views);
   a.options.threads = static_cast<int>(*threads);
   if (cli.Has("max-rms")) {
     auto rms = cli.Number("max-rms", 0, 0, 1e9);
     if (!rms || !(*rms > 0))
-      return Error{ErrorCode::kInvalidArgument, "--max-rms must be a positive number of pixels, got '" +
-                                                    cli.Get("max-rms") + "'"};
+      return Error{
+          ErrorCode::kInvalidArgument,
+          "--max-rms must be a positive number of pixels, got '" + cli.Get("max-rms") + "'"};
     a.limits.max_rms_px = *rms;
   }
   if (cli.Has("outlier-sigmas")) {
     auto k = cli.Number("outlier-sigmas", 0, -1e9, 1e9);
-    if (!k || !(*k > 1))
-      return Error{ErrorCode::kInvalidArgument, "--outlier-sigmas must be > 1"};
+    if (!k || !(*k > 1)) return Error{ErrorCode::kInvalidArgument, "--outlier-sigmas must be > 1"};
     a.options.outlier_sigmas = *k;
   }
   return a;

@@ -45,7 +45,6 @@ Blank lines and lines starting with '#' on stdin are copied through.
 Exit status: 0 success, 1 bad model or data, 2 bad command line.
 )";
 
-
 bool Project(const CameraModel& model, const Eigen::Vector3d& p, Eigen::Vector2d* q) {
   return std::visit([&](const auto& m) { return m.Project(p, q); }, model);
 }

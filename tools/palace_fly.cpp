@@ -44,7 +44,6 @@ for the touchdown in PALACE_VEHICLE_STATUS. A refused request ends the flight wi
 Exit status: 0 flown (and landed), 1 the flight failed, 2 bad arguments.
 )";
 
-
 json ResultJson(const sim_bus::FlightResult& r) {
   json legs = json::array();
   for (const auto& leg : r.legs)
@@ -72,19 +71,13 @@ json ResultJson(const sim_bus::FlightResult& r) {
 }
 
 int Run(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(
-      argc, argv,
+  auto tool_args = tools::ParseToolArgs(
+      argc, argv, kUsage,
       {"plan", "lcm", "id", "takeoff-d", "waypoint-timeout", "timeout", "summary"},
       {"help", "quiet", "lockstep", "realtime", "no-land"});
-  if (!parsed) return Fail(parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
   const bool quiet = args.Has("quiet");
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
   if (!args.Has("plan")) return Fail("a flight plan is required (--plan CSV)", 2);
   if (!args.Has("lcm")) return Fail("the bus is required (--lcm URL, where palace_sim is)", 2);
   if (args.Has("lockstep") && args.Has("realtime"))

@@ -86,7 +86,6 @@ sequences write frames/NNNNNN_{left,right}.png, frames.csv, sequence.json and th
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
-
 Status WritePng(const std::filesystem::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image))
     return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");
@@ -438,20 +437,15 @@ Expected<std::string> DefaultWorld() {
 }
 
 int Run(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(
-      argc, argv, {"world",         "lighting",     "pose",        "view",          "trajectory",
-                   "track-point",   "camera-pitch", "left-model",  "right-model",   "exposure",
-                   "noise-sigma",   "seed",         "supersample", "lander-base",   "max-slope",
-                   "max-roughness", "truth-cell",   "gl-backend",  "preview-scale", "output"},
+  auto tool_args = tools::ParseToolArgs(
+      argc, argv, kUsage,
+      {"world",         "lighting",     "pose",        "view",          "trajectory",
+       "track-point",   "camera-pitch", "left-model",  "right-model",   "exposure",
+       "noise-sigma",   "seed",         "supersample", "lander-base",   "max-slope",
+       "max-roughness", "truth-cell",   "gl-backend",  "preview-scale", "output"},
       {"help", "frame-truth"});
-  if (!parsed) return Fail(parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
   if (!args.Has("output")) return Fail("an output folder is required (-o DIR)", 2);
   if (args.Has("pose") + args.Has("view") + args.Has("trajectory") > 1)
     return Fail("give one of --pose, --view and --trajectory", 2);

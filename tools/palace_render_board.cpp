@@ -74,7 +74,6 @@ Exit status: 0 success, 1 failure (unreadable model, board that does not fit, wr
 using palace::tools::kExitFailure;
 using palace::tools::kExitUsage;
 
-
 template <typename T>
 bool ParseNumber(const std::string& text, T& value) {
   if (text.empty()) return false;
@@ -96,19 +95,17 @@ struct Arguments {
 // Parses argv into args (the shared parser, cli_args.hpp); returns an exit code to stop with
 // (after printing), or nullopt.
 std::optional<int> ParseArguments(int argc, char** argv, Arguments& args) {
-  auto parsed = palace::tools::CliArgs::Parse(
-      argc, argv,
-      {"output", "board", "views", "corner-views", "seed", "left", "right", "blur", "noise",
-       "supersample"},
-      {"help"});
+  auto parsed = palace::tools::CliArgs::Parse(argc, argv,
+                                              {"output", "board", "views", "corner-views", "seed",
+                                               "left", "right", "blur", "noise", "supersample"},
+                                              {"help"});
   if (!parsed) return Fail(parsed.error(), kExitUsage);
   const palace::tools::CliArgs& cli = *parsed;
   if (cli.Has("help")) {
     std::cout << kUsage;
     return 0;
   }
-  if (!cli.positional().empty())
-    return Fail("unknown option: " + cli.positional()[0], kExitUsage);
+  if (!cli.positional().empty()) return Fail("unknown option: " + cli.positional()[0], kExitUsage);
   // Each value checked in place, with what it expects.
   const auto bad = [&cli](const std::string& name, const std::string& expected) {
     return Fail("--" + name + " expects " + expected + ", got \"" + cli.Get(name) + "\"",
@@ -121,9 +118,8 @@ std::optional<int> ParseArguments(int argc, char** argv, Arguments& args) {
   if (cli.Has("views") &&
       (!ParseNumber(cli.Get("views"), args.views) || args.views < 1 || args.views > 10000))
     return bad("views", "a count in 1..10000");
-  if (cli.Has("corner-views") &&
-      (!ParseNumber(cli.Get("corner-views"), args.corner_views) || args.corner_views < 0 ||
-       args.corner_views > 4))
+  if (cli.Has("corner-views") && (!ParseNumber(cli.Get("corner-views"), args.corner_views) ||
+                                  args.corner_views < 0 || args.corner_views > 4))
     return bad("corner-views", "a count in 0..4");
   if (cli.Has("seed") && !ParseNumber(cli.Get("seed"), args.seed))
     return bad("seed", "an integer in 0..4294967295");
@@ -134,9 +130,8 @@ std::optional<int> ParseArguments(int argc, char** argv, Arguments& args) {
       (!ParseNumber(cli.Get("noise"), args.render.noise_sigma_dn) ||
        !(args.render.noise_sigma_dn >= 0.0 && args.render.noise_sigma_dn <= 255.0)))
     return bad("noise", "a sigma in grey levels in [0, 255]");
-  if (cli.Has("supersample") &&
-      (!ParseNumber(cli.Get("supersample"), args.render.supersample) ||
-       args.render.supersample < 1 || args.render.supersample > 16))
+  if (cli.Has("supersample") && (!ParseNumber(cli.Get("supersample"), args.render.supersample) ||
+                                 args.render.supersample < 1 || args.render.supersample > 16))
     return bad("supersample", "an integer in 1..16");
   if (args.output.empty()) return Fail("missing -o DIR", kExitUsage);
   if (args.left_model.empty() != args.right_model.empty()) {

@@ -69,7 +69,6 @@ other:
   -q                    no progress on stderr
 )";
 
-
 Expected<std::string> DefaultWorld() {
   auto dir = DataDir();
   if (!dir) return dir.error();
@@ -117,22 +116,16 @@ Expected<sim::TurbulenceLevel> ParseTurbulence(const std::string& name) {
 }
 
 int Run(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(
-      argc, argv,
+  auto tool_args = tools::ParseToolArgs(
+      argc, argv, kUsage,
       {"world",     "seed",        "start",         "wind",           "turbulence",
        "w20",       "lcm",         "clients",       "client-timeout", "duration",
        "truth-log", "camera-rate", "image-size",    "image-encoding", "jpeg-quality",
        "lighting",  "gps-rate",    "gps-denied-at", "latency",        "summary"},
       {"help", "quiet", "lockstep", "realtime", "no-auto-exposure", "until-landed"});
-  if (!parsed) return Fail(parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
   const bool quiet = args.Has("quiet");
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
   if (args.Has("lockstep") && args.Has("realtime"))
     return Fail("give one of --lockstep and --realtime", 2);
   const bool realtime = args.Has("realtime");

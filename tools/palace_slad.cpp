@@ -76,7 +76,6 @@ Exit status: 0 success (a site or an honest "no safe site"), 1 bad input or fail
 command line.
 )";
 
-
 // A PLY's points back onto the model's pixel lattice (each on the pixel it projects to; the
 // nearest wins a shared pixel).
 Expected<cv::Mat> LatticeFromPly(const std::string& path, const camera::CahvorModel& model) {
@@ -147,20 +146,14 @@ Expected<double> MeasuredDisparitySigma(const std::string& spec,
 }
 
 int Run(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(
-      argc, argv,
+  auto tool_args = tools::ParseToolArgs(
+      argc, argv, kUsage,
       {"range", "model", "attitude", "camera-pitch", "image", "grid", "lander-base", "max-slope",
        "max-roughness", "roughness-ceiling", "baseline", "focal", "disparity-sigma", "stereo-stats",
        "scale", "output"},
       {"help", "fixed-roughness"});
-  if (!parsed) return Fail(parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
   for (const char* required : {"range", "model", "attitude", "camera-pitch", "output"})
     if (!args.Has(required)) return Fail(std::string("--") + required + " is required", 2);
   auto attitude = args.Numbers("attitude", 3);

@@ -68,7 +68,6 @@ expected disparity error from its images' noise and texture, which palace_slad r
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
-
 cv::Mat ColourDisparity(const cv::Mat& disparity, int max_disparity) {
   cv::Mat scaled;
   disparity.convertTo(scaled, CV_8U, 255.0 / max_disparity);
@@ -83,37 +82,31 @@ Status WriteFloat(const std::filesystem::path& path, const cv::Mat& m) {
 }
 
 int Run(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(argc, argv,
-                                      {"left",
-                                       "right",
-                                       "left-model",
-                                       "right-model",
-                                       "max-disparity",
-                                       "mode",
-                                       "cost",
-                                       "window",
-                                       "p1",
-                                       "p2",
-                                       "paths",
-                                       "pyramid-level",
-                                       "prefilter",
-                                       "uniqueness",
-                                       "texture",
-                                       "lr-max-diff",
-                                       "threads",
-                                       "refine-window",
-                                       "refine-max-sigma",
-                                       "refine-max-sigma-far",
-                                       "output"},
-                                      {"help", "rectified"});
-  if (!parsed) return Fail(parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
+  auto tool_args = tools::ParseToolArgs(argc, argv, kUsage,
+                                        {"left",
+                                         "right",
+                                         "left-model",
+                                         "right-model",
+                                         "max-disparity",
+                                         "mode",
+                                         "cost",
+                                         "window",
+                                         "p1",
+                                         "p2",
+                                         "paths",
+                                         "pyramid-level",
+                                         "prefilter",
+                                         "uniqueness",
+                                         "texture",
+                                         "lr-max-diff",
+                                         "threads",
+                                         "refine-window",
+                                         "refine-max-sigma",
+                                         "refine-max-sigma-far",
+                                         "output"},
+                                        {"help", "rectified"});
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
   if (!args.Has("left") || !args.Has("right")) return Fail("--left and --right are required", 2);
   if (!args.Has("output")) return Fail("an output folder is required (-o DIR)", 2);
   const bool rectified = args.Has("rectified");

@@ -71,7 +71,6 @@ errors and tracker drift in stats.json, and contact_sheet.png (an X on every Nth
 Exit status: 0 success, 1 bad input or failure, 2 bad command line.
 )";
 
-
 std::string Num(double v, int decimals) {
   if (!std::isfinite(v)) return "";
   char b[64];
@@ -331,28 +330,13 @@ Expected<track::TemplatePolicy> ParsePolicy(const std::string& name) {
 }
 
 int Run(int argc, char** argv) {
-  // -q / --quiet (CliArgs knows only -o and -h as short options).
-  std::vector<char*> kept;
-  bool quiet = false;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i > 0 && (a == "-q" || a == "--quiet"))
-      quiet = true;
-    else
-      kept.push_back(argv[i]);
-  }
-  auto parsed = tools::CliArgs::Parse(static_cast<int>(kept.size()), kept.data(),
-                                      {"images", "pixel", "sequence", "attitude-delay-s",
-                                       "sheet-every", "template", "search", "policy", "output"},
-                                      {"help", "no-sync", "true-pixel"});
-  if (!parsed) return Fail(parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("unexpected argument '" + args.positional()[0] + "'", 2);
+  auto tool_args = tools::ParseToolArgs(argc, argv, kUsage,
+                                        {"images", "pixel", "sequence", "attitude-delay-s",
+                                         "sheet-every", "template", "search", "policy", "output"},
+                                        {"help", "quiet", "no-sync", "true-pixel"});
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
+  const bool quiet = args.Has("quiet");
   if (args.Has("images") == args.Has("sequence"))
     return Fail("give one of --images 'GLOB' and --sequence DIR", 2);
   if (!args.Has("output")) return Fail("an output folder is required (-o DIR)", 2);

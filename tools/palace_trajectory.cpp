@@ -53,7 +53,6 @@ std::optional<std::string> UnflyablePoint(const std::string& option, const std::
          given + "'";
 }
 
-
 int Run(int argc, char** argv) {
   auto parsed =
       tools::CliArgs::Parse(argc, argv,

@@ -78,7 +78,6 @@ Validates a world file (every field is checked, see docs/simulator.md) and print
 summary of its contents; on a bad file prints the error naming the field and exits 1.
 )";
 
-
 bool IsHelp(const std::string& a) {
   return a == "--help" || a == "-h";
 }

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "build_info.hpp"
-#include "cli.hpp"
 #include "campaign_summary.hpp"
+#include "cli.hpp"
 #include "cli_args.hpp"
 #include "experiments.hpp"
 #include "palace/io/image_file.hpp"
@@ -89,7 +89,6 @@ prints the table of outcomes beside the thesis's findings; progress goes to stde
 --version prints the sources it was built from.
 Exit status: 0 success, 1 failure, 2 bad command line.
 )";
-
 
 std::string Duration(double seconds) {
   char text[32];

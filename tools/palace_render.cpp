@@ -545,8 +545,8 @@ int Run(int argc, char** argv) {
   if (!renderer) return Fail(renderer.error().message);
   for (auto [model, name] :
        {std::pair{&s.rig.left, "left.cahvor"}, std::pair{&s.rig.right, "right.cahvor"}}) {
-    if (Status st = camera::WriteCameraModel(*model, (s.out_dir / name).string()); !st)
-      return Fail(st.error().message);
+    PALACE_TOOL_CHECK(camera::WriteCameraModel(*model, (s.out_dir / name).string()),
+                      tools::kExitFailure);
   }
   const Status done = trajectory ? RenderSequence(s, renderer->get(), *trajectory, track_point,
                                                   args.Has("frame-truth"))

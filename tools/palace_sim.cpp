@@ -194,8 +194,7 @@ int Run(int argc, char** argv) {
   }
   o.wind.w20_override_mps = *w20;
   if (args.Has("latency"))
-    if (Status st = ParseLatency(args.Get("latency"), &o.latency); !st)
-      return Fail(st.error().message, 2);
+    PALACE_TOOL_CHECK(ParseLatency(args.Get("latency"), &o.latency), tools::kExitUsage);
   if (args.Has("image-size")) {
     int w = 0, h = 0;
     char x = 0;

@@ -204,12 +204,11 @@ int Run(int argc, char** argv) {
                 measured.error().code == ErrorCode::kInvalidArgument ? 2 : 1);
   auto slad = Slad::Create(options);
   if (!slad) return Fail(slad.error().message, 2);
-  if (Status st = slad->SetMeasuredDisparitySigma(*measured); !st)
-    return Fail(st.error().message, 2);
+  PALACE_TOOL_CHECK(slad->SetMeasuredDisparitySigma(*measured), tools::kExitUsage);
   ViewGeometry view;
   view.attitude = {DegToRad((*attitude)[0]), DegToRad((*attitude)[1]), DegToRad((*attitude)[2])};
   view.camera_pitch_rad = DegToRad(*pitch);
-  if (Status st = ValidateViewGeometry(view); !st) return Fail(st.error().message, 2);
+  PALACE_TOOL_CHECK(ValidateViewGeometry(view), tools::kExitUsage);
 
   const std::string ext = fs::path(range_paths[0]).extension().string();
   SladTimes times;
@@ -227,7 +226,7 @@ int Run(int argc, char** argv) {
       ranges.push_back(*range);
     }
     cv::Mat mean;
-    if (Status st = stereo::AverageRanges(ranges, &mean); !st) return Fail(st.error().message);
+    PALACE_TOOL_CHECK(stereo::AverageRanges(ranges, &mean), tools::kExitFailure);
     range_size = mean.size();
     site = slad->Run(mean, *model, view, &times);
   } else if (ext == ".ply") {
@@ -338,8 +337,7 @@ int Run(int argc, char** argv) {
                                                            {&m.distance_m, "distance.pfm"},
                                                            {&m.cost, "cost.pfm"}};
     for (const auto& [image, name] : pfms)
-      if (Status st = tools::WritePfmImage((out / name).string(), *image); !st)
-        return Fail(st.error().message);
+      PALACE_TOOL_CHECK(tools::WritePfmImage((out / name).string(), *image), tools::kExitFailure);
   }
   if (!site_image.empty()) {
     if (Status st =

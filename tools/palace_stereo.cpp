@@ -160,8 +160,8 @@ int Run(int argc, char** argv) {
   } else if (prefilter != "log") {
     return Fail("--prefilter must be log or bilateral, got '" + prefilter + "'", 2);
   }
-  if (Status st = ValidateMatchOptions(options.match); !st) return Fail(st.error().message, 2);
-  if (Status st = ValidateRefineOptions(options.refine); !st) return Fail(st.error().message, 2);
+  PALACE_TOOL_CHECK(ValidateMatchOptions(options.match), tools::kExitUsage);
+  PALACE_TOOL_CHECK(ValidateRefineOptions(options.refine), tools::kExitUsage);
 
   cv::Mat left, right;
   for (auto [image, name] : {std::pair{&left, "left"}, std::pair{&right, "right"}}) {
@@ -193,11 +193,10 @@ int Run(int argc, char** argv) {
     if (!matcher) return Fail(matcher.error().message, 2);
     // Twice: the second call is the steady state a flight loop sees (buffers exist).
     StageTimes times;
-    if (Status st = matcher->Compute(left, right, &disparity, &times); !st)
-      return Fail(st.error().message);
+    PALACE_TOOL_CHECK(matcher->Compute(left, right, &disparity, &times), tools::kExitFailure);
     stats["first_call_ms"] = times.total_ms;
-    if (Status st = matcher->Compute(left, right, &disparity, &times, &refine); !st)
-      return Fail(st.error().message);
+    PALACE_TOOL_CHECK(matcher->Compute(left, right, &disparity, &times, &refine),
+                      tools::kExitFailure);
     stats["timing_ms"] = {{"prefilter", times.prefilter_ms},
                           {"disparity", times.disparity_ms},
                           {"refine", times.refine_ms}};
@@ -211,9 +210,9 @@ int Run(int argc, char** argv) {
     if (!pipeline) return Fail(pipeline.error().message);
     // Twice: the second call is the steady state a flight loop sees (buffers exist).
     StereoResult result;
-    if (Status st = pipeline->Compute(left, right, &result); !st) return Fail(st.error().message);
+    PALACE_TOOL_CHECK(pipeline->Compute(left, right, &result), tools::kExitFailure);
     stats["first_call_ms"] = result.times.total_ms;
-    if (Status st = pipeline->Compute(left, right, &result); !st) return Fail(st.error().message);
+    PALACE_TOOL_CHECK(pipeline->Compute(left, right, &result), tools::kExitFailure);
     disparity = result.disparity;
     refine = result.refine;
     const auto& t = result.times;
@@ -230,13 +229,11 @@ int Run(int argc, char** argv) {
           !st)
         return Fail(st.error().message);
     }
-    if (Status st = WriteFloat(out / "range.pfm", result.range.range_m); !st)
-      return Fail(st.error().message);
+    PALACE_TOOL_CHECK(WriteFloat(out / "range.pfm", result.range.range_m), tools::kExitFailure);
     cv::Mat left_rect_grey;
     auto reduced = PyramidReduce(left, options.pyramid_level);
     if (!reduced) return Fail(reduced.error().message);
-    if (Status st = rp.left_table.Apply(*reduced, &left_rect_grey); !st)
-      return Fail(st.error().message);
+    PALACE_TOOL_CHECK(rp.left_table.Apply(*reduced, &left_rect_grey), tools::kExitFailure);
     if (Status st = WritePly((out / "range.ply").string(), result.range.point_m, left_rect_grey);
         !st)
       return Fail(st.error().message);
@@ -272,8 +269,7 @@ int Run(int argc, char** argv) {
       stats["texture_gradient_dn"] = refine.texture_gradient_dn;
     }
   }
-  if (Status st = WriteFloat(out / "disparity.pfm", disparity); !st)
-    return Fail(st.error().message);
+  PALACE_TOOL_CHECK(WriteFloat(out / "disparity.pfm", disparity), tools::kExitFailure);
   if (!cv::imwrite((out / "disparity.png").string(),
                    ColourDisparity(disparity, options.match.max_disparity)))
     return Fail((out / "disparity.png").string() + ": cannot write");

@@ -174,7 +174,7 @@ int RunImages(const tools::CliArgs& args, const track::TrackerOptions& options, 
                       {"policy", track::ToString(options.policy)},
                       {"palace_build", tools::BuildVersion()}};
   const fs::path out = args.Get("output");
-  if (Status st = CreateOutput(out); !st) return Fail(st.error().message);
+  PALACE_TOOL_CHECK(CreateOutput(out), tools::kExitFailure);
   for (const auto& [name, text] : {std::pair<std::string, std::string>{"track.csv", csv},
                                    {"stats.json", stats.dump(2) + "\n"}})
     PALACE_TOOL_CHECK(tools::WriteTextFile(out / name, text), tools::kExitFailure);
@@ -309,14 +309,14 @@ int RunSequenceMode(const tools::CliArgs& args, const track::TrackerOptions& opt
         {"frames_with_truth", drift.size()}}},
       {"palace_build", tools::BuildVersion()}};
   const fs::path out = args.Get("output");
-  if (Status st = CreateOutput(out); !st) return Fail(st.error().message);
+  PALACE_TOOL_CHECK(CreateOutput(out), tools::kExitFailure);
   for (const auto& [name, text] : {std::pair<std::string, std::string>{"track.csv", track_csv},
                                    {"mpe.csv", mpe_csv},
                                    {"stats.json", stats.dump(2) + "\n"}})
     PALACE_TOOL_CHECK(tools::WriteTextFile(out / name, text), tools::kExitFailure);
   if (!run->contact_sheet.empty())
-    if (Status st = io::WriteImage((out / "contact_sheet.png").string(), run->contact_sheet); !st)
-      return Fail(st.error().message);
+    PALACE_TOOL_CHECK(io::WriteImage((out / "contact_sheet.png").string(), run->contact_sheet),
+                      tools::kExitFailure);
   std::cout << stats.dump(2) << "\n";
   return 0;
 }

@@ -284,8 +284,7 @@ int RunMerge(int argc, char** argv) {
   std::string error;
   const fs::path out = MakeOutputDir(args, &error);
   if (!error.empty()) return Fail(error);
-  if (Status st = WriteTrials(out / "trials.jsonl", merged->records); !st)
-    return Fail(st.error().message);
+  PALACE_TOOL_CHECK(WriteTrials(out / "trials.jsonl", merged->records), tools::kExitFailure);
   auto table = WriteSummaryOutputs(out, merged->records, merged->info);
   if (!table) return Fail(table.error().message);
   std::cerr << "palace_campaign: merged " << merged->records.size() << " trials from "

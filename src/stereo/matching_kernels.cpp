@@ -77,7 +77,7 @@ Isa ActiveIsa() {
 }
 
 bool SetIsa(Isa isa) {
-  if (isa == Isa::kUnknown || static_cast<int>(isa) < static_cast<int>(Detect())) return false;
+  if (isa == Isa::kUnknown || static_cast<int>(isa) > static_cast<int>(Detect())) return false;
   g_isa.store(isa, std::memory_order_relaxed);
   return true;
 }

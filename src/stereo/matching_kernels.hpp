@@ -14,7 +14,8 @@
 
 namespace palace::stereo::detail {
 
-enum class Isa { kUnknown = -1, kAvx512 = 0, kAvx2 = 1, kBaseline = 2 };
+// Numbered as PALACE_KERNEL_ISA (matching_kernels.inc): wider builds have larger values.
+enum class Isa { kUnknown = -1, kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
 Isa ActiveIsa();
 // Forces a narrower build (tests compare them); false if the CPU cannot run it or it is not
 // built (only kBaseline is, off x86-64).

@@ -115,23 +115,62 @@ Expected<sim::TurbulenceLevel> ParseTurbulence(const std::string& name) {
                    "--turbulence: '" + name + "' is not none, light, moderate or severe");
 }
 
-int Run(int argc, char** argv) {
-  auto tool_args = tools::ParseToolArgs(
-      argc, argv, kUsage,
-      {"world",     "seed",        "start",         "wind",           "turbulence",
-       "w20",       "lcm",         "clients",       "client-timeout", "duration",
-       "truth-log", "camera-rate", "image-size",    "image-encoding", "jpeg-quality",
-       "lighting",  "gps-rate",    "gps-denied-at", "latency",        "summary"},
-      {"help", "quiet", "lockstep", "realtime", "no-auto-exposure", "until-landed"});
-  if (tool_args.exit_code) return *tool_args.exit_code;
-  const tools::CliArgs& args = tool_args.args;
-  const bool quiet = args.Has("quiet");
+// Everything the command line sets, checked.
+struct SimConfig {
+  std::string world_path;
+  sim::World world;
+  sim::SimulationOptions sim;
+  sim_bus::SimBusOptions bus;
+  std::string url = "memq://";
+  int clients = 0;
+  double client_timeout_s = 10;
+  TimeUs end_us = 0, gps_denied_us = -1;
+  bool realtime = false, quiet = false, until_landed = false;
+  std::string truth_path, summary_path;
+};
+
+Status ParseStart(const std::string& text, sim::SimulationOptions* o) {
+  const auto f = tools::SplitList(text);
+  if (f.size() != 4)
+    return MakeError(ErrorCode::kInvalidArgument, "--start needs N,E,D,YAW (D may be 'ground')");
+  double v[4] = {0, 0, 0, 0};
+  for (int i = 0; i < 4; ++i) {
+    if (i == 2 && f[2] == "ground") continue;
+    char* end = nullptr;
+    v[i] = std::strtod(f[i].c_str(), &end);
+    if (f[i].empty() || *end != '\0' || !std::isfinite(v[i]))
+      return MakeError(ErrorCode::kInvalidArgument,
+                       "--start: '" + f[i] + "' is not a finite number");
+  }
+  o->start_ne_m = Eigen::Vector2d(v[0], v[1]);
+  if (f[2] != "ground") o->start_d_m = v[2];
+  o->start_yaw_rad = DegToRad(v[3]);
+  return Status::Ok();
+}
+
+Expected<sim::StereoRig> ParseImageSize(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
+    return MakeError(ErrorCode::kInvalidArgument, "--image-size: '" + text + "' is not WxH");
+  auto rig = sim::DefaultStereoRigOfSize(w, h);
+  if (!rig) return rig.error().WithContext("--image-size");
+  return rig;
+}
+
+// The command line into a SimConfig; 0, or the exit code to stop with (after the message).
+int ParseConfig(const tools::CliArgs& args, SimConfig* c) {
   if (args.Has("lockstep") && args.Has("realtime"))
     return Fail("give one of --lockstep and --realtime", 2);
-  const bool realtime = args.Has("realtime");
-
-  // The world.
-  std::string world_path = args.Get("world");
+  c->realtime = args.Has("realtime");
+  c->quiet = args.Has("quiet");
+  c->until_landed = args.Has("until-landed");
+  c->truth_path = args.Get("truth-log");
+  c->summary_path = args.Get("summary");
+  const bool realtime = c->realtime;
+  std::string& world_path = c->world_path;
+  world_path = args.Get("world");
   if (world_path.empty()) {
     auto w = DefaultWorld();
     if (!w) return Fail(w.error().message);
@@ -145,7 +184,9 @@ int Run(int argc, char** argv) {
     world->lighting.level = *level;
   }
 
-  sim::SimulationOptions o;
+  c->world = std::move(*world);
+
+  sim::SimulationOptions& o = c->sim;
   auto seed = args.Number("seed", 1, 0, 4294967295.0);
   auto duration = args.Number("duration", 60, 0, 1e6);
   auto clients = args.Number("clients", 0, 0, 64);
@@ -165,21 +206,7 @@ int Run(int argc, char** argv) {
   o.camera_rate_hz = *camera_rate;
   o.gps_rate_hz = *gps_rate;
   o.auto_exposure.enabled = !args.Has("no-auto-exposure");
-  if (args.Has("start")) {
-    const auto f = tools::SplitList(args.Get("start"));
-    if (f.size() != 4) return Fail("--start needs N,E,D,YAW (D may be 'ground')", 2);
-    double v[4] = {0, 0, 0, 0};
-    for (int i = 0; i < 4; ++i) {
-      if (i == 2 && f[2] == "ground") continue;
-      char* end = nullptr;
-      v[i] = std::strtod(f[i].c_str(), &end);
-      if (f[i].empty() || *end != '\0' || !std::isfinite(v[i]))
-        return Fail("--start: '" + f[i] + "' is not a finite number", 2);
-    }
-    o.start_ne_m = Eigen::Vector2d(v[0], v[1]);
-    if (f[2] != "ground") o.start_d_m = v[2];
-    o.start_yaw_rad = DegToRad(v[3]);
-  }
+  if (args.Has("start")) PALACE_TOOL_CHECK(ParseStart(args.Get("start"), &o), 2);
   if (args.Has("wind")) {
     auto wind = args.Numbers("wind", 3);
     if (!wind) return Fail(wind.error().message, 2);
@@ -196,13 +223,8 @@ int Run(int argc, char** argv) {
   if (args.Has("latency"))
     PALACE_TOOL_CHECK(ParseLatency(args.Get("latency"), &o.latency), tools::kExitUsage);
   if (args.Has("image-size")) {
-    int w = 0, h = 0;
-    char x = 0;
-    std::istringstream in(args.Get("image-size"));
-    if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
-      return Fail("--image-size: '" + args.Get("image-size") + "' is not WxH", 2);
-    auto rig = sim::DefaultStereoRigOfSize(w, h);
-    if (!rig) return Fail("--image-size: " + rig.error().message, 2);
+    auto rig = ParseImageSize(args.Get("image-size"));
+    if (!rig) return Fail(rig.error(), 2);
     o.rig = *rig;
   }
   sim_bus::SimBusOptions bo;
@@ -215,57 +237,35 @@ int Run(int argc, char** argv) {
     bo.image_encoding = *e;
   }
 
-  // The bus.
-  const std::string url = args.Get("lcm", "memq://");
-  if (const std::string problem = msgs::LcmUrlProblem(url); !problem.empty())
+  c->url = args.Get("lcm", "memq://");
+  if (const std::string problem = msgs::LcmUrlProblem(c->url); !problem.empty())
     return Fail("--lcm: " + problem, 2);
-  lcm::LCM lcm(url);
-  if (!lcm.good()) return Fail("--lcm " + url + ": LCM could not open the provider");
+  c->clients = static_cast<int>(*clients);
+  c->client_timeout_s = *client_timeout;
+  c->end_us = SecondsToUs(*duration);
+  c->gps_denied_us = *denied_at >= 0 ? SecondsToUs(*denied_at) : -1;
+  c->bus = bo;
+  return 0;
+}
 
-  std::ofstream truth;
-  if (args.Has("truth-log")) {
-    truth.open(args.Get("truth-log"), std::ios::binary);
-    if (!truth) return Fail("--truth-log " + args.Get("truth-log") + ": cannot be written");
-    sim::Simulation::WriteTruthHeader(truth);
-  }
-
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto simulation = sim::Simulation::Create(*world, o);
-  if (!simulation) return Fail(simulation.error().message, 2);
-  sim::Simulation& s = **simulation;
-  auto bus = sim_bus::SimBus::Create(&lcm, &s, bo);
-  if (!bus) return Fail(bus.error().message);
-  if (*clients > 0 && !realtime) {
-    if (!quiet)
-      std::fprintf(stderr, "palace_sim: waiting for %d client(s) on %s\n",
-                   static_cast<int>(*clients), url.c_str());
-    if (Status st = (*bus)->server().WaitForClients(static_cast<int>(*clients),
-                                                    SecondsToUs(std::max(30.0, *client_timeout)));
-        !st)
-      return Fail(st.error().message);
-  }
-
-  const TimeUs end_us = SecondsToUs(*duration);
-  const TimeUs denied_us = *denied_at >= 0 ? SecondsToUs(*denied_at) : -1;
+// Steps until the duration (or the touchdown, with --until-landed), paced by the wall clock in
+// real time; the truth log gets a row per step. An error ends the run (the summary says it).
+Status Fly(const SimConfig& c, sim::Simulation& s, sim_bus::SimBus& bus, lcm::LCM& lcm,
+           std::ofstream* truth) {
   const auto run0 = std::chrono::steady_clock::now();
   auto next_tick = run0;
   TimeUs next_progress_us = 10'000'000;
-  int rc = 0;
-  std::string error;
-  const bool until_landed = args.Has("until-landed");
-  while (end_us == 0 || s.t_us() < end_us) {
-    if (until_landed && s.status().touchdown && s.t_us() >= s.status().touchdown->t_us + 1'000'000)
+  while (c.end_us == 0 || s.t_us() < c.end_us) {
+    if (c.until_landed && s.status().touchdown &&
+        s.t_us() >= s.status().touchdown->t_us + 1'000'000)
       break;
-    if (denied_us >= 0 && s.t_us() >= denied_us && !s.status().on_ground) s.SetGpsDenied(true);
-    if (truth.is_open()) s.WriteTruthRow(truth);
-    if (Status st = (*bus)->RunStep(); !st) {
-      error = st.error().message;
-      rc = 1;
-      break;
-    }
-    if (realtime) {
+    if (c.gps_denied_us >= 0 && s.t_us() >= c.gps_denied_us && !s.status().on_ground)
+      s.SetGpsDenied(true);
+    if (truth->is_open()) s.WriteTruthRow(*truth);
+    PALACE_RETURN_IF_ERROR(bus.RunStep());
+    if (c.realtime) {
       // Wall-clock pacing; requests that arrive while waiting are applied at the next step.
-      next_tick += std::chrono::microseconds(o.step_us);
+      next_tick += std::chrono::microseconds(c.sim.step_us);
       for (;;) {
         const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
                               next_tick - std::chrono::steady_clock::now())
@@ -274,42 +274,40 @@ int Run(int argc, char** argv) {
         lcm.handleTimeout(static_cast<int>(left));
       }
     }
-    if (!quiet && s.t_us() >= next_progress_us) {
+    if (!c.quiet && s.t_us() >= next_progress_us) {
       next_progress_us += 10'000'000;
       const auto& p = s.truth().p_inertial_m;
       std::fprintf(stderr, "palace_sim: t = %.0f s, at (%.1f, %.1f, %.1f), %s, %lld frames\n",
                    UsToSeconds(s.t_us()), p.x(), p.y(), p.z(),
                    s.status().on_ground ? "on the ground" : sim::FlightModeName(s.status().mode),
-                   static_cast<long long>((*bus)->published_frames()));
+                   static_cast<long long>(bus.published_frames()));
     }
   }
-  if (truth.is_open()) {
-    if (rc == 0) s.WriteTruthRow(truth);  // the final state: rows cover t = 0 .. the end
-    truth.flush();
-    if (!truth) return Fail("--truth-log " + args.Get("truth-log") + ": write failed");
-  }
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - run0).count();
+  return Status::Ok();
+}
+
+json SummaryJson(const SimConfig& c, const sim::Simulation& s, sim_bus::SimBus& bus, double setup_s,
+                 double wall_s, const std::string& error) {
   const sim::VehicleStatus& st = s.status();
   json summary = {
       {"version", tools::BuildVersion()},
-      {"world", world_path},
-      {"seed", o.seed},
-      {"pacing", realtime ? "realtime" : "lockstep"},
-      {"lcm", url},
-      {"clients", (*bus)->server().clients()},
+      {"world", c.world_path},
+      {"seed", c.sim.seed},
+      {"pacing", c.realtime ? "realtime" : "lockstep"},
+      {"lcm", c.url},
+      {"clients", bus.server().clients()},
       {"steps", s.step()},
       {"sim_s", UsToSeconds(s.t_us())},
       {"wall_s", wall_s},
-      {"setup_s", std::chrono::duration<double>(run0 - wall0).count()},
+      {"setup_s", setup_s},
       {"realtime_factor", wall_s > 0 ? UsToSeconds(s.t_us()) / wall_s : 0.0},
-      {"frames", (*bus)->published_frames()},
+      {"frames", bus.published_frames()},
       {"time_split_s",
        {{"render", s.timing().render_us * 1e-6},
         {"dynamics", s.timing().dynamics_us * 1e-6},
         {"sensors", s.timing().sensors_us * 1e-6},
-        {"bus_publish", (*bus)->timing().publish_us * 1e-6},
-        {"bus_wait", (*bus)->timing().wait_us * 1e-6}}},
+        {"bus_publish", bus.timing().publish_us * 1e-6},
+        {"bus_wait", bus.timing().wait_us * 1e-6}}},
       {"final_p_inertial_m",
        {s.truth().p_inertial_m.x(), s.truth().p_inertial_m.y(), s.truth().p_inertial_m.z()}},
       {"mode", st.on_ground ? "on_ground" : sim::FlightModeName(st.mode)},
@@ -329,10 +327,59 @@ int Run(int argc, char** argv) {
         {"footprint_roughness_m", st.touchdown->footprint_roughness_m},
     };
   }
+  return summary;
+}
+
+int Run(int argc, char** argv) {
+  auto tool_args = tools::ParseToolArgs(
+      argc, argv, kUsage,
+      {"world",     "seed",        "start",         "wind",           "turbulence",
+       "w20",       "lcm",         "clients",       "client-timeout", "duration",
+       "truth-log", "camera-rate", "image-size",    "image-encoding", "jpeg-quality",
+       "lighting",  "gps-rate",    "gps-denied-at", "latency",        "summary"},
+      {"help", "quiet", "lockstep", "realtime", "no-auto-exposure", "until-landed"});
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  SimConfig c;
+  if (int code = ParseConfig(tool_args.args, &c); code != 0) return code;
+
+  lcm::LCM lcm(c.url);
+  if (!lcm.good()) return Fail("--lcm " + c.url + ": LCM could not open the provider");
+  std::ofstream truth;
+  if (!c.truth_path.empty()) {
+    truth.open(c.truth_path, std::ios::binary);
+    if (!truth) return Fail("--truth-log " + c.truth_path + ": cannot be written");
+    sim::Simulation::WriteTruthHeader(truth);
+  }
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto simulation = sim::Simulation::Create(c.world, c.sim);
+  if (!simulation) return Fail(simulation.error().message, 2);
+  sim::Simulation& s = **simulation;
+  auto bus = sim_bus::SimBus::Create(&lcm, &s, c.bus);
+  if (!bus) return Fail(bus.error().message);
+  if (c.clients > 0 && !c.realtime) {
+    if (!c.quiet)
+      std::fprintf(stderr, "palace_sim: waiting for %d client(s) on %s\n", c.clients,
+                   c.url.c_str());
+    PALACE_TOOL_CHECK(
+        (*bus)->server().WaitForClients(c.clients, SecondsToUs(std::max(30.0, c.client_timeout_s))),
+        tools::kExitFailure);
+  }
+  const auto run0 = std::chrono::steady_clock::now();
+  const Status flown = Fly(c, s, **bus, lcm, &truth);
+  const std::string error = flown.ok() ? "" : flown.error().message;
+  if (truth.is_open()) {
+    if (flown.ok()) s.WriteTruthRow(truth);  // the final state: rows cover t = 0 .. the end
+    truth.flush();
+    if (!truth) return Fail("--truth-log " + c.truth_path + ": write failed");
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - run0).count();
+  const json summary =
+      SummaryJson(c, s, **bus, std::chrono::duration<double>(run0 - wall0).count(), wall_s, error);
   std::cout << summary.dump(2) << "\n";
-  if (args.Has("summary"))
-    PALACE_TOOL_CHECK(tools::WriteJsonFile(args.Get("summary"), summary), tools::kExitFailure);
-  if (rc != 0) return Fail(error, rc);
+  if (!c.summary_path.empty())
+    PALACE_TOOL_CHECK(tools::WriteJsonFile(c.summary_path, summary), tools::kExitFailure);
+  if (!flown.ok()) return Fail(error);
   return 0;
 }
 

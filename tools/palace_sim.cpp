@@ -1,4 +1,4 @@
-// palace_sim: the flying simulator on LCM (issue 21) — vehicle, wind, sensors and cameras
+// palace_sim: the flying simulator on LCM — vehicle, wind, sensors and cameras
 // from the true state, real time or lock-step. See kUsage and docs/flight_sim.md.
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-// palace_bench_sim: the flying simulator's speed (issue 21) — a 3-minute lock-step mission with
+// palace_bench_sim: the flying simulator's speed — a 3-minute lock-step mission with
 // stereo pairs at 10 Hz, palace_sim and palace_fly's flier in one process on memq://, at
 // 320×240 and 640×480 on the bundled parking lot, and the time split (render, dynamics,
 // sensors, bus). Targets: ≥ 5× real time at 320×240, ≥ 1× at 640×480 (software GL).

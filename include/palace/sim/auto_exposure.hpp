@@ -1,4 +1,4 @@
-// A camera's auto-exposure: a mean-brightness controller with shutter limits (issue 21, item 3).
+// A camera's auto-exposure: a mean-brightness controller with shutter limits.
 // Each frame's mean grey level sets the next frame's exposure, as a machine-vision camera's
 // firmware does, so a dim lot (thesis §4.1.2's lighting slider) is brightened until the shutter
 // limit and a bright one is kept out of saturation. The gain is relative to the nominal exposure

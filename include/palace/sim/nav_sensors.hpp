@@ -1,4 +1,4 @@
-// The flying simulator's navigation sensors (issue 21, item 3): attitude (AHRS), GPS, sonar.
+// The flying simulator's navigation sensors: attitude (AHRS), GPS, sonar.
 // Each takes the true state at its measurement time and returns what the instrument would
 // report, stamped with that time; transport latency is the caller's (it delays delivery, never
 // the stamp). Errors are seeded and drawn with DeterministicRandom, so one seed gives the same

@@ -1,4 +1,4 @@
-// The flying simulator's core (issue 21): world, wind, vehicle, flight controller, navigation,
+// The flying simulator's core: world, wind, vehicle, flight controller, navigation,
 // sensors and cameras advanced together at a fixed step, with no bus, no clock and no threads:
 // the same options give the same samples, bit for bit. palace_sim (sim_bus.hpp) puts it on LCM
 // in real time or lock-step; tests and campaigns drive it directly.
@@ -228,7 +228,8 @@ class Simulation {
   bool m_measured_sonar_valid = false;  // the last sonar measurement, which the controller uses
   double m_measured_sonar_m = 0;
   StereoFrame m_render_buffer;
-  std::vector<float> m_noise_table;  // N(0, 1) draws for the cameras' read noise  // reused: the renderer's truth images stay allocated
+  std::vector<float> m_noise_table;  // N(0, 1) draws for the cameras' read noise  // reused: the
+                                     // renderer's truth images stay allocated
 
   // Samples in flight: stamped, not yet delivered (per channel, in time order).
   std::deque<StateSample> m_state_q;

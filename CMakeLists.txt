@@ -73,6 +73,10 @@ endfunction()
 add_subdirectory(lcmtypes)
 add_subdirectory(src)
 add_subdirectory(sim)
+# palace::eval judges against the simulator's truth, so it comes after sim/; it lives in src/
+# beside the other libraries but is not added by src/CMakeLists.txt, whose libraries are the
+# flight code's and come before the simulator (lcmtypes/ and src/bus/ are needed by sim/bus/).
+add_subdirectory(src/eval)
 add_subdirectory(tools)
 
 # palace::palace: every library (each palace_add_library, and palace::msgs of lcmtypes/), for

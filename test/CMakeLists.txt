@@ -96,6 +96,8 @@ add_test(NAME stereo.x86_code_is_guarded
           -P ${CMAKE_CURRENT_SOURCE_DIR}/stereo/x86_guard_check.cmake)
 set_tests_properties(stereo.x86_code_is_guarded PROPERTIES LABELS unit)
 palace_add_test_suite(slad LABELS unit DEPS palace::slad palace::sim opencv_imgproc palace_heap_count)
+# The judging of landing answers against the truth (palace::eval): exact ray casts, no GL.
+palace_add_test_suite(eval LABELS unit DEPS palace::eval palace::sim)
 # MPE: palace::mpe alone is flight code; its tests take truth from the simulator's rig.
 palace_add_test_suite(mpe LABELS unit DEPS palace::mpe palace::sim palace_heap_count)
 

@@ -36,6 +36,8 @@ foreach(tool palace_render palace_trajectory)
   palace_add_tool(${tool} SOURCES ${tool}.cpp
     DEPS palace::sim palace::io opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 endforeach()
+# palace_render's truth grid is the campaign's (palace::eval).
+target_link_libraries(palace_render PRIVATE palace::eval)
 palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
   DEPS palace::stereo palace::io opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 palace_add_tool(palace_slad SOURCES palace_slad.cpp
@@ -45,8 +47,8 @@ palace_add_tool(palace_campaign
   SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp campaign/experiments.cpp
           campaign/trial_record.cpp campaign/campaign_summary.cpp campaign/campaign_plot.cpp
           campaign/trial_pictures.cpp
-  DEPS palace::sim palace::stereo palace::slad palace::io opencv_imgcodecs opencv_imgproc
-       nlohmann_json::nlohmann_json)
+  DEPS palace::eval palace::sim palace::stereo palace::slad palace::io opencv_imgcodecs
+       opencv_imgproc nlohmann_json::nlohmann_json)
 target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 # palace_track: tracker and MPE on image sequences and rendered sequences (docs/tracking.md).
 # palace::sim only for the rig geometry of a rendered sequence (T_body_from_rig).

@@ -19,6 +19,7 @@
 #include "cv_pfm.hpp"
 #include "palace/camera/model_io.hpp"
 #include "palace/core/data_dir.hpp"
+#include "palace/eval/truth_grid.hpp"
 #include "palace/io/image_file.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/object_ids.hpp"
@@ -277,17 +278,13 @@ Status RenderSingle(const Settings& s, StereoRenderer* renderer, const VehiclePo
   const double render_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::cerr << "palace_render: safe-landing truth of the ground in view\n";
-  auto grid = GridCoveringPoints(frame->left.point_ned, s.truth_cell_m, s.lander.base_m, 400.0);
+  // On the world's ground (eval::TruthGridFor), at most 400 m a side; no grid (and no truth
+  // files) when the view shows no ground.
+  auto grid =
+      eval::TruthGridFor(s.world, frame->left.point_ned, s.truth_cell_m, s.lander.base_m, 400.0);
   std::optional<LandingTruth> truth;
   ImageLandingTruth image_truth;
   if (grid) {
-    // Keep the grid on the world's ground.
-    const Eigen::Vector2d half = 0.5 * s.world.ground.size_m;
-    grid->size_m = std::min(grid->size_m, 2 * half.minCoeff());
-    for (int i = 0; i < 2; ++i) {
-      const double lim = half(i) - 0.5 * grid->size_m;
-      grid->center_ne_m(i) = std::clamp(grid->center_ne_m(i), -lim, lim);
-    }
     auto t = ComputeLandingTruth(s.world, s.lander, *grid);
     if (!t) return t.error();
     truth = std::move(*t);

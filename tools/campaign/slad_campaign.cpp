@@ -9,6 +9,10 @@
 #include "build_info.hpp"
 #include "palace/core/frames.hpp"
 #include "palace/core/time.hpp"
+#include "palace/eval/trial_verdict.hpp"
+#include "palace/eval/truth_grid.hpp"
+#include "palace/eval/visibility.hpp"
+#include "palace/eval/visible_safe_site.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/lot_generator.hpp"
 #include "palace/stereo/pyramid.hpp"
@@ -21,6 +25,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kSunOnlyLevel = 0.25;  // renderer light level at 0 % ambient
+// The truth grid's largest side (the grid covering the view is clipped to it).
+constexpr double kMaxTruthGridM = 200.0;
 
 // The viewpoint of a trial: §4.1.3's nominal view of the lot's centre (LookingNorthAt) turned
 // about the target by a random yaw, moved horizontally, raised or lowered by a few per cent,
@@ -44,77 +50,6 @@ sim::VehiclePose TrialPose(const Condition& c, const Eigen::Vector2d& target_ne,
                                       target_ne.y() + turned.y() + de, v.position_ned_m.z());
   pose.attitude = {roll, pitch, v.attitude.yaw_rad + yaw};
   return pose;
-}
-
-// The truth grid over what the left camera sees, kept on the world's ground (as palace_render).
-Expected<sim::TruthGrid> TruthGridFor(const sim::World& world, const cv::Mat& point_ned,
-                                      double cell_m, double margin_m) {
-  auto grid = sim::GridCoveringPoints(point_ned, cell_m, margin_m, 200.0);
-  if (!grid) return grid.error();
-  const Eigen::Vector2d half = 0.5 * world.ground.size_m;
-  grid->size_m = std::min(grid->size_m, 2 * half.minCoeff());
-  for (int i = 0; i < 2; ++i) {
-    const double lim = half(i) - 0.5 * grid->size_m;
-    grid->center_ne_m(i) = std::clamp(grid->center_ne_m(i), -lim, lim);
-  }
-  return *grid;
-}
-
-bool InsideImage(const Eigen::Vector2d& q, const camera::ImageSize& size, double border_px) {
-  return q.x() >= border_px && q.y() >= border_px && q.x() <= size.width_px - 1 - border_px &&
-         q.y() <= size.height_px - 1 - border_px;
-}
-
-// Does the camera see the point p unhidden, border_px inside its image?
-bool SeesPoint(const camera::CahvorModel& camera, const sim::WorldRayCaster& caster,
-               const Eigen::Vector3d& p, double border_px) {
-  Eigen::Vector2d q;
-  if (!camera.Project(p, &q) || !InsideImage(q, camera.size(), border_px)) return false;
-  const Eigen::Vector3d d = p - camera.C();
-  const auto hit = caster.Cast(camera.C(), d.normalized());
-  return !(hit && *hit < d.norm() - 0.05);
-}
-
-// The truth-safe cell with the most clearance whose whole footprint the stereo pair sees, or
-// none. Stereo ranges only what both cameras see, and no closer to an image's border than half
-// its widest window, so the footprint's centre and 8 points of its rim (at the cell's surface
-// height) must project into both images border_px clear of their borders, unhidden in both
-// (exact ray casts), and the centre's pixel in the left image must show a safe cell. Every
-// stride-th cell is tried, the roomiest first.
-std::optional<double> BestVisibleSafeSite(const sim::LandingTruth& truth,
-                                          const sim::ImageLandingTruth& image,
-                                          const sim::PosedRig& rig,
-                                          const sim::WorldRayCaster& caster, int stride,
-                                          double border_px) {
-  const int n = truth.safe.rows;
-  const double radius = 0.5 * truth.lander.base_m;
-  std::vector<std::pair<float, int>> safe;  // (clearance, cell), roomiest first
-  for (int r = stride / 2; r < n; r += stride)
-    for (int c = stride / 2; c < n; c += stride)
-      if (truth.safe.at<unsigned char>(r, c))
-        safe.emplace_back(truth.distance_to_hazard_m.at<float>(r, c), r * n + c);
-  std::sort(safe.begin(), safe.end(), [](const auto& x, const auto& y) {
-    return x.first > y.first || (x.first == y.first && x.second < y.second);
-  });
-  for (const auto& [clearance, cell] : safe) {
-    const int r = cell / n, c = cell % n;
-    const Eigen::Vector2d ne = truth.CellCenter(r, c);
-    const double down = -static_cast<double>(truth.height_m.at<float>(r, c));
-    const Eigen::Vector3d centre(ne.x(), ne.y(), down);
-    Eigen::Vector2d q;
-    if (!rig.left.Project(centre, &q) || !InsideImage(q, rig.left.size(), border_px)) continue;
-    const int qx = static_cast<int>(std::lround(q.x())), qy = static_cast<int>(std::lround(q.y()));
-    if (image.safe_u8.at<unsigned char>(qy, qx) != 255) continue;
-    bool visible = SeesPoint(rig.right, caster, centre, border_px);
-    for (int k = 0; k < 8 && visible; ++k) {
-      const double a = k * kPi / 4.0;
-      const Eigen::Vector3d p(ne.x() + radius * std::cos(a), ne.y() + radius * std::sin(a), down);
-      visible =
-          SeesPoint(rig.left, caster, p, border_px) && SeesPoint(rig.right, caster, p, border_px);
-    }
-    if (visible) return static_cast<double>(clearance);
-  }
-  return std::nullopt;
 }
 
 }  // namespace
@@ -278,8 +213,8 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
 
   // The truth over what the left camera sees, with the same lander limits.
   t0 = Clock::now();
-  auto grid =
-      TruthGridFor(lot->world, m_frame.left.point_ned, m_options.truth_cell_m, Nominal::kBaseM);
+  auto grid = eval::TruthGridFor(lot->world, m_frame.left.point_ned, m_options.truth_cell_m,
+                                 Nominal::kBaseM, kMaxTruthGridM);
   if (!grid) return fail("truth", grid.error());
   const sim::LanderSpec lander{Nominal::kBaseM, DegToRad(Nominal::kMaxSlopeDeg),
                                Nominal::kMaxRoughnessM};
@@ -287,13 +222,13 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   if (!truth) return fail("truth", truth.error());
   const sim::ImageLandingTruth image = sim::LandingTruthInImage(*truth, m_frame.left.point_ned);
   rec.truth_safe_cells = truth->safe_cells();
-  // The stereo's dead border: 2 pixels plus half its widest window (at the pyramid level, in
-  // full-resolution pixels).
   const stereo::StereoOptions& so = m_pipeline->options();
-  const double border_px = (2.0 + 0.5 * std::max(so.match.window_px, so.refine.window_px)) *
-                           static_cast<double>(1 << m_options.pyramid_level);
-  rec.truth_visible_clearance_m = BestVisibleSafeSite(
-      *truth, image, m_frame.rig, (*renderer)->ray_caster(), m_options.truth_stride, border_px);
+  const double border_px = eval::StereoBorderPx(std::max(so.match.window_px, so.refine.window_px),
+                                                m_options.pyramid_level);
+  auto visible = eval::BestVisibleSafeSite(*truth, image, m_frame.rig, (*renderer)->ray_caster(),
+                                           m_options.truth_stride, border_px);
+  if (!visible) return fail("truth", visible.error());
+  if (*visible) rec.truth_visible_clearance_m = (*visible)->clearance_m;
   rec.truth_safe_visible = rec.truth_visible_clearance_m.has_value();
   rec.truth_ms = MsSince(t0);
 
@@ -305,17 +240,12 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
     const Eigen::Vector3d world = m_frame.rig.left.C() + site->point_level;
     rec.world_ne = Eigen::Vector2d(world.x(), world.y());
     rec.site_down_m = world.z();
-    int r = 0, col = 0;
-    const bool on_grid = truth->CellAt(*rec.world_ne, &r, &col);
-    if (on_grid) {
-      const double clearance = static_cast<double>(truth->distance_to_hazard_m.at<float>(r, col));
-      if (std::isfinite(clearance)) rec.site_clearance_m = clearance;
-    }
-    rec.outcome = on_grid && truth->safe.at<unsigned char>(r, col) ? Outcome::kSuccess
-                                                                   : Outcome::kFalsePositive;
-  } else {
-    rec.outcome = rec.truth_safe_visible ? Outcome::kFalseNegative : Outcome::kSuccess;
   }
+  // (rec.world_ne: none when SLAD found no site.)
+  auto verdict = eval::JudgeTrial(*truth, rec.world_ne, rec.truth_safe_visible);
+  if (!verdict) return fail("verdict", verdict.error());
+  rec.outcome = verdict->outcome;
+  rec.site_clearance_m = verdict->site_clearance_m;
   if (!m_options.pictures_dir.empty() &&
       (m_options.pictures_of_all || rec.outcome != Outcome::kSuccess)) {
     TrialPictures pictures;

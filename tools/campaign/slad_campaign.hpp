@@ -1,6 +1,6 @@
 // The SLAD Monte Carlo campaign (thesis §4.1.3) on rendered parking lots: per trial a fresh
 // lot and a jittered viewpoint, one stereo frame, the stereo pipeline, SLAD, and the verdict
-// against the renderer's truth (docs/campaign.md defines the outcomes).
+// against the renderer's truth (palace::eval judges; docs/campaign.md defines the outcomes).
 #pragma once
 
 #include <cstdint>

@@ -9,14 +9,14 @@
 #include <string>
 
 #include "palace/core/expected.hpp"
+#include "palace/eval/outcome.hpp"
 
 namespace palace::campaign {
 
-// The outcome of a trial, judged against the renderer's truth (docs/campaign.md).
-enum class Outcome { kSuccess, kFalsePositive, kFalseNegative, kError };
-// "success", "false_positive", "false_negative", "error".
-const char* OutcomeName(Outcome outcome);
-Expected<Outcome> ParseOutcome(const std::string& name);
+// The outcome of a trial, judged against the renderer's truth (palace::eval, docs/campaign.md).
+using eval::Outcome;
+using eval::OutcomeName;
+using eval::ParseOutcome;
 
 struct TrialRecord {
   // Which trial.

@@ -47,8 +47,8 @@ Expected<std::optional<VisibleSafeSite>> BestVisibleSafeSite(const sim::LandingT
     const Eigen::Vector3d centre_ned_m(ne_m.x(), ne_m.y(), down_m);
     Eigen::Vector2d q_px;
     if (!rig.left.Project(centre_ned_m, &q_px) || !InsideImage(q_px, size, border_px)) continue;
-    // The left image's own truth at the centre: a centre hidden from the left camera shows
-    // whatever hides it there, which is not this safe cell.
+    // The left camera's view of the centre is judged by its image's truth at that pixel (no
+    // ray cast): a centre hidden behind an obstacle shows the obstacle there, which is unsafe.
     const int qx = static_cast<int>(std::lround(q_px.x()));
     const int qy = static_cast<int>(std::lround(q_px.y()));
     if (image.safe_u8.at<unsigned char>(qy, qx) != 255) continue;

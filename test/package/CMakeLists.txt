@@ -8,7 +8,7 @@ find_package(palace 0.1 REQUIRED)
 # Every library an exported target links must be something a consumer has: a target (from
 # palaceConfig.cmake's find_dependency calls), a file, a flag, or a library the linker finds.
 # A name that is none of these would only fail at link time, or link the wrong thing.
-foreach(component core calib stereo slad sim msgs bus sim_bus palace)
+foreach(component core calib stereo slad sim eval msgs bus sim_bus palace)
   get_target_property(libs palace::${component} INTERFACE_LINK_LIBRARIES)
   foreach(lib IN LISTS libs)
     string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" lib "${lib}")

@@ -1,8 +1,8 @@
 #include "palace/sim/rangefinder.hpp"
 
 #include <Eigen/Geometry>
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "scene_mesh.hpp"

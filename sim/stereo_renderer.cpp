@@ -39,9 +39,9 @@ Expected<StereoFrame> StereoRenderer::Render(const VehiclePose& pose, std::uint6
 
 Status StereoRenderer::SetExposureGain(double gain) {
   if (!(gain >= 0.05 && gain <= 20.0))
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "stereo renderer: exposure gain must be in [0.05, 20], got " +
-                         std::to_string(gain));
+    return MakeError(
+        ErrorCode::kInvalidArgument,
+        "stereo renderer: exposure gain must be in [0.05, 20], got " + std::to_string(gain));
   m_left->set_exposure_gain(gain);
   m_right->set_exposure_gain(gain);
   return Status::Ok();

@@ -16,6 +16,7 @@
 #include "palace/core/data_dir.hpp"
 #include "palace/core/expected.hpp"
 #include "palace/core/frames.hpp"
+#include "palace/dynamic_state_t.hpp"
 #include "palace/msgs/lcm_url.hpp"
 #include "palace/sim/stereo_renderer.hpp"
 #include "palace/sim/stereo_rig.hpp"
@@ -23,7 +24,6 @@
 #include "palace/sim_bus/sim_bus.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
-#include "palace/dynamic_state_t.hpp"
 #include "palace/stereo_image_pair_t.hpp"
 
 namespace {

@@ -51,9 +51,10 @@ TEST_F(PalaceSim, AloneOnMemqItHoldsItsStartAndRepeatsByteForByte) {
   EXPECT_NEAR(p[1].get<double>(), -3, 1.5);
   EXPECT_NEAR(p[2].get<double>(), -12, 1.5);
   // Another seed, another run.
-  const ToolRun c = Tool("palace_sim -q --duration 3 --image-size 320x240 --turbulence light "
-                         "--seed 8 --start 5,-3,-12,90 --truth-log " +
-                         Path("c.csv"));
+  const ToolRun c = Tool(
+      "palace_sim -q --duration 3 --image-size 320x240 --turbulence light "
+      "--seed 8 --start 5,-3,-12,90 --truth-log " +
+      Path("c.csv"));
   ASSERT_EQ(c.exit_code, 0) << c.output;
   EXPECT_NE(ta, ReadText(Path("c.csv")));
 }

@@ -16,13 +16,13 @@ namespace palace {
 
 // What went wrong, coarsely, so that callers can branch without parsing messages.
 enum class ErrorCode {
-  kInvalidArgument,   // a value the caller passed is out of its domain (NaN, negative size, ...)
-  kNotFound,          // a file, board or feature that should be there is not
-  kParseError,        // a file or string is malformed; the message names the line or field
-  kIoError,           // a read or write failed at the operating-system level
-  kNumericalFailure,  // an iteration did not converge or a system is singular
-  kUnsupported,       // a valid input that this implementation does not handle
-  kInsufficientData,  // too few observations for a well-posed estimate
+  kInvalidArgument,     // a value the caller passed is out of its domain (NaN, negative size, ...)
+  kNotFound,            // a file, board or feature that should be there is not
+  kParseError,          // a file or string is malformed; the message names the line or field
+  kIoError,             // a read or write failed at the operating-system level
+  kNumericalFailure,    // an iteration did not converge or a system is singular
+  kUnsupported,         // a valid input that this implementation does not handle
+  kInsufficientData,    // too few observations for a well-posed estimate
   kFailedPrecondition,  // the environment is not as the call requires (network, state)
   kTimeout,             // a bounded wait ran out (a lock-step client that did not answer)
 };

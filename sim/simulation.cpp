@@ -173,6 +173,7 @@ Expected<std::unique_ptr<Simulation>> Simulation::Create(const World& world,
     skid_depth_m = std::max(skid_depth_m, c_body.z());
   }
   s.m_rest_d_m = highest_surface_d - skid_depth_m;
+  s.m_skid_depth_m = skid_depth_m;
   VehicleState s0;
   s0.p_inertial_m = Eigen::Vector3d(options.start_ne_m.x(), options.start_ne_m.y(), s.m_rest_d_m);
   s0.q_inertial_from_body = Eigen::Quaterniond(R_yaw);
@@ -263,7 +264,7 @@ Status Simulation::Advance() {
   const int substeps = static_cast<int>(m_options.step_us / dt_us);
   for (int i = 0; i < substeps && !m_status.touchdown; ++i) {
     const VehicleState before = m_vehicle->state();
-    const double height_m = std::max(0.5, m_rest_d_m + 0.9 - before.p_inertial_m.z());
+    const double height_m = std::max(0.5, m_rest_d_m + m_skid_depth_m - before.p_inertial_m.z());
     const double airspeed = (before.v_inertial_mps - m_wind->wind_inertial_mps()).norm();
     PALACE_RETURN_IF_ERROR(m_wind->Step(height_m, airspeed));
     // The controller's sonar is the sonar it has: the last measurement, at the sonar's rate.
@@ -450,8 +451,14 @@ Status Simulation::RequestWaypoint(int waypoint_id, const Eigen::Vector3d& p_ine
   if (std::isnan(yaw_rad))
     yaw_rad = EulerFromRInertialFromBody(m_vehicle->state().q_inertial_from_body.toRotationMatrix())
                   .yaw_rad;
-  PALACE_RETURN_IF_ERROR(Refuse(m_controller->SetHorizontalSpeedLimit(speed_mps)));
+  // The speed is checked before the waypoint is taken, and set only after: a refusal of either
+  // leaves the previous request whole.
+  if (!(speed_mps >= 0.0 && speed_mps <= 10.0))
+    return Refuse(MakeError(
+        ErrorCode::kInvalidArgument,
+        "waypoint request: speed must be in [0, 10] m/s, got " + FormatNumber(speed_mps)));
   PALACE_RETURN_IF_ERROR(Refuse(m_controller->RequestWaypoint(p_inertial_m, yaw_rad)));
+  PALACE_RETURN_IF_ERROR(Refuse(m_controller->SetHorizontalSpeedLimit(speed_mps)));
   m_status.waypoint_id = waypoint_id;
   m_status.waypoint_achieved = false;
   m_status.mode = m_controller->mode();
@@ -463,12 +470,11 @@ Status Simulation::RequestHeading(double yaw_rad) {
 }
 
 Status Simulation::RequestHold() {
-  const Eigen::Vector3d p = m_nav->estimate().p_inertial_m;
+  if (m_status.on_ground) return Status::Ok();  // already holding, on the ground
   const double yaw =
       EulerFromRInertialFromBody(m_vehicle->state().q_inertial_from_body.toRotationMatrix())
           .yaw_rad;
-  if (m_status.on_ground) return Status::Ok();  // already holding, on the ground
-  return Refuse(m_controller->RequestWaypoint(p, yaw));
+  return Refuse(m_controller->RequestWaypoint(m_nav->estimate().p_inertial_m, yaw));
 }
 
 Status Simulation::RequestLanding(const Eigen::Vector2d& ne_m, double yaw_rad) {

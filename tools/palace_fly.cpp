@@ -128,7 +128,6 @@ int Run(int argc, char** argv) {
     PALACE_TOOL_CHECK(tools::WriteJsonFile(args.Get("summary"), result), tools::kExitFailure);
   // Leave the lock-step (the client unregisters) so that palace_sim does not wait for us.
   flier->reset();
-  lcm.handleTimeout(0);
   if (result["failed"].get<bool>()) return Fail(result["failure"].get<std::string>());
   return 0;
 }

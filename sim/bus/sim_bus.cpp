@@ -269,7 +269,7 @@ Status SimBus::Publish() {
     m_lcm->publish("PALACE_SKID_SWITCHES", &m);
   }
   for (const sim::CameraFrame& f : d.frames) {
-    palace::stereo_image_pair_t m;
+    palace::stereo_image_pair_t& m = m_image_msg;  // kept: the codec reuses its buffers
     PALACE_RETURN_IF_ERROR(bus::EncodeStereoPair(f.left, f.right, m_options.image_encoding,
                                                  m_options.jpeg_quality, &m));
     m.utime = f.t_us;

@@ -219,8 +219,9 @@ class Simulation {
 
   std::int64_t m_step = 0;
   TimeUs m_t_us = 0;
-  double m_rest_d_m = 0;  // D of the reference point at rest on the ground
-  bool m_armed = false;   // touchdown detection: after a climb clear of the ground
+  double m_rest_d_m = 0;      // D of the reference point at rest on the ground
+  double m_skid_depth_m = 0;  // the skids below the reference point (wind height above ground)
+  bool m_armed = false;       // touchdown detection: after a climb clear of the ground
   Eigen::Vector3d m_accel_inertial_mps2 = Eigen::Vector3d::Zero();
   TimeUs m_last_gps_fix_us = -1, m_last_vision_fix_us = -1;
   std::uint64_t m_accel_count = 0;

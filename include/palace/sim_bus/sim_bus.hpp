@@ -13,6 +13,7 @@
 #include "palace/bus/lockstep.hpp"
 #include "palace/core/expected.hpp"
 #include "palace/sim/simulation.hpp"
+#include "palace/stereo_image_pair_t.hpp"
 
 namespace palace::sim_bus {
 
@@ -72,6 +73,7 @@ class SimBus {
   int m_last_mode = -1;
   bool m_last_touchdown = false;
   BusTiming m_timing;
+  palace::stereo_image_pair_t m_image_msg;  // reused frame to frame
 };
 
 // The channels SimBus subscribes to (vehicle requests) and publishes (sensors, status).

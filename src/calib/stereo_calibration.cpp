@@ -224,23 +224,18 @@ Eigen::Vector2d DotCentroidBias(const camera::CahvorIntrinsics& intrinsics,
   return c / (3.0 * area2);
 }
 
-Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_in,
-                                                  const CalibrationOptions& opt) {
-  const BoardSpec& board = obs_in.board;
-  if (board.feature_count() <= 0 || !(board.spacing_m > 0)) {
-    return MakeError(ErrorCode::kInvalidArgument, "the board spec has no features");
-  }
-  if (!obs_in.size.known()) {
-    return MakeError(ErrorCode::kInvalidArgument, "the image size is not set");
-  }
-  const std::size_t n_features = static_cast<std::size_t>(board.feature_count());
-  const std::vector<Eigen::Vector3d> board_points = BoardPoints(board);
-  const int n_views = static_cast<int>(obs_in.views.size());
+namespace {
 
-  std::vector<const std::vector<Eigen::Vector2d>*> left_px, right_px;
+using FeatureLists = std::vector<const std::vector<Eigen::Vector2d>*>;
+
+// Every view's feature lists (nullptr: the board not found in that camera), checked: each of
+// the board's size and finite; enough views seen by both cameras.
+Status CollectFeatureLists(const StereoObservations& obs_in, const CalibrationOptions& opt,
+                           FeatureLists* left_px, FeatureLists* right_px) {
+  const std::size_t n_features = static_cast<std::size_t>(obs_in.board.feature_count());
   int stereo_views = 0;
-  for (int i = 0; i < n_views; ++i) {
-    const StereoView& v = obs_in.views[static_cast<std::size_t>(i)];
+  for (std::size_t i = 0; i < obs_in.views.size(); ++i) {
+    const StereoView& v = obs_in.views[i];
     for (const auto* pts :
          {v.left_px ? &*v.left_px : nullptr, v.right_px ? &*v.right_px : nullptr}) {
       if (pts == nullptr) continue;
@@ -257,8 +252,8 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
         }
       }
     }
-    left_px.push_back(v.left_px ? &*v.left_px : nullptr);
-    right_px.push_back(v.right_px ? &*v.right_px : nullptr);
+    left_px->push_back(v.left_px ? &*v.left_px : nullptr);
+    right_px->push_back(v.right_px ? &*v.right_px : nullptr);
     if (v.left_px && v.right_px) ++stereo_views;
   }
   if (stereo_views < opt.min_stereo_views) {
@@ -267,125 +262,144 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
                          " view(s); at least " + std::to_string(opt.min_stereo_views) +
                          " are needed");
   }
-  const int threads = opt.threads > 0
-                          ? opt.threads
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return Status::Ok();
+}
 
-  // Stage 1: each camera alone, up to its Tsai model.
-  auto left_init = internal::InitializeCamera(left_px, board_points, obs_in.size, threads, "left");
-  if (!left_init) return left_init.error();
-  auto right_init =
-      internal::InitializeCamera(right_px, board_points, obs_in.size, threads, "right");
-  if (!right_init) return right_init.error();
-
-  // Stage 2: CAHVOR intrinsics from Tsai; extrinsics from the views both cameras saw.
-  Parameters p;
-  auto left_k = IntrinsicsFromTsai(left_init->tsai);
+// Stage 2: CAHVOR intrinsics from Tsai; extrinsics from the views both cameras saw (a view
+// one camera saw takes its board pose through the mean right-from-left transform).
+Status InitialParameters(const internal::CameraInitialization& left_init,
+                         const internal::CameraInitialization& right_init, int n_views,
+                         Parameters* p) {
+  auto left_k = IntrinsicsFromTsai(left_init.tsai);
   if (!left_k) return left_k.error().WithContext("left camera");
-  auto right_k = IntrinsicsFromTsai(right_init->tsai);
+  auto right_k = IntrinsicsFromTsai(right_init.tsai);
   if (!right_k) return right_k.error().WithContext("right camera");
-  left_k->ToArray(p.left.data());
-  right_k->ToArray(p.right.data());
+  left_k->ToArray(p->left.data());
+  right_k->ToArray(p->right.data());
   std::vector<RigidTransform> right_from_left;
   for (int i = 0; i < n_views; ++i) {
-    const auto& L = left_init->T_camera_from_board[static_cast<std::size_t>(i)];
-    const auto& R = right_init->T_camera_from_board[static_cast<std::size_t>(i)];
+    const auto& L = left_init.T_camera_from_board[static_cast<std::size_t>(i)];
+    const auto& R = right_init.T_camera_from_board[static_cast<std::size_t>(i)];
     if (L && R) right_from_left.push_back(*R * L->Inverse());
   }
   const RigidTransform T_right_from_left0 = MeanTransform(right_from_left);
-  PoseToArray(T_right_from_left0, p.T_right_from_left.data());
-  p.T_left_from_board.resize(static_cast<std::size_t>(n_views));
+  PoseToArray(T_right_from_left0, p->T_right_from_left.data());
+  p->T_left_from_board.resize(static_cast<std::size_t>(n_views));
   for (int i = 0; i < n_views; ++i) {
-    const auto& L = left_init->T_camera_from_board[static_cast<std::size_t>(i)];
-    const auto& R = right_init->T_camera_from_board[static_cast<std::size_t>(i)];
+    const auto& L = left_init.T_camera_from_board[static_cast<std::size_t>(i)];
+    const auto& R = right_init.T_camera_from_board[static_cast<std::size_t>(i)];
     const RigidTransform T = L ? *L : (R ? T_right_from_left0.Inverse() * *R : RigidTransform{});
-    PoseToArray(T, p.T_left_from_board[static_cast<std::size_t>(i)].data());
+    PoseToArray(T, p->T_left_from_board[static_cast<std::size_t>(i)].data());
   }
+  return Status::Ok();
+}
 
+std::vector<Observation> FlattenObservations(const FeatureLists& left_px,
+                                             const FeatureLists& right_px) {
   std::vector<Observation> obs;
-  for (int i = 0; i < n_views; ++i) {
+  for (std::size_t i = 0; i < left_px.size(); ++i) {
     for (CameraSide side : {CameraSide::kLeft, CameraSide::kRight}) {
-      const auto* pts = side == CameraSide::kLeft ? left_px[static_cast<std::size_t>(i)]
-                                                  : right_px[static_cast<std::size_t>(i)];
+      const auto* pts = side == CameraSide::kLeft ? left_px[i] : right_px[i];
       if (pts == nullptr) continue;
       for (std::size_t j = 0; j < pts->size(); ++j) {
-        obs.push_back({i, side, static_cast<int>(j), (*pts)[j]});
+        obs.push_back({static_cast<int>(i), side, static_cast<int>(j), (*pts)[j]});
       }
     }
   }
+  return obs;
+}
 
-  // Stage 3 (and 4): robust solve, outlier gate, clean solve; for dots, bias correction.
+// Each observation's dot-centroid bias under the current parameters (stage 4).
+void UpdateDotBias(const Parameters& p, const BoardSpec& board,
+                   const std::vector<Eigen::Vector3d>& board_points,
+                   std::vector<Observation>* obs) {
+  const double radius = 0.5 * board.dot_diameter_ratio * board.spacing_m;
+  const RigidTransform T_right_from_left = PoseFromArray(p.T_right_from_left.data());
+  for (auto& o : *obs) {
+    const RigidTransform T_left_from_board =
+        PoseFromArray(p.T_left_from_board[static_cast<std::size_t>(o.view)].data());
+    const bool left = o.camera == CameraSide::kLeft;
+    o.bias_px =
+        DotCentroidBias(camera::CahvorIntrinsics::FromArray(left ? p.left.data() : p.right.data()),
+                        left ? T_left_from_board : T_right_from_left * T_left_from_board,
+                        board_points[static_cast<std::size_t>(o.feature)], radius);
+  }
+}
+
+// Stage 3 (and 4): robust solve, outlier gate, clean solve; for dots, rounds of bias
+// correction. The last clean solve (with covariances) and the iterations of all of them.
+Expected<SolveOutput> SolveWithOutlierGate(const BoardSpec& board,
+                                           const std::vector<Eigen::Vector3d>& board_points,
+                                           const CalibrationOptions& opt, Parameters* p,
+                                           std::vector<Observation>* obs, int* iterations) {
   const bool dots = board.type == BoardType::kDots;
   const int rounds = 1 + (dots ? std::max(0, opt.bias_correction_rounds) : 0);
   SolveOutput solved;
-  int iterations = 0;
   for (int round = 0; round < rounds; ++round) {
-    if (round > 0) {
-      const double radius = 0.5 * board.dot_diameter_ratio * board.spacing_m;
-      const RigidTransform T_right_from_left = PoseFromArray(p.T_right_from_left.data());
-      for (auto& o : obs) {
-        const RigidTransform T_left_from_board =
-            PoseFromArray(p.T_left_from_board[static_cast<std::size_t>(o.view)].data());
-        const bool left = o.camera == CameraSide::kLeft;
-        o.bias_px = DotCentroidBias(
-            camera::CahvorIntrinsics::FromArray(left ? p.left.data() : p.right.data()),
-            left ? T_left_from_board : T_right_from_left * T_left_from_board,
-            board_points[static_cast<std::size_t>(o.feature)], radius);
-      }
-    }
-    for (auto& o : obs)
+    if (round > 0) UpdateDotBias(*p, board, board_points, obs);
+    for (auto& o : *obs)
       o.outlier = false;
-    const SolveOutput robust = SolveJoint(&p, obs, board_points, opt, true, false);
-    iterations += static_cast<int>(robust.summary.iterations.size());
+    const SolveOutput robust = SolveJoint(p, *obs, board_points, opt, true, false);
+    *iterations += static_cast<int>(robust.summary.iterations.size());
     if (!robust.summary.IsSolutionUsable()) {
       return MakeError(ErrorCode::kNumericalFailure,
                        "calibration solve failed: " + robust.summary.message);
     }
     std::vector<double> norms;
-    std::vector<double> all_norms(obs.size(), 0.0);
-    for (std::size_t k = 0; k < obs.size(); ++k) {
+    std::vector<double> all_norms(obs->size(), 0.0);
+    for (std::size_t k = 0; k < obs->size(); ++k) {
       bool ok = false;
-      const Eigen::Vector2d q = Predict(p, obs[k], board_points, &ok);
-      all_norms[k] = ok ? (obs[k].observed_px - obs[k].bias_px - q).norm() : 1e9;
+      const Eigen::Vector2d q = Predict(*p, (*obs)[k], board_points, &ok);
+      all_norms[k] = ok ? ((*obs)[k].observed_px - (*obs)[k].bias_px - q).norm() : 1e9;
       norms.push_back(all_norms[k]);
     }
     const double gate = std::max(opt.outlier_sigmas * RobustSigma(norms), opt.min_outlier_px);
-    for (std::size_t k = 0; k < obs.size(); ++k)
-      obs[k].outlier = all_norms[k] > gate;
-    solved = SolveJoint(&p, obs, board_points, opt, false, round + 1 == rounds);
-    iterations += static_cast<int>(solved.summary.iterations.size());
+    for (std::size_t k = 0; k < obs->size(); ++k)
+      (*obs)[k].outlier = all_norms[k] > gate;
+    solved = SolveJoint(p, *obs, board_points, opt, false, round + 1 == rounds);
+    *iterations += static_cast<int>(solved.summary.iterations.size());
     if (!solved.summary.IsSolutionUsable()) {
       return MakeError(ErrorCode::kNumericalFailure,
                        "calibration solve failed: " + solved.summary.message);
     }
   }
+  return solved;
+}
 
-  // Results.
-  StereoCalibrationResult r;
+// The models, their σ and the Tsai starts from the solved parameters.
+void FillModels(const Parameters& p, const SolveOutput& solved,
+                const internal::CameraInitialization& left_init,
+                const internal::CameraInitialization& right_init, camera::ImageSize size,
+                StereoCalibrationResult* r) {
   const RigidTransform T_right_from_left = PoseFromArray(p.T_right_from_left.data());
-  r.T_left_from_right = T_right_from_left.Inverse();
-  r.baseline_m = r.T_left_from_right.t.norm();
+  r->T_left_from_right = T_right_from_left.Inverse();
+  r->baseline_m = r->T_left_from_right.t.norm();
   const Eigen::Vector3d t(p.T_right_from_left[3], p.T_right_from_left[4], p.T_right_from_left[5]);
   // |t| of T_right_from_left equals the baseline; its σ along t's direction.
   const Eigen::Vector3d u = t.normalized();
   const Eigen::Matrix3d cov_t = solved.cov_extrinsics.bottomRightCorner<3, 3>();
-  r.baseline_sigma_m = std::sqrt(u.dot(cov_t * u));
-  r.left_camera.intrinsics = camera::CahvorIntrinsics::FromArray(p.left.data());
-  r.right_camera.intrinsics = camera::CahvorIntrinsics::FromArray(p.right.data());
+  r->baseline_sigma_m = std::sqrt(u.dot(cov_t * u));
+  r->left_camera.intrinsics = camera::CahvorIntrinsics::FromArray(p.left.data());
+  r->right_camera.intrinsics = camera::CahvorIntrinsics::FromArray(p.right.data());
   for (int i = 0; i < 4; ++i) {
-    r.left_camera.intrinsics_sigma_px(i) = std::sqrt(solved.cov_left(i, i));
-    r.right_camera.intrinsics_sigma_px(i) = std::sqrt(solved.cov_right(i, i));
+    r->left_camera.intrinsics_sigma_px(i) = std::sqrt(solved.cov_left(i, i));
+    r->right_camera.intrinsics_sigma_px(i) = std::sqrt(solved.cov_right(i, i));
   }
-  r.left = camera::CahvorModel::FromIntrinsics(r.left_camera.intrinsics, {}, obs_in.size);
-  r.right = camera::CahvorModel::FromIntrinsics(r.right_camera.intrinsics, r.T_left_from_right,
-                                                obs_in.size);
-  r.left_camera.tsai = left_init->tsai;
-  r.left_camera.tsai_rms_px = left_init->tsai_rms_px;
-  r.right_camera.tsai = right_init->tsai;
-  r.right_camera.tsai.T_camera_from_world = T_right_from_left;
-  r.right_camera.tsai_rms_px = right_init->tsai_rms_px;
+  r->left = camera::CahvorModel::FromIntrinsics(r->left_camera.intrinsics, {}, size);
+  r->right =
+      camera::CahvorModel::FromIntrinsics(r->right_camera.intrinsics, r->T_left_from_right, size);
+  r->left_camera.tsai = left_init.tsai;
+  r->left_camera.tsai_rms_px = left_init.tsai_rms_px;
+  r->right_camera.tsai = right_init.tsai;
+  r->right_camera.tsai.T_camera_from_world = T_right_from_left;
+  r->right_camera.tsai_rms_px = right_init.tsai_rms_px;
+}
 
-  r.views.resize(static_cast<std::size_t>(n_views));
+// Every observation's residual, and the RMS per camera, per view and in all.
+void FillResiduals(const Parameters& p, const std::vector<Observation>& obs,
+                   const std::vector<Eigen::Vector3d>& board_points, int n_views,
+                   StereoCalibrationResult* r) {
+  r->views.resize(static_cast<std::size_t>(n_views));
   std::vector<double> sum_sq_view(static_cast<std::size_t>(2 * n_views), 0.0);
   std::vector<int> count_view(static_cast<std::size_t>(2 * n_views), 0);
   double sum_sq[2] = {0, 0};
@@ -401,9 +415,9 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
     res.residual_px =
         ok ? Eigen::Vector2d(o.observed_px - o.bias_px - q) : Eigen::Vector2d::Constant(kNaN);
     res.outlier = o.outlier || !ok;
-    r.residuals.push_back(res);
+    r->residuals.push_back(res);
     if (res.outlier) {
-      ++r.outliers_dropped;
+      ++r->outliers_dropped;
       continue;
     }
     const int c = static_cast<int>(o.camera);
@@ -414,7 +428,7 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
     ++count_view[static_cast<std::size_t>(2 * o.view + c)];
   }
   for (int i = 0; i < n_views; ++i) {
-    ViewResult& v = r.views[static_cast<std::size_t>(i)];
+    ViewResult& v = r->views[static_cast<std::size_t>(i)];
     const auto li = static_cast<std::size_t>(2 * i), ri = li + 1;
     v.used_left = count_view[li] > 0;
     v.used_right = count_view[ri] > 0;
@@ -422,13 +436,51 @@ Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_
     v.rms_right_px = v.used_right ? std::sqrt(sum_sq_view[ri] / count_view[ri]) : 0.0;
     v.T_left_from_board = PoseFromArray(p.T_left_from_board[static_cast<std::size_t>(i)].data());
   }
-  r.left_camera.observations = count[0];
-  r.right_camera.observations = count[1];
-  r.left_camera.rms_px = count[0] > 0 ? std::sqrt(sum_sq[0] / count[0]) : 0.0;
-  r.right_camera.rms_px = count[1] > 0 ? std::sqrt(sum_sq[1] / count[1]) : 0.0;
-  r.rms_px = std::sqrt((sum_sq[0] + sum_sq[1]) / std::max(1, count[0] + count[1]));
+  r->left_camera.observations = count[0];
+  r->right_camera.observations = count[1];
+  r->left_camera.rms_px = count[0] > 0 ? std::sqrt(sum_sq[0] / count[0]) : 0.0;
+  r->right_camera.rms_px = count[1] > 0 ? std::sqrt(sum_sq[1] / count[1]) : 0.0;
+  r->rms_px = std::sqrt((sum_sq[0] + sum_sq[1]) / std::max(1, count[0] + count[1]));
+}
+
+}  // namespace
+
+Expected<StereoCalibrationResult> CalibrateStereo(const StereoObservations& obs_in,
+                                                  const CalibrationOptions& opt) {
+  const BoardSpec& board = obs_in.board;
+  if (board.feature_count() <= 0 || !(board.spacing_m > 0)) {
+    return MakeError(ErrorCode::kInvalidArgument, "the board spec has no features");
+  }
+  if (!obs_in.size.known()) {
+    return MakeError(ErrorCode::kInvalidArgument, "the image size is not set");
+  }
+  const std::vector<Eigen::Vector3d> board_points = BoardPoints(board);
+  const int n_views = static_cast<int>(obs_in.views.size());
+  FeatureLists left_px, right_px;
+  PALACE_RETURN_IF_ERROR(CollectFeatureLists(obs_in, opt, &left_px, &right_px));
+  const int threads = opt.threads > 0
+                          ? opt.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+
+  // Stage 1: each camera alone, up to its Tsai model.
+  auto left_init = internal::InitializeCamera(left_px, board_points, obs_in.size, threads, "left");
+  if (!left_init) return left_init.error();
+  auto right_init =
+      internal::InitializeCamera(right_px, board_points, obs_in.size, threads, "right");
+  if (!right_init) return right_init.error();
+
+  Parameters p;
+  PALACE_RETURN_IF_ERROR(InitialParameters(*left_init, *right_init, n_views, &p));
+  std::vector<Observation> obs = FlattenObservations(left_px, right_px);
+  int iterations = 0;
+  auto solved = SolveWithOutlierGate(board, board_points, opt, &p, &obs, &iterations);
+  if (!solved) return solved.error();
+
+  StereoCalibrationResult r;
+  FillModels(p, *solved, *left_init, *right_init, obs_in.size, &r);
+  FillResiduals(p, obs, board_points, n_views, &r);
   r.solver_iterations = iterations;
-  r.solver_report = solved.summary.BriefReport();
+  r.solver_report = solved->summary.BriefReport();
   return r;
 }
 

@@ -255,6 +255,24 @@ Expected<BoardRenderer> BoardRenderer::Create(const camera::CahvorModel& model, 
   return renderer;
 }
 
+namespace {
+
+// Rounded to the nearest level and clamped to 0..255.
+cv::Mat QuantizedTo8Bit(const cv::Mat& image) {
+  cv::Mat image_u8(image.rows, image.cols, CV_8UC1);
+  for (int y = 0; y < image.rows; ++y) {
+    const float* src = image.ptr<float>(y);
+    std::uint8_t* dst = image_u8.ptr<std::uint8_t>(y);
+    for (int x = 0; x < image.cols; ++x) {
+      const double value = std::floor(static_cast<double>(src[x]) + 0.5);
+      dst[x] = static_cast<std::uint8_t>(std::clamp(value, 0.0, 255.0));
+    }
+  }
+  return image_u8;
+}
+
+}  // namespace
+
 Expected<cv::Mat> BoardRenderer::Render(const RigidTransform& T_frame_from_board,
                                         const BoardSpec& spec,
                                         const BoardRenderOptions& options) const {
@@ -352,16 +370,7 @@ Expected<cv::Mat> BoardRenderer::Render(const RigidTransform& T_frame_from_board
   if (options.blur_sigma_px > 0.0) GaussianBlurInPlace(image, options.blur_sigma_px);
   if (options.noise_sigma_dn > 0.0) AddNoise(image, options.noise_sigma_dn, options.seed);
 
-  cv::Mat image_u8(m_height, m_width, CV_8UC1);
-  for (int y = 0; y < m_height; ++y) {
-    const float* src = image.ptr<float>(y);
-    std::uint8_t* dst = image_u8.ptr<std::uint8_t>(y);
-    for (int x = 0; x < m_width; ++x) {
-      const double value = std::floor(static_cast<double>(src[x]) + 0.5);
-      dst[x] = static_cast<std::uint8_t>(std::clamp(value, 0.0, 255.0));
-    }
-  }
-  return image_u8;
+  return QuantizedTo8Bit(image);
 }
 
 cv::Mat RenderBoardImage(const camera::CahvorModel& model, const RigidTransform& T_frame_from_board,
@@ -488,6 +497,32 @@ bool BoardFitsBothImages(const SyntheticRig& rig, const BoardSpec& spec,
               min_inside_px);
 }
 
+namespace {
+
+// Offsets are measured in the left camera's axes and image; the board starts midway between
+// the cameras, on their mean axis, where it is centred in both images alike.
+struct PlacementFrame {
+  Eigen::Matrix3d left_axes;
+  double fx, width_px, half_tan_x, half_tan_y;
+  Eigen::Vector3d mid, axis;
+};
+
+PlacementFrame PlacementFrameOf(const SyntheticRig& rig) {
+  PlacementFrame frame;
+  frame.left_axes = CameraBasis(rig.left);
+  const camera::CahvInternals internals = rig.left.cahv().Internals();
+  frame.fx = internals.hs_px;
+  const double fy = internals.vs_px;
+  frame.width_px = rig.left.size().width_px;
+  frame.half_tan_x = 0.5 * frame.width_px / frame.fx;
+  frame.half_tan_y = 0.5 * rig.left.size().height_px / fy;
+  frame.mid = 0.5 * (rig.left.C() + rig.right.C());
+  frame.axis = (rig.left.A().normalized() + rig.right.A().normalized()).normalized();
+  return frame;
+}
+
+}  // namespace
+
 std::vector<RigidTransform> GenerateBoardPoses(const SyntheticRig& rig, const BoardSpec& spec,
                                                int count, std::uint32_t seed) {
   std::vector<RigidTransform> poses;
@@ -502,18 +537,11 @@ std::vector<RigidTransform> GenerateBoardPoses(const SyntheticRig& rig, const Bo
   const BoardExtent extent = BoardExtentOf(spec, kMargin);
   const double board_width_m = extent.max.x() - extent.min.x();
 
-  // Offsets are measured in the left camera's axes and image; the board starts midway between
-  // the cameras, on their mean axis, where it is centred in both images alike.
-  const Eigen::Matrix3d left_axes = CameraBasis(rig.left);
-  const camera::CahvInternals internals = rig.left.cahv().Internals();
-  const double fx = internals.hs_px;
-  const double fy = internals.vs_px;
-  const double width_px = rig.left.size().width_px;
-  const double half_tan_x = 0.5 * width_px / fx;
-  const double half_tan_y = 0.5 * rig.left.size().height_px / fy;
-  const Eigen::Vector3d mid = 0.5 * (rig.left.C() + rig.right.C());
-  const Eigen::Vector3d axis =
-      (rig.left.A().normalized() + rig.right.A().normalized()).normalized();
+  const PlacementFrame frame = PlacementFrameOf(rig);
+  const Eigen::Matrix3d& left_axes = frame.left_axes;
+  const double fx = frame.fx, width_px = frame.width_px;
+  const double half_tan_x = frame.half_tan_x, half_tan_y = frame.half_tan_y;
+  const Eigen::Vector3d &mid = frame.mid, &axis = frame.axis;
 
   // Target regions, (x, y) in {-1, 0, 1}: corners first (thesis §2.1.1 step 1: distortion is
   // observable only there), then the centre, then the edge midpoints.

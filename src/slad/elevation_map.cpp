@@ -147,71 +147,34 @@ int ElevationMap::known_cells() const {
   return n;
 }
 
-Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
-                         const ElevationOptions& options, ElevationMap* out) {
-  PALACE_RETURN_IF_ERROR(ValidateElevationOptions(options));
-  if (points.empty() || points.type() != CV_32FC3)
-    return ElevationError("elevation map: the points must be a non-empty CV_32FC3 image");
-  if (ranges.size() != points.size() || ranges.type() != CV_32FC1)
-    return ElevationError("elevation map: the ranges must be CV_32FC1 of the points' size");
-  const int N = options.grid_cells;
-  // The grid covers the points out to max_range_factor × their median range: a few far points
-  // at a grazing angle (the horizon side of an oblique view) must not stretch it.
-  std::vector<float>& sample = out->range_sample;
-  sample.clear();
-  for (int y = 0; y < points.rows; y += 4) {
-    const float* r = ranges.ptr<float>(y);
-    for (int x = 0; x < points.cols; x += 4)
-      if (std::isfinite(r[x]) && r[x] > 0) sample.push_back(r[x]);
-  }
-  if (sample.empty()) return MakeError(ErrorCode::kNotFound, "elevation map: no range data");
-  std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2),
-                   sample.end());
-  const float range_cap =
-      static_cast<float>(options.max_range_factor * double{sample[sample.size() / 2]});
-  // Horizontal bounds of the finite points within the cap.
+namespace {
+
+// Horizontal bounds of the finite points within the range cap.
+struct PointBounds {
   double n_lo = std::numeric_limits<double>::infinity(), n_hi = -n_lo, e_lo = n_lo, e_hi = -n_lo;
   int finite = 0;
+};
+
+PointBounds BoundsWithinCap(const cv::Mat& points, const cv::Mat& ranges, float range_cap) {
+  PointBounds bounds;
   for (int y = 0; y < points.rows; ++y) {
     const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
     const float* r = ranges.ptr<float>(y);
     for (int x = 0; x < points.cols; ++x) {
       if (!Finite(p[x]) || !(r[x] <= range_cap)) continue;
-      ++finite;
-      n_lo = std::min(n_lo, static_cast<double>(p[x][0]));
-      n_hi = std::max(n_hi, static_cast<double>(p[x][0]));
-      e_lo = std::min(e_lo, static_cast<double>(p[x][1]));
-      e_hi = std::max(e_hi, static_cast<double>(p[x][1]));
+      ++bounds.finite;
+      bounds.n_lo = std::min(bounds.n_lo, static_cast<double>(p[x][0]));
+      bounds.n_hi = std::max(bounds.n_hi, static_cast<double>(p[x][0]));
+      bounds.e_lo = std::min(bounds.e_lo, static_cast<double>(p[x][1]));
+      bounds.e_hi = std::max(bounds.e_hi, static_cast<double>(p[x][1]));
     }
   }
-  if (finite < 3) return MakeError(ErrorCode::kNotFound, "elevation map: no range data");
-  double side = std::max(n_hi - n_lo, e_hi - e_lo);
-  if (!(side > 1e-6))
-    return MakeError(ErrorCode::kNotFound, "elevation map: the points span no area");
-  side = std::min(side, options.max_side_m) * (1.0 + 1e-6);
-  out->cell_m = side / N;
-  // Lattice stride: every s-th pixel, while s neighbours stay within a cell of each other on the
-  // ground at the median range (the grid holds nothing finer) and s ≤ 2 (stereo's 5-pixel
-  // matching window already smooths disparity at that scale, so sampling it every second pixel
-  // loses nothing it measured).
-  int stride = 1;
-  if (options.pixel_angle_rad > 0) {
-    const double footprint = double{sample[sample.size() / 2]} * options.pixel_angle_rad;
-    stride = std::clamp(static_cast<int>(out->cell_m / footprint), 1, 2);
-  }
-  out->lattice_stride = stride;
-  out->north_max_m = 0.5 * (n_lo + n_hi) + 0.5 * side;
-  out->east_min_m = 0.5 * (e_lo + e_hi) - 0.5 * side;
-  // Filled row by row: cv::Mat::setTo puts its scalar on the heap at every call.
-  for (cv::Mat* m : {&out->elevation_m, &out->range_m, &out->vertical_cos}) {
-    m->create(N, N, CV_32FC1);
-    for (int r = 0; r < N; ++r)
-      std::fill_n(m->ptr<float>(r), N, kNoData);
-  }
+  return bounds;
+}
 
-  // Grid coordinates of every point once (u = column, v = row, cell centres at integers);
-  // most 2×2 blocks are smaller than a cell and cover no cell centre, which the block's bounds
-  // tell before any triangle is set up.
+// Grid coordinates of every stride-th point once (u = column, v = row, cell centres at
+// integers) into out->uv_scratch.
+void GridCoordinates(const cv::Mat& points, int stride, ElevationMap* out) {
   const double inv_cell = 1.0 / out->cell_m;
   out->uv_scratch.create(points.size(), CV_32FC2);
   for (int y = 0; y < points.rows; y += stride) {
@@ -225,7 +188,16 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
                   : cv::Vec2f(kNoData, kNoData);
     }
   }
-  const double jump = 1.0 + options.max_range_jump;
+}
+
+// Each 2×2 block of lattice points (stride apart) as two triangles rasterised at the cell
+// centres they cover; occlusion edges (a range jump) and points beyond the cap are no surface.
+// Most blocks are smaller than a cell and cover no cell centre, which the block's bounds tell
+// before any triangle is set up.
+void RasterLattice(const cv::Mat& points, const cv::Mat& ranges, int stride, float range_cap,
+                   double max_range_jump, ElevationMap* out) {
+  const int N = out->elevation_m.rows;
+  const double jump = 1.0 + max_range_jump;
   auto vertex = [&](const cv::Vec3f& p, const cv::Vec2f& uv, float range) {
     return Vertex{uv[0], uv[1], -double{p[2]}, std::max(1e-9, double{range})};
   };
@@ -271,6 +243,60 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
       RasterTriangle(b, d, c, out);
     }
   }
+}
+
+}  // namespace
+
+Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
+                         const ElevationOptions& options, ElevationMap* out) {
+  PALACE_RETURN_IF_ERROR(ValidateElevationOptions(options));
+  if (points.empty() || points.type() != CV_32FC3)
+    return ElevationError("elevation map: the points must be a non-empty CV_32FC3 image");
+  if (ranges.size() != points.size() || ranges.type() != CV_32FC1)
+    return ElevationError("elevation map: the ranges must be CV_32FC1 of the points' size");
+  const int N = options.grid_cells;
+  // The grid covers the points out to max_range_factor × their median range: a few far points
+  // at a grazing angle (the horizon side of an oblique view) must not stretch it.
+  std::vector<float>& sample = out->range_sample;
+  sample.clear();
+  for (int y = 0; y < points.rows; y += 4) {
+    const float* r = ranges.ptr<float>(y);
+    for (int x = 0; x < points.cols; x += 4)
+      if (std::isfinite(r[x]) && r[x] > 0) sample.push_back(r[x]);
+  }
+  if (sample.empty()) return MakeError(ErrorCode::kNotFound, "elevation map: no range data");
+  std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2),
+                   sample.end());
+  const float range_cap =
+      static_cast<float>(options.max_range_factor * double{sample[sample.size() / 2]});
+  const PointBounds bounds = BoundsWithinCap(points, ranges, range_cap);
+  if (bounds.finite < 3) return MakeError(ErrorCode::kNotFound, "elevation map: no range data");
+  double side = std::max(bounds.n_hi - bounds.n_lo, bounds.e_hi - bounds.e_lo);
+  if (!(side > 1e-6))
+    return MakeError(ErrorCode::kNotFound, "elevation map: the points span no area");
+  side = std::min(side, options.max_side_m) * (1.0 + 1e-6);
+  out->cell_m = side / N;
+  // Lattice stride: every s-th pixel, while s neighbours stay within a cell of each other on the
+  // ground at the median range (the grid holds nothing finer) and s ≤ 2 (stereo's 5-pixel
+  // matching window already smooths disparity at that scale, so sampling it every second pixel
+  // loses nothing it measured).
+  int stride = 1;
+  if (options.pixel_angle_rad > 0) {
+    const double footprint = double{sample[sample.size() / 2]} * options.pixel_angle_rad;
+    stride = std::clamp(static_cast<int>(out->cell_m / footprint), 1, 2);
+  }
+  out->lattice_stride = stride;
+  out->north_max_m = 0.5 * (bounds.n_lo + bounds.n_hi) + 0.5 * side;
+  out->east_min_m = 0.5 * (bounds.e_lo + bounds.e_hi) - 0.5 * side;
+  // Filled row by row: cv::Mat::setTo puts its scalar on the heap at every call.
+  for (cv::Mat* m : {&out->elevation_m, &out->range_m, &out->vertical_cos}) {
+    m->create(N, N, CV_32FC1);
+    for (int r = 0; r < N; ++r)
+      std::fill_n(m->ptr<float>(r), N, kNoData);
+  }
+
+  GridCoordinates(points, stride, out);
+  RasterLattice(points, ranges, stride, range_cap, options.max_range_jump, out);
   return Status::Ok();
 }
 

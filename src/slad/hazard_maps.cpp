@@ -94,26 +94,11 @@ Status ValidateHazardOptions(const HazardOptions& o) {
   return Status::Ok();
 }
 
-Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const cv::Mat& limit_map,
-                         HazardMaps* out) {
-  PALACE_RETURN_IF_ERROR(ValidateHazardOptions(o));
-  const int N = map.cells();
-  if (N < 3 || map.elevation_m.type() != CV_32FC1 || map.elevation_m.cols != N || !(map.cell_m > 0))
-    return HazardError("hazard maps: the elevation map is empty or not square");
-  if (!limit_map.empty() &&
-      (limit_map.size() != map.elevation_m.size() || limit_map.type() != CV_32FC1))
-    return HazardError("hazard maps: the roughness limit map must be CV_32FC1 of the grid's size");
-  const double cell = map.cell_m;
-  FillGaps(map.elevation_m, &out->filled_m);
-  const cv::Mat& z = out->filled_m;
-  if (limit_map.empty()) {
-    out->roughness_limit_m.create(N, N, CV_32FC1);
-    out->roughness_limit_m.setTo(static_cast<float>(o.roughness_limit_m));
-  } else {
-    limit_map.copyTo(out->roughness_limit_m);
-  }
+namespace {
 
-  // Reference elevation for the float sums: any known cell.
+// Reference elevation for the float sums: any known cell.
+double ReferenceElevation(const cv::Mat& z) {
+  const int N = z.rows;
   double z_ref = 0;
   for (int r = 0; r < N && z_ref == 0; r += 8)
     for (int c = 0; c < N; c += 8)
@@ -121,11 +106,15 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
         z_ref = z.at<float>(r, c);
         break;
       }
-  // Slope window: the lander's square (odd, in cells); roughness plane window: the smaller
-  // roughness_window_m square; Z̄ window: smoothing_cells.
-  const int half = std::max(1, static_cast<int>(std::lround(0.5 * o.lander_base_m / cell)));
-  const int r_half =
-      std::clamp(static_cast<int>(std::lround(0.5 * o.roughness_window_m / cell)), 1, half);
+  return z_ref;
+}
+
+// The windowed planes, row by row (half: the lander's window, r_half: the roughness plane's,
+// in cells): the slope, roughness and local plane maps, and the hazard map with the cells
+// that may be another hazard's fringe left at kFringe.
+void FitPlanesAndMarkHazards(const cv::Mat& z, double z_ref, double cell, const HazardOptions& o,
+                             int half, int r_half, HazardMaps* out) {
+  const int N = z.rows;
   // Window sums of the plane moments, row by row: the lander's window (slope), the roughness
   // plane's window, and the Z̄ window (count and Σv only).
   const detail::MomentWindow windows[3] = {
@@ -202,13 +191,17 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       source[c] = out_of_limits && above > 0 ? 1 : 0;
     }
   }
-  // A cell out of limits only because the plane through it is lifted or tilted by a higher
-  // hazard within the plane's window (bare ground beside a car) is that hazard's fringe, not a
-  // hazard: marking it would fatten every obstacle by up to half the roughness window before
-  // D_min added its own margin. Out-of-limits cells below their plane with no hazard standing
-  // above its plane within the window (a pit, a trench, a noise dip) stay hazards. The site's
-  // own disk is fitted and every cell of it checked before it is returned (slad.cpp), so a
-  // pit beside a car cannot pass there.
+}
+
+// A cell out of limits only because the plane through it is lifted or tilted by a higher
+// hazard within the plane's window (bare ground beside a car) is that hazard's fringe, not a
+// hazard: marking it would fatten every obstacle by up to half the roughness window before
+// D_min added its own margin. Out-of-limits cells below their plane with no hazard standing
+// above its plane within the window (a pit, a trench, a noise dip) stay hazards. The site's
+// own disk is fitted and every cell of it checked before it is returned (slad.cpp), so a
+// pit beside a car cannot pass there.
+void ResolveFringeCells(int r_half, HazardMaps* out) {
+  const int N = out->hazard.rows;
   detail::DilateSquare(out->fringe_source, r_half, &out->near_source, &out->row_any,
                        &out->column_counts);
   for (int r = 0; r < N; ++r) {
@@ -217,11 +210,11 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
     for (int c = 0; c < N; ++c)
       if (hazard[c] == kFringe) hazard[c] = near[c] ? 0 : 1;
   }
+}
 
-  // Distance to the nearest hazard, the map's outside counting as hazard (unseen = unsafe).
-  detail::DistanceToHazard(out->hazard, cell, &out->distance_m, &out->distance_scratch);
-
-  // Cost, eqs. 2.4–2.5, with the clearance term; then the 3×3 average.
+// Cost, eqs. 2.4–2.5, with the clearance term; then the 3×3 average.
+void FillCostMaps(const HazardOptions& o, HazardMaps* out) {
+  const int N = out->hazard.rows;
   out->d_min_m = 0.5 * o.lander_base_m + o.distance_margin_m;
   out->cost.create(N, N, CV_32FC1);
   const double w = o.clearance_weight, room = o.lander_base_m;
@@ -249,6 +242,40 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
     }
   }
   detail::Mean3x3(out->cost, &out->smoothed_cost);
+}
+
+}  // namespace
+
+Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const cv::Mat& limit_map,
+                         HazardMaps* out) {
+  PALACE_RETURN_IF_ERROR(ValidateHazardOptions(o));
+  const int N = map.cells();
+  if (N < 3 || map.elevation_m.type() != CV_32FC1 || map.elevation_m.cols != N || !(map.cell_m > 0))
+    return HazardError("hazard maps: the elevation map is empty or not square");
+  if (!limit_map.empty() &&
+      (limit_map.size() != map.elevation_m.size() || limit_map.type() != CV_32FC1))
+    return HazardError("hazard maps: the roughness limit map must be CV_32FC1 of the grid's size");
+  const double cell = map.cell_m;
+  FillGaps(map.elevation_m, &out->filled_m);
+  const cv::Mat& z = out->filled_m;
+  if (limit_map.empty()) {
+    out->roughness_limit_m.create(N, N, CV_32FC1);
+    out->roughness_limit_m.setTo(static_cast<float>(o.roughness_limit_m));
+  } else {
+    limit_map.copyTo(out->roughness_limit_m);
+  }
+
+  // Slope window: the lander's square (odd, in cells); roughness plane window: the smaller
+  // roughness_window_m square; Z̄ window: smoothing_cells.
+  const int half = std::max(1, static_cast<int>(std::lround(0.5 * o.lander_base_m / cell)));
+  const int r_half =
+      std::clamp(static_cast<int>(std::lround(0.5 * o.roughness_window_m / cell)), 1, half);
+  FitPlanesAndMarkHazards(z, ReferenceElevation(z), cell, o, half, r_half, out);
+  ResolveFringeCells(r_half, out);
+  // Distance to the nearest hazard, the map's outside counting as hazard (unseen = unsafe).
+  detail::DistanceToHazard(out->hazard, cell, &out->distance_m, &out->distance_scratch);
+
+  FillCostMaps(o, out);
   return Status::Ok();
 }
 

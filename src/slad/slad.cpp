@@ -219,14 +219,17 @@ Expected<SladSite> Slad::RunOnPoints(const cv::Mat& points_rig,
   return Timed(t0, m_ranges, left_model, view, times);
 }
 
+// The stages of Decide: the elevation grid; the ground's scale (its typical range and pixel
+// footprint), which sets the smoothing window and the distance margin; the roughness limit of
+// every cell; the hazard maps; the site among the clear cells.
 Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel& left_model,
                                 const ViewGeometry& view, SladTimes* times) {
-  const SladOptions& o = m_options;
+  const SladOptions& options = m_options;
   SladSite site;
-  site.disparity_sigma_px = o.noise.DisparitySigma_px();
+  site.disparity_sigma_px = options.noise.DisparitySigma_px();
   auto t0 = std::chrono::steady_clock::now();
-  ElevationOptions elevation = o.elevation;
-  if (elevation.pixel_angle_rad == 0) elevation.pixel_angle_rad = 1.0 / o.noise.focal_px;
+  ElevationOptions elevation = options.elevation;
+  if (elevation.pixel_angle_rad == 0) elevation.pixel_angle_rad = 1.0 / options.noise.focal_px;
   const Status built = BuildElevationMap(m_points_level, ranges, elevation, &m_elevation);
   times->elevation_ms = MsSince(t0);
   if (!built) {
@@ -237,202 +240,245 @@ Expected<SladSite> Slad::Decide(const cv::Mat& ranges, const camera::CahvorModel
     return built.error();
   }
   t0 = std::chrono::steady_clock::now();
-  const int N = m_elevation.cells();
-  const double cell = m_elevation.cell_m;
-  // Median range of the seen cells: sets the smoothing window and the distance margin.
-  std::vector<float>& sample = m_sample;
-  sample.clear();
-  for (int r = 0; r < N; r += 4) {
-    const float* range = m_elevation.range_m.ptr<float>(r);
-    for (int c = 0; c < N; c += 4)
-      if (std::isfinite(range[c])) sample.push_back(range[c]);
-  }
-  if (sample.empty()) {
+  GroundScale ground;
+  if (!MeasureGroundScale(&ground)) {
     site.reason = "no range data on the grid";
     return site;
   }
+  const RoughnessLimitCount counted = FillRoughnessLimit(ground.smoothing_cells);
+  HazardOptions hazard;
+  hazard.lander_base_m = options.lander_base_m;
+  hazard.max_slope_rad = options.max_slope_rad;
+  hazard.max_roughness_m = options.max_roughness_m;
+  hazard.roughness_limit_m = options.max_roughness_m;
+  hazard.distance_margin_m =
+      options.margin_cells * m_elevation.cell_m + options.margin_pixels * ground.typical_pixel_m;
+  hazard.smoothing_cells = ground.smoothing_cells;
+  PALACE_RETURN_IF_ERROR(ComputeHazardMaps(m_elevation, hazard, m_limit, &m_maps));
+  times->hazard_ms = MsSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  site.distance_margin_m = hazard.distance_margin_m;
+  SelectSite(left_model, view, ground, counted, &site);
+  times->select_ms = MsSince(t0);
+  return site;
+}
+
+namespace {
+
+// Ground area one pixel covers at range r with the ray at vertical cosine vc: (r / f)² / vc.
+double PixelArea_m2(const RangeNoiseModel& noise, double range_m, double vertical_cos) {
+  const double side = range_m / noise.focal_px;
+  return side * side / std::max(0.1, vertical_cos);
+}
+
+// The noise limit at range r and vertical cosine vc for a Z̄ window of w cells.
+double NoiseLimit_m(const SladOptions& options, double cell_m, double range_m, double vertical_cos,
+                    int window_cells) {
+  const double sigma_elev = options.noise.RangeSigma_m(range_m) * vertical_cos;
+  const double pixels = (window_cells * cell_m) * (window_cells * cell_m) /
+                        PixelArea_m2(options.noise, range_m, vertical_cos);
+  const double independent = std::max(1.0, pixels / options.noise.correlated_pixels);
+  return options.noise_k * sigma_elev / std::sqrt(independent);
+}
+
+}  // namespace
+
+bool Slad::MeasureGroundScale(GroundScale* ground) {
+  const int cells = m_elevation.cells();
+  const double cell = m_elevation.cell_m;
+  const SladOptions& options = m_options;
+  // Median range of the seen cells (every fourth row and column).
+  std::vector<float>& sample = m_sample;
+  sample.clear();
+  for (int r = 0; r < cells; r += 4) {
+    const float* range = m_elevation.range_m.ptr<float>(r);
+    for (int c = 0; c < cells; c += 4)
+      if (std::isfinite(range[c])) sample.push_back(range[c]);
+  }
+  if (sample.empty()) return false;
   std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2),
                    sample.end());
-  const double typical_range = sample[sample.size() / 2];
-  // Ground area one pixel covers at range r with the ray at vertical cosine vc: (r / f)² / vc.
-  auto pixel_area = [&](double r, double vc) {
-    const double side = r / o.noise.focal_px;
-    return side * side / std::max(0.1, vc);
-  };
-  const double typical_pixel = std::sqrt(pixel_area(typical_range, 0.8));
-  // The noise limit at range r and vertical cosine vc for a Z̄ window of w cells.
-  auto noise_limit = [&](double r, double vc, int w) {
-    const double sigma_elev = o.noise.RangeSigma_m(r) * vc;
-    const double pixels = (w * cell) * (w * cell) / pixel_area(r, vc);
-    const double independent = std::max(1.0, pixels / o.noise.correlated_pixels);
-    return o.noise_k * sigma_elev / std::sqrt(independent);
-  };
-  int smoothing = o.smoothing_cells;
+  ground->typical_range_m = sample[sample.size() / 2];
+  ground->typical_pixel_m = std::sqrt(PixelArea_m2(options.noise, ground->typical_range_m, 0.8));
+  int smoothing = options.smoothing_cells;
   if (smoothing == 0) {
     // At least four pixel footprints, then widened (up to max_smoothing_m) until the noise
     // limit of the farther seen ground (the 75th percentile range) fits under the ceiling.
-    smoothing = std::clamp(static_cast<int>(std::lround(4.0 * typical_pixel / cell)) | 1, 3, 63);
+    smoothing =
+        std::clamp(static_cast<int>(std::lround(4.0 * ground->typical_pixel_m / cell)) | 1, 3, 63);
     std::nth_element(sample.begin(),
                      sample.begin() + static_cast<std::ptrdiff_t>(3 * sample.size() / 4),
                      sample.end());
     const double far_range = sample[3 * sample.size() / 4];
-    while (o.dynamic_roughness && smoothing + 2 <= 63 &&
-           (smoothing + 2) * cell <= o.max_smoothing_m &&
-           noise_limit(far_range, 0.8, smoothing) > o.max_roughness_limit_m)
+    while (options.dynamic_roughness && smoothing + 2 <= 63 &&
+           (smoothing + 2) * cell <= options.max_smoothing_m &&
+           NoiseLimit_m(options, cell, far_range, 0.8, smoothing) > options.max_roughness_limit_m)
       smoothing += 2;
   }
-  // The dynamic roughness limit per cell (see the header): noise_limit in floats with its
-  // constants taken out of the loop (in doubles through the lambda it was a third of the
-  // hazard stage's time), k·σ_d r² vc / (f b) / √max(1, (w·cell·f)² max(0.1, vc) / (r² n_c)).
-  m_limit.create(N, N, CV_32FC1);
-  int noisy = 0, known = 0;
-  const auto sigma_k =
-      static_cast<float>(o.noise_k * o.noise.DisparitySigma_px() * o.noise.FrameFactor() /
-                         (o.noise.focal_px * o.noise.baseline_m));
-  const double window_px = smoothing * cell * o.noise.focal_px;
-  const auto pixels_k = static_cast<float>(window_px * window_px / o.noise.correlated_pixels);
-  const auto r_max = static_cast<float>(o.max_roughness_m);
-  const auto ceiling = static_cast<float>(o.max_roughness_limit_m);
+  ground->smoothing_cells = smoothing;
+  return true;
+}
+
+// The dynamic roughness limit per cell (see the header): NoiseLimit_m in floats with its
+// constants taken out of the loop (in doubles it was a third of the hazard stage's time),
+// k·σ_d r² vc / (f b) / √max(1, (w·cell·f)² max(0.1, vc) / (r² n_c)).
+Slad::RoughnessLimitCount Slad::FillRoughnessLimit(int smoothing_cells) {
+  const SladOptions& options = m_options;
+  const int cells = m_elevation.cells();
+  m_limit.create(cells, cells, CV_32FC1);
+  RoughnessLimitCount count;
+  const auto sigma_k = static_cast<float>(options.noise_k * options.noise.DisparitySigma_px() *
+                                          options.noise.FrameFactor() /
+                                          (options.noise.focal_px * options.noise.baseline_m));
+  const double window_px = smoothing_cells * m_elevation.cell_m * options.noise.focal_px;
+  const auto pixels_k = static_cast<float>(window_px * window_px / options.noise.correlated_pixels);
+  const auto r_max = static_cast<float>(options.max_roughness_m);
+  const auto ceiling = static_cast<float>(options.max_roughness_limit_m);
   constexpr float kNanLimit = std::numeric_limits<float>::quiet_NaN();
-  for (int r = 0; r < N; ++r) {
+  for (int r = 0; r < cells; ++r) {
     const float* range = m_elevation.range_m.ptr<float>(r);
     const float* vc = m_elevation.vertical_cos.ptr<float>(r);
     float* limit = m_limit.ptr<float>(r);
-    for (int c = 0; c < N; ++c) {
+    for (int c = 0; c < cells; ++c) {
       const float z = range[c];
       float l = r_max;
       if (std::isfinite(z)) {
-        ++known;
-        if (o.dynamic_roughness) {
+        ++count.known;
+        if (options.dynamic_roughness) {
           const float z2 = z * z;
           const float independent = std::max(1.0f, pixels_k * std::max(0.1f, vc[c]) / z2);
           l = std::max(l, sigma_k * z2 * vc[c] / std::sqrt(independent));
           if (l > ceiling) {  // too noisy to see what matters: not judged
             l = kNanLimit;
-            ++noisy;
+            ++count.noisy;
           }
         }
       }
       limit[c] = l;
     }
   }
-  // A "no site" answer reports the limit the seen ground was judged with: the median over the
-  // cells with a finite one (every fourth row and column), NaN where none was judged.
-  auto judged_limit = [&] {
-    sample.clear();
-    for (int r = 0; r < N; r += 4) {
-      const float* limit = m_limit.ptr<float>(r);
-      const float* range = m_elevation.range_m.ptr<float>(r);
-      for (int c = 0; c < N; c += 4)
-        if (std::isfinite(range[c]) && std::isfinite(limit[c])) sample.push_back(limit[c]);
-    }
-    if (sample.empty()) return std::numeric_limits<double>::quiet_NaN();
-    const auto mid = sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2);
-    std::nth_element(sample.begin(), mid, sample.end());
-    return static_cast<double>(*mid);
-  };
-  HazardOptions h;
-  h.lander_base_m = o.lander_base_m;
-  h.max_slope_rad = o.max_slope_rad;
-  h.max_roughness_m = o.max_roughness_m;
-  h.roughness_limit_m = o.max_roughness_m;
-  h.distance_margin_m = o.margin_cells * cell + o.margin_pixels * typical_pixel;
-  h.smoothing_cells = smoothing;
-  PALACE_RETURN_IF_ERROR(ComputeHazardMaps(m_elevation, h, m_limit, &m_maps));
-  times->hazard_ms = MsSince(t0);
+  return count;
+}
 
-  // Candidates: the lowest smoothed cost among cells clear by D_min, each suppressing its
-  // footprint's neighbourhood; the first whose footprint passes is the site.
-  t0 = std::chrono::steady_clock::now();
-  site.distance_margin_m = h.distance_margin_m;
+// A "no site" answer reports the limit the seen ground was judged with: the median over the
+// cells with a finite one (every fourth row and column), NaN where none was judged.
+double Slad::JudgedRoughnessLimit() {
+  const int cells = m_elevation.cells();
+  std::vector<float>& sample = m_sample;
+  sample.clear();
+  for (int r = 0; r < cells; r += 4) {
+    const float* limit = m_limit.ptr<float>(r);
+    const float* range = m_elevation.range_m.ptr<float>(r);
+    for (int c = 0; c < cells; c += 4)
+      if (std::isfinite(range[c]) && std::isfinite(limit[c])) sample.push_back(limit[c]);
+  }
+  if (sample.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2);
+  std::nth_element(sample.begin(), mid, sample.end());
+  return static_cast<double>(*mid);
+}
+
+// Candidates: the lowest smoothed cost among cells clear by D_min, each suppressing its
+// footprint's neighbourhood; the first whose footprint passes is the site.
+void Slad::SelectSite(const camera::CahvorModel& left_model, const ViewGeometry& view,
+                      const GroundScale& ground, const RoughnessLimitCount& counted,
+                      SladSite* site) {
+  const SladOptions& options = m_options;
+  const int cells = m_elevation.cells();
   m_clear.clear();
   double best_clearance = 0;
-  for (int r = 0; r < N; ++r) {
+  for (int r = 0; r < cells; ++r) {
     const float* cost = m_maps.cost.ptr<float>(r);
     const float* dist = m_maps.distance_m.ptr<float>(r);
-    for (int c = 0; c < N; ++c) {
+    for (int c = 0; c < cells; ++c) {
       best_clearance = std::max(best_clearance, static_cast<double>(dist[c]));
-      if (cost[c] < 1.0f) m_clear.push_back(r * N + c);
+      if (cost[c] < 1.0f) m_clear.push_back(r * cells + c);
     }
   }
   if (m_clear.empty()) {
-    site.reason = "no clear area: the roomiest spot has " + Metres(best_clearance) +
-                  " to the nearest hazard or unseen ground, the lander needs " +
-                  Metres(m_maps.d_min_m);
-    if (noisy > known / 2)
-      site.reason +=
-          "; the range noise at " + Metres(typical_range) + " hides obstacles lower than the " +
-          Metres(o.max_roughness_limit_m) + " the roughness limit may reach on " +
-          std::to_string(100 * noisy / std::max(1, known)) + " % of the seen ground: descend";
-    site.roughness_limit_m = judged_limit();
-    times->select_ms = MsSince(t0);
-    return site;
+    site->reason = "no clear area: the roomiest spot has " + Metres(best_clearance) +
+                   " to the nearest hazard or unseen ground, the lander needs " +
+                   Metres(m_maps.d_min_m);
+    if (counted.noisy > counted.known / 2)
+      site->reason += "; the range noise at " + Metres(ground.typical_range_m) +
+                      " hides obstacles lower than the " + Metres(options.max_roughness_limit_m) +
+                      " the roughness limit may reach on " +
+                      std::to_string(100 * counted.noisy / std::max(1, counted.known)) +
+                      " % of the seen ground: descend";
+    site->roughness_limit_m = JudgedRoughnessLimit();
+    return;
   }
-  const double suppress = 0.5 * o.lander_base_m / cell;
+  const double suppress = 0.5 * options.lander_base_m / m_elevation.cell_m;
   std::vector<int>& taken = m_taken;
   taken.clear();
   std::string last_failure;
-  const Eigen::Matrix3d R = view.RLevelFromRig();
-  for (int k = 0; k < o.max_candidates; ++k) {
-    int best = -1;
-    float best_cost = 2.0f;
-    for (int idx : m_clear) {
-      const float v = m_maps.smoothed_cost.at<float>(idx / N, idx % N);
-      if (v >= best_cost) continue;
-      bool near = false;
-      for (int t : taken) {
-        const double dr = idx / N - t / N, dc = idx % N - t % N;
-        if (dr * dr + dc * dc < suppress * suppress) {
-          near = true;
-          break;
-        }
-      }
-      if (!near) {
-        best = idx;
-        best_cost = v;
-      }
-    }
+  const Eigen::Matrix3d R_level_from_rig = view.RLevelFromRig();
+  for (int k = 0; k < options.max_candidates; ++k) {
+    const int best = NextCandidate(suppress);
     if (best < 0) break;
     taken.push_back(best);
-    ++site.candidates_checked;
-    const int r0 = best / N, c0 = best % N;
-    const FootprintCheck f = CheckFootprint(m_elevation, m_maps, r0, c0, o.lander_base_m,
-                                            o.max_slope_rad, o.constraint_margin);
+    ++site->candidates_checked;
+    const int r0 = best / cells, c0 = best % cells;
+    const FootprintCheck f = CheckFootprint(m_elevation, m_maps, r0, c0, options.lander_base_m,
+                                            options.max_slope_rad, options.constraint_margin);
     if (!f.ok) {
       last_failure = f.why;
       continue;
     }
     const Eigen::Vector2d ne = m_elevation.CellCenter(r0, c0);
     const Eigen::Vector3d p_level(ne.x(), ne.y(), -f.plane_m);
-    const Eigen::Vector3d p_rig = left_model.C() + R.transpose() * p_level;
+    const Eigen::Vector3d p_rig = left_model.C() + R_level_from_rig.transpose() * p_level;
     Eigen::Vector2d q;
     if (!left_model.Project(p_rig, &q)) {
       last_failure = "site does not project into the image";
       continue;
     }
-    site.found = true;
-    site.pixel = q;
-    site.point_level = p_level;
-    site.row = r0;
-    site.col = c0;
-    site.slope_rad = f.slope_rad;
-    site.roughness_m = f.roughness_m;
-    site.roughness_limit_m = f.limit_m;
-    site.clearance_m = m_maps.distance_m.at<float>(r0, c0);
-    const double half = 0.5 * o.lander_base_m;
-    const double m_slope = 1.0 - f.slope_rad / o.max_slope_rad;
+    site->found = true;
+    site->pixel = q;
+    site->point_level = p_level;
+    site->row = r0;
+    site->col = c0;
+    site->slope_rad = f.slope_rad;
+    site->roughness_m = f.roughness_m;
+    site->roughness_limit_m = f.limit_m;
+    site->clearance_m = m_maps.distance_m.at<float>(r0, c0);
+    const double half = 0.5 * options.lander_base_m;
+    const double m_slope = 1.0 - f.slope_rad / options.max_slope_rad;
     const double m_rough = 1.0 - f.roughness_m / f.limit_m;
-    const double m_dist = std::min(1.0, (site.clearance_m - half) / half);
-    site.confidence =
-        std::clamp(std::min({m_slope, m_rough, m_dist}) * o.max_roughness_m / f.limit_m, 1e-3, 1.0);
-    times->select_ms = MsSince(t0);
-    return site;
+    const double m_dist = std::min(1.0, (site->clearance_m - half) / half);
+    site->confidence = std::clamp(
+        std::min({m_slope, m_rough, m_dist}) * options.max_roughness_m / f.limit_m, 1e-3, 1.0);
+    return;
   }
-  site.reason = "no candidate passed the footprint check (" +
-                std::to_string(site.candidates_checked) + " tried; last: " + last_failure + ")";
-  site.roughness_limit_m = judged_limit();
-  times->select_ms = MsSince(t0);
-  return site;
+  site->reason = "no candidate passed the footprint check (" +
+                 std::to_string(site->candidates_checked) + " tried; last: " + last_failure + ")";
+  site->roughness_limit_m = JudgedRoughnessLimit();
+}
+
+// The clear cell of lowest smoothed cost not within `suppress` cells of a candidate already
+// tried (m_taken); -1 when none is left.
+int Slad::NextCandidate(double suppress_cells) const {
+  const int cells = m_elevation.cells();
+  int best = -1;
+  float best_cost = 2.0f;
+  for (int idx : m_clear) {
+    const float v = m_maps.smoothed_cost.at<float>(idx / cells, idx % cells);
+    if (v >= best_cost) continue;
+    bool near = false;
+    for (int t : m_taken) {
+      const double dr = idx / cells - t / cells, dc = idx % cells - t % cells;
+      if (dr * dr + dc * dc < suppress_cells * suppress_cells) {
+        near = true;
+        break;
+      }
+    }
+    if (!near) {
+      best = idx;
+      best_cost = v;
+    }
+  }
+  return best;
 }
 
 }  // namespace palace::slad

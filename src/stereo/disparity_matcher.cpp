@@ -62,7 +62,7 @@ int RoundHalfAway(float v) {
 
 // Row bands. Semi-global paths from above restart at a band's first row, so where the bands
 // lie changes the disparities: their layout depends on the image alone, never on the thread
-// count, and threads only take bands in turn (issue 25: any --threads gives the very same
+// count, and threads only take bands in turn (any --threads must give the very same
 // result, so flight logs replay bit for bit on machines of other core counts). Each band but
 // the first starts kWarmUpRows early; those rows carry the paths from above and nothing else, so
 // that the band's first rows see nearly what one pass from the image's top would (Middlebury:
@@ -198,10 +198,6 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
     sgm.horizontal = b->horizontal.data();
     sgm.zero = b->zero.data();
   }
-  const float threshold_sum = static_cast<float>(m_options.texture_threshold) *
-                              static_cast<float>((2 * r + 1) * (2 * r + 1));
-  const std::uint32_t u = static_cast<std::uint32_t>(100 + m_options.uniqueness_pct);
-  constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
   // Warm-up rows: the paths from above only, so that they reach y_begin nearly as a pass from
   // the image's top row would (window sums are exact at any start and need none).
   for (int y = y_warm; y < y_begin; ++y) {
@@ -231,34 +227,50 @@ void DisparityMatcher::ComputeBand(const cv::Mat& left, const cv::Mat& right, in
         detail::RightBestRow(cost, W, D, r, right_matches);
       }
     }
-    float* out = disparity->ptr<float>(y);
-    const float* texture = m_texture.ptr<float>(y);
-    for (int x = 0; x < W; ++x)
-      out[x] = kNan;
-    for (int x = r; x < W - r; ++x) {
-      if (texture[x] < threshold_sum) continue;
-      const int k_min = std::max(0, D - 1 - (x - r));
-      const int best_k = best_k_row[static_cast<std::size_t>(x)];
-      const std::uint32_t best = best_row[static_cast<std::size_t>(x)];
-      const std::uint32_t second = second_row[static_cast<std::size_t>(x)];
-      if (second * 100u <= best * u) continue;  // not unique
-      const int d = D - 1 - best_k;
-      if (m_options.lr_max_diff_px >= 0) {
-        const int dr = right_matches.d[x - d];
-        if (std::abs(dr - d) > m_options.lr_max_diff_px) continue;
-      }
-      float sub = 0;
-      if (best_k > k_min && best_k < D - 1) {
-        // Equiangular (V) fit of the three decision costs around the minimum; on this data it
-        // beats a parabola for the semi-global sum too (less pixel locking, measured on the
-        // rendered range test). c(d − 1) is at k + 1, c(d + 1) at k − 1.
-        const std::uint16_t* c = score + static_cast<std::ptrdiff_t>(x) * D;
-        const float cm = c[best_k + 1], c0 = c[best_k], cp = c[best_k - 1];
-        const float denom = 2.0f * (std::max(cm, cp) - c0);
-        if (denom > 0) sub = (cm - cp) / denom;
-      }
-      out[x] = static_cast<float>(d) + sub;
+    DecideRow(y, score, right_matches.d, *b, disparity);
+  }
+}
+
+// Row y's disparities from its decision costs (score: the window costs or their semi-global
+// sum; right_d: the right image's best matches, indexed from −D, or null): the texture,
+// uniqueness and left–right tests, then the sub-pixel fit.
+void DisparityMatcher::DecideRow(int y, const std::uint16_t* score, const std::uint16_t* right_d,
+                                 const BandBuffers& b, cv::Mat* disparity) const {
+  const int W = disparity->cols, D = m_options.max_disparity, r = m_options.window_px / 2;
+  const float threshold_sum = static_cast<float>(m_options.texture_threshold) *
+                              static_cast<float>((2 * r + 1) * (2 * r + 1));
+  const std::uint32_t u = static_cast<std::uint32_t>(100 + m_options.uniqueness_pct);
+  constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<std::int32_t>& best_k_row = b.best_k;
+  const std::vector<std::uint32_t>& best_row = b.best;
+  const std::vector<std::uint32_t>& second_row = b.second;
+  float* out = disparity->ptr<float>(y);
+  const float* texture = m_texture.ptr<float>(y);
+  for (int x = 0; x < W; ++x)
+    out[x] = kNan;
+  for (int x = r; x < W - r; ++x) {
+    if (texture[x] < threshold_sum) continue;
+    const int k_min = std::max(0, D - 1 - (x - r));
+    const int best_k = best_k_row[static_cast<std::size_t>(x)];
+    const std::uint32_t best = best_row[static_cast<std::size_t>(x)];
+    const std::uint32_t second = second_row[static_cast<std::size_t>(x)];
+    if (second * 100u <= best * u) continue;  // not unique
+    const int d = D - 1 - best_k;
+    if (m_options.lr_max_diff_px >= 0) {
+      const int dr = right_d[x - d];
+      if (std::abs(dr - d) > m_options.lr_max_diff_px) continue;
     }
+    float sub = 0;
+    if (best_k > k_min && best_k < D - 1) {
+      // Equiangular (V) fit of the three decision costs around the minimum; on this data it
+      // beats a parabola for the semi-global sum too (less pixel locking, measured on the
+      // rendered range test). c(d − 1) is at k + 1, c(d + 1) at k − 1.
+      const std::uint16_t* c = score + static_cast<std::ptrdiff_t>(x) * D;
+      const float cm = c[best_k + 1], c0 = c[best_k], cp = c[best_k - 1];
+      const float denom = 2.0f * (std::max(cm, cp) - c0);
+      if (denom > 0) sub = (cm - cp) / denom;
+    }
+    out[x] = static_cast<float>(d) + sub;
   }
 }
 

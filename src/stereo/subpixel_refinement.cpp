@@ -226,6 +226,149 @@ Status ValidateRefineOptions(const RefineOptions& o) {
   return Status::Ok();
 }
 
+namespace {
+
+// Float copies with kPadColumns zero columns on the right, for ColumnSums' whole vectors (the
+// last column a vector reads is W + 7, in the right image W + 8).
+void PadImages(const cv::Mat& left, const cv::Mat& right, RefineBuffers* b) {
+  const int W = left.cols, H = left.rows;
+  for (auto [image, padded, view] : {std::tuple{&left, &b->left_padded, &b->left},
+                                     std::tuple{&right, &b->right_padded, &b->right}}) {
+    if (padded->rows != H || padded->cols != W + kPadColumns) {
+      padded->create(H, W + kPadColumns, CV_32FC1);
+      for (int y = 0; y < H; ++y)
+        std::fill_n(padded->ptr<float>(y) + W, kPadColumns, 0.0f);
+      *view = padded->colRange(0, W);
+    }
+    image->convertTo(*view, CV_32F);  // into the view: its size and type, no allocation
+  }
+}
+
+// Each band's column buffers at their size (no allocation after the first call).
+void PrepareBands(int W, int r, int bands, bool with_stats, RefineBuffers* b) {
+  if (b->bands.size() < static_cast<std::size_t>(bands))
+    b->bands.resize(static_cast<std::size_t>(bands));
+  // ColumnSums writes, and RunFractions reads and writes, up to 15 columns past a run.
+  const auto buffer_size = static_cast<std::size_t>(W + 2 * r + 16);
+  for (RefineColumnBuffer& band : b->bands) {
+    for (auto* v :
+         {&band.e, &band.d, &band.ed, &band.dd, &band.ee, &band.t, &band.residual, &band.var})
+      if (v->size() < buffer_size) v->resize(buffer_size);
+    for (auto* v : {&band.keys, &band.neighbour})
+      if (v->size() < buffer_size) v->resize(buffer_size);
+    if (with_stats)
+      for (auto* v : {&band.noise, &band.gradient})
+        v->assign(kBins, 0);
+    band.windows = band.refined = 0;
+  }
+}
+
+// The refinement of rows of the disparity map: rows are independent (a row reads and writes
+// only its own disparities), so bands of rows run in parallel, each with its own column sums.
+struct RowRefiner {
+  const RefineBuffers& b;
+  cv::Mat* disparity;
+  int W, r;
+  float n;                     // pixels in a window
+  float max_sigma2, max_far2;  // the limits as residual / var ratios
+  bool with_stats;
+
+  // A disparity WholePixel can take (holes, infinities and values off the image are left alone).
+  bool Usable(float d) const { return (d > -1.0f) & (d < static_cast<float>(W)); }
+  // Can the window centred on x be matched at shift k (every column it reads inside)?
+  bool Inside(int x, int k) const { return (x - r - k - 1 >= 0) & (x + r - k < W) & (k >= -1); }
+  // One window on its own, for the second solve in a neighbouring interval (≈ 9 % of pixels),
+  // through the same kernel into scratch on the stack (windows are at most 15 columns).
+  Sums Window(int x, int y, int k) const {
+    std::array<float, 5 * 16> scratch;
+    const detail::RefineColumns columns{scratch.data(), scratch.data() + 16, scratch.data() + 32,
+                                        scratch.data() + 48, scratch.data() + 64};
+    ColumnSums(b.left, b.right, y, r, x - r, x + r + 1, k, columns);
+    return WindowAt(columns, 2 * r + 1);
+  }
+  void Rows(int y_begin, int y_end, RefineColumnBuffer* columns) const;
+};
+
+void RowRefiner::Rows(int y_begin, int y_end, RefineColumnBuffer* columns) const {
+  // The statistics' samples: Fraction's sums are N times what they stand for.
+  const float per_residual = 1.0f / (n * (n - 2.0f)), per_var = 1.0f / (n * n);
+  long windows = 0, refined_count = 0;  // in registers, not through columns
+  std::int32_t* keys = columns->keys.data();
+  for (int y = y_begin; y < y_end; ++y) {
+    float* out = disparity->ptr<float>(y);
+    const bool sampled = with_stats && y % kSampleRows == 0;
+    // Each pixel's whole-pixel shift, or kNoShift where it is not refined. Taken before the
+    // row changes: a run reads only pixels that no earlier run wrote.
+    for (int x = r; x < W - r; ++x) {  // without branches (holes and edges are frequent)
+      const bool valid = Usable(out[x]);
+      const int k = WholePixel(valid ? out[x] : 0.0f);
+      keys[x] = valid & Inside(x, k) ? k : kNoShift;
+    }
+    // Pixel i, index j of the run at shift k, one at a time.
+    auto decide = [&](int i, int k, std::size_t j) {
+      float t = columns->t[j], residual = columns->residual[j], var = columns->var[j];
+      int ki = k;
+      if (!(var >= n * n)) return;  // Fraction's test: var(Δ) < 1 grey level²
+      // Outside [0, 1] the least residual lies in the neighbouring interval (where the fit was
+      // pulled to the whole pixel from the other side): solve there once.
+      if (t < 0.0f || t > 1.0f) {
+        ki += t < 0.0f ? -1 : 1;
+        if (!Inside(i, ki) || !Fraction(Window(i, y, ki), n, &t, &residual, &var)) return;
+        t = std::clamp(t, 0.0f, 1.0f);
+      }
+      ++windows;
+      if (sampled) {
+        Count(residual * per_residual, columns->noise.data());  // Σ(e(t) − ē(t))² / (N − 2)
+        Count(var * per_var, columns->gradient.data());         // var(Δ)
+      }
+      if (!(residual <= max_sigma2 * var)) return;  // the window cannot tell: the fit stays
+      // A window that fits well enough for max_far2 is trusted over the cost fit even a pixel
+      // or more away from it (the semi-global sum smooths over what it cannot match, as the
+      // plateau of a saturated painted line, and lands a whole pixel off there); the two
+      // solves reach only the intervals beside ⌊fit⌋, so the result stays within two pixels.
+      const float refined = static_cast<float>(ki) + t;
+      if (std::abs(refined - out[i]) > 0.5f && !(residual <= max_far2 * var)) return;
+      out[i] = refined;
+      ++refined_count;
+    };
+    int x = r;
+    while (x < W - r) {
+      // A run of valid pixels with one whole-pixel shift k: their windows are summed from the
+      // run's column sums.
+      const int k = keys[x];
+      if (k == kNoShift) {
+        ++x;
+        continue;
+      }
+      int end = x + 1;
+      while (end < W - r && keys[end] == k)
+        ++end;
+      ColumnSums(b.left, b.right, y, r, x - r, end + r, k, Columns(columns));
+      RunFractions(Columns(columns), end - x, 2 * r + 1, n, columns->t.data(),
+                   columns->residual.data(), columns->var.data());
+      // Eight at a time where the row is not sampled for the statistics; the run's last
+      // count % 8 pixels and the second solves one at a time.
+      std::size_t scalar_from = 0;
+      const auto count = static_cast<std::size_t>(end - x);
+      if (!sampled) {
+        scalar_from = count & ~std::size_t{7};
+        RunDecide(columns->t.data(), columns->residual.data(), columns->var.data(), end - x, n, k,
+                  max_sigma2, max_far2, out + x, columns->neighbour.data(), &windows,
+                  &refined_count);
+        for (std::size_t j = 0; j < scalar_from; ++j)
+          if (columns->neighbour[j] != 0) decide(x + static_cast<int>(j), k, j);
+      }
+      for (std::size_t j = scalar_from; j < count; ++j)
+        decide(x + static_cast<int>(j), k, j);
+      x = end;
+    }
+  }
+  columns->windows = windows;
+  columns->refined = refined_count;
+}
+
+}  // namespace
+
 Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOptions& options,
                        RefineBuffers* b, cv::Mat* disparity, RefineStats* stats) {
   PALACE_RETURN_IF_ERROR(ValidateRefineOptions(options));
@@ -245,131 +388,14 @@ Status RefineDisparity(const cv::Mat& left, const cv::Mat& right, const RefineOp
       static_cast<float>(options.max_sigma_px * options.max_sigma_px) * (n - 2.0f);
   const auto max_far2 =
       static_cast<float>(options.max_sigma_far_px * options.max_sigma_far_px) * (n - 2.0f);
-  // Float copies with kPadColumns zero columns on the right, for ColumnSums' whole vectors (the
-  // last column a vector reads is W + 7, in the right image W + 8).
-  for (auto [image, padded, view] : {std::tuple{&left, &b->left_padded, &b->left},
-                                     std::tuple{&right, &b->right_padded, &b->right}}) {
-    if (padded->rows != H || padded->cols != W + kPadColumns) {
-      padded->create(H, W + kPadColumns, CV_32FC1);
-      for (int y = 0; y < H; ++y)
-        std::fill_n(padded->ptr<float>(y) + W, kPadColumns, 0.0f);
-      *view = padded->colRange(0, W);
-    }
-    image->convertTo(*view, CV_32F);  // into the view: its size and type, no allocation
-  }
+  PadImages(left, right, b);
   const int bands = std::clamp(options.threads, 1, std::max(1, (H - 2 * r) / 16));
-  if (b->bands.size() < static_cast<std::size_t>(bands))
-    b->bands.resize(static_cast<std::size_t>(bands));
-  // ColumnSums writes, and RunFractions reads and writes, up to 15 columns past a run.
-  const auto buffer_size = static_cast<std::size_t>(W + 2 * r + 16);
-  for (RefineColumnBuffer& band : b->bands) {
-    for (auto* v :
-         {&band.e, &band.d, &band.ed, &band.dd, &band.ee, &band.t, &band.residual, &band.var})
-      if (v->size() < buffer_size) v->resize(buffer_size);
-    for (auto* v : {&band.keys, &band.neighbour})
-      if (v->size() < buffer_size) v->resize(buffer_size);
-    if (stats != nullptr)
-      for (auto* v : {&band.noise, &band.gradient})
-        v->assign(kBins, 0);  // no allocation after the first call
-    band.windows = band.refined = 0;
-  }
-  // A disparity WholePixel can take (holes, infinities and values off the image are left alone).
-  const auto width = static_cast<float>(W);
-  auto usable = [width](float d) { return (d > -1.0f) & (d < width); };
-  // Can the window centred on x be matched at shift k (every column it reads inside)?
-  auto inside = [&](int x, int k) { return (x - r - k - 1 >= 0) & (x + r - k < W) & (k >= -1); };
-  // One window on its own, for the second solve in a neighbouring interval (≈ 9 % of pixels),
-  // through the same kernel into scratch on the stack (windows are at most 15 columns).
-  auto window = [&](int x, int y, int k) {
-    std::array<float, 5 * 16> scratch;
-    const detail::RefineColumns columns{scratch.data(), scratch.data() + 16, scratch.data() + 32,
-                                        scratch.data() + 48, scratch.data() + 64};
-    ColumnSums(b->left, b->right, y, r, x - r, x + r + 1, k, columns);
-    return WindowAt(columns, 2 * r + 1);
-  };
-  // The statistics' samples: Fraction's sums are N times what they stand for.
-  const float per_residual = 1.0f / (n * (n - 2.0f)), per_var = 1.0f / (n * n);
-  // Rows are independent (a row reads and writes only its own disparities): bands of rows in
-  // parallel, each with its own column sums.
-  auto refine_rows = [&](int y_begin, int y_end, RefineColumnBuffer* columns) {
-    long windows = 0, refined_count = 0;  // in registers, not through columns
-    std::int32_t* keys = columns->keys.data();
-    for (int y = y_begin; y < y_end; ++y) {
-      float* out = disparity->ptr<float>(y);
-      const bool sampled = stats != nullptr && y % kSampleRows == 0;
-      // Each pixel's whole-pixel shift, or kNoShift where it is not refined. Taken before the
-      // row changes: a run reads only pixels that no earlier run wrote.
-      for (int x = r; x < W - r; ++x) {  // without branches (holes and edges are frequent)
-        const bool valid = usable(out[x]);
-        const int k = WholePixel(valid ? out[x] : 0.0f);
-        keys[x] = valid & inside(x, k) ? k : kNoShift;
-      }
-      // Pixel i, index j of the run at shift k, one at a time.
-      auto decide = [&](int i, int k, std::size_t j) {
-        float t = columns->t[j], residual = columns->residual[j], var = columns->var[j];
-        int ki = k;
-        if (!(var >= n * n)) return;  // Fraction's test: var(Δ) < 1 grey level²
-        // Outside [0, 1] the least residual lies in the neighbouring interval (where the fit was
-        // pulled to the whole pixel from the other side): solve there once.
-        if (t < 0.0f || t > 1.0f) {
-          ki += t < 0.0f ? -1 : 1;
-          if (!inside(i, ki) || !Fraction(window(i, y, ki), n, &t, &residual, &var)) return;
-          t = std::clamp(t, 0.0f, 1.0f);
-        }
-        ++windows;
-        if (sampled) {
-          Count(residual * per_residual, columns->noise.data());  // Σ(e(t) − ē(t))² / (N − 2)
-          Count(var * per_var, columns->gradient.data());         // var(Δ)
-        }
-        if (!(residual <= max_sigma2 * var)) return;  // the window cannot tell: the fit stays
-        // A window that fits well enough for max_far2 is trusted over the cost fit even a pixel
-        // or more away from it (the semi-global sum smooths over what it cannot match, as the
-        // plateau of a saturated painted line, and lands a whole pixel off there); the two
-        // solves reach only the intervals beside ⌊fit⌋, so the result stays within two pixels.
-        const float refined = static_cast<float>(ki) + t;
-        if (std::abs(refined - out[i]) > 0.5f && !(residual <= max_far2 * var)) return;
-        out[i] = refined;
-        ++refined_count;
-      };
-      int x = r;
-      while (x < W - r) {
-        // A run of valid pixels with one whole-pixel shift k: their windows are summed from the
-        // run's column sums.
-        const int k = keys[x];
-        if (k == kNoShift) {
-          ++x;
-          continue;
-        }
-        int end = x + 1;
-        while (end < W - r && keys[end] == k)
-          ++end;
-        ColumnSums(b->left, b->right, y, r, x - r, end + r, k, Columns(columns));
-        RunFractions(Columns(columns), end - x, 2 * r + 1, n, columns->t.data(),
-                     columns->residual.data(), columns->var.data());
-        // Eight at a time where the row is not sampled for the statistics; the run's last
-        // count % 8 pixels and the second solves one at a time.
-        std::size_t scalar_from = 0;
-        const auto count = static_cast<std::size_t>(end - x);
-        if (!sampled) {
-          scalar_from = count & ~std::size_t{7};
-          RunDecide(columns->t.data(), columns->residual.data(), columns->var.data(), end - x, n, k,
-                    max_sigma2, max_far2, out + x, columns->neighbour.data(), &windows,
-                    &refined_count);
-          for (std::size_t j = 0; j < scalar_from; ++j)
-            if (columns->neighbour[j] != 0) decide(x + static_cast<int>(j), k, j);
-        }
-        for (std::size_t j = scalar_from; j < count; ++j)
-          decide(x + static_cast<int>(j), k, j);
-        x = end;
-      }
-    }
-    columns->windows = windows;
-    columns->refined = refined_count;
-  };
+  PrepareBands(W, r, bands, stats != nullptr, b);
+  const RowRefiner refiner{*b, disparity, W, r, n, max_sigma2, max_far2, stats != nullptr};
   const int rows = H - 2 * r;
   auto band = [&](int i) {
-    refine_rows(r + rows * i / bands, r + rows * (i + 1) / bands,
-                &b->bands[static_cast<std::size_t>(i)]);
+    refiner.Rows(r + rows * i / bands, r + rows * (i + 1) / bands,
+                 &b->bands[static_cast<std::size_t>(i)]);
   };
   b->threads.Run(bands, band);
   if (stats != nullptr) *stats = Summarise(b, bands, n);

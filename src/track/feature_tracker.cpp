@@ -173,61 +173,43 @@ Status FeatureTracker::Initialize(const cv::Mat& grey, const Eigen::Vector2d& re
   return Status::Ok();
 }
 
-Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
-                                             const TrackPrediction* prediction) {
-  if (!m_initialized)
-    return MakeError(ErrorCode::kInvalidArgument, "Update before a successful Initialize");
-  PALACE_RETURN_IF_ERROR(CheckGrey(grey));
-  if (grey.size() != m_size)
-    return MakeError(ErrorCode::kInvalidArgument, "the image is " + SizeText(grey.cols, grey.rows) +
-                                                      " but the tracker was initialised on a " +
-                                                      SizeText(m_size.width, m_size.height) +
-                                                      " image");
-  const TrackerOptions& o = m_options;
-  const bool was_lost = m_last.state == TrackState::kLost;
-  const bool main_was_missing =
-      m_last.state == TrackState::kCoasting || m_last.state == TrackState::kLost;
-
-  // 1. Prediction: the homography (given, or K R K⁻¹), else constant velocity; the local affine.
-  std::optional<Eigen::Matrix3d> H;
-  Eigen::Matrix2d S = Eigen::Matrix2d::Identity();
+// Update's stage 1: the homography (given, or K R K⁻¹), else constant velocity; the local
+// affine.
+Expected<FeatureTracker::Motion> FeatureTracker::PredictMotion(
+    const TrackPrediction* prediction) const {
+  Motion motion;
   if (prediction != nullptr) {
     if (prediction->H_cur_from_prev) {
-      H = *prediction->H_cur_from_prev;
+      motion.H = *prediction->H_cur_from_prev;
     } else if (prediction->R_cur_from_prev) {
-      H = prediction->K * *prediction->R_cur_from_prev * prediction->K.inverse();
+      motion.H = prediction->K * *prediction->R_cur_from_prev * prediction->K.inverse();
     }
     const double c = std::cos(prediction->rotation_rad), s = std::sin(prediction->rotation_rad);
-    S << c, -s, s, c;
-    S *= prediction->scale;
-    if (!S.allFinite() || !(prediction->scale > 0) || (H && !H->allFinite()))
+    motion.S << c, -s, s, c;
+    motion.S *= prediction->scale;
+    if (!motion.S.allFinite() || !(prediction->scale > 0) || (motion.H && !motion.H->allFinite()))
       return MakeError(ErrorCode::kInvalidArgument,
                        "the prediction must be finite with a positive scale");
   }
-  const Eigen::Vector2d predicted =
-      H ? ApplyHomography(*H, m_position) : Eigen::Vector2d(m_position + m_velocity);
-  const Eigen::Matrix2d A_main = H ? Eigen::Matrix2d(S * HomographyJacobian(*H, m_position)) : S;
+  motion.predicted_px =
+      motion.H ? ApplyHomography(*motion.H, m_position) : Eigen::Vector2d(m_position + m_velocity);
+  motion.A_main =
+      motion.H ? Eigen::Matrix2d(motion.S * HomographyJacobian(*motion.H, m_position)) : motion.S;
+  return motion;
+}
 
-  // 2. The feature's match (over the wider window while lost).
-  m_main.Predict(A_main);
-  NccPeak main_peak;
-  const int search = was_lost ? o.reacquire_search_side_px : o.search_side_px;
-  const double needed = was_lost ? o.reacquire_coherence : o.min_coherence;
-  // A best score on the effective window's edge is no peak: the true one may lie beyond (the
-  // feature moved further than the window, or its template left the image).
-  bool main_ok = m_main.Match(grey, predicted, search, &main_peak) && !main_peak.on_border &&
-                 main_peak.score >= needed;
-  const double coherence = std::max(0.0, main_peak.score);
-
-  // 3. The supports, each predicted by the feature's motion, and their consensus.
+// Stage 3: the supports, each predicted by the feature's motion, and their consensus.
+FeatureTracker::Consensus FeatureTracker::MatchSupports(const cv::Mat& grey, const Motion& motion) {
+  const TrackerOptions& o = m_options;
   int votes = 0;
   const int n_support = static_cast<int>(m_supports.size());
   for (int i = 0; i < n_support; ++i) {
     Support& s = m_supports[i];
     if (!s.active) continue;
-    const Eigen::Vector2d offset = A_main * s.offset_px;
-    const Eigen::Vector2d s_predicted = predicted + offset;
-    const Eigen::Matrix2d A_s = H ? Eigen::Matrix2d(S * HomographyJacobian(*H, s.pixel)) : S;
+    const Eigen::Vector2d offset = motion.A_main * s.offset_px;
+    const Eigen::Vector2d s_predicted = motion.predicted_px + offset;
+    const Eigen::Matrix2d A_s =
+        motion.H ? Eigen::Matrix2d(motion.S * HomographyJacobian(*motion.H, s.pixel)) : motion.S;
     s.tracker.Predict(A_s);
     s.offset_px = offset;
     NccPeak peak;
@@ -244,9 +226,7 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
       if (++s.misses > o.lost_after_frames) s.active = false;
     }
   }
-  bool consensus = false;
-  int agreeing = 0;
-  Eigen::Vector2d consensus_px(0, 0);
+  Consensus consensus;
   if (votes >= o.min_support_consensus) {
     // Median per axis (scratch copies: nth_element reorders), then the supports near it.
     const Eigen::Vector2d median(MedianOf(m_votes_x, votes), MedianOf(m_votes_y, votes));
@@ -257,20 +237,24 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
       const Eigen::Vector2d vote = s.pixel - s.offset_px;
       if ((vote - median).norm() <= o.support_agreement_px) {
         sum += vote;
-        ++agreeing;
+        ++consensus.agreeing;
       }
     }
-    consensus = agreeing >= o.min_support_consensus;
-    if (consensus) consensus_px = sum / agreeing;
+    consensus.firm = consensus.agreeing >= o.min_support_consensus;
+    if (consensus.firm) consensus.pixel = sum / consensus.agreeing;
   }
-  // A match far from a firm consensus is a jump (a look-alike, a partial occlusion).
-  if (main_ok && consensus && (main_peak.pixel - consensus_px).norm() > o.jump_px) main_ok = false;
+  return consensus;
+}
 
-  // 4. The state and the position.
+// Stage 4: the state and the position.
+TrackResult FeatureTracker::Settle(const cv::Mat& grey, const Motion& motion, bool main_ok,
+                                   const NccPeak& main_peak, bool main_was_missing,
+                                   const Consensus& consensus) {
+  const TrackerOptions& o = m_options;
   TrackResult result;
-  result.coherence = coherence;
-  result.predicted_px = predicted;
-  Eigen::Vector2d position = predicted;
+  result.coherence = std::max(0.0, main_peak.score);
+  result.predicted_px = motion.predicted_px;
+  Eigen::Vector2d position = motion.predicted_px;
   bool observed = true;
   if (main_ok) {
     position = main_peak.pixel;
@@ -280,10 +264,10 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
     // The supports' offsets as measured now.
     for (Support& s : m_supports)
       if (s.active && s.misses == 0) s.offset_px = s.pixel - position;
-  } else if (consensus) {
-    position = consensus_px;
+  } else if (consensus.firm) {
+    position = consensus.pixel;
     result.state = TrackState::kCoasting;
-    result.support_used = agreeing;
+    result.support_used = consensus.agreeing;
   } else {
     observed = false;
     ++m_frames_without_position;
@@ -302,8 +286,42 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
   result.scale_since_reference = m_main.ScaleSinceReference();
   for (const Support& s : m_supports)
     result.supports_active += s.active ? 1 : 0;
-  m_last = result;
   return result;
+}
+
+Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
+                                             const TrackPrediction* prediction) {
+  if (!m_initialized)
+    return MakeError(ErrorCode::kInvalidArgument, "Update before a successful Initialize");
+  PALACE_RETURN_IF_ERROR(CheckGrey(grey));
+  if (grey.size() != m_size)
+    return MakeError(ErrorCode::kInvalidArgument, "the image is " + SizeText(grey.cols, grey.rows) +
+                                                      " but the tracker was initialised on a " +
+                                                      SizeText(m_size.width, m_size.height) +
+                                                      " image");
+  const TrackerOptions& o = m_options;
+  const bool was_lost = m_last.state == TrackState::kLost;
+  const bool main_was_missing =
+      m_last.state == TrackState::kCoasting || m_last.state == TrackState::kLost;
+  auto motion = PredictMotion(prediction);
+  if (!motion) return motion.error();
+
+  // 2. The feature's match (over the wider window while lost).
+  m_main.Predict(motion->A_main);
+  NccPeak main_peak;
+  const int search = was_lost ? o.reacquire_search_side_px : o.search_side_px;
+  const double needed = was_lost ? o.reacquire_coherence : o.min_coherence;
+  // A best score on the effective window's edge is no peak: the true one may lie beyond (the
+  // feature moved further than the window, or its template left the image).
+  bool main_ok = m_main.Match(grey, motion->predicted_px, search, &main_peak) &&
+                 !main_peak.on_border && main_peak.score >= needed;
+
+  const Consensus consensus = MatchSupports(grey, *motion);
+  // A match far from a firm consensus is a jump (a look-alike, a partial occlusion).
+  if (main_ok && consensus.firm && (main_peak.pixel - consensus.pixel).norm() > o.jump_px)
+    main_ok = false;
+  m_last = Settle(grey, *motion, main_ok, main_peak, main_was_missing, consensus);
+  return m_last;
 }
 
 }  // namespace palace::track

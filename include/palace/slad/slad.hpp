@@ -138,6 +138,21 @@ class Slad {
                            SladTimes* times);
   Expected<SladSite> Decide(const cv::Mat& ranges, const camera::CahvorModel& left_model,
                             const ViewGeometry& view, SladTimes* times);
+  // Decide's stages (slad.cpp).
+  struct GroundScale {
+    double typical_range_m = 0;  // median range of the seen cells
+    double typical_pixel_m = 0;  // one pixel's ground footprint there
+    int smoothing_cells = 0;     // the Z̄ window
+  };
+  struct RoughnessLimitCount {
+    int known = 0, noisy = 0;  // cells seen; of them, too noisy to judge
+  };
+  bool MeasureGroundScale(GroundScale* ground);
+  RoughnessLimitCount FillRoughnessLimit(int smoothing_cells);
+  double JudgedRoughnessLimit();
+  void SelectSite(const camera::CahvorModel& left_model, const ViewGeometry& view,
+                  const GroundScale& ground, const RoughnessLimitCount& counted, SladSite* site);
+  int NextCandidate(double suppress_cells) const;
   SladOptions m_options;
   camera::CahvorModel m_ray_model;  // the model m_rays belong to
   cv::Mat m_rays, m_points_level, m_ranges, m_limit;

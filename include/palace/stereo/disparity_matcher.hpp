@@ -89,6 +89,8 @@ class DisparityMatcher {
   // Rows [y_begin, y_end), the semi-global paths started at y_warm ≤ y_begin.
   void ComputeBand(const cv::Mat& left, const cv::Mat& right, int y_warm, int y_begin, int y_end,
                    BandBuffers* buffers, cv::Mat* disparity) const;
+  void DecideRow(int y, const std::uint16_t* score, const std::uint16_t* right_d,
+                 const BandBuffers& buffers, cv::Mat* disparity) const;
   MatchOptions m_options;
   cv::Mat m_texture;  // CV_32F window sums of |response − 128|
   std::vector<BandBuffers> m_bands;

@@ -130,6 +130,22 @@ class FeatureTracker {
     bool active = false;
     int misses = 0;
   };
+  // Update's stages (feature_tracker.cpp).
+  struct Motion {
+    std::optional<Eigen::Matrix3d> H;                      // the image-to-image homography, if any
+    Eigen::Matrix2d S = Eigen::Matrix2d::Identity();       // the predicted scale and rotation
+    Eigen::Vector2d predicted_px{0, 0};                    // where the feature should be
+    Eigen::Matrix2d A_main = Eigen::Matrix2d::Identity();  // its template's local affine
+  };
+  struct Consensus {
+    bool firm = false;
+    int agreeing = 0;
+    Eigen::Vector2d pixel{0, 0};
+  };
+  Expected<Motion> PredictMotion(const TrackPrediction* prediction) const;
+  Consensus MatchSupports(const cv::Mat& grey, const Motion& motion);
+  TrackResult Settle(const cv::Mat& grey, const Motion& motion, bool main_ok,
+                     const NccPeak& main_peak, bool main_was_missing, const Consensus& consensus);
 
   TrackerOptions m_options;
   bool m_initialized = false;

@@ -1,6 +1,5 @@
 // Regression: calibration end to end on rendered dot-board images with exact truth
-// (render → detect → calibrate), against the foundation issue's figures: requirements C1–C5 of
-// docs/calibration.md.
+// (render → detect → calibrate), against requirements C1–C5 of docs/calibration.md.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -73,7 +72,8 @@ Rendered RenderAndDetect(const char* board, int views, double noise_dn, double b
   return r;
 }
 
-// The foundation issue's figures, with the tolerance each is allowed.
+// The recovered rig against the truth, as requirements C2–C4 of docs/calibration.md check it
+// (focal length, principal point, baseline), within the tolerances given.
 void ExpectRecovered(const StereoCalibrationResult& got, const SyntheticRig& rig, double focal_rel,
                      double centre_px, double baseline_m) {
   for (const auto& [result, truth] :
@@ -133,8 +133,8 @@ TEST_F(SyntheticCalibration, RecoversTheRigFromRenderedImages) {
   ExpectRecovered(*got, s_clean->rig, 0.0005, 0.3, 0.0005);
 }
 
-TEST_F(SyntheticCalibration, MeetsTheIssueFiguresWithPointTwoPixelCentroidNoise) {
-  // The issue's figure: 0.2 px centroid noise, read as a 2D error of RMS length 0.2 px
+TEST_F(SyntheticCalibration, MeetsRequirementsC1ToC4WithPointTwoPixelCentroidNoise) {
+  // Requirement C1's noise: 0.2 px centroid noise, read as a 2D error of RMS length 0.2 px
   // (σ = 0.2/√2 per axis), added to the detected centroids. Targets: RMS ≤ 0.25 px, focal
   // lengths within 0.1 %, principal points within 0.5 px, baseline within 1 mm.
   // Several noise draws, so that the figures are not one lucky sample.

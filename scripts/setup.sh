@@ -2,7 +2,7 @@
 # The set-up command: installs the Debian packages palace needs, builds it (Release), and runs
 # the main job on built-in defaults.
 #
-# Main job, for now (the foundation issue): calibrate a stereo rig end to end —
+# Main job: calibrate a stereo rig end to end —
 #   1. render synthetic dot-board stereo images through a known rig (palace_render_board),
 #   2. calibrate them (palace_calibrate) and compare the result with the truth,
 #   3. calibrate OpenCV's real chessboard pairs in ../shared/data/calib, when present,

@@ -105,8 +105,8 @@ TEST(MonocularEstimator, OpenLoopHoverAt12mWithNoise) {
     }
     all = s;
   }
-  // The target is 3 cm RMS; 0.1° on each attitude axis alone gives about as much at
-  // 14 m slant range (docs/mpe.md), so the bound asserted is the budget's, with margin.
+  // Requirement M5's target is 3 cm RMS; 0.1° on each attitude axis alone gives about as much
+  // at 14 m slant range (docs/mpe.md), so the bound asserted is the budget's, with margin.
   EXPECT_LT(all.rms_horizontal_m, 0.045);
 }
 

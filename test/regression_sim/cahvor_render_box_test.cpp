@@ -1,6 +1,7 @@
-// Regression (issue 3): a box at 12 m rendered through a distorted CAHVOR camera — every
-// pixel more than 0.05 px from the analytic outline on the right side of it, range within
-// 1e-4 m of the analytic CAHVOR ray (the issue asks ≤ 0.05 px and ≤ 1 mm). The same with the
+// Regression (the simulator's truth requirements, docs/simulator.md): a box at 12 m rendered
+// through a distorted CAHVOR camera — every pixel more than 0.05 px from the analytic outline on
+// the right side of it, range within 1e-4 m of the analytic CAHVOR ray (the requirement:
+// ≤ 0.05 px and ≤ 1 mm). The same with the
 // grey supersampled 2×2: the truth, cast with candidates from the 2× triangle ids, stays exact.
 #include <gtest/gtest.h>
 

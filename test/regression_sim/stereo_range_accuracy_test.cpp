@@ -1,6 +1,7 @@
-// Regression (issue 4): stereo range on rendered scenes against the renderer's exact truth —
-// mean range error ≤ 0.5 % of range from 10 to 30 m (thesis §4.1.2: 1.3 %) — and the smallest
-// box seen at 12 m (thesis: 15 cm at pyramid level 1).
+// Regression (the stereo range requirements of docs/stereo.md, "Range on rendered scenes"):
+// stereo range on rendered scenes against the renderer's exact truth — mean range error ≤ 0.5 %
+// of range from 10 to 30 m (thesis §4.1.2: 1.3 %) — and the smallest box seen at 12 m (thesis:
+// 15 cm at pyramid level 1).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -101,10 +102,10 @@ TEST(StereoRangeAccuracy, MeanErrorFrom10To30m) {
         100 * block.density);
     EXPECT_GT(sgm.checked, 5000) << height;
     EXPECT_GT(block.checked, 5000) << height;
-    // The issue's 0.5 % at every height, for both modes: measured 0.15 / 0.25 / 0.31 % (sgm)
-    // and 0.16 / 0.25 / 0.36 % (block) with the default sub-pixel refinement on the images;
-    // without it the semi-global sum's pull towards whole pixels left 0.60 % at 30 m
-    // (disparity ≈ 17 px there).
+    // The requirement of 0.5 % range error at every height, for both modes: measured
+    // 0.15 / 0.25 / 0.31 % (sgm) and 0.16 / 0.25 / 0.36 % (block) with the default sub-pixel
+    // refinement on the images; without it the semi-global sum's pull towards whole pixels left
+    // 0.60 % at 30 m (disparity ≈ 17 px there).
     EXPECT_LT(block.mean_relative, 0.005) << height;
     EXPECT_LT(sgm.mean_relative, 0.005) << height;
   }

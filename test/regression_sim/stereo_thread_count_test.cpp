@@ -1,8 +1,9 @@
-// Issue 25 on the bundled default scene (parking_lot's first viewpoint, rendered as palace_render
-// renders it): the stereo pipeline's disparities, ranges and points are the same bit for bit on
-// 1, 2, 3 and 7 threads. Here rather than in test/stereo, whose heap counter and Mesa's LLVM do
-// not share a process under ASan; test/stereo/thread_count_test.cpp covers every configuration
-// on GL-free scenes.
+// Results must not depend on the thread count (docs/stereo.md, "Threads"), on the bundled
+// default scene (parking_lot's first viewpoint, rendered as palace_render renders it): the
+// stereo pipeline's disparities, ranges and points are the same bit for bit on 1, 2, 3 and 7
+// threads. Here rather than in test/stereo, whose heap counter and Mesa's LLVM do not share a
+// process under ASan; test/stereo/thread_count_test.cpp covers every configuration on GL-free
+// scenes.
 #include <gtest/gtest.h>
 
 #include <cstring>

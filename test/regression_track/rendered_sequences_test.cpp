@@ -1,9 +1,10 @@
-// Regression (issue 20): palace_track on rendered sequences with truth — tracker drift and MPE
-// error in a turbulent hover, a descent to 1.5 m, open-loop MPE with the true pixel, attitude
-// delivered 0.25 s late (synchronised and not), and an occluder crossing the template. Each
-// sequence is rendered once (palace_trajectory + palace_render, the parking lot) and measured
-// by running `palace_track --sequence` and reading its stats.json and mpe.csv, so the tool is
-// what is measured. Figures and commands: docs/tracking.md, "Rendered sequences".
+// Regression (the targets of docs/tracking.md, "Rendered sequences"): palace_track on rendered
+// sequences with truth — tracker drift and MPE error in a turbulent hover, a descent to 1.5 m,
+// open-loop MPE with the true pixel, attitude delivered 0.25 s late (synchronised and not), and
+// an occluder crossing the template. Each sequence is rendered once (palace_trajectory +
+// palace_render, the parking lot) and measured by running `palace_track --sequence` and reading
+// its stats.json and mpe.csv, so the tool is what is measured. Figures and commands:
+// docs/tracking.md, "Rendered sequences".
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,6 +1,7 @@
-// Issue 4's accuracy figures on the Middlebury pairs of ../shared/data/stereo, with OpenCV's
-// StereoBM and StereoSGBM run on the same images in the same test: palace's bad-2 among its
-// estimates ≤ StereoBM's, and its bad-2 with holes as errors ≤ StereoSGBM's (means over the set).
+// The stereo accuracy requirements (docs/stereo.md, "Accuracy on Middlebury") on the Middlebury
+// pairs of ../shared/data/stereo, with OpenCV's StereoBM and StereoSGBM run on the same images
+// in the same test: palace's bad-2 among its estimates ≤ StereoBM's, and its bad-2 with holes
+// as errors ≤ StereoSGBM's (means over the set).
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -1,4 +1,4 @@
-// Issue 25: a result must not depend on the thread count (flight logs are replayed and compared
+// A result must not depend on the thread count (flight logs are replayed and compared
 // across machines with other core counts). The whole pipeline on 1, 2, 3 and 7 threads, every
 // matcher configuration, the bilateral prefilter: bit-identical disparities (NaN holes included),
 // range maps and refinement statistics. (The GL-rendered bundled scene: test/regression_sim.)

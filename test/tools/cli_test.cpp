@@ -150,7 +150,8 @@ TEST_F(CliTest, CalibrateBadImageSets) {
 
 }  // namespace
 
-// Issue 25's smaller items, each as a user met it.
+// Smaller hardening items, each as a user met it: clear help, errors that name the input, the
+// right exit status.
 TEST_F(CliTest, HardeningSmallerItems) {
   // --help describes the default matcher.
   const ToolRun help = Tool("palace_stereo --help");

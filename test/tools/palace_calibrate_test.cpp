@@ -21,7 +21,7 @@ nlohmann::json ReadJson(const fs::path& path) {
   return nlohmann::json::parse(in);
 }
 
-// The case: left views of some exposures, right views of others. The solver converges
+// A user's case: left views of some exposures, right views of others. The solver converges
 // on nonsense (rms ~15 px, fx under a pixel, a baseline of tens of metres).
 TEST_F(CliTest, CalibrateRefusesViewsOfDifferentExposures) {
   ASSERT_EQ(Tool("palace_render_board -o " + Path("b") + " --views 12 --corner-views 0 --seed 1")

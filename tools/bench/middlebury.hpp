@@ -1,6 +1,8 @@
 // The Middlebury pairs of ../shared/data/stereo with their ground truth, the accuracy scores
-// of issue 4, and OpenCV's StereoBM and StereoSGBM at the issue's settings: shared by
-// palace_bench_stereo and the shared-data accuracy test, so both measure the same thing.
+// the stereo requirements use (bad-1, bad-2 of estimates, bad-2 with holes as errors, density;
+// docs/stereo.md, "Accuracy on Middlebury"), and OpenCV's StereoBM and StereoSGBM at the
+// settings those requirements compare against: shared by palace_bench_stereo and the
+// shared-data accuracy test, so both measure the same thing.
 #pragma once
 
 #include <cmath>

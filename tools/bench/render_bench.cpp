@@ -1,6 +1,7 @@
-// Render speed of the simulator (issue 3's figure: a 640×480 stereo pair with truth of a
-// parking lot with ≥ 30 cars, ≥ 10 stereo frames/s in software). Google Benchmark, wall-clock
-// time (llvmpipe renders on several threads, so CPU time would flatter it).
+// Render speed of the simulator (the requirement: a 640×480 stereo pair with truth of a
+// parking lot with ≥ 30 cars, ≥ 10 stereo frames/s in software; docs/simulator.md, "Speed").
+// Google Benchmark, wall-clock time (llvmpipe renders on several threads, so CPU time would
+// flatter it).
 //   BM_StereoFrame      what palace_render and the simulator produce per frame: both CAHVOR
 //                       cameras (post-warp), grey + exact range, 3D point and object id per
 //                       pixel, the laser ray cast. One item = one stereo frame. _ss2, _ss3:

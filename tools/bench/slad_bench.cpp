@@ -1,5 +1,6 @@
-// SLAD speed (issue 5's figure: a 400×400 grid, the whole of SLAD after the range map,
-// ≤ 20 ms; thesis Fig. 4.19 plots the time against the grid size). Google Benchmark.
+// SLAD speed (the requirement: a 400×400 grid, the whole of SLAD after the range map,
+// ≤ 20 ms; docs/slad.md, "Speed"; thesis Fig. 4.19 plots the time against the grid size).
+// Google Benchmark.
 //   BM_Slad/N   the default scene (data/worlds/parking_lot.yaml, 12 m up, θc −60°) ranged by
 //               palace's stereo at full resolution once; then Slad::Run on that range map per
 //               iteration: points, elevation map, hazard maps, site selection. N = grid cells

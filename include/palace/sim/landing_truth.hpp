@@ -11,7 +11,7 @@
 //                    counts, not only at its centre (eq. 2.4's R, taken over the footprint).
 //   safe             slope ≤ max_slope and roughness ≤ max_roughness: landing centred here
 //                    touches nothing out of limits. A SLAD site is a false positive when its
-//                    cell is not safe (issue 5).
+//                    cell is not safe (docs/campaign.md, "Outcomes").
 //   distance to hazard   Euclidean distance to the nearest unsafe cell centre (exact transform);
 //                    +inf when the grid has none. Hazards outside the grid are not seen.
 // Grid layout: row 0 is the northern edge, column 0 the western; cell (r, c) is centred at

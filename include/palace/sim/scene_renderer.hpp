@@ -7,7 +7,7 @@
 // GL's fragment (x, H − 1 − y). Range is computed per fragment from the interpolated world
 // position (perspective-correct), in float: exact to ~1e-6 relative.
 // CAHVOR distortion is not a linear map and is applied afterwards by resampling
-// (later step of the simulator issue); this renderer takes the linear CAHV part.
+// (CahvorRenderer, cahvor_renderer.hpp); this renderer takes the linear CAHV part.
 #pragma once
 
 #include <memory>

@@ -79,7 +79,7 @@ struct SladOptions {
   double max_smoothing_m = 0.5;
   int max_candidates = 12;  // lowest-cost local minima checked before "no safe site"
   // The footprint must keep this fraction of each limit in hand: slope ≤ (1 − m)·A_max and
-  // every cell within (1 − m)·R_limit of the plane ("with margin", issue 5).
+  // every cell within (1 − m)·R_limit of the plane ("with margin": docs/slad.md, "The steps").
   double constraint_margin = 0.2;
 };
 Status ValidateSladOptions(const SladOptions& options);

@@ -1,7 +1,7 @@
 // Row bands on threads, for the stages that split an image into independent bands of rows (the
 // matcher, the sub-pixel refinement). The threads are started once, at the first call that
-// needs them, and wait between calls, so a frame neither starts threads nor allocates (issue 4,
-// item 4); a thread per band per frame cost both.
+// needs them, and wait between calls, so a frame neither starts threads nor allocates
+// (docs/stereo.md, "Allocation"); a thread per band per frame cost both.
 #pragma once
 
 #include <memory>

@@ -1,7 +1,7 @@
 // The bilateral prefilter's smoothing (prefilter.hpp), in buffers kept between calls, so that a
-// frame after the first allocates nothing (issue 4, item 4): cv::bilateralFilter sets up its
-// weight tables, a bordered copy of the image and its parallel bodies at every call (~490 heap
-// allocations a frame at 640×480).
+// frame after the first allocates nothing (docs/stereo.md, "Allocation"): cv::bilateralFilter
+// sets up its weight tables, a bordered copy of the image and its parallel bodies at every call
+// (~490 heap allocations a frame at 640×480).
 //
 // OpenCV 4.6's rules for an 8-bit grey image (bilateralFilter(in, out, −1, σ_range, σ_space,
 // BORDER_REPLICATE)): radius ⌊1.5 σ_space⌉ (at least 1), the taps of the disk |offset| ≤ radius

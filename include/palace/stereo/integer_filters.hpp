@@ -1,7 +1,7 @@
 // The two 8-bit smoothing filters of the stereo front end, in integers and in buffers kept by
-// the caller, so that a frame after the first allocates nothing (issue 4, item 4). OpenCV's
-// cv::GaussianBlur and cv::pyrDown give the same pixels, but each call builds its filter objects
-// and row buffers on the heap.
+// the caller, so that a frame after the first allocates nothing (docs/stereo.md, "Allocation").
+// OpenCV's cv::GaussianBlur and cv::pyrDown give the same pixels, but each call builds its
+// filter objects and row buffers on the heap.
 //
 // Both are bit-identical to OpenCV 4.6's, and tested so (integer_filters_test.cpp): the sums are
 // exact integers, so only the kernels and the final rounding have to agree.

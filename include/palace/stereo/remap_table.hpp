@@ -2,7 +2,7 @@
 // BORDER_CONSTANT 0) does with float maps, with the maps' conversion done once instead of every
 // call. cv::remap converts each row stripe of the maps to fixed point (1/32 px) in scratch it
 // allocates at every call; here each output pixel's four weights are kept, so a frame allocates
-// nothing (issue 4, item 4). Bit-identical to OpenCV 4.6's (remap_table_test in
+// nothing (docs/stereo.md, "Allocation"). Bit-identical to OpenCV 4.6's (remap_table_test in
 // integer_filters_test.cpp).
 #pragma once
 

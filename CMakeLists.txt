@@ -89,7 +89,7 @@ target_link_libraries(palace_palace INTERFACE ${_palace_libraries})
 install(TARGETS palace_palace EXPORT palaceTargets)
 
 install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY data/worlds DESTINATION ${PALACE_INSTALL_DATADIR})
+install(DIRECTORY data/worlds data/missions DESTINATION ${PALACE_INSTALL_DATADIR})
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/palaceConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/palaceConfig.cmake

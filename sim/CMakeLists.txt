@@ -21,3 +21,10 @@ file(GLOB PALACE_SIM_BUS_SOURCES CONFIGURE_DEPENDS bus/*.cpp)
 palace_add_library(sim_bus
   SOURCES ${PALACE_SIM_BUS_SOURCES}
   PUBLIC_DEPS palace::sim palace::bus palace::msgs)
+
+# A whole simulated mission in one process (sim/mission/): the simulator and palace_mission's
+# node on one memq:// bus in lock-step, with the truth alongside.
+file(GLOB PALACE_SIM_MISSION_SOURCES CONFIGURE_DEPENDS mission/*.cpp)
+palace_add_library(sim_mission
+  SOURCES ${PALACE_SIM_MISSION_SOURCES}
+  PUBLIC_DEPS palace::sim_bus palace::mission palace::sim)

@@ -67,3 +67,4 @@ target_compile_options(palace_lib_track PRIVATE -fno-math-errno)
 # The LCM bus's shared pieces (lock-step protocol, image encoding, network check); after
 # lcmtypes/ (palace::msgs), which the top-level CMakeLists adds first.
 add_subdirectory(bus)
+add_subdirectory(mission)

@@ -174,6 +174,9 @@ include(tools_compare.cmake)
 # LCM messages: every type round-trips through lcm::LCM on memq (unit).
 palace_add_test_suite(msgs LABELS unit DEPS palace::msgs)
 palace_add_test_suite(bus LABELS unit DEPS palace::bus palace::sim_bus)
+# The mission manager: mission files (unit) and the bundled mission flown in lock-step
+# (rendering: one ctest entry per test, GL's threads).
+palace_add_test_suite(mission LABELS integration GL_THREADS DEPS palace::sim_mission)
 add_test(NAME msgs.every_type_has_utime_seq
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/msgs/utime_seq_check.cmake)

@@ -1,0 +1,215 @@
+// The mission manager's logic (thesis ch. 3): the 10 Hz cycle of §3.2.1 over the latest
+// inputs, commands and waypoint handling (§3.2.2), and the landing procedure of §3.3 — survey
+// at the review viewpoint (eqs. 3.1–3.3), SLAD (in the SiteFinder's worker thread) with the
+// outward search spiral (eqs. 3.4–3.5), the tracker and MPE started on the chosen site, the
+// switch to vision navigation, the glide-slope steps, the final descent and touchdown; abort to
+// the rally point. No bus and no clock: inputs arrive by the On* calls (each stamped at its
+// source), Cycle(now) decides, and the caller sends what Cycle put in its outputs
+// (mission_node.hpp does it on LCM). The same inputs give the same decisions.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "palace/core/expected.hpp"
+#include "palace/core/frames.hpp"
+#include "palace/core/time.hpp"
+#include "palace/mission/mission_plan.hpp"
+#include "palace/mission/site_finder.hpp"
+#include "palace/mpe/monocular_estimator.hpp"
+#include "palace/track/feature_tracker.hpp"
+
+namespace palace::mission {
+
+enum class Phase {
+  kIdle,          // no mission begun
+  kTakeoff,       // climbing to the first waypoint's height
+  kWaypoints,     // flying the plan
+  kPaused,        // hovering on the operator's pause
+  kSurveyFly,     // steps 1–4 (and 5's search): to a survey viewpoint
+  kSurveySettle,  // hovering there before the picture
+  kAnalysing,     // step 5: stereo + SLAD on the picture
+  kReview,        // waiting for the operator's approval of the chosen site
+  kCentre,        // step 6: to the viewpoint that has the site at the image centre
+  kTrackStart,    // step 6: tracker and MPE started on the site
+  kGlide,         // steps 7–10: on vision, glide-slope steps
+  kFinal,         // steps 11–12: constant estimate, sonar descent, touchdown
+  kLanded,
+  kAbortClimb,  // abort: climbing to the rally height
+  kAbortFly,    // … flying to the rally point
+  kAborted,     // at the rally point, waiting
+};
+const char* PhaseName(Phase phase);
+
+enum class Command { kBegin, kPause, kAbort, kApprove, kReject };
+const char* CommandName(Command command);
+
+// One request for the vehicle (vehicle_waypoint_t, vehicle_command_t).
+struct VehicleRequest {
+  enum class Kind { kWaypoint, kHold, kLand } kind = Kind::kWaypoint;
+  int waypoint_id = -1;
+  Eigen::Vector3d p_inertial_m = Eigen::Vector3d::Zero();  // kLand: north, east of the site
+  double yaw_rad = 0;
+  double speed_mps = 0;
+};
+
+struct PositionEstimateOut {
+  TimeUs t_us = 0;  // the image's exposure
+  Eigen::Vector3d p_inertial_m = Eigen::Vector3d::Zero();
+  double sigma_m = 0.3;
+  TimeUs latency_us = 0;
+};
+
+struct TrackerOut {
+  TimeUs t_us = 0;
+  track::TrackResult result;
+};
+
+// What one cycle decided (reused: Cycle clears it).
+struct CycleOutputs {
+  std::vector<VehicleRequest> requests;
+  std::optional<PositionEstimateOut> estimate;
+  std::optional<bool> vision_navigation;  // set: switch the vehicle's navigation source
+  std::string nav_reason;
+  std::optional<SiteAnswer> slad;  // a new SLAD answer
+  std::optional<TrackerOut> tracker;
+  std::vector<std::string> events;  // one line per decision, for the log and the operator
+};
+
+struct MissionManagerOptions {
+  SiteFinderOptions site_finder;
+  track::TrackerOptions tracker;
+  double settle_s = 2.0;  // hover before a survey picture or the tracker's start
+  // Lock-step runs take the SLAD answer this long after the picture (simulated time), waiting
+  // for the worker if it is late, so that a run does not depend on the machine's speed; real
+  // time takes it when it is ready.
+  bool deterministic = false;
+  double analysis_latency_s = 1.0;
+  double takeoff_height_m = 0;  // 0: the first waypoint's height
+  double approach_speed_mps = 2.0;
+  double glide_speed_mps = 1.0;
+};
+
+// The inputs, each stamped at its source.
+struct StateIn {
+  TimeUs t_us = 0;
+  EulerAngles attitude;
+  Eigen::Vector3d p_inertial_m = Eigen::Vector3d::Zero();  // the vehicle's navigation
+};
+struct VehicleStatusIn {
+  TimeUs t_us = 0;
+  bool on_ground = false;
+  bool touched_down = false;
+  bool touchdown_hazard = false;
+  Eigen::Vector3d touchdown_p_inertial_m = Eigen::Vector3d::Zero();
+  double touchdown_speed_mps = 0;
+};
+
+class MissionManager {
+ public:
+  static Expected<std::unique_ptr<MissionManager>> Create(const MissionPlan& plan,
+                                                          const RigGeometry& rig,
+                                                          const MissionManagerOptions& options);
+
+  void OnState(const StateIn& state);
+  void OnLaser(TimeUs t_us, std::optional<double> range_m);
+  void OnFrame(TimeUs t_us, const cv::Mat& left, const cv::Mat& right);
+  void OnAchieved(TimeUs t_us, int waypoint_id);
+  void OnVehicleStatus(const VehicleStatusIn& status);
+  // Refused (with the reason) in a phase where the command means nothing.
+  Status OnCommand(Command command, TimeUs now_us);
+  // §3.2.2: before the start, appended; while paused, relayed to the vehicle at once;
+  // otherwise discarded (the error says so).
+  Status OnWaypoints(const std::vector<MissionWaypoint>& waypoints, bool replace, TimeUs now_us);
+  void SetAutonomy(AutonomyLevel level, double approval_timeout_s);
+
+  // The 10 Hz cycle at now_us.
+  Status Cycle(TimeUs now_us, CycleOutputs* out);
+
+  Phase phase() const { return m_phase; }
+  int step() const;  // §3.3's step (1–12) in the landing procedure, 0 outside it
+  const std::string& text() const { return m_text; }
+  int current_waypoint_id() const { return m_waypoint_id; }
+  double height_above_ground_m() const { return m_height_m; }
+  bool on_vision() const { return m_on_vision; }
+  const MissionPlan& plan() const { return m_plan; }
+  // The chosen site (NED), once step 5 found one.
+  const std::optional<Eigen::Vector3d>& site_inertial_m() const { return m_site; }
+  // The exposure of the picture SLAD chose it in (its position is the navigation's then).
+  TimeUs site_exposure_t_us() const { return m_site_exposure_t_us; }
+  const std::optional<SiteAnswer>& last_slad() const { return m_last_slad; }
+  const std::optional<VehicleStatusIn>& touchdown() const { return m_touchdown; }
+  const std::optional<PositionEstimateOut>& last_estimate() const { return m_last_estimate; }
+
+ private:
+  MissionManager(const MissionPlan& plan, const RigGeometry& rig,
+                 const MissionManagerOptions& options)
+      : m_plan(plan), m_rig(rig), m_options(options) {}
+  void Enter(Phase phase, const std::string& text, CycleOutputs* out);
+  void SendWaypoint(const Eigen::Vector3d& p, double yaw_rad, double speed_mps, CycleOutputs* out);
+  std::optional<StateIn> StateAt(TimeUs t_us) const;
+  void BeginLanding(CycleOutputs* out);
+  void FlyToSurvey(CycleOutputs* out);
+  void NextSearchPoint(CycleOutputs* out);
+  void OnAnswer(const SiteAnswer& answer, CycleOutputs* out);
+  void FlyToCentre(CycleOutputs* out);
+  Status StartTracking(TimeUs now_us, CycleOutputs* out);
+  void TrackFrame(TimeUs now_us, CycleOutputs* out);
+  void NextGlideStep(CycleOutputs* out);
+  void Abort(const std::string& why, CycleOutputs* out);
+  Eigen::Vector2d SearchOffset(int index) const;
+  double GroundD() const;
+
+  MissionPlan m_plan;
+  RigGeometry m_rig;
+  MissionManagerOptions m_options;
+  std::unique_ptr<SiteFinder> m_finder;
+  std::optional<track::FeatureTracker> m_tracker;
+  std::optional<mpe::MonocularEstimator> m_mpe;
+  Eigen::Matrix3d m_K = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d m_R_body_from_camera = Eigen::Matrix3d::Identity();
+  double m_hfov_rad = 1, m_vfov_rad = 1;
+
+  Phase m_phase = Phase::kIdle, m_paused_from = Phase::kIdle;
+  std::string m_text = "no mission begun";
+  TimeUs m_now_us = 0, m_phase_since_us = 0, m_settle_until_us = 0, m_answer_due_us = 0;
+  std::size_t m_next_waypoint = 0;  // index into the plan
+  int m_waypoint_id = -1, m_next_id = 1000;
+  Eigen::Vector3d m_target = Eigen::Vector3d::Zero();
+  double m_target_yaw_rad = 0, m_target_speed_mps = 0;
+  std::optional<int> m_achieved;
+  bool m_hovering = false;
+  TimeUs m_hover_until_us = 0;
+
+  // Inputs.
+  std::array<StateIn, 512> m_states{};  // 5 s of 100 Hz state, a ring
+  std::size_t m_state_count = 0;
+  std::optional<double> m_laser_m;
+  double m_height_m = std::numeric_limits<double>::quiet_NaN();
+  cv::Mat m_left, m_right;
+  TimeUs m_frame_t_us = -1, m_tracked_frame_t_us = -1;
+  std::optional<VehicleStatusIn> m_status, m_touchdown;
+
+  // The landing procedure.
+  AutonomyLevel m_autonomy = AutonomyLevel::kFull;
+  double m_approval_timeout_s = 30;
+  double m_landing_yaw_rad = 0, m_survey_height_m = 12;
+  Eigen::Vector2d m_search_centre = Eigen::Vector2d::Zero(),
+                  m_survey_target = Eigen::Vector2d::Zero();
+  int m_search_index = 0;
+  std::optional<SiteAnswer> m_last_slad, m_pending_site;
+  std::optional<Eigen::Vector3d> m_site;
+  TimeUs m_site_exposure_t_us = 0;
+  bool m_on_vision = false;
+  double m_glide_height_m = 0;
+  std::optional<PositionEstimateOut> m_last_estimate;
+  std::optional<EulerAngles> m_previous_frame_attitude;
+  std::optional<Command> m_pending_command;
+  std::optional<MissionWaypoint> m_relay;  // a manual waypoint while paused
+};
+
+}  // namespace palace::mission

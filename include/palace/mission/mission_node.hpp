@@ -1,0 +1,72 @@
+// palace_mission on the bus: the MissionManager's inputs from LCM messages (docs/messages.md),
+// its 10 Hz cycle driven by the simulator's steps (lock-step or real-time ticks), and its
+// outputs published. Per cycle it measures its own latency and counts missed deadlines (a
+// cycle over 100 ms of wall time), reported in mission_status_t.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "palace/bus/lockstep.hpp"
+#include "palace/mission/mission_manager.hpp"
+#include "palace/mission_status_t.hpp"
+
+namespace palace::mission {
+
+struct MissionNodeOptions {
+  std::string client_id = "palace_mission";
+  bool lockstep = true;
+  bool begin_at_start = true;  // BEGIN as soon as the vehicle reports (the main job, campaigns)
+  bool verbose = false;        // events on stderr
+};
+
+// Per-cycle timing of the 10 Hz loop (wall clock).
+struct CycleTiming {
+  std::int64_t cycles = 0, missed_deadlines = 0;
+  double last_ms = 0, max_ms = 0;
+  std::vector<double> cycle_ms;  // every cycle's latency, for percentiles
+};
+
+class MissionNode {
+ public:
+  static Expected<std::unique_ptr<MissionNode>> Create(lcm::LCM* lcm,
+                                                       std::unique_ptr<MissionManager> manager,
+                                                       const MissionNodeOptions& options);
+  ~MissionNode();
+  void Poll();  // in the handle loop (lock-step registration)
+  MissionManager& manager() { return *m_manager; }
+  const CycleTiming& timing() const { return m_timing; }
+  // Every event line with its simulated time, for the report.
+  const std::vector<std::pair<TimeUs, std::string>>& events() const { return m_events; }
+  // A fatal error of the cycle (the run should stop), empty if none.
+  const std::string& failure() const { return m_failure; }
+
+ private:
+  MissionNode(lcm::LCM* lcm, std::unique_ptr<MissionManager> manager,
+              const MissionNodeOptions& options)
+      : m_lcm(lcm), m_manager(std::move(manager)), m_options(options) {}
+  void OnStep(const palace::sim_step_t& step);
+  void OnMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void RunCycle(TimeUs now_us);
+  void Publish(TimeUs now_us);
+  void PublishStatus(TimeUs now_us);
+
+  lcm::LCM* m_lcm;
+  std::unique_ptr<MissionManager> m_manager;
+  MissionNodeOptions m_options;
+  std::unique_ptr<bus::LockstepClient> m_client;
+  std::vector<lcm::Subscription*> m_subscriptions;
+  CycleOutputs m_out;
+  CycleTiming m_timing;
+  std::vector<std::pair<TimeUs, std::string>> m_events;
+  std::string m_failure;
+  bool m_begun = false;
+  Phase m_last_phase = Phase::kIdle;
+  TimeUs m_last_status_us = -1;
+  std::int64_t m_seq = 0, m_image_seq = 0;
+  cv::Mat m_left, m_right;  // decoded frames (reused)
+};
+
+}  // namespace palace::mission

@@ -1,0 +1,55 @@
+// A whole simulated mission in one process: palace_sim's Simulation on a memq:// bus in
+// lock-step with the mission manager's node (palace_mission's code, unchanged), from the
+// ground to touchdown or abort, with the truth alongside: where the vehicle touched down, on
+// what, against the chosen site, and the position estimate's error over the descent. The main
+// job, the mission test and the mission campaign run it; palace_mission and palace_sim in
+// separate processes on udpm:// fly the same code (scripts/fly.sh).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "palace/mission/mission_node.hpp"
+#include "palace/sim/simulation.hpp"
+#include "palace/sim/world.hpp"
+
+namespace palace::sim_mission {
+
+struct MissionRunOptions {
+  sim::SimulationOptions simulation;  // rig: 320×240 built-in when empty
+  mission::MissionManagerOptions manager;
+  double timeout_s = 600;  // simulated
+  bool verbose = false;
+  std::string truth_csv;  // the simulation's truth log, if named
+};
+
+// A vision estimate against the truth at its exposure (estimate − truth).
+struct EstimateError {
+  double t_s = 0, height_m = 0, horizontal_m = 0, down_m = 0, north_m = 0, east_m = 0;
+};
+
+struct MissionRunResult {
+  bool landed = false, aborted = false, timed_out = false;
+  std::string failure;  // a fatal error of the run (empty: none)
+  bool touchdown_hazard = false;
+  Eigen::Vector3d touchdown_p_inertial_m = Eigen::Vector3d::Zero();
+  double touchdown_speed_mps = 0;
+  std::optional<Eigen::Vector3d> site_inertial_m;       // as SLAD placed it (navigation frame)
+  std::optional<Eigen::Vector3d> site_true_inertial_m;  // where that is on the ground (truth)
+  double touchdown_error_m = std::numeric_limits<double>::quiet_NaN();  // to the true site
+  double end_s = 0;
+  std::vector<std::pair<double, std::string>> events;  // (simulated s, line)
+  std::vector<std::pair<double, std::string>> phases;  // (entered at s, phase)
+  std::vector<EstimateError> estimate_errors;          // each vision estimate against truth
+  std::vector<Eigen::Vector4d> track;  // (t_s, N, E, height) every 0.5 s: the ground track
+  mission::CycleTiming timing;
+  std::int64_t vehicle_rejections = 0;
+};
+
+// plan: the mission; world: the lot. A failure to set the run up is an error; what happens in
+// flight (abort, time-out, a hazard) is in the result.
+Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
+                                               const mission::MissionPlan& plan,
+                                               const MissionRunOptions& options);
+
+}  // namespace palace::sim_mission

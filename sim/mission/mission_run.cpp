@@ -1,0 +1,154 @@
+#include "palace/sim_mission/mission_run.hpp"
+
+#include <fstream>
+
+#include "palace/position_estimate_t.hpp"
+#include "palace/sim/stereo_rig.hpp"
+#include "palace/sim_bus/sim_bus.hpp"
+
+namespace palace::sim_mission {
+namespace {
+
+// Compares each vision estimate with the truth at its exposure (a ring of the truth per step).
+class EstimateJudge {
+ public:
+  EstimateJudge(lcm::LCM* lcm, const sim::Simulation* sim, std::vector<EstimateError>* out)
+      : m_sim(sim), m_out(out) {
+    m_subscription = lcm->subscribe("PALACE_POSITION_ESTIMATE", &EstimateJudge::OnEstimate, this);
+    m_lcm = lcm;
+  }
+  ~EstimateJudge() { m_lcm->unsubscribe(m_subscription); }
+  void Record() {
+    m_ring[static_cast<std::size_t>(m_count % m_ring.size())] = {m_sim->t_us(),
+                                                                 m_sim->truth().p_inertial_m};
+    m_nav_error[static_cast<std::size_t>(m_count % m_ring.size())] =
+        m_sim->navigation().p_inertial_m - m_sim->truth().p_inertial_m;
+    ++m_count;
+  }
+  // The navigation's error (navigation − truth) at t_us, if still in the ring.
+  std::optional<Eigen::Vector3d> NavErrorAt(TimeUs t_us) const {
+    for (std::int64_t i = 0; i < std::min<std::int64_t>(m_count, m_ring.size()); ++i) {
+      const std::size_t k = static_cast<std::size_t>((m_count - 1 - i) % m_ring.size());
+      if (m_ring[k].first == t_us) return m_nav_error[k];
+    }
+    return std::nullopt;
+  }
+
+ private:
+  void OnEstimate(const lcm::ReceiveBuffer*, const std::string&,
+                  const palace::position_estimate_t* m) {
+    for (std::int64_t i = 0; i < std::min<std::int64_t>(m_count, m_ring.size()); ++i) {
+      const auto& [t_us, p] = m_ring[static_cast<std::size_t>((m_count - 1 - i) % m_ring.size())];
+      if (t_us != m->utime) continue;
+      const Eigen::Vector3d e =
+          Eigen::Vector3d(m->p_inertial_m[0], m->p_inertial_m[1], m->p_inertial_m[2]) - p;
+      const auto ground = m_sim->SurfaceD(p.head<2>());
+      m_out->push_back({UsToSeconds(t_us), ground ? *ground - p.z() : 0.0, e.head<2>().norm(),
+                        e.z(), e.x(), e.y()});
+      return;
+    }
+  }
+  lcm::LCM* m_lcm;
+  const sim::Simulation* m_sim;
+  std::vector<EstimateError>* m_out;
+  lcm::Subscription* m_subscription;
+  std::array<std::pair<TimeUs, Eigen::Vector3d>, 1000> m_ring{};
+  std::array<Eigen::Vector3d, 1000> m_nav_error{};
+  std::int64_t m_count = 0;
+};
+
+}  // namespace
+
+Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
+                                               const mission::MissionPlan& plan,
+                                               const MissionRunOptions& options) {
+  sim::SimulationOptions so = options.simulation;
+  if (!so.rig) {
+    auto rig = sim::DefaultStereoRigOfSize(320, 240);
+    if (!rig) return rig.error();
+    so.rig = *rig;
+  }
+  lcm::LCM lcm("memq://");
+  if (!lcm.good()) return MakeError(ErrorCode::kFailedPrecondition, "memq:// LCM failed");
+  auto simulation = sim::Simulation::Create(world, so);
+  if (!simulation) return simulation.error();
+  sim::Simulation& s = **simulation;
+  auto bus = sim_bus::SimBus::Create(&lcm, &s, sim_bus::SimBusOptions{});
+  if (!bus) return bus.error();
+  const sim::StereoRig& rig = *so.rig;
+  const mission::RigGeometry geometry{rig.left, rig.right, sim::TBodyFromRig(rig),
+                                      rig.camera_pitch_rad};
+  mission::MissionManagerOptions mo = options.manager;
+  mo.deterministic = true;
+  auto manager = mission::MissionManager::Create(plan, geometry, mo);
+  if (!manager) return manager.error();
+  mission::MissionNodeOptions no;
+  no.verbose = options.verbose;
+  auto node = mission::MissionNode::Create(&lcm, std::move(*manager), no);
+  if (!node) return node.error();
+  PALACE_RETURN_IF_ERROR((*bus)->server().WaitForClients(1, 5'000'000));
+  std::ofstream truth;
+  if (!options.truth_csv.empty()) {
+    truth.open(options.truth_csv);
+    if (!truth) return MakeError(ErrorCode::kInvalidArgument, options.truth_csv + ": cannot write");
+    sim::Simulation::WriteTruthHeader(truth);
+  }
+
+  MissionRunResult r;
+  EstimateJudge judge(&lcm, &s, &r.estimate_errors);
+  mission::MissionManager& m = (*node)->manager();
+  mission::Phase last = mission::Phase::kIdle;
+  const TimeUs end_us = SecondsToUs(options.timeout_s);
+  while (true) {
+    judge.Record();
+    if (truth.is_open()) s.WriteTruthRow(truth);
+    if (s.step() % 50 == 0) {
+      const auto ground = s.SurfaceD(s.truth().p_inertial_m.head<2>());
+      r.track.emplace_back(UsToSeconds(s.t_us()), s.truth().p_inertial_m.x(),
+                           s.truth().p_inertial_m.y(),
+                           ground ? *ground - s.truth().p_inertial_m.z() : 0.0);
+    }
+    PALACE_RETURN_IF_ERROR((*bus)->RunStep());
+    if (m.site_inertial_m() && !r.site_true_inertial_m) {
+      // Where the chosen site is on the ground: SLAD placed it from the navigation position at
+      // its picture, so the navigation's error then is taken out.
+      const auto error = judge.NavErrorAt(m.site_exposure_t_us());
+      if (error) r.site_true_inertial_m = *m.site_inertial_m() - *error;
+    }
+    if (m.phase() != last) {
+      last = m.phase();
+      r.phases.emplace_back(UsToSeconds(s.t_us()), mission::PhaseName(last));
+    }
+    if (!(*node)->failure().empty()) {
+      r.failure = (*node)->failure();
+      break;
+    }
+    if (m.phase() == mission::Phase::kLanded || s.status().touchdown) break;
+    if (m.phase() == mission::Phase::kAborted) {
+      r.aborted = true;
+      break;
+    }
+    if (s.t_us() >= end_us) {
+      r.timed_out = true;
+      break;
+    }
+  }
+  r.end_s = UsToSeconds(s.t_us());
+  if (const auto& td = s.status().touchdown) {
+    r.landed = true;
+    r.touchdown_hazard = td->hazard;
+    r.touchdown_p_inertial_m = td->pose.p_inertial_m;
+    r.touchdown_speed_mps = td->vertical_speed_mps;
+  }
+  r.site_inertial_m = m.site_inertial_m();
+  if (r.landed && r.site_true_inertial_m)
+    r.touchdown_error_m =
+        (r.touchdown_p_inertial_m.head<2>() - r.site_true_inertial_m->head<2>()).norm();
+  for (const auto& [t_us, line] : (*node)->events())
+    r.events.emplace_back(UsToSeconds(t_us), line);
+  r.timing = (*node)->timing();
+  r.vehicle_rejections = s.status().rejected_count;
+  return r;
+}
+
+}  // namespace palace::sim_mission

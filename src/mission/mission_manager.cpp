@@ -1,0 +1,665 @@
+#include "palace/mission/mission_manager.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "palace/mpe/waypoint_geometry.hpp"
+
+namespace palace::mission {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string Metres(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f m", v);
+  return buf;
+}
+
+std::string NorthEastText(const Eigen::Vector2d& ne) {
+  return "(" + Metres(ne.x()) + " N, " + Metres(ne.y()) + " E)";
+}
+
+// The outward square spiral of step 5(d): cells (along, across) in survey-footprint units,
+// (0, 0) first, then ring by ring.
+Eigen::Vector2i SpiralCell(int index) {
+  if (index == 0) return {0, 0};
+  int x = 0, y = 0, dx = 1, dy = 0, run = 1, k = 0;
+  while (true) {
+    for (int twice = 0; twice < 2; ++twice) {
+      for (int i = 0; i < run; ++i) {
+        x += dx;
+        y += dy;
+        if (++k == index) return {x, y};
+      }
+      const int t = dx;  // turn left
+      dx = -dy;
+      dy = t;
+    }
+    ++run;
+  }
+}
+
+}  // namespace
+
+const char* PhaseName(Phase phase) {
+  switch (phase) {
+    case Phase::kIdle:
+      return "idle";
+    case Phase::kTakeoff:
+      return "takeoff";
+    case Phase::kWaypoints:
+      return "waypoints";
+    case Phase::kPaused:
+      return "paused";
+    case Phase::kSurveyFly:
+      return "survey_fly";
+    case Phase::kSurveySettle:
+      return "survey_settle";
+    case Phase::kAnalysing:
+      return "analysing";
+    case Phase::kReview:
+      return "review";
+    case Phase::kCentre:
+      return "centre";
+    case Phase::kTrackStart:
+      return "track_start";
+    case Phase::kGlide:
+      return "glide";
+    case Phase::kFinal:
+      return "final";
+    case Phase::kLanded:
+      return "landed";
+    case Phase::kAbortClimb:
+      return "abort_climb";
+    case Phase::kAbortFly:
+      return "abort_fly";
+    case Phase::kAborted:
+      return "aborted";
+  }
+  return "?";
+}
+
+const char* CommandName(Command command) {
+  switch (command) {
+    case Command::kBegin:
+      return "begin";
+    case Command::kPause:
+      return "pause";
+    case Command::kAbort:
+      return "abort";
+    case Command::kApprove:
+      return "approve";
+    case Command::kReject:
+      return "reject";
+  }
+  return "?";
+}
+
+Expected<std::unique_ptr<MissionManager>> MissionManager::Create(
+    const MissionPlan& plan, const RigGeometry& rig, const MissionManagerOptions& options) {
+  PALACE_RETURN_IF_ERROR(plan.Validate());
+  std::unique_ptr<MissionManager> m(new MissionManager(plan, rig, options));
+  auto finder = SiteFinder::Create(rig, options.site_finder);
+  if (!finder) return finder.error();
+  m->m_finder = std::move(*finder);
+  auto tracker = track::FeatureTracker::Create(options.tracker);
+  if (!tracker) return tracker.error().WithContext("tracker");
+  m->m_tracker.emplace(std::move(*tracker));
+  auto geometry = mpe::MpeGeometry::Create(rig.left, rig.T_body_from_rig);
+  if (!geometry) return geometry.error().WithContext("MPE geometry");
+  auto estimator = mpe::MonocularEstimator::Create(*geometry);
+  if (!estimator) return estimator.error().WithContext("MPE");
+  m->m_mpe.emplace(std::move(*estimator));
+  auto intrinsics = rig.left.ToIntrinsics();
+  if (!intrinsics) return intrinsics.error().WithContext("left camera");
+  const auto& [k, T_rig_from_camera] = *intrinsics;
+  m->m_K << k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1;
+  m->m_R_body_from_camera = rig.T_body_from_rig.R * T_rig_from_camera.R;
+  m->m_hfov_rad = 2 * std::atan(0.5 * rig.left.size().width_px / k.fx_px);
+  m->m_vfov_rad = 2 * std::atan(0.5 * rig.left.size().height_px / k.fy_px);
+  m->m_autonomy = plan.autonomy;
+  m->m_approval_timeout_s = plan.approval_timeout_s;
+  m->m_left.create(rig.left.size().height_px, rig.left.size().width_px, CV_8UC1);
+  m->m_right.create(rig.left.size().height_px, rig.left.size().width_px, CV_8UC1);
+  return m;
+}
+
+int MissionManager::step() const {
+  switch (m_phase) {
+    case Phase::kSurveyFly:
+    case Phase::kSurveySettle:
+      return m_search_index == 0 ? 2 : 5;
+    case Phase::kAnalysing:
+      return 5;
+    case Phase::kReview:
+      return 5;
+    case Phase::kCentre:
+    case Phase::kTrackStart:
+      return 6;
+    case Phase::kGlide:
+      return m_on_vision ? 8 : 7;
+    case Phase::kFinal:
+      return m_height_m < 1.0 ? 12 : 11;
+    default:
+      return 0;
+  }
+}
+
+// ---- Inputs -------------------------------------------------------------------------------
+
+void MissionManager::OnState(const StateIn& state) {
+  m_states[m_state_count % m_states.size()] = state;
+  ++m_state_count;
+  (void)m_mpe->AddAttitude(state.t_us, state.attitude);
+}
+
+void MissionManager::OnLaser(TimeUs t_us, std::optional<double> range_m) {
+  m_laser_m = range_m;
+  if (!range_m) return;
+  (void)m_mpe->AddRange(t_us, *range_m);
+  if (m_state_count == 0) return;
+  const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
+  // Eq. 3.1 (the exact form for any roll and pitch: eq. 2.13).
+  const auto h =
+      mpe::HeightAboveLaserSpot(m_mpe->geometry(), m_mpe->options().limits, *range_m, s.attitude);
+  if (h.status == mpe::MpeStatus::kOk) m_height_m = h.height_m;
+}
+
+void MissionManager::OnFrame(TimeUs t_us, const cv::Mat& left, const cv::Mat& right) {
+  if (left.size() != m_left.size() || right.size() != m_right.size() || left.type() != CV_8UC1 ||
+      right.type() != CV_8UC1)
+    return;  // counted by the node; not the rig's pair
+  left.copyTo(m_left);
+  right.copyTo(m_right);
+  m_frame_t_us = t_us;
+}
+
+void MissionManager::OnAchieved(TimeUs, int waypoint_id) {
+  if (waypoint_id == m_waypoint_id) m_achieved = waypoint_id;
+}
+
+void MissionManager::OnVehicleStatus(const VehicleStatusIn& status) {
+  m_status = status;
+}
+
+void MissionManager::SetAutonomy(AutonomyLevel level, double approval_timeout_s) {
+  m_autonomy = level;
+  m_approval_timeout_s = approval_timeout_s;
+}
+
+std::optional<StateIn> MissionManager::StateAt(TimeUs t_us) const {
+  if (m_state_count == 0) return std::nullopt;
+  const std::size_t n = std::min(m_state_count, m_states.size());
+  std::optional<StateIn> best;
+  for (std::size_t i = 0; i < n; ++i) {
+    const StateIn& s = m_states[(m_state_count - 1 - i) % m_states.size()];
+    if (!best || std::llabs(s.t_us - t_us) < std::llabs(best->t_us - t_us)) best = s;
+    if (s.t_us < t_us) break;
+  }
+  if (best && std::llabs(best->t_us - t_us) > 50'000) return std::nullopt;
+  return best;
+}
+
+double MissionManager::GroundD() const {
+  // The ground under the laser spot, from the newest state and the laser height; D = 0 (the
+  // mission file's datum) until both are known.
+  if (m_state_count == 0 || !std::isfinite(m_height_m)) return 0.0;
+  return m_states[(m_state_count - 1) % m_states.size()].p_inertial_m.z() + m_height_m;
+}
+
+Status MissionManager::OnCommand(Command command, TimeUs now_us) {
+  m_now_us = now_us;
+  const auto refuse = [&](const std::string& why) {
+    return MakeError(
+        ErrorCode::kFailedPrecondition,
+        std::string(CommandName(command)) + " refused in phase " + PhaseName(m_phase) + ": " + why);
+  };
+  switch (command) {
+    case Command::kBegin:
+      if (m_phase == Phase::kIdle) {
+        m_pending_command = Command::kBegin;
+        return Status::Ok();
+      }
+      if (m_phase == Phase::kPaused) {
+        m_pending_command = Command::kBegin;
+        return Status::Ok();
+      }
+      return refuse("the mission is already under way");
+    case Command::kPause:
+      if (m_phase == Phase::kIdle || m_phase == Phase::kPaused || m_phase == Phase::kLanded ||
+          m_phase == Phase::kAborted)
+        return refuse("nothing to pause");
+      if (m_on_vision) return refuse("on vision navigation the descent cannot hover; abort");
+      m_pending_command = Command::kPause;
+      return Status::Ok();
+    case Command::kAbort:
+      if (m_phase == Phase::kIdle || m_phase == Phase::kLanded || m_phase == Phase::kAborted ||
+          m_phase == Phase::kAbortClimb || m_phase == Phase::kAbortFly)
+        return refuse("nothing to abort");
+      m_pending_command = Command::kAbort;
+      return Status::Ok();
+    case Command::kApprove:
+    case Command::kReject:
+      if (m_phase != Phase::kReview) return refuse("no site is under review");
+      m_pending_command = command;
+      return Status::Ok();
+  }
+  return refuse("unknown command");
+}
+
+Status MissionManager::OnWaypoints(const std::vector<MissionWaypoint>& waypoints, bool replace,
+                                   TimeUs now_us) {
+  m_now_us = now_us;
+  if (m_phase == Phase::kIdle) {
+    std::vector<MissionWaypoint> next = replace ? waypoints : m_plan.waypoints;
+    if (!replace) {
+      // Appended before the landing waypoint, which stays the last.
+      const MissionWaypoint land = next.back();
+      next.pop_back();
+      next.insert(next.end(), waypoints.begin(), waypoints.end());
+      for (MissionWaypoint& w : next)
+        w.land = false;
+      next.push_back(land);
+    }
+    MissionPlan plan = m_plan;
+    plan.waypoints = next;
+    for (std::size_t i = 0; i < plan.waypoints.size(); ++i)
+      plan.waypoints[i].id = static_cast<int>(i) + 1;
+    PALACE_RETURN_IF_ERROR(plan.Validate());
+    m_plan = plan;
+    return Status::Ok();
+  }
+  if (m_phase == Phase::kPaused) {
+    if (waypoints.empty()) return MakeError(ErrorCode::kInvalidArgument, "no waypoint to relay");
+    m_relay = waypoints.front();
+    return Status::Ok();
+  }
+  return MakeError(ErrorCode::kFailedPrecondition,
+                   std::string("waypoints discarded: the mission is under way (phase ") +
+                       PhaseName(m_phase) + "); pause it first");
+}
+
+// ---- Decisions ------------------------------------------------------------------------------
+
+void MissionManager::Enter(Phase phase, const std::string& text, CycleOutputs* out) {
+  m_phase = phase;
+  m_phase_since_us = m_now_us;
+  m_text = text;
+  out->events.push_back(std::string(PhaseName(phase)) + ": " + text);
+}
+
+void MissionManager::SendWaypoint(const Eigen::Vector3d& p, double yaw_rad, double speed_mps,
+                                  CycleOutputs* out) {
+  VehicleRequest r;
+  r.kind = VehicleRequest::Kind::kWaypoint;
+  r.waypoint_id = m_waypoint_id = m_next_id++;
+  r.p_inertial_m = m_target = p;
+  r.yaw_rad = m_target_yaw_rad = yaw_rad;
+  r.speed_mps = m_target_speed_mps = speed_mps;
+  m_achieved.reset();
+  out->requests.push_back(r);
+}
+
+void MissionManager::BeginLanding(CycleOutputs* out) {
+  const MissionWaypoint& land = m_plan.waypoints.back();
+  const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
+  // Step 4's heading: the LAND waypoint's, else the heading flown in on (the fuzzy heading
+  // optimisation over wind, turbulence and sun is not built yet: docs/mission.md).
+  m_landing_yaw_rad = std::isfinite(land.yaw_rad) ? land.yaw_rad : s.attitude.yaw_rad;
+  m_survey_height_m = m_plan.landing.survey_height_m;
+  m_search_centre = m_plan.nominal_landing_ne_m();
+  m_survey_target = m_search_centre;
+  m_search_index = 0;
+  out->events.push_back("landing procedure begun at the nominal point " +
+                        NorthEastText(m_search_centre));
+  FlyToSurvey(out);
+}
+
+void MissionManager::FlyToSurvey(CycleOutputs* out) {
+  // Eqs. 3.2–3.3: the viewpoint that has the target at the image centre from the survey height.
+  const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_survey_target, m_survey_height_m,
+                                                     m_landing_yaw_rad, m_rig.camera_pitch_rad);
+  SendWaypoint(Eigen::Vector3d(vp.x(), vp.y(), GroundD() - m_survey_height_m), m_landing_yaw_rad,
+               m_options.approach_speed_mps, out);
+  Enter(Phase::kSurveyFly,
+        "to the survey viewpoint " + NorthEastText(vp) + " at " + Metres(m_survey_height_m) +
+            " for " + NorthEastText(m_survey_target),
+        out);
+}
+
+Eigen::Vector2d MissionManager::SearchOffset(int index) const {
+  // Eqs. 3.4–3.5: the ground one picture covers at the survey height, less the overlap.
+  const mpe::GroundFootprint f =
+      mpe::ViewFootprint(m_survey_height_m, m_rig.camera_pitch_rad, m_hfov_rad, m_vfov_rad);
+  const double along = std::isfinite(f.length_m) ? f.length_m : f.near_width_m;
+  const double step_along = along * (1.0 - m_plan.landing.overlap);
+  const double step_across = f.near_width_m * (1.0 - m_plan.landing.overlap);
+  const Eigen::Vector2i cell = SpiralCell(index);
+  const Eigen::Vector2d forward(std::cos(m_landing_yaw_rad), std::sin(m_landing_yaw_rad));
+  const Eigen::Vector2d right(-forward.y(), forward.x());
+  return cell.x() * step_along * forward + cell.y() * step_across * right;
+}
+
+void MissionManager::NextSearchPoint(CycleOutputs* out) {
+  ++m_search_index;
+  const Eigen::Vector2d offset = SearchOffset(m_search_index);
+  if (offset.norm() > m_plan.landing.search_radius_m) {
+    Abort("no safe site within " + Metres(m_plan.landing.search_radius_m) + " of the nominal point",
+          out);
+    return;
+  }
+  m_survey_target = m_search_centre + offset;
+  FlyToSurvey(out);
+}
+
+void MissionManager::OnAnswer(const SiteAnswer& answer, CycleOutputs* out) {
+  m_last_slad = answer;
+  out->slad = answer;
+  if (!answer.ok) {
+    out->events.push_back("site analysis failed: " + answer.error + "; searching on");
+    NextSearchPoint(out);
+    return;
+  }
+  if (answer.site.found) {
+    m_pending_site = answer;
+    if (m_autonomy != AutonomyLevel::kFull) {
+      Enter(Phase::kReview,
+            "site " + NorthEastText(answer.site_inertial_m.head<2>()) +
+                " awaits approval (timeout " + Metres(m_approval_timeout_s).substr(0, 0) +
+                std::to_string(static_cast<int>(m_approval_timeout_s)) + " s)",
+            out);
+      return;
+    }
+    m_site = answer.site_inertial_m;
+    m_site_exposure_t_us = answer.exposure_t_us;
+    FlyToCentre(out);
+    return;
+  }
+  if (answer.descend) {
+    const double lower = m_survey_height_m - m_plan.landing.glide_step_m;
+    if (lower < m_plan.landing.min_survey_height_m) {
+      out->events.push_back("SLAD: " + answer.site.reason + "; already at the lowest survey");
+      NextSearchPoint(out);
+      return;
+    }
+    m_survey_height_m = lower;
+    out->events.push_back("SLAD: too high to judge; descending to " + Metres(lower));
+    FlyToSurvey(out);
+    return;
+  }
+  out->events.push_back("SLAD: " + answer.site.reason);
+  NextSearchPoint(out);
+}
+
+void MissionManager::FlyToCentre(CycleOutputs* out) {
+  const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_site->head<2>(), m_survey_height_m,
+                                                     m_landing_yaw_rad, m_rig.camera_pitch_rad);
+  SendWaypoint(Eigen::Vector3d(vp.x(), vp.y(), m_site->z() - m_survey_height_m), m_landing_yaw_rad,
+               m_options.approach_speed_mps, out);
+  Enter(Phase::kCentre, "site " + NorthEastText(m_site->head<2>()) + " chosen; centring on it",
+        out);
+}
+
+Status MissionManager::StartTracking(TimeUs now_us, CycleOutputs* out) {
+  const auto state = StateAt(m_frame_t_us);
+  if (!state) return MakeError(ErrorCode::kNotFound, "no state at the frame's exposure");
+  // The site's pixel in this frame, through the posed left camera.
+  const Eigen::Matrix3d R_inertial_from_body = RInertialFromBody(state->attitude);
+  const Eigen::Vector3d p_rig =
+      m_rig.T_body_from_rig.Inverse() *
+      (R_inertial_from_body.transpose() * (*m_site - state->p_inertial_m));
+  Eigen::Vector2d q;
+  if (!m_rig.left.Project(p_rig, &q))
+    return MakeError(ErrorCode::kNotFound, "the site is not in the left image");
+  PALACE_RETURN_IF_ERROR(m_tracker->Initialize(m_left, q));
+  const mpe::MpeEstimate e = m_mpe->InitialiseLandingPoint(m_frame_t_us, m_tracker->initial_px(),
+                                                           state->p_inertial_m, now_us);
+  if (!e.valid)
+    return MakeError(ErrorCode::kNumericalFailure,
+                     std::string("MPE could not place the landing point: ") + ToString(e.status));
+  m_tracked_frame_t_us = m_frame_t_us;
+  m_previous_frame_attitude = state->attitude;
+  m_glide_height_m = m_survey_height_m;
+  // Step 7: vision navigation from here.
+  m_on_vision = true;
+  out->vision_navigation = true;
+  out->nav_reason = "descent begun (step 7)";
+  out->events.push_back("tracker on the site at pixel (" + std::to_string(q.x()) + ", " +
+                        std::to_string(q.y()) + "); vision navigation");
+  return Status::Ok();
+}
+
+void MissionManager::TrackFrame(TimeUs now_us, CycleOutputs* out) {
+  if (m_frame_t_us <= m_tracked_frame_t_us) return;
+  const auto state = StateAt(m_frame_t_us);
+  track::TrackPrediction prediction;
+  if (state && m_previous_frame_attitude) {
+    const Eigen::Matrix3d R_cam_from_inertial_now =
+        (RInertialFromBody(state->attitude) * m_R_body_from_camera).transpose();
+    const Eigen::Matrix3d R_inertial_from_cam_prev =
+        RInertialFromBody(*m_previous_frame_attitude) * m_R_body_from_camera;
+    prediction.R_cur_from_prev = R_cam_from_inertial_now * R_inertial_from_cam_prev;
+    prediction.K = m_K;
+  }
+  auto result = m_tracker->Update(m_left, &prediction);
+  m_tracked_frame_t_us = m_frame_t_us;
+  if (state) m_previous_frame_attitude = state->attitude;
+  if (!result) {
+    Abort("tracker: " + result.error().message, out);
+    return;
+  }
+  out->tracker = TrackerOut{m_frame_t_us, *result};
+  if (result->state == track::TrackState::kLost) {
+    Abort("the tracker lost the landing site", out);
+    return;
+  }
+  const mpe::MpeEstimate e = m_mpe->Estimate(m_frame_t_us, result->pixel, now_us);
+  if (!e.valid) return;  // no estimate this frame (the vehicle dead-reckons)
+  PositionEstimateOut p;
+  p.t_us = e.t_us;
+  p.p_inertial_m = e.p_inertial_m;
+  p.latency_us = e.latency_us;
+  out->estimate = p;
+  m_last_estimate = p;
+}
+
+void MissionManager::NextGlideStep(CycleOutputs* out) {
+  const double floor_m = m_plan.landing.constant_estimate_below_m;
+  if (m_glide_height_m <= floor_m + 1e-6) {
+    // Steps 11–12: below 3 m the feature is too near to track; the vehicle holds its estimate
+    // and lands over the site on sonar.
+    VehicleRequest r;
+    r.kind = VehicleRequest::Kind::kLand;
+    r.p_inertial_m = *m_site;
+    r.yaw_rad = m_landing_yaw_rad;
+    out->requests.push_back(r);
+    Enter(Phase::kFinal,
+          "constant estimate; final descent and touchdown at " +
+              NorthEastText(r.p_inertial_m.head<2>()),
+          out);
+    return;
+  }
+  m_glide_height_m = std::max(floor_m, m_glide_height_m - m_plan.landing.glide_step_m);
+  // The glide aims at the chosen site, not at MPE's landing point: that is the tracked feature,
+  // which the tracker may have moved up to 15 px to the best texture. Both are in the frame of
+  // the GPS position at the tracker's start, which the vision navigation goes on in.
+  const Eigen::Vector3d site = *m_site;
+  const Eigen::Vector2d vp = mpe::ViewpointNorthEast(site.head<2>(), m_glide_height_m,
+                                                     m_landing_yaw_rad, m_rig.camera_pitch_rad);
+  SendWaypoint(Eigen::Vector3d(vp.x(), vp.y(), site.z() - m_glide_height_m), m_landing_yaw_rad,
+               m_options.glide_speed_mps, out);
+  Enter(Phase::kGlide, "glide-slope step to " + Metres(m_glide_height_m), out);
+}
+
+void MissionManager::Abort(const std::string& why, CycleOutputs* out) {
+  out->events.push_back("abort: " + why);
+  if (m_on_vision) {
+    // Back to GPS (the reversal of the descent on vision is not built yet: docs/mission.md).
+    m_on_vision = false;
+    out->vision_navigation = false;
+    out->nav_reason = "abort: " + why;
+  }
+  const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
+  const double climb_d = std::min(s.p_inertial_m.z(), m_plan.rally_p_inertial_m.z());
+  SendWaypoint(Eigen::Vector3d(s.p_inertial_m.x(), s.p_inertial_m.y(), climb_d), kNaN,
+               m_options.approach_speed_mps, out);
+  Enter(Phase::kAbortClimb, "abort (" + why + "): climbing", out);
+}
+
+Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
+  out->requests.clear();
+  out->estimate.reset();
+  out->vision_navigation.reset();
+  out->nav_reason.clear();
+  out->slad.reset();
+  out->tracker.reset();
+  out->events.clear();
+  m_now_us = now_us;
+  if (m_state_count == 0) return Status::Ok();  // nothing known yet
+  const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
+
+  // Commands taken since the last cycle.
+  if (m_pending_command) {
+    const Command c = *m_pending_command;
+    m_pending_command.reset();
+    if (c == Command::kAbort) {
+      Abort("operator", out);
+    } else if (c == Command::kPause) {
+      m_paused_from = m_phase;
+      out->requests.push_back({VehicleRequest::Kind::kHold, -1, s.p_inertial_m, kNaN, 0});
+      Enter(Phase::kPaused, "paused by the operator", out);
+    } else if (c == Command::kBegin && m_phase == Phase::kPaused) {
+      // Resume: the waypoint flown when paused, again.
+      SendWaypoint(m_target, m_target_yaw_rad, m_target_speed_mps, out);
+      Enter(m_paused_from, "resumed", out);
+    } else if (c == Command::kBegin) {
+      const double h = m_options.takeoff_height_m > 0 ? m_options.takeoff_height_m
+                                                      : -m_plan.waypoints.front().p_inertial_m.z();
+      SendWaypoint(Eigen::Vector3d(s.p_inertial_m.x(), s.p_inertial_m.y(), GroundD() - h), kNaN, 0,
+                   out);
+      Enter(Phase::kTakeoff, "take-off to " + Metres(h), out);
+    } else if (c == Command::kApprove && m_pending_site) {
+      m_site = m_pending_site->site_inertial_m;
+      m_site_exposure_t_us = m_pending_site->exposure_t_us;
+      FlyToCentre(out);
+    } else if (c == Command::kReject) {
+      out->events.push_back("site rejected by the operator");
+      NextSearchPoint(out);
+    }
+  }
+  if (m_relay && m_phase == Phase::kPaused) {
+    SendWaypoint(m_relay->p_inertial_m, m_relay->yaw_rad, m_relay->speed_mps, out);
+    out->events.push_back("manual waypoint relayed");
+    m_relay.reset();
+  }
+
+  // Touchdown ends everything.
+  if (m_status && m_status->touched_down && !m_touchdown) {
+    m_touchdown = m_status;
+    m_on_vision = false;
+    Enter(Phase::kLanded,
+          std::string("touchdown at ") + NorthEastText(m_status->touchdown_p_inertial_m.head<2>()) +
+              (m_status->touchdown_hazard ? " ON A HAZARD" : ""),
+          out);
+    return Status::Ok();
+  }
+  // Step 11: below the constant-estimate height no more fixes (the feature is too near to
+  // track); the vehicle holds the estimate it has and dead-reckons to touchdown.
+  if (m_on_vision && m_phase != Phase::kFinal) TrackFrame(now_us, out);
+
+  const bool arrived = m_achieved.has_value();
+  switch (m_phase) {
+    case Phase::kTakeoff:
+    case Phase::kWaypoints: {
+      if (!arrived) break;
+      if (m_phase == Phase::kWaypoints && !m_hovering && m_next_waypoint > 0 &&
+          m_plan.waypoints[m_next_waypoint - 1].hover_s > 0) {
+        m_hovering = true;
+        m_hover_until_us = now_us + SecondsToUs(m_plan.waypoints[m_next_waypoint - 1].hover_s);
+      }
+      if (m_hovering && now_us < m_hover_until_us) break;
+      m_hovering = false;
+      if (m_phase == Phase::kWaypoints && m_plan.waypoints[m_next_waypoint - 1].land) {
+        BeginLanding(out);
+        break;
+      }
+      const MissionWaypoint& wp = m_plan.waypoints[m_next_waypoint++];
+      SendWaypoint(wp.p_inertial_m, wp.yaw_rad, wp.speed_mps, out);
+      Enter(Phase::kWaypoints, "to waypoint " + std::to_string(wp.id), out);
+      break;
+    }
+    case Phase::kSurveyFly:
+      if (!arrived) break;
+      m_settle_until_us = now_us + SecondsToUs(m_options.settle_s);
+      Enter(Phase::kSurveySettle, "hovering for the survey picture", out);
+      break;
+    case Phase::kSurveySettle: {
+      if (now_us < m_settle_until_us || m_frame_t_us < m_settle_until_us) break;
+      const auto state = StateAt(m_frame_t_us);
+      if (!state) break;
+      SiteRequest req;
+      req.exposure_t_us = m_frame_t_us;
+      req.left = m_left;
+      req.right = m_right;
+      req.attitude = state->attitude;
+      req.p_body_inertial_m = state->p_inertial_m;
+      if (Status st = m_finder->Submit(req); !st) return st;
+      m_answer_due_us = now_us + SecondsToUs(m_options.analysis_latency_s);
+      Enter(Phase::kAnalysing, "stereo and SLAD on the picture", out);
+      break;
+    }
+    case Phase::kAnalysing: {
+      std::optional<SiteAnswer> answer;
+      if (m_options.deterministic) {
+        if (now_us >= m_answer_due_us) {
+          answer = m_finder->Wait(120'000);
+          if (!answer) return MakeError(ErrorCode::kTimeout, "site analysis took over 120 s");
+        }
+      } else {
+        answer = m_finder->Poll();
+      }
+      if (answer) OnAnswer(*answer, out);
+      break;
+    }
+    case Phase::kReview:
+      if (m_approval_timeout_s > 0 &&
+          now_us - m_phase_since_us >= SecondsToUs(m_approval_timeout_s)) {
+        out->events.push_back("no answer from the operator: the site is taken");
+        m_site = m_pending_site->site_inertial_m;
+        m_site_exposure_t_us = m_pending_site->exposure_t_us;
+        FlyToCentre(out);
+      }
+      break;
+    case Phase::kCentre:
+      if (!arrived) break;
+      m_settle_until_us = now_us + SecondsToUs(m_options.settle_s);
+      Enter(Phase::kTrackStart, "hovering before the tracker starts", out);
+      break;
+    case Phase::kTrackStart:
+      if (now_us < m_settle_until_us || m_frame_t_us < m_settle_until_us) break;
+      if (Status st = StartTracking(now_us, out); !st) {
+        Abort(st.error().message, out);
+        break;
+      }
+      NextGlideStep(out);
+      break;
+    case Phase::kGlide:
+      if (arrived) NextGlideStep(out);
+      break;
+    case Phase::kAbortClimb:
+      if (!arrived) break;
+      SendWaypoint(m_plan.rally_p_inertial_m, kNaN, m_options.approach_speed_mps, out);
+      Enter(Phase::kAbortFly, "to the rally point", out);
+      break;
+    case Phase::kAbortFly:
+      if (!arrived) break;
+      Enter(Phase::kAborted, "at the rally point, waiting", out);
+      break;
+    default:
+      break;
+  }
+  return Status::Ok();
+}
+
+}  // namespace palace::mission

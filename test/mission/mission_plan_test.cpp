@@ -1,0 +1,58 @@
+// Mission files (docs/mission.md, "Mission file"): the bundled one reads; bad fields are named
+// with their line.
+#include "palace/mission/mission_plan.hpp"
+
+#include <gtest/gtest.h>
+
+#include "palace/core/data_dir.hpp"
+
+namespace palace::mission {
+namespace {
+
+TEST(MissionPlan, TheBundledMissionReadsWithItsLandingPointLast) {
+  auto dir = DataDir();
+  ASSERT_TRUE(dir) << dir.error().message;
+  auto plan = ReadMissionPlan((*dir / "missions" / "parking_lot.yaml").string());
+  ASSERT_TRUE(plan) << plan.error().message;
+  ASSERT_EQ(plan->waypoints.size(), 3u);
+  EXPECT_TRUE(plan->waypoints.back().land);
+  EXPECT_EQ(plan->nominal_landing_ne_m(), Eigen::Vector2d(-13, 9));
+  EXPECT_DOUBLE_EQ(plan->waypoints[1].p_inertial_m.z(), -15);
+  EXPECT_NEAR(plan->waypoints[1].yaw_rad, -3.14159265358979 / 2, 1e-12);
+  EXPECT_EQ(plan->autonomy, AutonomyLevel::kFull);
+  EXPECT_DOUBLE_EQ(plan->landing.survey_height_m, 12);
+  EXPECT_EQ(plan->rally_p_inertial_m, Eigen::Vector3d(0, 0, -20));
+}
+
+struct BadCase {
+  const char* text;
+  const char* expected;  // in the message
+};
+
+TEST(MissionPlan, BadFieldsAreNamedWithTheirLine) {
+  const BadCase cases[] = {
+      {"waypoints:\n  - {ne_m: [0, 0], height_m: 15, land: true}\nautonomy: sometimes\n",
+       "m.yaml:3: autonomy: must be full, approve_site or approve_all"},
+      {"waypoints:\n  - {ne_m: [0, 0], height_m: 15}\n  - {ne_m: [1], height_m: 15, land: "
+       "true}\n",
+       "m.yaml:3: waypoints[1].ne_m: must be [north, east]"},
+      {"waypoints:\n  - {ne_m: [0, 0], height_m: -4, land: true}\n",
+       "waypoints[0].height_m: must be in"},
+      {"waypoints:\n  - {ne_m: [0, 0], height_m: 15}\n", "the last waypoint must have land: true"},
+      {"waypoints:\n  - {ne_m: [0, 0], height_m: 15, land: true, colour: red}\n",
+       "waypoints[0].colour: unknown field"},
+      {"waypoints: [\n", "m.yaml:"},
+      {"landing: {survey_height_m: 12}\n", "waypoints: missing"},
+      {"waypoints:\n  - {ne_m: [0, 0], height_m: 15, yaw_deg: .nan, land: true}\n",
+       "waypoints[0].yaw_deg: must be in"},
+  };
+  for (const BadCase& c : cases) {
+    auto plan = ParseMissionPlan(c.text, "m.yaml");
+    ASSERT_FALSE(plan) << c.text;
+    EXPECT_NE(plan.error().message.find(c.expected), std::string::npos)
+        << plan.error().message << "\n  expected: " << c.expected;
+  }
+}
+
+}  // namespace
+}  // namespace palace::mission

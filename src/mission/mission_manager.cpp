@@ -62,8 +62,6 @@ const char* PhaseName(Phase phase) {
       return "review";
     case Phase::kCentre:
       return "centre";
-    case Phase::kTrackStart:
-      return "track_start";
     case Phase::kGlide:
       return "glide";
     case Phase::kFinal:
@@ -135,10 +133,11 @@ int MissionManager::step() const {
     case Phase::kReview:
       return 5;
     case Phase::kCentre:
-    case Phase::kTrackStart:
-      return 6;
+      return 7;
     case Phase::kGlide:
-      return m_on_vision ? 8 : 7;
+      return 8 + std::clamp(static_cast<int>((m_survey_height_m - m_glide_height_m) /
+                                             m_plan.landing.glide_step_m) - 1,
+                            0, 2);
     case Phase::kFinal:
       return m_height_m < 1.0 ? 12 : 11;
     default:
@@ -362,6 +361,15 @@ void MissionManager::OnAnswer(const SiteAnswer& answer, CycleOutputs* out) {
     return;
   }
   if (answer.site.found) {
+    // Step 6 on SLAD's own picture: the tracker starts at the site's pixel in it and MPE places
+    // its landing point from the navigation position of that exposure, the one the site was
+    // placed from, so the site and MPE share one frame.
+    if (Status st = StartTracking(answer, out); !st) {
+      out->events.push_back("site " + NorthEastText(answer.site_inertial_m.head<2>()) +
+                            " cannot be tracked (" + st.error().message + "); searching on");
+      NextSearchPoint(out);
+      return;
+    }
     m_pending_site = answer;
     if (m_autonomy != AutonomyLevel::kFull) {
       Enter(Phase::kReview,
@@ -393,40 +401,34 @@ void MissionManager::OnAnswer(const SiteAnswer& answer, CycleOutputs* out) {
 }
 
 void MissionManager::FlyToCentre(CycleOutputs* out) {
+  // Step 7: vision navigation from here.
+  m_on_vision = true;
+  out->vision_navigation = true;
+  out->nav_reason = "site chosen, descent begun (step 7)";
+  m_glide_height_m = m_survey_height_m;
   const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_site->head<2>(), m_survey_height_m,
                                                      m_landing_yaw_rad, m_rig.camera_pitch_rad);
   SendWaypoint(Eigen::Vector3d(vp.x(), vp.y(), m_site->z() - m_survey_height_m), m_landing_yaw_rad,
                m_options.approach_speed_mps, out);
-  Enter(Phase::kCentre, "site " + NorthEastText(m_site->head<2>()) + " chosen; centring on it",
-        out);
+  Enter(Phase::kCentre,
+        "site " + NorthEastText(m_site->head<2>()) + " chosen; centring on it on vision", out);
 }
 
-Status MissionManager::StartTracking(TimeUs now_us, CycleOutputs* out) {
-  const auto state = StateAt(m_frame_t_us);
-  if (!state) return MakeError(ErrorCode::kNotFound, "no state at the frame's exposure");
-  // The site's pixel in this frame, through the posed left camera.
-  const Eigen::Matrix3d R_inertial_from_body = RInertialFromBody(state->attitude);
-  const Eigen::Vector3d p_rig =
-      m_rig.T_body_from_rig.Inverse() *
-      (R_inertial_from_body.transpose() * (*m_site - state->p_inertial_m));
-  Eigen::Vector2d q;
-  if (!m_rig.left.Project(p_rig, &q))
-    return MakeError(ErrorCode::kNotFound, "the site is not in the left image");
-  PALACE_RETURN_IF_ERROR(m_tracker->Initialize(m_left, q));
-  const mpe::MpeEstimate e = m_mpe->InitialiseLandingPoint(m_frame_t_us, m_tracker->initial_px(),
-                                                           state->p_inertial_m, now_us);
+Status MissionManager::StartTracking(const SiteAnswer& answer, CycleOutputs* out) {
+  const auto state = StateAt(answer.exposure_t_us);
+  if (!state) return MakeError(ErrorCode::kNotFound, "no state at the picture's exposure");
+  PALACE_RETURN_IF_ERROR(m_tracker->Initialize(answer.left, answer.site_left_px));
+  const mpe::MpeEstimate e = m_mpe->InitialiseLandingPoint(
+      answer.exposure_t_us, m_tracker->initial_px(), state->p_inertial_m, m_now_us);
   if (!e.valid)
     return MakeError(ErrorCode::kNumericalFailure,
                      std::string("MPE could not place the landing point: ") + ToString(e.status));
-  m_tracked_frame_t_us = m_frame_t_us;
+  m_tracking = true;
+  m_tracked_frame_t_us = answer.exposure_t_us;
   m_previous_frame_attitude = state->attitude;
-  m_glide_height_m = m_survey_height_m;
-  // Step 7: vision navigation from here.
-  m_on_vision = true;
-  out->vision_navigation = true;
-  out->nav_reason = "descent begun (step 7)";
-  out->events.push_back("tracker on the site at pixel (" + std::to_string(q.x()) + ", " +
-                        std::to_string(q.y()) + "); vision navigation");
+  const Eigen::Vector2d q = m_tracker->initial_px();
+  out->events.push_back("tracker on the site's feature at pixel (" + std::to_string(q.x()) + ", " +
+                        std::to_string(q.y()) + ")");
   return Status::Ok();
 }
 
@@ -454,6 +456,7 @@ void MissionManager::TrackFrame(TimeUs now_us, CycleOutputs* out) {
     Abort("the tracker lost the landing site", out);
     return;
   }
+  if (!m_on_vision) return;  // tracking under review: no fixes until the site is chosen
   const mpe::MpeEstimate e = m_mpe->Estimate(m_frame_t_us, result->pixel, now_us);
   if (!e.valid) return;  // no estimate this frame (the vehicle dead-reckons)
   PositionEstimateOut p;
@@ -494,6 +497,7 @@ void MissionManager::NextGlideStep(CycleOutputs* out) {
 
 void MissionManager::Abort(const std::string& why, CycleOutputs* out) {
   out->events.push_back("abort: " + why);
+  m_tracking = false;
   if (m_on_vision) {
     // Back to GPS (the reversal of the descent on vision is not built yet: docs/mission.md).
     m_on_vision = false;
@@ -544,6 +548,7 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
       m_site_exposure_t_us = m_pending_site->exposure_t_us;
       FlyToCentre(out);
     } else if (c == Command::kReject) {
+      m_tracking = false;
       out->events.push_back("site rejected by the operator");
       NextSearchPoint(out);
     }
@@ -566,7 +571,7 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
   }
   // Step 11: below the constant-estimate height no more fixes (the feature is too near to
   // track); the vehicle holds the estimate it has and dead-reckons to touchdown.
-  if (m_on_vision && m_phase != Phase::kFinal) TrackFrame(now_us, out);
+  if (m_tracking && m_phase != Phase::kFinal) TrackFrame(now_us, out);
 
   const bool arrived = m_achieved.has_value();
   switch (m_phase) {
@@ -632,17 +637,7 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
       }
       break;
     case Phase::kCentre:
-      if (!arrived) break;
-      m_settle_until_us = now_us + SecondsToUs(m_options.settle_s);
-      Enter(Phase::kTrackStart, "hovering before the tracker starts", out);
-      break;
-    case Phase::kTrackStart:
-      if (now_us < m_settle_until_us || m_frame_t_us < m_settle_until_us) break;
-      if (Status st = StartTracking(now_us, out); !st) {
-        Abort(st.error().message, out);
-        break;
-      }
-      NextGlideStep(out);
+      if (arrived) NextGlideStep(out);
       break;
     case Phase::kGlide:
       if (arrived) NextGlideStep(out);

@@ -52,7 +52,6 @@ std::int8_t StatusState(Phase p) {
     case Phase::kAnalysing:
     case Phase::kCentre:
       return S::STATE_SEARCHING;
-    case Phase::kTrackStart:
     case Phase::kGlide:
     case Phase::kFinal:
       return S::STATE_DESCENDING;

@@ -110,6 +110,7 @@ SiteAnswer SiteFinder::Analyse(const SiteRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
   SiteAnswer a;
   a.exposure_t_us = request.exposure_t_us;
+  a.left = request.left;  // the job's own copy
   if (Status st = m_pipeline->Compute(request.left, request.right, &m_stereo); !st) {
     a.error = "stereo: " + st.error().message;
     return a;

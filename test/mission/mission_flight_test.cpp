@@ -52,9 +52,8 @@ TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEver
   ASSERT_TRUE(a.landed) << Timeline(a);
   EXPECT_FALSE(a.touchdown_hazard) << Timeline(a);
   ASSERT_TRUE(a.site_inertial_m.has_value());
-  // Measured 0.99 m: the site is placed from the GPS of SLAD's picture and the tracker starts
-  // 5 s later on another GPS error (docs/mission.md, "Where the touchdown error comes from").
-  EXPECT_LT(a.touchdown_error_m, 1.5) << Timeline(a);
+  // The requirement's median is 0.3 m; measured 0.12 m.
+  EXPECT_LT(a.touchdown_error_m, 0.3) << Timeline(a);
   EXPECT_LT(a.touchdown_speed_mps, 1.0);
   ASSERT_FALSE(a.estimate_errors.empty()) << "no vision estimate was made";
   // The estimates carry the GPS error of the tracker's start (MPE places the landing point from
@@ -66,7 +65,7 @@ TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEver
     worst_drift =
         std::max(worst_drift, std::hypot(e.north_m - first.north_m, e.east_m - first.east_m));
   }
-  EXPECT_LT(worst_drift, 0.5);
+  EXPECT_LT(worst_drift, 0.3);  // measured 0.09 m
 
   EXPECT_EQ(a.vehicle_rejections, 0);
   std::printf(

@@ -34,9 +34,8 @@ enum class Phase {
   kSurveySettle,  // hovering there before the picture
   kAnalysing,     // step 5: stereo + SLAD on the picture
   kReview,        // waiting for the operator's approval of the chosen site
-  kCentre,        // step 6: to the viewpoint that has the site at the image centre
-  kTrackStart,    // step 6: tracker and MPE started on the site
-  kGlide,         // steps 7–10: on vision, glide-slope steps
+  kCentre,        // steps 6–7: on vision, to the viewpoint with the site at the image centre
+  kGlide,         // steps 8–10: on vision, glide-slope steps
   kFinal,         // steps 11–12: constant estimate, sonar descent, touchdown
   kLanded,
   kAbortClimb,  // abort: climbing to the rally height
@@ -83,7 +82,7 @@ struct CycleOutputs {
 struct MissionManagerOptions {
   SiteFinderOptions site_finder;
   track::TrackerOptions tracker;
-  double settle_s = 2.0;  // hover before a survey picture or the tracker's start
+  double settle_s = 2.0;  // hover before a survey picture
   // Lock-step runs take the SLAD answer this long after the picture (simulated time), waiting
   // for the worker if it is late, so that a run does not depend on the machine's speed; real
   // time takes it when it is ready.
@@ -157,7 +156,7 @@ class MissionManager {
   void NextSearchPoint(CycleOutputs* out);
   void OnAnswer(const SiteAnswer& answer, CycleOutputs* out);
   void FlyToCentre(CycleOutputs* out);
-  Status StartTracking(TimeUs now_us, CycleOutputs* out);
+  Status StartTracking(const SiteAnswer& answer, CycleOutputs* out);
   void TrackFrame(TimeUs now_us, CycleOutputs* out);
   void NextGlideStep(CycleOutputs* out);
   void Abort(const std::string& why, CycleOutputs* out);
@@ -204,7 +203,7 @@ class MissionManager {
   std::optional<SiteAnswer> m_last_slad, m_pending_site;
   std::optional<Eigen::Vector3d> m_site;
   TimeUs m_site_exposure_t_us = 0;
-  bool m_on_vision = false;
+  bool m_on_vision = false, m_tracking = false;
   double m_glide_height_m = 0;
   std::optional<PositionEstimateOut> m_last_estimate;
   std::optional<EulerAngles> m_previous_frame_attitude;

@@ -46,6 +46,7 @@ struct SiteAnswer {
   Eigen::Vector2d site_left_px = Eigen::Vector2d::Zero();     // found: in the raw left image
   double stereo_density = 0;
   double compute_ms = 0;  // wall time of stereo + SLAD
+  cv::Mat left;           // the left image analysed (the tracker starts on it)
 };
 
 struct SiteFinderOptions {

@@ -147,6 +147,7 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
   for (const auto& [t_us, line] : (*node)->events())
     r.events.emplace_back(UsToSeconds(t_us), line);
   r.timing = (*node)->timing();
+  r.slad_decisions = m.slad_decisions();
   r.vehicle_rejections = s.status().rejected_count;
   return r;
 }

@@ -354,6 +354,7 @@ void MissionManager::NextSearchPoint(CycleOutputs* out) {
 
 void MissionManager::OnAnswer(const SiteAnswer& answer, CycleOutputs* out) {
   m_last_slad = answer;
+  if (m_decisions.size() < 64) m_decisions.push_back(answer);
   out->slad = answer;
   if (!answer.ok) {
     out->events.push_back("site analysis failed: " + answer.error + "; searching on");

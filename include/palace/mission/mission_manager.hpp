@@ -141,6 +141,8 @@ class MissionManager {
   // The exposure of the picture SLAD chose it in (its position is the navigation's then).
   TimeUs site_exposure_t_us() const { return m_site_exposure_t_us; }
   const std::optional<SiteAnswer>& last_slad() const { return m_last_slad; }
+  // Every SLAD answer of the mission (the first 64), with the picture it judged.
+  const std::vector<SiteAnswer>& slad_decisions() const { return m_decisions; }
   const std::optional<VehicleStatusIn>& touchdown() const { return m_touchdown; }
   const std::optional<PositionEstimateOut>& last_estimate() const { return m_last_estimate; }
 
@@ -201,6 +203,7 @@ class MissionManager {
                   m_survey_target = Eigen::Vector2d::Zero();
   int m_search_index = 0;
   std::optional<SiteAnswer> m_last_slad, m_pending_site;
+  std::vector<SiteAnswer> m_decisions;
   std::optional<Eigen::Vector3d> m_site;
   TimeUs m_site_exposure_t_us = 0;
   bool m_on_vision = false, m_tracking = false;

@@ -102,6 +102,11 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
   while (true) {
     judge.Record();
     if (truth.is_open()) s.WriteTruthRow(truth);
+    if (s.step() % 10 == 0) {
+      const EulerAngles a =
+          EulerFromRInertialFromBody(s.truth().q_inertial_from_body.toRotationMatrix());
+      r.attitude.emplace_back(UsToSeconds(s.t_us()), a.roll_rad, a.pitch_rad);
+    }
     if (s.step() % 50 == 0) {
       const auto ground = s.SurfaceD(s.truth().p_inertial_m.head<2>());
       r.track.emplace_back(UsToSeconds(s.t_us()), s.truth().p_inertial_m.x(),

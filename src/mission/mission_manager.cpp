@@ -106,7 +106,7 @@ Expected<std::unique_ptr<MissionManager>> MissionManager::Create(
   m->m_tracker.emplace(std::move(*tracker));
   auto geometry = mpe::MpeGeometry::Create(rig.left, rig.T_body_from_rig);
   if (!geometry) return geometry.error().WithContext("MPE geometry");
-  auto estimator = mpe::MonocularEstimator::Create(*geometry);
+  auto estimator = mpe::MonocularEstimator::Create(*geometry, options.mpe);
   if (!estimator) return estimator.error().WithContext("MPE");
   m->m_mpe.emplace(std::move(*estimator));
   auto intrinsics = rig.left.ToIntrinsics();
@@ -136,7 +136,8 @@ int MissionManager::step() const {
       return 7;
     case Phase::kGlide:
       return 8 + std::clamp(static_cast<int>((m_survey_height_m - m_glide_height_m) /
-                                             m_plan.landing.glide_step_m) - 1,
+                                             m_plan.landing.glide_step_m) -
+                                1,
                             0, 2);
     case Phase::kFinal:
       return m_height_m < 1.0 ? 12 : 11;
@@ -458,14 +459,28 @@ void MissionManager::TrackFrame(TimeUs now_us, CycleOutputs* out) {
     return;
   }
   if (!m_on_vision) return;  // tracking under review: no fixes until the site is chosen
-  const mpe::MpeEstimate e = m_mpe->Estimate(m_frame_t_us, result->pixel, now_us);
-  if (!e.valid) return;  // no estimate this frame (the vehicle dead-reckons)
-  PositionEstimateOut p;
-  p.t_us = e.t_us;
-  p.p_inertial_m = e.p_inertial_m;
-  p.latency_us = e.latency_us;
-  out->estimate = p;
-  m_last_estimate = p;
+  m_mpe_queue[m_mpe_queue_end++ % m_mpe_queue.size()] = {m_frame_t_us, result->pixel};
+  if (m_mpe_queue_end - m_mpe_queue_begin > m_mpe_queue.size())
+    m_mpe_queue_begin = m_mpe_queue_end - m_mpe_queue.size();
+  EstimateQueued(now_us, out);
+}
+
+// §3.4: each tracked image's estimate waits for the attitude and range of its exposure (up to
+// a second); the newest estimate made in this cycle is published.
+void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
+  while (m_mpe_queue_begin < m_mpe_queue_end) {
+    const auto& [t_us, pixel] = m_mpe_queue[m_mpe_queue_begin % m_mpe_queue.size()];
+    const mpe::MpeEstimate e = m_mpe->Estimate(t_us, pixel, now_us);
+    if (e.retry_later() && now_us - t_us < 1'000'000) return;  // its samples are on their way
+    ++m_mpe_queue_begin;
+    if (!e.valid) continue;  // no estimate for this image (the vehicle dead-reckons)
+    PositionEstimateOut p;
+    p.t_us = e.t_us;
+    p.p_inertial_m = e.p_inertial_m;
+    p.latency_us = e.latency_us;
+    out->estimate = p;
+    m_last_estimate = p;
+  }
 }
 
 void MissionManager::NextGlideStep(CycleOutputs* out) {
@@ -601,15 +616,25 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
       Enter(Phase::kSurveySettle, "hovering for the survey picture", out);
       break;
     case Phase::kSurveySettle: {
-      if (now_us < m_settle_until_us || m_frame_t_us < m_settle_until_us) break;
-      const auto state = StateAt(m_frame_t_us);
+      if (now_us < m_settle_until_us) break;
+      // The picture is kept until the state of its exposure has arrived (the state may come
+      // later than the images: §3.4), for at most a second, then a newer one is taken.
+      if (m_picture_t_us >= 0 && now_us - m_picture_t_us > 1'000'000) m_picture_t_us = -1;
+      if (m_picture_t_us < 0) {
+        if (m_frame_t_us < m_settle_until_us) break;
+        m_left.copyTo(m_picture_left);
+        m_right.copyTo(m_picture_right);
+        m_picture_t_us = m_frame_t_us;
+      }
+      const auto state = StateAt(m_picture_t_us);
       if (!state) break;
       SiteRequest req;
-      req.exposure_t_us = m_frame_t_us;
-      req.left = m_left;
-      req.right = m_right;
+      req.exposure_t_us = m_picture_t_us;
+      req.left = m_picture_left;
+      req.right = m_picture_right;
       req.attitude = state->attitude;
       req.p_body_inertial_m = state->p_inertial_m;
+      m_picture_t_us = -1;
       if (Status st = m_finder->Submit(req); !st) return st;
       m_answer_due_us = now_us + SecondsToUs(m_options.analysis_latency_s);
       Enter(Phase::kAnalysing, "stereo and SLAD on the picture", out);
@@ -638,7 +663,16 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
       }
       break;
     case Phase::kCentre:
-      if (arrived) NextGlideStep(out);
+      if (!arrived) break;
+      if (m_options.vision_hover_s > 0 && !m_hovering) {
+        m_hovering = true;
+        m_hover_until_us = now_us + SecondsToUs(m_options.vision_hover_s);
+        out->events.push_back("hovering on vision for " +
+                              std::to_string(static_cast<int>(m_options.vision_hover_s)) + " s");
+      }
+      if (m_hovering && now_us < m_hover_until_us) break;
+      m_hovering = false;
+      NextGlideStep(out);
       break;
     case Phase::kGlide:
       if (arrived) NextGlideStep(out);

@@ -80,3 +80,65 @@ TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEver
 
 }  // namespace
 }  // namespace palace::sim_mission
+
+namespace palace::sim_mission {
+namespace {
+
+// §3.4: with the attitude 0.25 s late, the original system's MPE used the newest attitude and
+// the hover on vision oscillated with growing roll (Fig. 3.12); palace's MPE takes the attitude
+// at each image's exposure from the source-stamped history, and the same hover holds.
+double RollRmsDeg(const MissionRunResult& r, double from_s, double to_s) {
+  double sum = 0;
+  int n = 0;
+  for (const Eigen::Vector3d& a : r.attitude)
+    if (a[0] >= from_s && a[0] < to_s) {
+      sum += a[1] * a[1];
+      ++n;
+    }
+  return n > 0 ? std::sqrt(sum / n) * 180.0 / 3.14159265358979 : std::nan("");
+}
+
+// When the vision navigation began (the site chosen).
+double VisionStart(const MissionRunResult& r) {
+  for (const auto& [t, line] : r.events)
+    if (line.rfind("centre:", 0) == 0) return t;
+  return std::nan("");
+}
+
+TEST_F(MissionFlight, LateAttitudeMakesTheVisionHoverOscillateOnlyWithoutTimeSync) {
+  auto fly = [](bool synchronise) {
+    MissionRunOptions o;
+    o.simulation.seed = 2;
+    o.simulation.latency.state_us = 250'000;  // thesis §3.4: the attitude 0.25 s late
+    o.manager.vision_hover_s = 40;
+    o.manager.mpe.synchronise = synchronise;
+    o.timeout_s = 150;  // the synchronised run lands at about 110 s
+    auto r = RunSimulatedMission(*s_world, *s_plan, o);
+    EXPECT_TRUE(r) << r.error().message;
+    return r ? *r : MissionRunResult{};
+  };
+  const MissionRunResult synced = fly(true), unsynced = fly(false);
+  const double t0 = VisionStart(synced), u0 = VisionStart(unsynced);
+  ASSERT_TRUE(std::isfinite(t0)) << Timeline(synced);
+  ASSERT_TRUE(std::isfinite(u0)) << Timeline(unsynced);
+  // On vision, 10–25 s and 25–40 s after the switch (the synchronised run hovers there); the
+  // run without the cure oscillates within 5 s of the switch (measured 9.1° rms in its first 5 s,
+  // 10.2° at 25–40 s) and never settles on its waypoint.
+  const double synced_early = RollRmsDeg(synced, t0 + 10, t0 + 25),
+               synced_late = RollRmsDeg(synced, t0 + 25, t0 + 40);
+  const double unsynced_early = RollRmsDeg(unsynced, u0, u0 + 5),  // reported
+      unsynced_late = RollRmsDeg(unsynced, u0 + 25, u0 + 40);
+  std::printf(
+      "[mission] on vision, attitude 0.25 s late: roll rms %.2f, %.2f deg with time sync; "
+      "%.2f, %.2f deg without; landed %d / %d\n",
+      synced_early, synced_late, unsynced_early, unsynced_late, synced.landed, unsynced.landed);
+  EXPECT_TRUE(synced.landed) << Timeline(synced);
+  EXPECT_FALSE(synced.touchdown_hazard);
+  EXPECT_LT(synced_late, 1.0);
+  // Without the cure the roll grows and the vehicle cannot settle on its waypoint.
+  EXPECT_GT(unsynced_late, 3.0 * synced_late) << Timeline(unsynced);
+  EXPECT_FALSE(unsynced.landed) << Timeline(unsynced);
+}
+
+}  // namespace
+}  // namespace palace::sim_mission

@@ -91,6 +91,10 @@ struct MissionManagerOptions {
   double takeoff_height_m = 0;  // 0: the first waypoint's height
   double approach_speed_mps = 2.0;
   double glide_speed_mps = 1.0;
+  // Hover this long on vision at the site's viewpoint before the glide (the thesis's hover of
+  // Fig. 3.12, where late attitude made it oscillate; §3.4).
+  double vision_hover_s = 0;
+  mpe::MonocularEstimatorOptions mpe;  // synchronise = false: §3.4's failure, for comparison
 };
 
 // The inputs, each stamped at its source.
@@ -160,6 +164,7 @@ class MissionManager {
   void FlyToCentre(CycleOutputs* out);
   Status StartTracking(const SiteAnswer& answer, CycleOutputs* out);
   void TrackFrame(TimeUs now_us, CycleOutputs* out);
+  void EstimateQueued(TimeUs now_us, CycleOutputs* out);
   void NextGlideStep(CycleOutputs* out);
   void Abort(const std::string& why, CycleOutputs* out);
   Eigen::Vector2d SearchOffset(int index) const;
@@ -211,6 +216,11 @@ class MissionManager {
   std::optional<PositionEstimateOut> m_last_estimate;
   std::optional<EulerAngles> m_previous_frame_attitude;
   std::optional<Command> m_pending_command;
+  cv::Mat m_picture_left, m_picture_right;  // the survey picture awaiting its state
+  TimeUs m_picture_t_us = -1;
+  // Tracked images awaiting their attitude and range (exposure, pixel), a ring.
+  std::array<std::pair<TimeUs, Eigen::Vector2d>, 16> m_mpe_queue{};
+  std::size_t m_mpe_queue_begin = 0, m_mpe_queue_end = 0;
   std::optional<MissionWaypoint> m_relay;  // a manual waypoint while paused
 };
 

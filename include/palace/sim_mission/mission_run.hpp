@@ -41,7 +41,8 @@ struct MissionRunResult {
   std::vector<std::pair<double, std::string>> events;  // (simulated s, line)
   std::vector<std::pair<double, std::string>> phases;  // (entered at s, phase)
   std::vector<EstimateError> estimate_errors;          // each vision estimate against truth
-  std::vector<Eigen::Vector4d> track;  // (t_s, N, E, height) every 0.5 s: the ground track
+  std::vector<Eigen::Vector4d> track;     // (t_s, N, E, height) every 0.5 s: the ground track
+  std::vector<Eigen::Vector3d> attitude;  // (t_s, roll_rad, pitch_rad) every 0.1 s (truth)
   std::vector<mission::SiteAnswer> slad_decisions;  // every SLAD answer, with its picture
   mission::CycleTiming timing;
   std::int64_t vehicle_rejections = 0;

@@ -341,7 +341,7 @@ Status Simulation::Sample() {
     const NavigationEstimate& nav = m_nav->estimate();
     m_measured.state =
         StateSample{m_t_us, a.attitude, a.omega_body_radps, nav.p_inertial_m, nav.v_inertial_mps};
-    m_state_q.push_back(*m_measured.state);
+    if (!m_options.faults.state_stall.Active(m_t_us)) m_state_q.push_back(*m_measured.state);
   }
   if (Due(m_options.gps_rate_hz)) {
     m_measured.gps = m_gps->Measure(truth, m_t_us, 1.0 / m_options.gps_rate_hz);
@@ -350,7 +350,9 @@ Status Simulation::Sample() {
   if (Due(m_options.laser_rate_hz)) {
     const PosedRig posed = PoseRig(m_rig, m_vehicle->pose());
     const auto range = m_caster->Cast(posed.laser_origin_ned_m, posed.laser_direction_ned);
-    m_measured.laser = LaserSample{m_t_us, m_laser->Measure(range)};
+    m_measured.laser = LaserSample{m_t_us, m_options.faults.laser_dropout.Active(m_t_us)
+                                               ? std::nullopt
+                                               : m_laser->Measure(range)};
     m_laser_q.push_back(*m_measured.laser);
   }
   if (Due(m_options.sonar_rate_hz)) {
@@ -370,7 +372,8 @@ Status Simulation::Sample() {
     m_skids_q.push_back(*m_measured.skids);
   }
   m_timing.sensors_us += UsSince(t0);
-  if (m_renderer && Due(m_options.camera_rate_hz)) {
+  if (m_renderer && Due(m_options.camera_rate_hz) &&
+      !m_options.faults.camera_stall.Active(m_t_us)) {
     const auto t1 = std::chrono::steady_clock::now();
     CameraFrame frame;
     frame.t_us = m_t_us;

@@ -280,6 +280,19 @@ Status MissionManager::OnWaypoints(const std::vector<MissionWaypoint>& waypoints
                        PhaseName(m_phase) + "); pause it first");
 }
 
+// What the vision estimate lacks now, for an abort's reason.
+std::string MissionManager::MissingInputs(TimeUs now_us) const {
+  std::string why;
+  auto add = [&why](const char* what) { why += why.empty() ? what : std::string(", ") + what; };
+  if (now_us - m_frame_t_us > 1'000'000) add("no camera frame");
+  if (!m_laser_m) add("no laser range");
+  if (m_state_count == 0 ||
+      now_us - m_states[(m_state_count - 1) % m_states.size()].t_us > 1'000'000)
+    add("no attitude");
+  if (why.empty()) add("estimates refused");
+  return why;
+}
+
 // ---- Decisions ------------------------------------------------------------------------------
 
 void MissionManager::Enter(Phase phase, const std::string& text, CycleOutputs* out) {
@@ -405,6 +418,7 @@ void MissionManager::OnAnswer(const SiteAnswer& answer, CycleOutputs* out) {
 void MissionManager::FlyToCentre(CycleOutputs* out) {
   // Step 7: vision navigation from here.
   m_on_vision = true;
+  m_last_fix_us = m_now_us;
   out->vision_navigation = true;
   out->nav_reason = "site chosen, descent begun (step 7)";
   m_glide_height_m = m_survey_height_m;
@@ -480,6 +494,7 @@ void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
     p.latency_us = e.latency_us;
     out->estimate = p;
     m_last_estimate = p;
+    m_last_fix_us = now_us;
   }
 }
 
@@ -588,6 +603,15 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
   // Step 11: below the constant-estimate height no more fixes (the feature is too near to
   // track); the vehicle holds the estimate it has and dead-reckons to touchdown.
   if (m_tracking && m_phase != Phase::kFinal) TrackFrame(now_us, out);
+  // On vision the vehicle dead-reckons between fixes; a gap longer than max_fix_gap_s (no
+  // frames, no laser range or no attitude for the images) is an abort on GPS, not a guess.
+  if (m_on_vision && m_phase != Phase::kFinal && m_phase != Phase::kLanded &&
+      now_us - m_last_fix_us > SecondsToUs(m_options.max_fix_gap_s)) {
+    Abort("no vision fix for " + std::to_string(UsToSeconds(now_us - m_last_fix_us)).substr(0, 3) +
+              " s (" + MissingInputs(now_us) + ")",
+          out);
+    return Status::Ok();
+  }
 
   const bool arrived = m_achieved.has_value();
   switch (m_phase) {

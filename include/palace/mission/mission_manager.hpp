@@ -95,6 +95,9 @@ struct MissionManagerOptions {
   // Fig. 3.12, where late attitude made it oscillate; §3.4).
   double vision_hover_s = 0;
   mpe::MonocularEstimatorOptions mpe;  // synchronise = false: §3.4's failure, for comparison
+  // On vision, the longest time without a position fix before an abort (the vehicle
+  // dead-reckons meanwhile: a camera stall of 2 s is ridden out).
+  double max_fix_gap_s = 3.0;
 };
 
 // The inputs, each stamped at its source.
@@ -165,6 +168,7 @@ class MissionManager {
   Status StartTracking(const SiteAnswer& answer, CycleOutputs* out);
   void TrackFrame(TimeUs now_us, CycleOutputs* out);
   void EstimateQueued(TimeUs now_us, CycleOutputs* out);
+  std::string MissingInputs(TimeUs now_us) const;
   void NextGlideStep(CycleOutputs* out);
   void Abort(const std::string& why, CycleOutputs* out);
   Eigen::Vector2d SearchOffset(int index) const;
@@ -218,6 +222,7 @@ class MissionManager {
   std::optional<Command> m_pending_command;
   cv::Mat m_picture_left, m_picture_right;  // the survey picture awaiting its state
   TimeUs m_picture_t_us = -1;
+  TimeUs m_last_fix_us = 0;
   // Tracked images awaiting their attitude and range (exposure, pixel), a ring.
   std::array<std::pair<TimeUs, Eigen::Vector2d>, 16> m_mpe_queue{};
   std::size_t m_mpe_queue_begin = 0, m_mpe_queue_end = 0;

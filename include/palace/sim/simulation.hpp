@@ -51,6 +51,21 @@ struct ChannelLatencies {
   TimeUs images_us = 0;
 };
 
+// A fault over [from_s, from_s + duration_s) of simulated time (duration 0: none).
+struct FaultWindow {
+  double from_s = 0, duration_s = 0;
+  bool Active(TimeUs t_us) const {
+    const double t_s = UsToSeconds(t_us);
+    return duration_s > 0 && t_s >= from_s && t_s < from_s + duration_s;
+  }
+};
+
+// Sensor faults for the mission manager's tests: the laser returns nothing, the cameras deliver
+// no frame, the dynamic state (attitude) stops coming.
+struct SensorFaults {
+  FaultWindow laser_dropout, camera_stall, state_stall;
+};
+
 struct SimulationOptions {
   std::uint32_t seed = 1;  // wind, sensor errors, image noise; one seed, one run
   Eigen::Vector2d start_ne_m = Eigen::Vector2d::Zero();
@@ -86,6 +101,7 @@ struct SimulationOptions {
   GlBackend gl_backend = GlBackend::kAuto;
 
   ChannelLatencies latency;
+  SensorFaults faults;
 };
 
 Status ValidateSimulationOptions(const SimulationOptions& options);

@@ -34,6 +34,8 @@ palace_reroot_link_libraries(Ceres::ceres)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# libcrypto's HMAC-SHA256 for signed operator commands (palace::mission, command_auth).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 # LCM 1.3.1 (Debian liblcm-dev) has no CMake config: pkg-config, and lcm-gen for the types.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET GLOBAL lcm)

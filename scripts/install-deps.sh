@@ -16,6 +16,8 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libpng-dev
   # messaging
   liblcm-dev liblcm-bin
+  # signed operator commands (HMAC-SHA256, libcrypto)
+  libssl-dev
   # rendering (simulator)
   libegl-dev libgles-dev libgl-dev libosmesa6-dev libegl-mesa0 libgbm-dev
   # drivers

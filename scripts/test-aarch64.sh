@@ -31,7 +31,7 @@ ROOT_PACKAGES=(
   libc6-dev libstdc++-12-dev libgcc-12-dev
   libeigen3-dev libopencv-dev libopencv-contrib-dev libceres-dev
   libyaml-cpp-dev nlohmann-json3-dev libpng-dev
-  liblcm-dev
+  liblcm-dev libssl-dev
   libegl-dev libgles-dev libgl-dev libosmesa6-dev libegl-mesa0 libgbm-dev
   libaravis-dev libusb-1.0-0-dev libv4l-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -5,4 +5,4 @@ palace_add_library(mission
   SOURCES ${PALACE_MISSION_SOURCES}
   PUBLIC_DEPS palace::core palace::stereo palace::slad palace::track palace::mpe palace::bus
     palace::msgs opencv_core Threads::Threads
-  PRIVATE_DEPS yaml-cpp)
+  PRIVATE_DEPS yaml-cpp OpenSSL::Crypto)

@@ -115,7 +115,8 @@ palace_add_test_suite(regression_track LABELS regression WHOLE
   DEPS palace::core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 add_dependencies(palace_regression_track_tests palace_trajectory palace_render palace_track)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
-  palace_trajectory palace_stereo palace_slad palace_campaign palace_track palace_sim palace_fly)
+  palace_trajectory palace_stereo palace_slad palace_campaign palace_track palace_sim palace_fly
+  palace_gcs)
 # Every tool on hostile input (label hostile): lying headers, absurd sizes, NaN, directories.
 # One ctest entry (WHOLE): gtest_discover_tests would drop the second label of a list.
 palace_add_test_suite(hostile LABELS integration hostile WHOLE
@@ -177,6 +178,8 @@ palace_add_test_suite(bus LABELS unit DEPS palace::bus palace::sim_bus)
 # The mission manager: mission files (unit) and the bundled mission flown in lock-step
 # (rendering: one ctest entry per test, GL's threads).
 palace_add_test_suite(mission LABELS integration GL_THREADS DEPS palace::sim_mission)
+# palace_gcs_test.cpp runs palace_gcs on LCM log files (file://).
+add_dependencies(palace_mission_tests palace_gcs)
 add_test(NAME msgs.every_type_has_utime_seq
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/msgs/utime_seq_check.cmake)

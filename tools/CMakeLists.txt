@@ -63,3 +63,6 @@ foreach(tool palace_sim palace_fly)
   palace_add_tool(${tool} SOURCES ${tool}.cpp
     DEPS palace::sim_bus palace::io nlohmann_json::nlohmann_json)
 endforeach()
+# The operator's ground station: mission files, signed commands, status (docs/mission.md).
+palace_add_tool(palace_gcs SOURCES palace_gcs.cpp
+  DEPS palace::mission palace::msgs nlohmann_json::nlohmann_json)

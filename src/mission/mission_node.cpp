@@ -96,6 +96,16 @@ void MissionNode::Poll() {
 
 void MissionNode::OnMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   MissionManager& m = *m_manager;
+  // Signed operator messages (m_options.verifier): a refusal is an event.
+  const auto refused = [this](const auto& msg, const char* what) {
+    const Status st = m_options.verifier ? m_options.verifier->Verify(msg) : Status{};
+    if (!st) {
+      m_events.emplace_back(msg.utime, std::string(what) + " refused: " + st.error().message);
+      if (m_options.verbose)
+        std::fprintf(stderr, "palace_mission: %s\n", m_events.back().second.c_str());
+    }
+    return !st;
+  };
   if (channel == "PALACE_DYNAMIC_STATE") {
     palace::dynamic_state_t s;
     if (!Decode(rbuf, &s)) return;
@@ -132,18 +142,18 @@ void MissionNode::OnMessage(const lcm::ReceiveBuffer* rbuf, const std::string& c
     m.OnVehicleStatus(in);
   } else if (channel == "PALACE_MISSION_COMMAND") {
     palace::mission_command_t c;
-    if (!Decode(rbuf, &c) || c.command < 0 || c.command > 4) return;
+    if (!Decode(rbuf, &c) || c.command < 0 || c.command > 4 || refused(c, "command")) return;
     const Status st = m.OnCommand(static_cast<Command>(c.command), c.utime);
     m_events.emplace_back(
         c.utime, st ? std::string("command ") + CommandName(static_cast<Command>(c.command))
                     : st.error().message);
   } else if (channel == "PALACE_AUTONOMY_LEVEL") {
     palace::autonomy_level_t a;
-    if (!Decode(rbuf, &a) || a.level < 0 || a.level > 2) return;
+    if (!Decode(rbuf, &a) || a.level < 0 || a.level > 2 || refused(a, "autonomy level")) return;
     m.SetAutonomy(static_cast<AutonomyLevel>(a.level), a.approval_timeout_s);
   } else if (channel == "PALACE_MISSION_WAYPOINTS") {
     palace::mission_waypoints_t w;
-    if (!Decode(rbuf, &w)) return;
+    if (!Decode(rbuf, &w) || refused(w, "waypoints")) return;
     std::vector<MissionWaypoint> list;
     for (const palace::waypoint_t& x : w.waypoints) {
       MissionWaypoint mw;

@@ -44,7 +44,7 @@ bool StartsWith(const std::string& s, const std::string& prefix) {
   return s.rfind(prefix, 0) == 0;
 }
 
-class KeyFile : public ::testing::Test {
+class MissionKeyFile : public ::testing::Test {
  protected:
   void SetUp() override {
     m_dir = fs::temp_directory_path() /
@@ -62,7 +62,7 @@ class KeyFile : public ::testing::Test {
   fs::path m_dir;
 };
 
-TEST(HmacSha256, MatchesRfc4231TestCase2) {
+TEST(MissionHmacSha256, MatchesRfc4231TestCase2) {
   const std::string key = "Jefe", data = "what do ya want for nothing?";
   const Signature s = HmacSha256({reinterpret_cast<const std::uint8_t*>(key.data()), key.size()},
                                  {reinterpret_cast<const std::uint8_t*>(data.data()), data.size()});
@@ -73,7 +73,7 @@ TEST(HmacSha256, MatchesRfc4231TestCase2) {
   EXPECT_TRUE(std::equal(s.begin(), s.end(), expected));
 }
 
-TEST(CommandAuth, CanonicalBytesOfACommandAreTheDocumentedLayout) {
+TEST(MissionCommandAuth, CanonicalBytesOfACommandAreTheDocumentedLayout) {
   palace::mission_command_t c{};
   c.utime = 0x0102030405060708;
   c.seq = -1;
@@ -98,14 +98,14 @@ TEST(CommandAuth, CanonicalBytesOfACommandAreTheDocumentedLayout) {
   EXPECT_EQ(b[i++], 0x22);
 }
 
-TEST(CommandAuth, ASignedCommandVerifies) {
+TEST(MissionCommandAuth, ASignedCommandVerifies) {
   const CommandKey key = TestKey();
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(key));
   EXPECT_EQ(Reason(v.Verify(Command(kNowUs, key))), "accepted");
 }
 
-TEST(CommandAuth, AFlippedBitInAnyFieldOrTheSignatureIsForged) {
+TEST(MissionCommandAuth, AFlippedBitInAnyFieldOrTheSignatureIsForged) {
   const CommandKey key = TestKey();
   const palace::mission_command_t good = Command(kNowUs, key);
   std::vector<palace::mission_command_t> bad(5, good);
@@ -129,7 +129,7 @@ TEST(CommandAuth, AFlippedBitInAnyFieldOrTheSignatureIsForged) {
   }
 }
 
-TEST(CommandAuth, AForgedCommandDoesNotMoveTheReplayWindow) {
+TEST(MissionCommandAuth, AForgedCommandDoesNotMoveTheReplayWindow) {
   const CommandKey key = TestKey();
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(key));
@@ -139,7 +139,7 @@ TEST(CommandAuth, AForgedCommandDoesNotMoveTheReplayWindow) {
   EXPECT_TRUE(v.Verify(Command(kNowUs, key)));
 }
 
-TEST(CommandAuth, TheSameCommandAgainIsReplayed) {
+TEST(MissionCommandAuth, TheSameCommandAgainIsReplayed) {
   const CommandKey key = TestKey();
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(key));
@@ -154,7 +154,7 @@ TEST(CommandAuth, TheSameCommandAgainIsReplayed) {
   EXPECT_EQ(Reason(v.Verify(Command(kNowUs + 1, key))), "accepted");
 }
 
-TEST(CommandAuth, TheReplayWindowIsSharedByEverySignedType) {
+TEST(MissionCommandAuth, TheReplayWindowIsSharedByEverySignedType) {
   const CommandKey key = TestKey();
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(key));
@@ -167,7 +167,7 @@ TEST(CommandAuth, TheReplayWindowIsSharedByEverySignedType) {
   EXPECT_TRUE(StartsWith(Reason(v.Verify(Command(kNowUs, key))), "replayed:"));
 }
 
-TEST(CommandAuth, AnOldOrFutureTimestampIsStaleWhenTheReceiverHasAClock) {
+TEST(MissionCommandAuth, AnOldOrFutureTimestampIsStaleWhenTheReceiverHasAClock) {
   const CommandKey key = TestKey();
   VerifierOptions o;
   o.clock = [] { return kNowUs; };
@@ -181,7 +181,7 @@ TEST(CommandAuth, AnOldOrFutureTimestampIsStaleWhenTheReceiverHasAClock) {
   EXPECT_EQ(Reason(v.Verify(Command(kNowUs - 29'000'000, key))), "accepted");
 }
 
-TEST(CommandAuth, AWrongKeyIsForgedAndAnUnknownKeyIdIsRefused) {
+TEST(MissionCommandAuth, AWrongKeyIsForgedAndAnUnknownKeyIdIsRefused) {
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(TestKey(0)));
   EXPECT_TRUE(StartsWith(Reason(v.Verify(Command(kNowUs, TestKey(0, 0x33)))), "forged:"));
@@ -194,7 +194,7 @@ TEST(CommandAuth, AWrongKeyIsForgedAndAnUnknownKeyIdIsRefused) {
   EXPECT_FALSE(v.AddKey(TestKey(1)));  // a second key 1
 }
 
-TEST(CommandAuth, AnUnsignedCommandIsRefused) {
+TEST(MissionCommandAuth, AnUnsignedCommandIsRefused) {
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(TestKey()));
   palace::mission_command_t c{};
@@ -202,7 +202,7 @@ TEST(CommandAuth, AnUnsignedCommandIsRefused) {
   EXPECT_TRUE(StartsWith(Reason(v.Verify(c)), "unsigned:"));
 }
 
-TEST(CommandAuth, WaypointsAreSignedOverEveryWaypointField) {
+TEST(MissionCommandAuth, WaypointsAreSignedOverEveryWaypointField) {
   const CommandKey key = TestKey();
   palace::mission_waypoints_t w{};
   w.mode = palace::mission_waypoints_t::MODE_REPLACE;
@@ -227,7 +227,7 @@ TEST(CommandAuth, WaypointsAreSignedOverEveryWaypointField) {
   EXPECT_TRUE(StartsWith(Reason(v.Verify(short_list)), "malformed:"));
 }
 
-TEST(CommandAuth, TheSignerStampsStrictlyIncreasingTimestamps) {
+TEST(MissionCommandAuth, TheSignerStampsStrictlyIncreasingTimestamps) {
   CommandSigner signer(TestKey(), [] { return kNowUs; });  // a clock that stands still
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(TestKey()));
@@ -239,7 +239,7 @@ TEST(CommandAuth, TheSignerStampsStrictlyIncreasingTimestamps) {
   }
 }
 
-TEST_F(KeyFile, HexAndRawKeyFilesLoad) {
+TEST_F(MissionKeyFile, HexAndRawKeyFilesLoad) {
   const std::string hex =
       Write("hex.key", "  00112233445566778899aabbccddeeff00112233445566778899AABBCCDDEEFF\n");
   auto k = LoadKey(hex, 3);
@@ -254,7 +254,7 @@ TEST_F(KeyFile, HexAndRawKeyFilesLoad) {
   EXPECT_EQ(r->secret.size(), 42u);
 }
 
-TEST_F(KeyFile, KeyFileErrorsNameTheFile) {
+TEST_F(MissionKeyFile, KeyFileErrorsNameTheFile) {
   const auto error = [](const std::string& path) {
     auto k = LoadKey(path);
     return k ? std::string("loaded") : k.error().message;
@@ -273,7 +273,7 @@ TEST_F(KeyFile, KeyFileErrorsNameTheFile) {
   EXPECT_TRUE(StartsWith(error(m_dir.string()), "key file " + m_dir.string() + ": is not a"));
 }
 
-TEST_F(KeyFile, ANewKeyFileIsPrivateLoadsAndIsNeverOverwritten) {
+TEST_F(MissionKeyFile, ANewKeyFileIsPrivateLoadsAndIsNeverOverwritten) {
   const std::string path = (m_dir / "new.key").string();
   ASSERT_TRUE(WriteNewKey(path));
   struct stat st {};

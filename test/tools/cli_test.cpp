@@ -26,7 +26,7 @@ constexpr const char* kGoodCahvor =
 TEST_F(CliTest, EveryToolAnswersVersion) {
   for (const char* tool : {"palace_cmod", "palace_calibrate", "palace_world", "palace_render",
                            "palace_trajectory", "palace_stereo", "palace_slad", "palace_campaign",
-                           "palace_track", "palace_sim", "palace_fly"}) {
+                           "palace_track", "palace_sim", "palace_fly", "palace_gcs"}) {
     const ToolRun r = Tool(std::string(tool) + " --version");
     EXPECT_EQ(r.exit_code, 0) << tool << ": " << r.output;
     EXPECT_EQ(r.output.rfind(std::string(tool) + " (palace ", 0), 0u) << r.output;

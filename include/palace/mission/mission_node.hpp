@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "palace/bus/lockstep.hpp"
+#include "palace/mission/command_auth.hpp"
 #include "palace/mission/mission_manager.hpp"
 #include "palace/mission_status_t.hpp"
 
@@ -20,6 +21,9 @@ struct MissionNodeOptions {
   bool lockstep = true;
   bool begin_at_start = true;  // BEGIN as soon as the vehicle reports (the main job, campaigns)
   bool verbose = false;        // events on stderr
+  // Set: commands, waypoints and autonomy levels must be signed (command_auth.hpp); refused
+  // ones are events ("command refused: forged: ..."). Null: all are accepted (simulation).
+  std::shared_ptr<CommandVerifier> verifier;
 };
 
 // Per-cycle timing of the 10 Hz loop (wall clock).

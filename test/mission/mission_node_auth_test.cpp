@@ -1,0 +1,130 @@
+// MissionNode with a CommandVerifier (MissionNodeOptions::verifier): on memq, in one thread,
+// signed commands reach the mission manager; forged, replayed, unsigned and stale ones are
+// refused and recorded as events; without a verifier everything is accepted as before.
+#include <gtest/gtest.h>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "palace/core/data_dir.hpp"
+#include "palace/mission/command_auth.hpp"
+#include "palace/mission/mission_node.hpp"
+#include "palace/mission/mission_plan.hpp"
+#include "palace/sim/stereo_rig.hpp"
+
+namespace palace::mission {
+namespace {
+
+constexpr std::int64_t kNowUs = 1'800'000'000'000'000;
+
+CommandKey Key(std::uint8_t fill = 0x42) {
+  CommandKey k;
+  k.secret.assign(32, fill);
+  k.source = "test";
+  return k;
+}
+
+class MissionNodeAuth : public ::testing::Test {
+ protected:
+  void Build(std::shared_ptr<CommandVerifier> verifier) {
+    ASSERT_TRUE(m_lcm.good());
+    auto dir = DataDir();
+    ASSERT_TRUE(dir) << dir.error().message;
+    auto plan = ReadMissionPlan((*dir / "missions" / "parking_lot.yaml").string());
+    ASSERT_TRUE(plan) << plan.error().message;
+    auto rig = sim::DefaultStereoRigOfSize(320, 240);
+    ASSERT_TRUE(rig) << rig.error().message;
+    const RigGeometry geometry{rig->left, rig->right, sim::TBodyFromRig(*rig),
+                               rig->camera_pitch_rad};
+    auto manager = MissionManager::Create(*plan, geometry, MissionManagerOptions{});
+    ASSERT_TRUE(manager) << manager.error().message;
+    MissionNodeOptions o;
+    o.lockstep = false;
+    o.begin_at_start = false;
+    o.verifier = std::move(verifier);
+    auto node = MissionNode::Create(&m_lcm, std::move(*manager), o);
+    ASSERT_TRUE(node) << node.error().message;
+    m_node = std::move(*node);
+  }
+  // Publishes, dispatches, and returns the event the node recorded for it ("" if none).
+  std::string Send(const palace::mission_command_t& c) {
+    const std::size_t before = m_node->events().size();
+    m_lcm.publish("PALACE_MISSION_COMMAND", &c);
+    while (m_lcm.handleTimeout(0) > 0) {
+    }
+    if (m_node->events().size() == before) return "";
+    return m_node->events().back().second;
+  }
+  static std::shared_ptr<CommandVerifier> Verifier(bool clock = false) {
+    VerifierOptions o;
+    if (clock) o.clock = [] { return kNowUs; };
+    auto v = std::make_shared<CommandVerifier>(o);
+    EXPECT_TRUE(v->AddKey(Key()));
+    return v;
+  }
+  static palace::mission_command_t Begin(std::int64_t timestamp_us, const CommandKey& key) {
+    palace::mission_command_t c{};
+    c.utime = 1'000'000;
+    c.seq = 1;
+    c.command = palace::mission_command_t::COMMAND_BEGIN;
+    c.timestamp_us = timestamp_us;
+    SignCommand(key, &c);
+    return c;
+  }
+  lcm::LCM m_lcm{"memq://"};
+  std::unique_ptr<MissionNode> m_node;
+};
+
+TEST_F(MissionNodeAuth, ASignedCommandReachesTheManager) {
+  Build(Verifier(true));
+  ASSERT_TRUE(m_node);
+  EXPECT_EQ(Send(Begin(kNowUs, Key())), "command begin");
+}
+
+TEST_F(MissionNodeAuth, ForgedReplayedUnsignedAndStaleCommandsAreRefusedAsEvents) {
+  Build(Verifier(true));
+  ASSERT_TRUE(m_node);
+  palace::mission_command_t forged = Begin(kNowUs, Key());
+  forged.command = palace::mission_command_t::COMMAND_ABORT;  // changed after signing
+  EXPECT_EQ(Send(forged).rfind("command refused: forged: bad signature", 0), 0u);
+  EXPECT_EQ(Send(Begin(kNowUs, Key(0x13))).rfind("command refused: forged:", 0), 0u);
+  palace::mission_command_t unsigned_begin{};
+  EXPECT_EQ(Send(unsigned_begin).rfind("command refused: unsigned:", 0), 0u);
+  EXPECT_EQ(Send(Begin(kNowUs - 3'600'000'000, Key())).rfind("command refused: stale:", 0), 0u);
+
+  const palace::mission_command_t good = Begin(kNowUs, Key());
+  EXPECT_EQ(Send(good), "command begin");
+  EXPECT_EQ(Send(good).rfind("command refused: replayed: timestamp", 0), 0u);
+}
+
+TEST_F(MissionNodeAuth, SignedWaypointsAndAutonomyAreCheckedToo) {
+  Build(Verifier());
+  ASSERT_TRUE(m_node);
+  palace::autonomy_level_t a{};
+  a.utime = 5;
+  a.level = palace::autonomy_level_t::LEVEL_APPROVE_ALL;
+  m_lcm.publish("PALACE_AUTONOMY_LEVEL", &a);  // unsigned
+  palace::mission_waypoints_t w{};
+  w.utime = 6;
+  w.mode = palace::mission_waypoints_t::MODE_APPEND;
+  w.timestamp_us = kNowUs;
+  SignCommand(Key(0x99), &w);  // a wrong key
+  m_lcm.publish("PALACE_MISSION_WAYPOINTS", &w);
+  while (m_lcm.handleTimeout(0) > 0) {
+  }
+  ASSERT_GE(m_node->events().size(), 2u);
+  const auto& e = m_node->events();
+  EXPECT_EQ(e[e.size() - 2].second.rfind("autonomy level refused: unsigned:", 0), 0u);
+  EXPECT_EQ(e.back().second.rfind("waypoints refused: forged:", 0), 0u);
+}
+
+TEST_F(MissionNodeAuth, WithoutAVerifierUnsignedCommandsAreAccepted) {
+  Build(nullptr);
+  ASSERT_TRUE(m_node);
+  palace::mission_command_t c{};
+  c.utime = 1'000'000;
+  c.command = palace::mission_command_t::COMMAND_BEGIN;
+  EXPECT_EQ(Send(c), "command begin");
+}
+
+}  // namespace
+}  // namespace palace::mission

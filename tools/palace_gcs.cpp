@@ -47,7 +47,7 @@ The operator's ground station on the LCM bus (docs/mission.md, "Commands and sig
 
 Common options:
   --lcm URL      the bus palace_mission is on (udpm:// with ttl=0, or tcpq:// to localhost)
-  --key FILE     the operator's key (required to send); palace_mission --key must hold it
+  --key FILE     the operator's key (required to send); the mission node must hold it too
   --key-id N     the key's id in the messages, 0..127 (default 0)
   --timeout S    wall-clock wait for the mission's status (default 5; watch: none)
   --json         machine-readable output (status, watch: one JSON object per status)

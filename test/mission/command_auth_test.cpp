@@ -24,9 +24,9 @@ CommandKey TestKey(std::int8_t id = 0, std::uint8_t fill = 0x5a) {
   return k;
 }
 
-constexpr std::int64_t kNowUs = 1'800'000'000'000'000;  // 2027
+constexpr std::int64_t kAuthNowUs = 1'800'000'000'000'000;  // 2027
 
-palace::mission_command_t Command(std::int64_t timestamp_us, const CommandKey& key) {
+palace::mission_command_t SignedCommand(std::int64_t timestamp_us, const CommandKey& key) {
   palace::mission_command_t c{};
   c.utime = 123'456;
   c.seq = 7;
@@ -102,12 +102,12 @@ TEST(MissionCommandAuth, ASignedCommandVerifies) {
   const CommandKey key = TestKey();
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(key));
-  EXPECT_EQ(Reason(v.Verify(Command(kNowUs, key))), "accepted");
+  EXPECT_EQ(Reason(v.Verify(SignedCommand(kAuthNowUs, key))), "accepted");
 }
 
 TEST(MissionCommandAuth, AFlippedBitInAnyFieldOrTheSignatureIsForged) {
   const CommandKey key = TestKey();
-  const palace::mission_command_t good = Command(kNowUs, key);
+  const palace::mission_command_t good = SignedCommand(kAuthNowUs, key);
   std::vector<palace::mission_command_t> bad(5, good);
   bad[0].utime ^= 1;
   bad[1].seq ^= 1 << 20;
@@ -133,25 +133,25 @@ TEST(MissionCommandAuth, AForgedCommandDoesNotMoveTheReplayWindow) {
   const CommandKey key = TestKey();
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(key));
-  palace::mission_command_t forged = Command(kNowUs + 10, key);
+  palace::mission_command_t forged = SignedCommand(kAuthNowUs + 10, key);
   forged.signature[0] ^= 1;
   EXPECT_FALSE(v.Verify(forged));
-  EXPECT_TRUE(v.Verify(Command(kNowUs, key)));
+  EXPECT_TRUE(v.Verify(SignedCommand(kAuthNowUs, key)));
 }
 
 TEST(MissionCommandAuth, TheSameCommandAgainIsReplayed) {
   const CommandKey key = TestKey();
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(key));
-  const palace::mission_command_t c = Command(kNowUs, key);
+  const palace::mission_command_t c = SignedCommand(kAuthNowUs, key);
   ASSERT_TRUE(v.Verify(c));
   const std::string reason = Reason(v.Verify(c));
-  EXPECT_TRUE(StartsWith(reason, "replayed: timestamp " + std::to_string(kNowUs) +
-                                     " µs not after " + std::to_string(kNowUs)))
+  EXPECT_TRUE(StartsWith(reason, "replayed: timestamp " + std::to_string(kAuthNowUs) +
+                                     " µs not after " + std::to_string(kAuthNowUs)))
       << reason;
   // An older one too; a newer one is accepted.
-  EXPECT_TRUE(StartsWith(Reason(v.Verify(Command(kNowUs - 1, key))), "replayed:"));
-  EXPECT_EQ(Reason(v.Verify(Command(kNowUs + 1, key))), "accepted");
+  EXPECT_TRUE(StartsWith(Reason(v.Verify(SignedCommand(kAuthNowUs - 1, key))), "replayed:"));
+  EXPECT_EQ(Reason(v.Verify(SignedCommand(kAuthNowUs + 1, key))), "accepted");
 }
 
 TEST(MissionCommandAuth, TheReplayWindowIsSharedByEverySignedType) {
@@ -161,34 +161,36 @@ TEST(MissionCommandAuth, TheReplayWindowIsSharedByEverySignedType) {
   palace::autonomy_level_t a{};
   a.level = palace::autonomy_level_t::LEVEL_APPROVE_SITE;
   a.approval_timeout_s = 30;
-  a.timestamp_us = kNowUs;
+  a.timestamp_us = kAuthNowUs;
   SignCommand(key, &a);
   ASSERT_EQ(Reason(v.Verify(a)), "accepted");
-  EXPECT_TRUE(StartsWith(Reason(v.Verify(Command(kNowUs, key))), "replayed:"));
+  EXPECT_TRUE(StartsWith(Reason(v.Verify(SignedCommand(kAuthNowUs, key))), "replayed:"));
 }
 
 TEST(MissionCommandAuth, AnOldOrFutureTimestampIsStaleWhenTheReceiverHasAClock) {
   const CommandKey key = TestKey();
   VerifierOptions o;
-  o.clock = [] { return kNowUs; };
+  o.clock = [] { return kAuthNowUs; };
   o.max_skew_s = 30;
   CommandVerifier v(o);
   ASSERT_TRUE(v.AddKey(key));
-  const std::string old = Reason(v.Verify(Command(kNowUs - 31'000'000, key)));
+  const std::string old = Reason(v.Verify(SignedCommand(kAuthNowUs - 31'000'000, key)));
   EXPECT_TRUE(StartsWith(old, "stale: timestamp")) << old;
   EXPECT_NE(old.find("31.0 s behind"), std::string::npos) << old;
-  EXPECT_TRUE(StartsWith(Reason(v.Verify(Command(kNowUs + 31'000'000, key))), "stale:"));
-  EXPECT_EQ(Reason(v.Verify(Command(kNowUs - 29'000'000, key))), "accepted");
+  EXPECT_TRUE(StartsWith(Reason(v.Verify(SignedCommand(kAuthNowUs + 31'000'000, key))), "stale:"));
+  EXPECT_EQ(Reason(v.Verify(SignedCommand(kAuthNowUs - 29'000'000, key))), "accepted");
 }
 
 TEST(MissionCommandAuth, AWrongKeyIsForgedAndAnUnknownKeyIdIsRefused) {
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(TestKey(0)));
-  EXPECT_TRUE(StartsWith(Reason(v.Verify(Command(kNowUs, TestKey(0, 0x33)))), "forged:"));
-  EXPECT_EQ(Reason(v.Verify(Command(kNowUs, TestKey(5)))).rfind("unknown key: key_id 5", 0), 0u);
+  EXPECT_TRUE(StartsWith(Reason(v.Verify(SignedCommand(kAuthNowUs, TestKey(0, 0x33)))), "forged:"));
+  EXPECT_EQ(
+      Reason(v.Verify(SignedCommand(kAuthNowUs, TestKey(5)))).rfind("unknown key: key_id 5", 0),
+      0u);
   // key_id is signed too: a command of key 1 relabelled as key 0 is forged.
   ASSERT_TRUE(v.AddKey(TestKey(1, 0x77)));
-  palace::mission_command_t c = Command(kNowUs, TestKey(1, 0x77));
+  palace::mission_command_t c = SignedCommand(kAuthNowUs, TestKey(1, 0x77));
   c.key_id = 0;
   EXPECT_TRUE(StartsWith(Reason(v.Verify(c)), "forged:"));
   EXPECT_FALSE(v.AddKey(TestKey(1)));  // a second key 1
@@ -210,7 +212,7 @@ TEST(MissionCommandAuth, WaypointsAreSignedOverEveryWaypointField) {
   w.waypoints[1].p_inertial_m[2] = -30;
   w.waypoints[1].action = palace::waypoint_t::ACTION_LAND;
   w.num_waypoints = 2;
-  w.timestamp_us = kNowUs;
+  w.timestamp_us = kAuthNowUs;
   SignCommand(key, &w);
   {
     CommandVerifier v;
@@ -228,13 +230,13 @@ TEST(MissionCommandAuth, WaypointsAreSignedOverEveryWaypointField) {
 }
 
 TEST(MissionCommandAuth, TheSignerStampsStrictlyIncreasingTimestamps) {
-  CommandSigner signer(TestKey(), [] { return kNowUs; });  // a clock that stands still
+  CommandSigner signer(TestKey(), [] { return kAuthNowUs; });  // a clock that stands still
   CommandVerifier v;
   ASSERT_TRUE(v.AddKey(TestKey()));
   for (int i = 0; i < 3; ++i) {
     palace::mission_command_t c{};
     signer.Sign(&c);
-    EXPECT_EQ(c.timestamp_us, kNowUs + i);
+    EXPECT_EQ(c.timestamp_us, kAuthNowUs + i);
     EXPECT_TRUE(v.Verify(c)) << i;
   }
 }

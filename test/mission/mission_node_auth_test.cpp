@@ -14,9 +14,9 @@
 namespace palace::mission {
 namespace {
 
-constexpr std::int64_t kNowUs = 1'800'000'000'000'000;
+constexpr std::int64_t kNodeNowUs = 1'800'000'000'000'000;
 
-CommandKey Key(std::uint8_t fill = 0x42) {
+CommandKey NodeKey(std::uint8_t fill = 0x42) {
   CommandKey k;
   k.secret.assign(32, fill);
   k.source = "test";
@@ -56,9 +56,9 @@ class MissionNodeAuth : public ::testing::Test {
   }
   static std::shared_ptr<CommandVerifier> Verifier(bool clock = false) {
     VerifierOptions o;
-    if (clock) o.clock = [] { return kNowUs; };
+    if (clock) o.clock = [] { return kNodeNowUs; };
     auto v = std::make_shared<CommandVerifier>(o);
-    EXPECT_TRUE(v->AddKey(Key()));
+    EXPECT_TRUE(v->AddKey(NodeKey()));
     return v;
   }
   static palace::mission_command_t Begin(std::int64_t timestamp_us, const CommandKey& key) {
@@ -77,21 +77,22 @@ class MissionNodeAuth : public ::testing::Test {
 TEST_F(MissionNodeAuth, ASignedCommandReachesTheManager) {
   Build(Verifier(true));
   ASSERT_TRUE(m_node);
-  EXPECT_EQ(Send(Begin(kNowUs, Key())), "command begin");
+  EXPECT_EQ(Send(Begin(kNodeNowUs, NodeKey())), "command begin");
 }
 
 TEST_F(MissionNodeAuth, ForgedReplayedUnsignedAndStaleCommandsAreRefusedAsEvents) {
   Build(Verifier(true));
   ASSERT_TRUE(m_node);
-  palace::mission_command_t forged = Begin(kNowUs, Key());
+  palace::mission_command_t forged = Begin(kNodeNowUs, NodeKey());
   forged.command = palace::mission_command_t::COMMAND_ABORT;  // changed after signing
   EXPECT_EQ(Send(forged).rfind("command refused: forged: bad signature", 0), 0u);
-  EXPECT_EQ(Send(Begin(kNowUs, Key(0x13))).rfind("command refused: forged:", 0), 0u);
+  EXPECT_EQ(Send(Begin(kNodeNowUs, NodeKey(0x13))).rfind("command refused: forged:", 0), 0u);
   palace::mission_command_t unsigned_begin{};
   EXPECT_EQ(Send(unsigned_begin).rfind("command refused: unsigned:", 0), 0u);
-  EXPECT_EQ(Send(Begin(kNowUs - 3'600'000'000, Key())).rfind("command refused: stale:", 0), 0u);
+  EXPECT_EQ(Send(Begin(kNodeNowUs - 3'600'000'000, NodeKey())).rfind("command refused: stale:", 0),
+            0u);
 
-  const palace::mission_command_t good = Begin(kNowUs, Key());
+  const palace::mission_command_t good = Begin(kNodeNowUs, NodeKey());
   EXPECT_EQ(Send(good), "command begin");
   EXPECT_EQ(Send(good).rfind("command refused: replayed: timestamp", 0), 0u);
 }
@@ -106,8 +107,8 @@ TEST_F(MissionNodeAuth, SignedWaypointsAndAutonomyAreCheckedToo) {
   palace::mission_waypoints_t w{};
   w.utime = 6;
   w.mode = palace::mission_waypoints_t::MODE_APPEND;
-  w.timestamp_us = kNowUs;
-  SignCommand(Key(0x99), &w);  // a wrong key
+  w.timestamp_us = kNodeNowUs;
+  SignCommand(NodeKey(0x99), &w);  // a wrong key
   m_lcm.publish("PALACE_MISSION_WAYPOINTS", &w);
   while (m_lcm.handleTimeout(0) > 0) {
   }

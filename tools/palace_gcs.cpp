@@ -193,11 +193,15 @@ class Bus {
       if (timeout_s >= 0 && left <= 0) return std::nullopt;
       const int wait_ms =
           timeout_s < 0 ? 200 : static_cast<int>(std::min<TimeUs>(left / 1000 + 1, 200));
-      if (m_lcm.handleTimeout(wait_ms) < 0) return std::nullopt;
+      if (m_lcm.handleTimeout(wait_ms) < 0) {
+        m_ended = true;  // an error, or the end of a log (file://)
+        return std::nullopt;
+      }
     }
     if (!m_fresh) return std::nullopt;
     return m_last;
   }
+  bool ended() const { return m_ended; }
   lcm::LCM& lcm() { return m_lcm; }
   const std::string& url() const { return m_url; }
   static bool usage_error(const Error& e) { return e.code == ErrorCode::kInvalidArgument; }
@@ -216,6 +220,7 @@ class Bus {
   lcm::LCM m_lcm;
   palace::mission_status_t m_last{};
   bool m_fresh = false;
+  bool m_ended = false;
 };
 
 int FailOpen(const Error& e) {
@@ -349,6 +354,10 @@ int RunStatus(bool watch, int argc, char** argv) {
     const double left = *timeout < 0 ? -1 : UsToSeconds(deadline - MonotonicNowUs());
     if (*timeout >= 0 && left <= 0) break;
     const auto s = (*bus)->Next(left);
+    if (!s && (*bus)->ended()) {
+      if (heard == 0) return Fail("LCM on " + (*bus)->url() + " ended before any status");
+      break;
+    }
     if (!s) continue;
     ++heard;
     if (as_json)

@@ -2,6 +2,7 @@
 // verifies with the operator's key, and status reads a mission_status_t; usage errors exit 2.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <lcm/lcm-cpp.hpp>
 
 #include "palace/mission/command_auth.hpp"
@@ -135,6 +136,32 @@ TEST_F(MissionGcsCli, StatusPrintsOneScreenOrJson) {
       Tool("palace_gcs status --timeout 0.2 --lcm file://" + Path("empty.lcmlog") + "?mode=w");
   EXPECT_EQ(none.exit_code, 1);
   EXPECT_NE(none.output.find("no PALACE_MISSION_STATUS"), std::string::npos) << none.output;
+}
+
+TEST_F(MissionGcsCli, WatchPrintsEveryStatusUntilTheLogEnds) {
+  const std::string log = Path("watch.lcmlog");
+  {
+    lcm::LCM w("file://" + log + "?mode=w");
+    ASSERT_TRUE(w.good());
+    for (int i = 0; i < 3; ++i) {
+      palace::mission_status_t s{};
+      s.utime = 1'000'000 * i;
+      s.seq = i;
+      s.state = palace::mission_status_t::STATE_FLYING;
+      s.current_waypoint_id = i;
+      s.height_above_ground_m = std::nan("");
+      s.text = "leg " + std::to_string(i);
+      ASSERT_EQ(w.publish("PALACE_MISSION_STATUS", &s), 0);
+    }
+  }
+  const ToolRun r = Tool("palace_gcs watch --json --timeout 10 --lcm file://" + log + "?speed=0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"text\":\"leg 0\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"text\":\"leg 2\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"height_above_ground_m\":null"), std::string::npos) << r.output;
+  const ToolRun screens = Tool("palace_gcs watch --timeout 10 --lcm file://" + log + "?speed=0");
+  ASSERT_EQ(screens.exit_code, 0) << screens.output;
+  EXPECT_NE(screens.output.find("height     unknown"), std::string::npos) << screens.output;
 }
 
 }  // namespace

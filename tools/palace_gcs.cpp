@@ -366,6 +366,9 @@ int RunStatus(bool watch, int argc, char** argv) {
       std::cout << (screen ? "\033[H\033[2J" : heard > 1 ? "\n" : "") << StatusScreen(*s);
     std::cout << std::flush;
   }
+  if (heard == 0 && !g_interrupted)
+    return Fail("no PALACE_MISSION_STATUS on " + (*bus)->url() + " within " +
+                ta.args.Get("timeout") + " s (is palace_mission running?)");
   return 0;
 }
 

@@ -136,6 +136,9 @@ TEST_F(MissionGcsCli, StatusPrintsOneScreenOrJson) {
       Tool("palace_gcs status --timeout 0.2 --lcm file://" + Path("empty.lcmlog") + "?mode=w");
   EXPECT_EQ(none.exit_code, 1);
   EXPECT_NE(none.output.find("no PALACE_MISSION_STATUS"), std::string::npos) << none.output;
+  EXPECT_EQ(Tool("palace_gcs watch --timeout 0.2 --lcm file://" + Path("empty2.lcmlog") + "?mode=w")
+                .exit_code,
+            1);
 }
 
 TEST_F(MissionGcsCli, WatchPrintsEveryStatusUntilTheLogEnds) {

@@ -162,6 +162,10 @@ template <>
 inline palace::mission_command_t Sample() {
   auto m = Stamped<palace::mission_command_t>();
   m.command = palace::mission_command_t::COMMAND_ABORT;
+  m.key_id = 3;  // the signature fields (docs/mission.md, "Commands and signing")
+  m.timestamp_us = 1'800'000'000'000'000;
+  for (int i = 0; i < 32; ++i)
+    m.signature[i] = static_cast<std::uint8_t>(0xa0 + i);
   return m;
 }
 template <>

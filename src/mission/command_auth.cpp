@@ -263,4 +263,17 @@ Status CommandVerifier::Check(std::int8_t key_id, std::int64_t timestamp_us,
   return {};
 }
 
+Expected<std::shared_ptr<CommandVerifier>> VerifierForKeyFile(const std::string& path,
+                                                              std::int8_t key_id,
+                                                              double max_skew_s) {
+  auto key = LoadKey(path, key_id);
+  if (!key) return key.error();
+  VerifierOptions o;
+  o.clock = WallClockUs;
+  o.max_skew_s = max_skew_s;
+  auto v = std::make_shared<CommandVerifier>(o);
+  if (Status st = v->AddKey(std::move(*key)); !st) return st.error();
+  return v;
+}
+
 }  // namespace palace::mission

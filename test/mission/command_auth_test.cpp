@@ -290,5 +290,21 @@ TEST_F(MissionKeyFile, ANewKeyFileIsPrivateLoadsAndIsNeverOverwritten) {
   EXPECT_EQ(again->secret, k->secret);
 }
 
+TEST_F(MissionKeyFile, TheVehicleVerifierTakesTheKeyFileAndTheWallClock) {
+  const std::string path = (m_dir / "vehicle.key").string();
+  ASSERT_TRUE(WriteNewKey(path));
+  auto v = VerifierForKeyFile(path, 2);
+  ASSERT_TRUE(v) << v.error().message;
+  auto key = LoadKey(path, 2);
+  ASSERT_TRUE(key);
+  CommandSigner signer(*key);
+  palace::mission_command_t c{};
+  signer.Sign(&c);
+  const palace::mission_command_t old = SignedCommand(WallClockUs() - 3'600'000'000, *key);
+  EXPECT_TRUE(StartsWith(Reason((*v)->Verify(old)), "stale:"));  // an hour behind the clock
+  EXPECT_EQ(Reason((*v)->Verify(c)), "accepted");
+  EXPECT_FALSE(VerifierForKeyFile((m_dir / "none.key").string()));
+}
+
 }  // namespace
 }  // namespace palace::mission

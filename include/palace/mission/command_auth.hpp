@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -107,5 +108,11 @@ class CommandVerifier {
   std::map<std::int8_t, CommandKey> m_keys;
   std::map<std::int8_t, std::int64_t> m_last_us;
 };
+
+// The verifier a vehicle runs (palace_mission --key FILE): the key file's key as `key_id`, the
+// wall clock, stale past max_skew_s. For MissionNodeOptions::verifier.
+Expected<std::shared_ptr<CommandVerifier>> VerifierForKeyFile(const std::string& path,
+                                                              std::int8_t key_id = 0,
+                                                              double max_skew_s = 30);
 
 }  // namespace palace::mission

@@ -53,4 +53,8 @@ field() { grep -o "\"$1\": *[-0-9.e+]*" out/render/truth.json | head -1 | sed 's
   --attitude "$(field roll_deg),$(field pitch_deg),$(field yaw_deg)" \
   --camera-pitch "$(field camera_pitch_deg)" -o out/slad | grep -E '"(found|pixel|reason)"' -A2
 echo "site.json, slad_maps.png (Fig. 2.7) and left_site.png (the X) are in out/slad/"
+echo "=== a whole simulated mission on the bundled lot, in lock-step (out/mission) ==="
+"${bin}/palace_mission" --simulate -o out/mission -q | grep -E '"(landed|touchdown_error_m|end_s)"'
+echo "mission_report.json and mission_report.png (ground track, SLAD pictures, height and"
+echo "estimate error) are in out/mission/; docs/mission.md"
 echo "=== done: models, report.json and residuals.png under ${out}/ ==="

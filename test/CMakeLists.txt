@@ -178,8 +178,9 @@ palace_add_test_suite(bus LABELS unit DEPS palace::bus palace::sim_bus)
 # The mission manager: mission files (unit) and the bundled mission flown in lock-step
 # (rendering: one ctest entry per test, GL's threads).
 palace_add_test_suite(mission LABELS integration GL_THREADS DEPS palace::sim_mission)
-# palace_gcs_test.cpp runs palace_gcs on LCM log files (file://).
-add_dependencies(palace_mission_tests palace_gcs)
+# palace_gcs_test.cpp runs palace_gcs on LCM log files (file://); palace_mission_test.cpp runs
+# palace_mission --simulate.
+add_dependencies(palace_mission_tests palace_gcs palace_mission)
 add_test(NAME msgs.every_type_has_utime_seq
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/msgs/utime_seq_check.cmake)

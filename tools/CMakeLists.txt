@@ -66,3 +66,10 @@ endforeach()
 # The operator's ground station: mission files, signed commands, status (docs/mission.md).
 palace_add_tool(palace_gcs SOURCES palace_gcs.cpp
   DEPS palace::mission palace::msgs nlohmann_json::nlohmann_json)
+# The mission manager: the daemon on LCM, or a whole simulated mission with its report
+# (docs/mission.md). palace::sim for the built-in rig's geometry and --simulate.
+palace_add_tool(palace_mission
+  SOURCES palace_mission.cpp mission/mission_report.cpp
+  DEPS palace::sim_mission palace::io nlohmann_json::nlohmann_json opencv_imgcodecs
+       opencv_imgproc)
+target_include_directories(palace_mission PRIVATE ${PROJECT_SOURCE_DIR}/tools)

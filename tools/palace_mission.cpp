@@ -1,0 +1,220 @@
+// palace_mission: the mission manager (thesis ch. 3) — as the daemon on LCM beside palace_sim
+// or a vehicle, or with --simulate as a whole mission in this process (the simulator on memq://
+// in lock-step) with its report. See kUsage and docs/mission.md.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <lcm/lcm-cpp.hpp>
+#include <string>
+
+#include "build_info.hpp"
+#include "cli.hpp"
+#include "cli_args.hpp"
+#include "mission/mission_report.hpp"
+#include "palace/core/data_dir.hpp"
+#include "palace/mission/command_auth.hpp"
+#include "palace/msgs/lcm_url.hpp"
+#include "palace/sim/stereo_rig.hpp"
+#include "palace/sim_mission/mission_run.hpp"
+
+namespace {
+
+using namespace palace;
+using tools::Fail;
+namespace fs = std::filesystem;
+
+constexpr const char* kUsage = R"(usage: palace_mission --simulate [--mission FILE] [options] -o DIR
+       palace_mission --lcm URL [--mission FILE] [options]
+
+The mission manager: take off, fly the mission's waypoints, survey the nominal landing point,
+find a safe site with stereo and SLAD (a worker thread), switch to vision navigation and glide
+down on the tracker and the monocular position estimate, touch down (thesis ch. 3;
+docs/mission.md).
+
+  --mission FILE        mission file (YAML; default: the bundled data/missions/parking_lot.yaml)
+  --image-size WxH      the built-in stereo rig at this 4:3 size (default 320x240)
+--simulate: the whole mission in this process, palace_sim's simulator on memq:// in lock-step,
+  the same to the bit for one seed; writes DIR/mission_report.json, DIR/mission_report.png
+  --world FILE          the lot (default: the bundled data/worlds/parking_lot.yaml)
+  --seed N              wind, sensor errors, image noise (default 1)
+  --wind N,E            steady wind, m/s, the direction it blows towards (default 0,0)
+  --turbulence LEVEL    none|light|moderate|severe (default none)
+  --timeout S           simulated seconds before the mission counts as timed out (default 600)
+  --truth-log FILE      the simulation's truth CSV
+  -o, --output DIR      the report's folder (created)
+--lcm URL: the daemon, on palace_sim's (or a vehicle's) bus; udpm:// must be loopback-only
+  (ttl=0); ends at touchdown or at the rally point
+  --lockstep            answer palace_sim's lock-step (default); --realtime: follow its steps
+  --no-begin            wait for the operator's BEGIN (mission_command_t); default: begin at once
+  --key FILE            accept only operator messages signed with this key (palace_gcs --key;
+                        HMAC-SHA256, docs/mission.md "Commands and signing"); refusals are logged
+  --wall-timeout S      wall-clock limit (default 3600)
+other:
+  -q                    no progress on stderr
+Exit status: 0 landed (safely, in --simulate), 1 the mission failed, aborted or landed on a
+hazard, 2 bad arguments.
+)";
+
+Expected<sim::StereoRig> RigOfSize(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x')
+    return MakeError(ErrorCode::kInvalidArgument, "--image-size: '" + text + "' is not WxH");
+  auto rig = sim::DefaultStereoRigOfSize(w, h);
+  if (!rig) return rig.error().WithContext("--image-size");
+  return rig;
+}
+
+Expected<fs::path> Bundled(const std::string& relative) {
+  auto dir = DataDir();
+  if (!dir) return dir.error();
+  return *dir / relative;
+}
+
+int Simulate(const tools::CliArgs& args, const mission::MissionPlan& plan,
+             const sim::StereoRig& rig) {
+  if (!args.Has("output")) return Fail("--simulate writes its report to -o DIR", 2);
+  std::string world_path = args.Get("world");
+  if (world_path.empty()) {
+    auto bundled = Bundled("worlds/parking_lot.yaml");
+    if (!bundled) return Fail(bundled.error());
+    world_path = bundled->string();
+  }
+  auto world_read = sim::ReadWorld(world_path);
+  if (!world_read) return Fail(world_read.error(), 2);
+  const sim::World& world = *world_read;
+  auto seed = args.Number("seed", 1, 0, 4294967295.0);
+  auto timeout = args.Number("timeout", 600, 10, 36000);
+  for (const auto* e : {&seed, &timeout})
+    if (!*e) return Fail(e->error().message, 2);
+  sim_mission::MissionRunOptions o;
+  o.simulation.seed = static_cast<std::uint32_t>(*seed);
+  o.simulation.rig = rig;
+  if (args.Has("wind")) {
+    auto wind = args.Numbers("wind", 2);
+    if (!wind) return Fail(wind.error().message, 2);
+    o.simulation.wind.steady_inertial_mps = Eigen::Vector3d((*wind)[0], (*wind)[1], 0);
+    if (o.simulation.wind.steady_inertial_mps.norm() > 20)
+      return Fail("--wind: more than 20 m/s is beyond the vehicle's class", 2);
+  }
+  if (args.Has("turbulence")) {
+    bool known = false;
+    for (auto level : {sim::TurbulenceLevel::kNone, sim::TurbulenceLevel::kLight,
+                       sim::TurbulenceLevel::kModerate, sim::TurbulenceLevel::kSevere})
+      if (args.Get("turbulence") == sim::TurbulenceLevelName(level)) {
+        o.simulation.wind.level = level;
+        known = true;
+      }
+    if (!known)
+      return Fail(
+          "--turbulence: '" + args.Get("turbulence") + "' is not none, light, moderate or severe",
+          2);
+  }
+  o.timeout_s = *timeout;
+  o.verbose = !args.Has("quiet");
+  o.truth_csv = args.Get("truth-log");
+  const fs::path out = args.Get("output");
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out)) return Fail(out.string() + ": cannot create the folder");
+  auto run = sim_mission::RunSimulatedMission(world, plan, o);
+  if (!run) return Fail(run.error());
+  const sim_mission::MissionRunResult& r = *run;
+  nlohmann::json report = tools::MissionReportJson(r, plan);
+  report["version"] = tools::BuildVersion();
+  report["seed"] = o.simulation.seed;
+  report["world"] = world_path;
+  PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "mission_report.json", report), tools::kExitFailure);
+  PALACE_TOOL_CHECK(tools::WriteMissionReportPng(out / "mission_report.png", world, r, plan),
+                    tools::kExitFailure);
+  std::printf("%s\n", report.dump(2).c_str());
+  if (!r.failure.empty()) return Fail("the mission failed: " + r.failure);
+  if (!r.landed)
+    return Fail(r.aborted ? "the mission aborted (see the report's events)"
+                          : "no touchdown within --timeout");
+  if (r.touchdown_hazard) return Fail("touched down on a hazard");
+  return 0;
+}
+
+int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
+           const sim::StereoRig& rig) {
+  const std::string url = args.Get("lcm");
+  if (url.rfind("memq", 0) == 0)
+    return Fail("--lcm memq:// is private to one process; use --simulate, or palace_sim's URL", 2);
+  if (const std::string problem = msgs::LcmUrlProblem(url); !problem.empty())
+    return Fail("--lcm: " + problem, 2);
+  if (args.Has("lockstep") && args.Has("realtime"))
+    return Fail("give one of --lockstep and --realtime", 2);
+  auto wall_timeout = args.Number("wall-timeout", 3600, 1, 1e6);
+  if (!wall_timeout) return Fail(wall_timeout.error().message, 2);
+  lcm::LCM lcm(url);
+  if (!lcm.good()) return Fail("--lcm " + url + ": LCM could not open the provider");
+  const mission::RigGeometry geometry{rig.left, rig.right, sim::TBodyFromRig(rig),
+                                      rig.camera_pitch_rad};
+  mission::MissionManagerOptions mo;
+  mo.deterministic = !args.Has("realtime");
+  auto manager = mission::MissionManager::Create(plan, geometry, mo);
+  if (!manager) return Fail(manager.error());
+  mission::MissionNodeOptions no;
+  no.lockstep = !args.Has("realtime");
+  no.begin_at_start = !args.Has("no-begin");
+  no.verbose = !args.Has("quiet");
+  if (args.Has("key")) {
+    auto verifier = mission::VerifierForKeyFile(args.Get("key"));
+    if (!verifier) return Fail(verifier.error(), 2);
+    no.verifier = *verifier;
+  }
+  auto created = mission::MissionNode::Create(&lcm, std::move(*manager), no);
+  if (!created) return Fail(created.error());
+  auto& node = *created;
+  const TimeUs deadline = MonotonicNowUs() + SecondsToUs(*wall_timeout);
+  mission::MissionManager& m = node->manager();
+  while (m.phase() != mission::Phase::kLanded && m.phase() != mission::Phase::kAborted) {
+    if (!node->failure().empty()) return Fail("the mission failed: " + node->failure());
+    if (MonotonicNowUs() > deadline)
+      return Fail("no end of the mission in " + args.Get("wall-timeout", "3600") +
+                  " s of wall time (is palace_sim running on " + url + "?)");
+    node->Poll();
+    if (lcm.handleTimeout(100) < 0) return Fail("LCM handle failed on " + url);
+  }
+  const bool landed = m.phase() == mission::Phase::kLanded;
+  std::printf(
+      "{\"landed\": %s, \"phase\": \"%s\", \"text\": \"%s\", \"cycles\": %lld, "
+      "\"missed_deadlines\": %lld, \"max_cycle_ms\": %.3f}\n",
+      landed ? "true" : "false", mission::PhaseName(m.phase()), m.text().c_str(),
+      static_cast<long long>(node->timing().cycles),
+      static_cast<long long>(node->timing().missed_deadlines), node->timing().max_ms);
+  node.reset();  // leaves the lock-step, so that palace_sim does not wait for us
+  if (!landed) return Fail("the mission aborted: " + m.text());
+  return 0;
+}
+
+int Run(int argc, char** argv) {
+  auto tool_args =
+      tools::ParseToolArgs(argc, argv, kUsage,
+                           {"mission", "image-size", "world", "seed", "wind", "turbulence",
+                            "timeout", "truth-log", "output", "lcm", "wall-timeout", "key"},
+                           {"help", "quiet", "simulate", "lockstep", "realtime", "no-begin"});
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
+  if (args.Has("simulate") == args.Has("lcm"))
+    return Fail("give one of --simulate and --lcm URL", 2);
+  std::string mission_path = args.Get("mission");
+  if (mission_path.empty()) {
+    auto bundled = Bundled("missions/parking_lot.yaml");
+    if (!bundled) return Fail(bundled.error());
+    mission_path = bundled->string();
+  }
+  auto plan = mission::ReadMissionPlan(mission_path);
+  if (!plan) return Fail(plan.error(), 2);
+  auto rig = RigOfSize(args.Get("image-size", "320x240"));
+  if (!rig) return Fail(rig.error(), 2);
+  return args.Has("simulate") ? Simulate(args, *plan, *rig) : Daemon(args, *plan, *rig);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_mission", argc, argv, Run, true);
+}

@@ -1,12 +1,15 @@
 // palace_mission: the mission manager (thesis ch. 3) — as the daemon on LCM beside palace_sim
 // or a vehicle, or with --simulate as a whole mission in this process (the simulator on memq://
 // in lock-step) with its report. See kUsage and docs/mission.md.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "build_info.hpp"
 #include "cli.hpp"
@@ -179,12 +182,21 @@ int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
     if (lcm.handleTimeout(100) < 0) return Fail("LCM handle failed on " + url);
   }
   const bool landed = m.phase() == mission::Phase::kLanded;
-  std::printf(
-      "{\"landed\": %s, \"phase\": \"%s\", \"text\": \"%s\", \"cycles\": %lld, "
-      "\"missed_deadlines\": %lld, \"max_cycle_ms\": %.3f}\n",
-      landed ? "true" : "false", mission::PhaseName(m.phase()), m.text().c_str(),
-      static_cast<long long>(node->timing().cycles),
-      static_cast<long long>(node->timing().missed_deadlines), node->timing().max_ms);
+  std::vector<double> cycle_ms = node->timing().cycle_ms;
+  double p99_ms = 0;
+  if (!cycle_ms.empty()) {
+    const auto k = static_cast<std::size_t>(0.99 * static_cast<double>(cycle_ms.size() - 1));
+    std::nth_element(cycle_ms.begin(), cycle_ms.begin() + static_cast<long>(k), cycle_ms.end());
+    p99_ms = cycle_ms[k];
+  }
+  const nlohmann::json result = {{"landed", landed},
+                                 {"phase", mission::PhaseName(m.phase())},
+                                 {"text", m.text()},
+                                 {"cycles", node->timing().cycles},
+                                 {"missed_deadlines", node->timing().missed_deadlines},
+                                 {"p99_cycle_ms", p99_ms},
+                                 {"max_cycle_ms", node->timing().max_ms}};
+  std::printf("%s\n", result.dump().c_str());
   node.reset();  // leaves the lock-step, so that palace_sim does not wait for us
   if (!landed) return Fail("the mission aborted: " + m.text());
   return 0;

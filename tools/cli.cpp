@@ -54,6 +54,23 @@ ToolArgs ParseToolArgs(int argc, char** argv, const char* usage,
   return out;
 }
 
+int RunSubcommand(int argc, char** argv, const char* usage,
+                  std::initializer_list<Subcommand> commands) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    std::fflush(stdout);
+    std::fputs(usage, stderr);
+    return kExitUsage;
+  }
+  if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::fputs(usage, stdout);
+    return kExitOk;
+  }
+  for (const Subcommand& command : commands)
+    if (args[0] == command.name) return command.run(args);
+  return Fail("unknown command '" + args[0] + "' (see --help)", kExitUsage);
+}
+
 Status WriteTextFile(const std::filesystem::path& path, std::string_view text) {
   std::ofstream out(path, std::ios::binary);
   if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");

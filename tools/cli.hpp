@@ -4,11 +4,14 @@
 #pragma once
 
 #include <filesystem>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "cli_args.hpp"
 #include "palace/core/expected.hpp"
@@ -41,6 +44,17 @@ ToolArgs ParseToolArgs(int argc, char** argv, const char* usage,
                        const std::set<std::string>& value_options,
                        const std::set<std::string>& flags, bool allow_positional = false);
 
+// "tool COMMAND [arguments]": each command's function gets the arguments from the command's name
+// on (args[0] is the name).
+struct Subcommand {
+  const char* name;
+  int (*run)(const std::vector<std::string>& args);
+};
+// Runs the command argv[1] names. No command: `usage` on stderr, exit 2; --help, -h or help:
+// `usage` on stdout, exit 0; a name not in `commands`: refused, exit 2.
+int RunSubcommand(int argc, char** argv, const char* usage,
+                  std::initializer_list<Subcommand> commands);
+
 // Checked writes: an error names the file (a full disk or a missing folder is not silent).
 Status WriteTextFile(const std::filesystem::path& path, std::string_view text);
 Status WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& json);
@@ -53,3 +67,27 @@ Status WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& js
     if (const ::palace::Status palace_tool_status_ = (expr); !palace_tool_status_) \
       return ::palace::tools::Fail(palace_tool_status_.error(), (code));           \
   } while (false)
+
+// In a tool's int-returning function: `lhs` (a declaration such as `auto board`, or something
+// to assign to) gets the value of the Expected<T> `expr`; on an error, Fail with its message and
+// `code`. Several statements, so a statement of a block of its own (not the body of an
+// unbraced if or for).
+#define PALACE_TOOL_ASSIGN_OR_FAIL(lhs, expr, code)                                           \
+  PALACE_TOOL_ASSIGN_OR_FAIL_IMPL_(PALACE_TOOL_CONCAT_(palace_tool_expected_, __LINE__), lhs, \
+                                   expr, ::palace::tools::Fail(palace_tool_error_, (code)))
+// The same with the message prefixed: "<context>: <message>".
+#define PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(lhs, expr, code, context)   \
+  PALACE_TOOL_ASSIGN_OR_FAIL_IMPL_(                                    \
+      PALACE_TOOL_CONCAT_(palace_tool_expected_, __LINE__), lhs, expr, \
+      ::palace::tools::Fail(palace_tool_error_.WithContext(context), (code)))
+
+// The macros' parts: a temporary named after the line, so that several can share a scope.
+#define PALACE_TOOL_CONCAT_INNER_(a, b) a##b
+#define PALACE_TOOL_CONCAT_(a, b) PALACE_TOOL_CONCAT_INNER_(a, b)
+#define PALACE_TOOL_ASSIGN_OR_FAIL_IMPL_(temp, lhs, expr, fail) \
+  auto temp = (expr);                                           \
+  if (!temp) {                                                  \
+    const ::palace::Error& palace_tool_error_ = temp.error();   \
+    return fail;                                                \
+  }                                                             \
+  lhs = std::move(*temp)

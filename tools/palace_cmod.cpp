@@ -20,6 +20,8 @@
 namespace {
 
 using palace::tools::Fail;
+using palace::tools::kExitFailure;
+using palace::tools::kExitUsage;
 
 using palace::camera::CameraModel;
 
@@ -60,9 +62,7 @@ std::string Vec(const Eigen::Vector3d& v) {
 }
 
 int Info(const CameraModel& model, bool json) {
-  auto cahvor = palace::camera::AsCahvor(model);
-  if (!cahvor) return Fail(cahvor.error().message);
-  const auto& m = *cahvor;
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto m, palace::camera::AsCahvor(model), kExitFailure);
   const auto in = m.cahv().Internals();
   const auto size = m.size();
   // Field of view from the rays through the edge midpoints.
@@ -112,29 +112,25 @@ int Info(const CameraModel& model, bool json) {
 }
 
 int Convert(const CameraModel& model, const std::string& out_path) {
-  auto format = palace::camera::ModelFileFormatFromPath(out_path);
-  if (!format) return Fail(format.error().message, 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto format, palace::camera::ModelFileFormatFromPath(out_path),
+                             kExitUsage);
   CameraModel out = model;
   const bool wants_cahv = out_path.size() > 5 && out_path.substr(out_path.size() - 5) == ".cahv";
-  if (*format == palace::camera::ModelFileFormat::kJplText) {
+  if (format == palace::camera::ModelFileFormat::kJplText) {
     if (const auto* tsai = std::get_if<palace::camera::TsaiModel>(&model)) {
-      auto converted = palace::camera::TsaiToCahvor(*tsai);
-      if (!converted) return Fail(converted.error().message);
+      PALACE_TOOL_ASSIGN_OR_FAIL(const auto converted, palace::camera::TsaiToCahvor(*tsai),
+                                 kExitFailure);
       std::fprintf(stderr, "palace_cmod: Tsai -> CAHVOR, largest fit error %.3g px\n",
-                   converted->max_error_px);
-      out = converted->model;
+                   converted.max_error_px);
+      out = converted.model;
     }
     if (wants_cahv) {
       if (const auto* cahvor = std::get_if<palace::camera::CahvorModel>(&out)) {
-        auto cahv = palace::camera::CahvorToCahv(*cahvor);
-        if (!cahv) return Fail(cahv.error().message);
-        out = *cahv;
+        PALACE_TOOL_ASSIGN_OR_FAIL(out, palace::camera::CahvorToCahv(*cahvor), kExitFailure);
       }
     }
   }
-  if (palace::Status s = palace::camera::WriteCameraModel(out, out_path); !s) {
-    return Fail(s.error().message);
-  }
+  PALACE_TOOL_CHECK(palace::camera::WriteCameraModel(out, out_path), kExitFailure);
   return 0;
 }
 
@@ -164,60 +160,64 @@ int ForEachLine(int numbers_per_line, Fn fn) {
   return 0;
 }
 
-}  // namespace
+// The MODEL every command reads first (args[1]).
+int MissingModel(const std::string& command) {
+  return Fail(command + ": missing MODEL (see --help)", kExitUsage);
+}
 
-int Main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
-    std::fputs(kUsage, args.empty() ? stderr : stdout);
-    return args.empty() ? 2 : 0;
-  }
-  const std::string& command = args[0];
-  const bool known =
-      command == "info" || command == "convert" || command == "project" || command == "unproject";
-  if (!known) return Fail("unknown command '" + command + "' (see --help)", 2);
-  if (args.size() < 2) return Fail(command + ": missing MODEL (see --help)", 2);
-  auto model = palace::camera::ReadCameraModel(args[1]);
-  if (!model) return Fail(model.error().message);
-
-  std::cout.precision(12);
-  if (command == "info") {
-    bool json = false;
-    for (std::size_t i = 2; i < args.size(); ++i) {
-      if (args[i] == "--json") {
-        json = true;
-      } else {
-        return Fail("info: unknown option '" + args[i] + "'", 2);
-      }
+int InfoCommand(const std::vector<std::string>& args) {
+  if (args.size() < 2) return MissingModel(args[0]);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const CameraModel model, palace::camera::ReadCameraModel(args[1]),
+                             kExitFailure);
+  bool json = false;
+  for (std::size_t i = 2; i < args.size(); ++i) {
+    if (args[i] == "--json") {
+      json = true;
+    } else {
+      return Fail("info: unknown option '" + args[i] + "'", kExitUsage);
     }
-    return Info(*model, json);
   }
-  if (command == "convert") {
-    if (args.size() != 3) return Fail("convert: expected IN OUT", 2);
-    return Convert(*model, args[2]);
-  }
-  if (command == "project") {
-    if (args.size() != 2) return Fail("project: unexpected argument '" + args[2] + "'", 2);
-    return ForEachLine(3, [&](const std::vector<double>& v) {
-      Eigen::Vector2d q;
-      if (Project(*model, {v[0], v[1], v[2]}, &q)) {
-        std::cout << q.x() << " " << q.y() << "\n";
-      } else {
-        std::cout << "nan nan\n";
-      }
-    });
-  }
+  return Info(model, json);
+}
+
+int ConvertCommand(const std::vector<std::string>& args) {
+  if (args.size() < 2) return MissingModel(args[0]);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const CameraModel model, palace::camera::ReadCameraModel(args[1]),
+                             kExitFailure);
+  if (args.size() != 3) return Fail("convert: expected IN OUT", kExitUsage);
+  return Convert(model, args[2]);
+}
+
+int ProjectCommand(const std::vector<std::string>& args) {
+  if (args.size() < 2) return MissingModel(args[0]);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const CameraModel model, palace::camera::ReadCameraModel(args[1]),
+                             kExitFailure);
+  if (args.size() != 2) return Fail("project: unexpected argument '" + args[2] + "'", kExitUsage);
+  return ForEachLine(3, [&](const std::vector<double>& v) {
+    Eigen::Vector2d q;
+    if (Project(model, {v[0], v[1], v[2]}, &q)) {
+      std::cout << q.x() << " " << q.y() << "\n";
+    } else {
+      std::cout << "nan nan\n";
+    }
+  });
+}
+
+int UnprojectCommand(const std::vector<std::string>& args) {
+  if (args.size() < 2) return MissingModel(args[0]);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const CameraModel model, palace::camera::ReadCameraModel(args[1]),
+                             kExitFailure);
   bool with_origin = false;
   for (std::size_t i = 2; i < args.size(); ++i) {
     if (args[i] == "--with-origin") {
       with_origin = true;
     } else {
-      return Fail("unproject: unknown option '" + args[i] + "'", 2);
+      return Fail("unproject: unknown option '" + args[i] + "'", kExitUsage);
     }
   }
   return ForEachLine(2, [&](const std::vector<double>& v) {
     palace::camera::Ray ray;
-    if (Unproject(*model, {v[0], v[1]}, &ray)) {
+    if (Unproject(model, {v[0], v[1]}, &ray)) {
       if (with_origin) {
         std::cout << ray.origin.x() << " " << ray.origin.y() << " " << ray.origin.z() << " ";
       }
@@ -227,6 +227,17 @@ int Main(int argc, char** argv) {
       std::cout << (with_origin ? "nan nan nan nan nan nan\n" : "nan nan nan\n");
     }
   });
+}
+
+}  // namespace
+
+int Main(int argc, char** argv) {
+  std::cout.precision(12);
+  return palace::tools::RunSubcommand(argc, argv, kUsage,
+                                      {{"info", InfoCommand},
+                                       {"convert", ConvertCommand},
+                                       {"project", ProjectCommand},
+                                       {"unproject", UnprojectCommand}});
 }
 
 int main(int argc, char** argv) {

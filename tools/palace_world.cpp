@@ -26,6 +26,8 @@
 namespace {
 
 using palace::tools::Fail;
+using palace::tools::kExitFailure;
+using palace::tools::kExitUsage;
 
 using nlohmann::json;
 using palace::sim::World;
@@ -237,26 +239,26 @@ int Generate(const std::vector<std::string>& args) {
   }
   GenerateArgs g;
   if (const auto error = ParseGenerateArgs(args, &g)) return Fail(*error, 2);
-  auto lot = palace::sim::GenerateParkingLot(g.options);
   // Every option error is a value given on the command line.
-  if (!lot) return Fail("generate: " + lot.error().message, 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const auto lot, palace::sim::GenerateParkingLot(g.options),
+                                     kExitUsage, "generate");
   std::vector<std::string> comments = {"made by: " + MadeBy(args)};
   json areas = json::array();
-  for (const auto& a : lot->safe_areas) {
+  for (const auto& a : lot.safe_areas) {
     areas.push_back(
         {{"center_ne_m", {a.center_ne_m.x(), a.center_ne_m.y()}}, {"diameter_m", a.diameter_m}});
     comments.push_back("safe area: centre_ne_m [" + std::to_string(a.center_ne_m.x()) + ", " +
                        std::to_string(a.center_ne_m.y()) + "], diameter_m " +
                        std::to_string(a.diameter_m));
   }
-  if (const int rc = WriteWorld(g.output, comments, lot->world); rc != 0) return rc;
+  if (const int rc = WriteWorld(g.output, comments, lot.world); rc != 0) return rc;
   const json summary = {{"output", g.output},
                         {"seed", g.options.seed},
                         {"lander_base_m", g.options.lander_base_m},
                         {"obstacle_spacing_m", g.options.obstacle_spacing_m},
-                        {"largest_gap_m", lot->largest_gap_m},
+                        {"largest_gap_m", lot.largest_gap_m},
                         {"safe_areas", areas},
-                        {"counts", Counts(lot->world)}};
+                        {"counts", Counts(lot.world)}};
   std::cout << summary.dump(2) << "\n";
   return 0;
 }
@@ -272,11 +274,11 @@ int Thesis(const std::vector<std::string>& args) {
     return 0;
   }
   if (args.size() != 4 || args[2] != "-o") return Fail("thesis: expected NAME -o FILE", 2);
-  auto world = palace::sim::ThesisScene(args[1]);
-  if (!world) return Fail("thesis: " + world.error().message, 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const World world, palace::sim::ThesisScene(args[1]),
+                                     kExitUsage, "thesis");
   const std::vector<std::string> comments = {"made by: " + MadeBy(args),
                                              palace::sim::ThesisSceneCaption(args[1])};
-  return WriteWorld(args[3], comments, *world);
+  return WriteWorld(args[3], comments, world);
 }
 
 int Check(const std::vector<std::string>& args) {
@@ -285,14 +287,13 @@ int Check(const std::vector<std::string>& args) {
     return 0;
   }
   if (args.size() != 2) return Fail("check: expected one FILE", 2);
-  auto world = palace::sim::ReadWorld(args[1]);
-  if (!world) return Fail(world.error().message);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const World world, palace::sim::ReadWorld(args[1]), kExitFailure);
   const json summary = {{"file", args[1]},
-                        {"name", world->name},
-                        {"ground_size_m", {world->ground.size_m.x(), world->ground.size_m.y()}},
-                        {"lighting_level", world->lighting.level},
-                        {"counts", Counts(*world)},
-                        {"viewpoints", Viewpoints(*world)}};
+                        {"name", world.name},
+                        {"ground_size_m", {world.ground.size_m.x(), world.ground.size_m.y()}},
+                        {"lighting_level", world.lighting.level},
+                        {"counts", Counts(world)},
+                        {"viewpoints", Viewpoints(world)}};
   std::cout << summary.dump(2) << "\n";
   return 0;
 }
@@ -300,16 +301,8 @@ int Check(const std::vector<std::string>& args) {
 }  // namespace
 
 int Main(int argc, char** argv) {
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || IsHelp(args[0]) || args[0] == "help") {
-    std::cout.flush();
-    (args.empty() ? std::cerr : std::cout) << kUsage;
-    return args.empty() ? 2 : 0;
-  }
-  if (args[0] == "generate") return Generate(args);
-  if (args[0] == "thesis") return Thesis(args);
-  if (args[0] == "check") return Check(args);
-  return Fail("unknown command '" + args[0] + "' (see --help)", 2);
+  return palace::tools::RunSubcommand(
+      argc, argv, kUsage, {{"generate", Generate}, {"thesis", Thesis}, {"check", Check}});
 }
 
 int main(int argc, char** argv) {

@@ -123,43 +123,26 @@ Expected<Args> ParseArgs(int argc, char** argv, bool* help) {
   return a;
 }
 
-}  // namespace
-
-int Main(int argc, char** argv) {
-  palace::tools::QuietLibraryLogging(argv[0]);
-  bool help = false;
-  auto parsed = ParseArgs(argc, argv, &help);
-  if (!parsed) return Fail(parsed.error(), tools::kExitUsage);
-  if (help) {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
-  const Args& a = *parsed;
-  if (a.board.empty() || a.left.empty() || a.right.empty() || a.output.empty()) {
-    std::fputs(kUsage, stderr);
-    return Fail("--board, --left, --right and -o are required", 2);
-  }
-  auto board = calib::ParseBoardSpec(a.board);
-  if (!board) return Fail(board.error().message, 2);
-
-  auto pairs = calib::FindStereoImagePairs(a.left, a.right);
-  if (!pairs) return Fail(pairs.error().message);
-
-  // One view at a time, so that memory does not grow with the number of images.
-  calib::StereoObservations obs;
-  obs.board = *board;
-  std::vector<calib::ViewNotes> notes;
+// Every view's board detections, one view at a time so that memory does not grow with the
+// number of images; a warning for each image without the board.
+int DetectViews(const Args& a, const calib::BoardSpec& board, calib::StereoObservations* obs,
+                std::vector<calib::ViewNotes>* notes) {
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto pairs, calib::FindStereoImagePairs(a.left, a.right),
+                             tools::kExitFailure);
+  obs->board = board;
   calib::DetectorOptions detector;
   detector.dark_dots = !a.light_dots;
   std::string size_source;
-  for (std::size_t i = 0; i < pairs->size(); ++i) {
-    const auto& [left_file, right_file] = (*pairs)[i];
-    auto left = calib::ReadCalibrationImage(left_file, &obs.size, &size_source);
-    if (!left) return Fail(left.error().message);
-    auto right = calib::ReadCalibrationImage(right_file, &obs.size, &size_source);
-    if (!right) return Fail(right.error().message);
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const auto& [left_file, right_file] = pairs[i];
+    PALACE_TOOL_ASSIGN_OR_FAIL(const cv::Mat left,
+                               calib::ReadCalibrationImage(left_file, &obs->size, &size_source),
+                               tools::kExitFailure);
+    PALACE_TOOL_ASSIGN_OR_FAIL(const cv::Mat right,
+                               calib::ReadCalibrationImage(right_file, &obs->size, &size_source),
+                               tools::kExitFailure);
     calib::ViewNotes note;
-    calib::StereoView view = calib::DetectStereoView(*left, *right, *board, detector, &note);
+    calib::StereoView view = calib::DetectStereoView(left, right, board, detector, &note);
     view.left_name = fs::path(left_file).filename().string();
     view.right_name = fs::path(right_file).filename().string();
     for (const auto& [file, text] :
@@ -170,34 +153,34 @@ int Main(int argc, char** argv) {
       }
     }
     if (!a.quiet) {
-      std::fprintf(stderr, "[%zu/%zu] %s: %s, %s: %s\n", i + 1, pairs->size(),
+      std::fprintf(stderr, "[%zu/%zu] %s: %s, %s: %s\n", i + 1, pairs.size(),
                    view.left_name.c_str(), view.left_px ? "found" : "no board",
                    view.right_name.c_str(), view.right_px ? "found" : "no board");
     }
-    obs.views.push_back(std::move(view));
-    notes.push_back(std::move(note));
+    obs->views.push_back(std::move(view));
+    notes->push_back(std::move(note));
   }
+  return tools::kExitOk;
+}
 
-  if (!a.quiet) std::fprintf(stderr, "solving...\n");
-  auto result = calib::CalibrateStereo(obs, a.options);
-  if (!result) return Fail(result.error().message);
-
+// report.json and residuals.png, then (when the result is plausible) the models, each read back
+// first.
+int WriteOutputs(const Args& a, const calib::StereoCalibrationResult& result,
+                 const calib::StereoObservations& obs, const std::vector<calib::ViewNotes>& notes) {
   std::error_code ec;
   fs::create_directories(a.output, ec);
   if (ec) return Fail("cannot create " + a.output + ": " + ec.message());
   const fs::path out(a.output);
-  const std::vector<std::string> implausible =
-      calib::ImplausibleCalibration(*result, obs, a.limits);
+  const std::vector<std::string> implausible = calib::ImplausibleCalibration(result, obs, a.limits);
   {
     // Written either way: when the result is refused, the report is how to see why.
     std::ofstream file(out / "report.json");
-    file << calib::CalibrationReportJson(*result, obs, notes, implausible);
+    file << calib::CalibrationReportJson(result, obs, notes, implausible);
     if (!file) return Fail("cannot write " + (out / "report.json").string());
   }
-  if (Status s = io::WriteImage((out / "residuals.png").string(),
-                                calib::DrawResidualVectors(*result, obs));
-      !s)
-    return Fail(s.error().message);
+  PALACE_TOOL_CHECK(
+      io::WriteImage((out / "residuals.png").string(), calib::DrawResidualVectors(result, obs)),
+      tools::kExitFailure);
   if (!implausible.empty()) {
     std::string why;
     for (const std::string& r : implausible)
@@ -206,23 +189,25 @@ int Main(int argc, char** argv) {
                 (out / "report.json").string() + " has the details):" + why);
   }
   for (const auto& [model, name] :
-       {std::pair{&result->left, "left.cahvor"}, std::pair{&result->right, "right.cahvor"}}) {
-    if (Status s = calib::WriteCheckedCameraModel(*model, (out / name).string()); !s) {
-      return Fail(s.error().message);
-    }
+       {std::pair{&result.left, "left.cahvor"}, std::pair{&result.right, "right.cahvor"}}) {
+    PALACE_TOOL_CHECK(calib::WriteCheckedCameraModel(*model, (out / name).string()),
+                      tools::kExitFailure);
   }
-  for (const auto& [tsai, name] : {std::pair{&result->left_camera.tsai, "left.tsai.yaml"},
-                                   std::pair{&result->right_camera.tsai, "right.tsai.yaml"}}) {
-    if (Status s = calib::WriteCheckedCameraModel(*tsai, (out / name).string()); !s) {
-      return Fail(s.error().message);
-    }
+  for (const auto& [tsai, name] : {std::pair{&result.left_camera.tsai, "left.tsai.yaml"},
+                                   std::pair{&result.right_camera.tsai, "right.tsai.yaml"}}) {
+    PALACE_TOOL_CHECK(calib::WriteCheckedCameraModel(*tsai, (out / name).string()),
+                      tools::kExitFailure);
   }
+  return tools::kExitOk;
+}
 
-  const auto& L = result->left_camera;
-  const auto& R = result->right_camera;
+void PrintSummary(const Args& a, const calib::StereoCalibrationResult& result,
+                  const calib::StereoObservations& obs) {
+  const auto& L = result.left_camera;
+  const auto& R = result.right_camera;
   std::printf("palace_calibrate: %zu views, board %s\n", obs.views.size(),
-              calib::ToString(*board).c_str());
-  std::printf("  rms              %.4f px  (left %.4f, right %.4f)\n", result->rms_px, L.rms_px,
+              calib::ToString(obs.board).c_str());
+  std::printf("  rms              %.4f px  (left %.4f, right %.4f)\n", result.rms_px, L.rms_px,
               R.rms_px);
   std::printf("  left  fx fy      %.3f %.3f px   cx cy %.3f %.3f px   R1 R2 %.5f %.5f\n",
               L.intrinsics.fx_px, L.intrinsics.fy_px, L.intrinsics.cx_px, L.intrinsics.cy_px,
@@ -230,11 +215,37 @@ int Main(int argc, char** argv) {
   std::printf("  right fx fy      %.3f %.3f px   cx cy %.3f %.3f px   R1 R2 %.5f %.5f\n",
               R.intrinsics.fx_px, R.intrinsics.fy_px, R.intrinsics.cx_px, R.intrinsics.cy_px,
               R.intrinsics.r1, R.intrinsics.r2);
-  std::printf("  baseline         %.2f mm (1-sigma %.2f mm)\n", result->baseline_m * 1e3,
-              result->baseline_sigma_m * 1e3);
-  std::printf("  outliers dropped %d\n", result->outliers_dropped);
+  std::printf("  baseline         %.2f mm (1-sigma %.2f mm)\n", result.baseline_m * 1e3,
+              result.baseline_sigma_m * 1e3);
+  std::printf("  outliers dropped %d\n", result.outliers_dropped);
   std::printf("  wrote            %s/{left,right}.cahvor, report.json, residuals.png\n",
               a.output.c_str());
+}
+
+}  // namespace
+
+int Main(int argc, char** argv) {
+  palace::tools::QuietLibraryLogging(argv[0]);
+  bool help = false;
+  PALACE_TOOL_ASSIGN_OR_FAIL(const Args a, ParseArgs(argc, argv, &help), tools::kExitUsage);
+  if (help) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (a.board.empty() || a.left.empty() || a.right.empty() || a.output.empty()) {
+    std::fputs(kUsage, stderr);
+    return Fail("--board, --left, --right and -o are required", 2);
+  }
+  PALACE_TOOL_ASSIGN_OR_FAIL(const calib::BoardSpec board, calib::ParseBoardSpec(a.board),
+                             tools::kExitUsage);
+  calib::StereoObservations obs;
+  std::vector<calib::ViewNotes> notes;
+  if (const int code = DetectViews(a, board, &obs, &notes); code != tools::kExitOk) return code;
+  if (!a.quiet) std::fprintf(stderr, "solving...\n");
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto result, calib::CalibrateStereo(obs, a.options),
+                             tools::kExitFailure);
+  if (const int code = WriteOutputs(a, result, obs, notes); code != tools::kExitOk) return code;
+  PrintSummary(a, result, obs);
   return 0;
 }
 

@@ -459,189 +459,198 @@ bool ParseArgs(int argc, char** argv, Args* a, int* exit_code) {
   return true;
 }
 
-int Run(int argc, char** argv) {
-  Args a;
-  if (int code = 0; !ParseArgs(argc, argv, &a, &code)) return code;
-  if (a.board.empty() || a.left.empty() || a.right.empty()) {
-    std::fputs(kUsage, stderr);
-    return Fail("--board, --left and --right are required", 2);
-  }
-  auto board = calib::ParseBoardSpec(a.board);
-  if (!board) return Fail(board.error().message, 2);
+// The images of every view, loaded once: both methods see the same pixels. [0] left, [1] right.
+struct CompareImages {
+  std::vector<std::string> files[2];
+  std::vector<cv::Mat> images[2];
+  camera::ImageSize size;
+  std::size_t views() const { return files[0].size(); }
+};
+
+// One method's detections: per camera and view, the corners (none where the board was not
+// found), and how many images had the board.
+struct CornerDetections {
+  CornerSets corners[2];
+  int found[2] = {0, 0};
+};
+
+// The targets --check holds palace to.
+struct CompareTargets {
+  double reference_rms = kNoValue;  // OpenCV (own corners)
+  double rms_ratio = kNoValue, fx_rel_error = kNoValue, baseline_diff_mm = kNoValue;
+  bool rms_ok = false, fx_ok = false, baseline_ok = false;
+  bool all_ok() const { return rms_ok && fx_ok && baseline_ok; }
+};
+
+// --board, which must be a chessboard: OpenCV's side uses findChessboardCorners.
+int ParseChessboard(const Args& a, calib::BoardSpec* board) {
+  PALACE_TOOL_ASSIGN_OR_FAIL(*board, calib::ParseBoardSpec(a.board), tools::kExitUsage);
   if (board->type != calib::BoardType::kChessboard) {
     return Fail(
         "--board must be a chessboard (chess:COLSxROWS:SQUARE_M): OpenCV's side uses "
         "findChessboardCorners",
         2);
   }
+  return tools::kExitOk;
+}
 
-  auto pairs = calib::FindStereoImagePairs(a.left, a.right);
-  if (!pairs) return Fail(pairs.error().message);
-  std::vector<std::string> left_files, right_files;
-  for (const auto& [l, r] : *pairs) {
-    left_files.push_back(l);
-    right_files.push_back(r);
+int LoadCompareImages(const Args& a, CompareImages* in) {
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto pairs, calib::FindStereoImagePairs(a.left, a.right),
+                             tools::kExitFailure);
+  for (const auto& [l, r] : pairs) {
+    in->files[0].push_back(l);
+    in->files[1].push_back(r);
   }
-
-  // Load every image once; both methods see the same pixels.
-  const std::size_t view_count = left_files.size();
-  std::vector<cv::Mat> images[2];
-  camera::ImageSize size;
   std::string size_source;
-  for (std::size_t i = 0; i < view_count; ++i) {
+  for (std::size_t i = 0; i < in->views(); ++i) {
     for (int side = 0; side < 2; ++side) {
-      auto image = calib::ReadCalibrationImage(side == 0 ? left_files[i] : right_files[i], &size,
-                                               &size_source);
-      if (!image) return Fail(image.error().message);
-      images[side].push_back(std::move(*image));
+      PALACE_TOOL_ASSIGN_OR_FAIL(
+          cv::Mat image, calib::ReadCalibrationImage(in->files[side][i], &in->size, &size_source),
+          tools::kExitFailure);
+      in->images[side].push_back(std::move(image));
     }
   }
-  const cv::Size cv_size(size.width_px, size.height_px);
-  const calib::CalibrationOptions options;  // palace_calibrate's defaults
+  return tools::kExitOk;
+}
 
-  // palace: detection and calibration exactly as palace_calibrate.
-  MethodResult palace_result;
-  palace_result.name = "palace";
-  calib::StereoObservations obs;
-  obs.board = *board;
-  obs.size = size;
-  CornerSets palace_corners[2];
-  int palace_found[2] = {0, 0};
-  {
-    const auto start = Clock::now();
-    for (std::size_t i = 0; i < view_count; ++i) {
-      calib::ViewNotes notes;
-      calib::StereoView view =
-          calib::DetectStereoView(images[0][i], images[1][i], *board, {}, &notes);
-      view.left_name = left_files[i];
-      view.right_name = right_files[i];
-      for (int side = 0; side < 2; ++side) {
-        const std::string& note = side == 0 ? notes.left_note : notes.right_note;
-        if (note.empty()) {
-          ++palace_found[side];
-        } else if (!a.quiet) {
-          std::cerr << "palace_calib_compare: warning: palace: "
-                    << (side == 0 ? left_files[i] : right_files[i])
-                    << ": board not found, skipped (" << note << ")\n";
-        }
+// palace's detections, exactly as palace_calibrate's, as stereo observations and as corner
+// sets for OpenCV's solver.
+CornerDetections DetectWithPalace(const CompareImages& in, const calib::BoardSpec& board,
+                                  bool quiet, calib::StereoObservations* obs,
+                                  MethodResult* result) {
+  obs->board = board;
+  obs->size = in.size;
+  CornerDetections detections;
+  const auto start = Clock::now();
+  for (std::size_t i = 0; i < in.views(); ++i) {
+    calib::ViewNotes notes;
+    calib::StereoView view =
+        calib::DetectStereoView(in.images[0][i], in.images[1][i], board, {}, &notes);
+    view.left_name = in.files[0][i];
+    view.right_name = in.files[1][i];
+    for (int side = 0; side < 2; ++side) {
+      const std::string& note = side == 0 ? notes.left_note : notes.right_note;
+      if (note.empty()) {
+        ++detections.found[side];
+      } else if (!quiet) {
+        std::cerr << "palace_calib_compare: warning: palace: " << in.files[side][i]
+                  << ": board not found, skipped (" << note << ")\n";
       }
-      obs.views.push_back(std::move(view));
     }
-    palace_result.detect_ms = MsSince(start);
+    obs->views.push_back(std::move(view));
   }
-  for (const auto& view : obs.views) {
+  result->detect_ms = MsSince(start);
+  for (const auto& view : obs->views) {
     for (int side = 0; side < 2; ++side) {
       const auto& px = side == 0 ? view.left_px : view.right_px;
       if (!px) {
-        palace_corners[side].emplace_back();
+        detections.corners[side].emplace_back();
         continue;
       }
       std::vector<cv::Point2f> corners;
       for (const auto& p : *px) {
         corners.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
       }
-      palace_corners[side].emplace_back(std::move(corners));
+      detections.corners[side].emplace_back(std::move(corners));
     }
   }
-  if (!a.quiet) std::fprintf(stderr, "palace: calibrating...\n");
-  {
-    const auto start = Clock::now();
-    auto result = calib::CalibrateStereo(obs, options);
-    palace_result.solve_ms = MsSince(start);
-    if (!result) return Fail("palace: " + result.error().message);
-    palace_result.left = FitFromPalace(result->left_camera);
-    palace_result.right = FitFromPalace(result->right_camera);
-    palace_result.rms_px = result->rms_px;
-    palace_result.baseline_mm = result->baseline_m * 1e3;
-    palace_result.rotation_deg = RadToDeg(Eigen::AngleAxisd(result->T_left_from_right.R).angle());
-    palace_result.outliers_dropped = result->outliers_dropped;
-    double sum_sq = 0;
-    for (const auto& r : result->residuals)
-      sum_sq += r.residual_px.squaredNorm();
-    palace_result.rms_all_observations_px =
-        result->residuals.empty()
-            ? kNoValue
-            : std::sqrt(sum_sq / static_cast<double>(result->residuals.size()));
-    for (const auto& v : result->views)
-      palace_result.stereo_views += static_cast<int>(v.used_left && v.used_right);
-  }
+  return detections;
+}
 
-  std::vector<cv::Point3d> board_points;
-  for (const auto& p : calib::BoardPoints(*board))
-    board_points.emplace_back(p.x(), p.y(), p.z());
+// palace's calibration of its observations, as palace_calibrate's.
+int CalibrateWithPalace(const calib::StereoObservations& obs,
+                        const calib::CalibrationOptions& options, MethodResult* out) {
+  const auto start = Clock::now();
+  auto calibrated = calib::CalibrateStereo(obs, options);
+  out->solve_ms = MsSince(start);
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const auto result, std::move(calibrated), tools::kExitFailure,
+                                     "palace");
+  out->left = FitFromPalace(result.left_camera);
+  out->right = FitFromPalace(result.right_camera);
+  out->rms_px = result.rms_px;
+  out->baseline_mm = result.baseline_m * 1e3;
+  out->rotation_deg = RadToDeg(Eigen::AngleAxisd(result.T_left_from_right.R).angle());
+  out->outliers_dropped = result.outliers_dropped;
+  double sum_sq = 0;
+  for (const auto& r : result.residuals)
+    sum_sq += r.residual_px.squaredNorm();
+  out->rms_all_observations_px =
+      result.residuals.empty() ? kNoValue
+                               : std::sqrt(sum_sq / static_cast<double>(result.residuals.size()));
+  for (const auto& v : result.views)
+    out->stereo_views += static_cast<int>(v.used_left && v.used_right);
+  return tools::kExitOk;
+}
 
-  // OpenCV's own detections, as its stereo_calib.cpp sample.
-  MethodResult opencv_result;
-  opencv_result.name = "OpenCV (own corners)";
-  CornerSets opencv_corners[2];
-  int opencv_found[2] = {0, 0};
-  {
-    const cv::Size pattern(board->cols, board->rows);
-    const auto start = Clock::now();
-    for (std::size_t i = 0; i < view_count; ++i) {
-      for (int side = 0; side < 2; ++side) {
-        std::vector<cv::Point2f> corners;
-        const bool found =
-            cv::findChessboardCorners(images[side][i], pattern, corners,
-                                      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-        if (found) {
-          cv::cornerSubPix(
-              images[side][i], corners, cv::Size(11, 11), cv::Size(-1, -1),
-              cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01));
-          opencv_corners[side].emplace_back(std::move(corners));
-          ++opencv_found[side];
-        } else {
-          opencv_corners[side].emplace_back();
-          if (!a.quiet) {
-            std::cerr << "palace_calib_compare: warning: OpenCV: "
-                      << (side == 0 ? left_files[i] : right_files[i])
-                      << ": findChessboardCorners failed, skipped\n";
-          }
+// OpenCV's own detections, as its stereo_calib.cpp sample.
+CornerDetections DetectWithOpenCv(const CompareImages& in, const calib::BoardSpec& board,
+                                  bool quiet, MethodResult* result) {
+  CornerDetections detections;
+  const cv::Size pattern(board.cols, board.rows);
+  const auto start = Clock::now();
+  for (std::size_t i = 0; i < in.views(); ++i) {
+    for (int side = 0; side < 2; ++side) {
+      std::vector<cv::Point2f> corners;
+      const bool found =
+          cv::findChessboardCorners(in.images[side][i], pattern, corners,
+                                    cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      if (found) {
+        cv::cornerSubPix(
+            in.images[side][i], corners, cv::Size(11, 11), cv::Size(-1, -1),
+            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01));
+        detections.corners[side].emplace_back(std::move(corners));
+        ++detections.found[side];
+      } else {
+        detections.corners[side].emplace_back();
+        if (!quiet) {
+          std::cerr << "palace_calib_compare: warning: OpenCV: " << in.files[side][i]
+                    << ": findChessboardCorners failed, skipped\n";
         }
       }
     }
-    opencv_result.detect_ms = MsSince(start);
   }
-  std::string error;
-  if (!a.quiet) std::fprintf(stderr, "OpenCV (own corners): calibrating...\n");
-  if (!CalibrateWithOpenCv(board_points, opencv_corners[0], opencv_corners[1], cv_size,
-                           options.min_stereo_views, &opencv_result, &error)) {
-    return Fail("OpenCV (own corners): " + error);
-  }
-  MethodResult opencv_palace_result;
-  opencv_palace_result.name = "OpenCV (palace corners)";
-  opencv_palace_result.detect_ms = palace_result.detect_ms;
-  if (!a.quiet) std::fprintf(stderr, "OpenCV (palace corners): calibrating...\n");
-  if (!CalibrateWithOpenCv(board_points, palace_corners[0], palace_corners[1], cv_size,
-                           options.min_stereo_views, &opencv_palace_result, &error)) {
-    return Fail("OpenCV (palace corners): " + error);
-  }
+  result->detect_ms = MsSince(start);
+  return detections;
+}
 
-  const CornerDifference corner_difference = CompareCorners(palace_corners, opencv_corners);
+CompareTargets EvaluateTargets(const Args& a, const MethodResult& palace_result,
+                               const MethodResult& opencv_result) {
+  CompareTargets t;
+  t.reference_rms = opencv_result.rms_px;
+  t.rms_ratio = palace_result.rms_px / t.reference_rms;
+  t.rms_ok = t.rms_ratio <= kMaxRmsRatio;
+  t.fx_rel_error = (palace_result.left.fx_px - a.published_left_fx) / a.published_left_fx;
+  t.fx_ok = std::abs(t.fx_rel_error) <= kMaxFxRelError;
+  t.baseline_diff_mm = palace_result.baseline_mm - opencv_result.baseline_mm;
+  t.baseline_ok = std::abs(t.baseline_diff_mm) <= kMaxBaselineDiffMm;
+  return t;
+}
 
-  // Targets.
-  const double reference_rms = opencv_result.rms_px;
-  const double rms_ratio = palace_result.rms_px / reference_rms;
-  const bool rms_ok = rms_ratio <= kMaxRmsRatio;
-  const double fx_rel_error =
-      (palace_result.left.fx_px - a.published_left_fx) / a.published_left_fx;
-  const bool fx_ok = std::abs(fx_rel_error) <= kMaxFxRelError;
-  const double baseline_diff_mm = palace_result.baseline_mm - opencv_result.baseline_mm;
-  const bool baseline_ok = std::abs(baseline_diff_mm) <= kMaxBaselineDiffMm;
+// The three methods' results, side by side.
+struct CompareResults {
+  MethodResult palace, opencv, opencv_palace;
+  CornerDetections palace_detections, opencv_detections;
+  CornerDifference corner_difference;
+  CompareTargets targets;
+};
 
-  std::printf("palace_calib_compare: %zu stereo pairs, board %s, %dx%d px\n", view_count,
-              calib::ToString(*board).c_str(), size.width_px, size.height_px);
+void PrintComparison(const Args& a, const CompareImages& in, const calib::BoardSpec& board,
+                     const CompareResults& r) {
+  const CompareTargets& t = r.targets;
+  std::printf("palace_calib_compare: %zu stereo pairs, board %s, %dx%d px\n", in.views(),
+              calib::ToString(board).c_str(), in.size.width_px, in.size.height_px);
   std::printf("  boards found: palace %d left, %d right; OpenCV %d left, %d right\n",
-              palace_found[0], palace_found[1], opencv_found[0], opencv_found[1]);
+              r.palace_detections.found[0], r.palace_detections.found[1],
+              r.opencv_detections.found[0], r.opencv_detections.found[1]);
   std::printf(
       "  rms_px: sqrt(mean over both cameras' observations of |residual|^2); ratio: rms / "
       "OpenCV (own corners) rms\n");
   std::printf("  time ms: calibration only (detection below); palace drops outliers (%d here)\n",
-              palace_result.outliers_dropped);
+              r.palace.outliers_dropped);
   std::printf("\n%-24s %8s %7s %9s %9s %8s %8s %9s %11s %9s\n", "method", "rms_px", "ratio",
               "left fx", "left fy", "left cx", "left cy", "right fx", "baseline mm", "time ms");
-  for (const MethodResult* m : {&palace_result, &opencv_result, &opencv_palace_result}) {
-    PrintRow(m->name.c_str(), m->rms_px, m->rms_px / reference_rms, m->left, m->right.fx_px,
+  for (const MethodResult* m : {&r.palace, &r.opencv, &r.opencv_palace}) {
+    PrintRow(m->name.c_str(), m->rms_px, m->rms_px / t.reference_rms, m->left, m->right.fx_px,
              m->baseline_mm, m->solve_ms);
   }
   CameraFit published;
@@ -651,24 +660,22 @@ int Run(int argc, char** argv) {
   std::printf(
       "\nper camera rms_px (left / right): palace %.4f / %.4f, OpenCV %.4f / %.4f, "
       "OpenCV on palace corners %.4f / %.4f\n",
-      palace_result.left.rms_px, palace_result.right.rms_px, opencv_result.left.rms_px,
-      opencv_result.right.rms_px, opencv_palace_result.left.rms_px,
-      opencv_palace_result.right.rms_px);
+      r.palace.left.rms_px, r.palace.right.rms_px, r.opencv.left.rms_px, r.opencv.right.rms_px,
+      r.opencv_palace.left.rms_px, r.opencv_palace.right.rms_px);
   std::printf("palace rms over every observation, outliers included: %.4f px\n",
-              palace_result.rms_all_observations_px);
+              r.palace.rms_all_observations_px);
   std::printf("radial terms, left: palace r1 r2 %.5f %.5f; OpenCV k1 k2 %.5f %.5f\n",
-              palace_result.left.radial1, palace_result.left.radial2, opencv_result.left.radial1,
-              opencv_result.left.radial2);
-  std::printf("detection ms: palace %.1f, OpenCV %.1f (%zu images)\n", palace_result.detect_ms,
-              opencv_result.detect_ms, 2 * view_count);
+              r.palace.left.radial1, r.palace.left.radial2, r.opencv.left.radial1,
+              r.opencv.left.radial2);
+  std::printf("detection ms: palace %.1f, OpenCV %.1f (%zu images)\n", r.palace.detect_ms,
+              r.opencv.detect_ms, 2 * in.views());
+  const CornerDifference& d = r.corner_difference;
   std::printf(
       "corners, palace - OpenCV (%d images, %d points): mean (%+.4f, %+.4f) px, rms %.4f "
       "px, max %.4f px (%s)\n",
-      corner_difference.images, corner_difference.points, corner_difference.mean_dx_px,
-      corner_difference.mean_dy_px, corner_difference.rms_px, corner_difference.max_px,
-      (corner_difference.max_side == 0 ? left_files : right_files)[corner_difference.max_view]
-          .c_str());
-  for (const MethodResult* m : {&opencv_result, &opencv_palace_result}) {
+      d.images, d.points, d.mean_dx_px, d.mean_dy_px, d.rms_px, d.max_px,
+      in.files[d.max_side][d.max_view].c_str());
+  for (const MethodResult* m : {&r.opencv, &r.opencv_palace}) {
     const bool match =
         std::abs(m->returned_rms_px - m->rms_px) <= kRmsMatchRelTolerance * m->rms_px;
     std::printf(
@@ -677,53 +684,105 @@ int Run(int argc, char** argv) {
         m->name.c_str(), m->returned_rms_px, m->rms_px, match ? "matches" : "does NOT match");
   }
   std::printf("\ntarget rms ratio: palace %.4f / OpenCV %.4f = %.4f (<= %.2f): %s\n",
-              palace_result.rms_px, reference_rms, rms_ratio, kMaxRmsRatio,
-              rms_ok ? "PASS" : "FAIL");
+              r.palace.rms_px, t.reference_rms, t.rms_ratio, kMaxRmsRatio,
+              t.rms_ok ? "PASS" : "FAIL");
   std::printf("target left fx: palace %.3f vs published %.4f px: %+.3f %% (|.| <= %.0f %%): %s\n",
-              palace_result.left.fx_px, a.published_left_fx, fx_rel_error * 100,
-              kMaxFxRelError * 100, fx_ok ? "PASS" : "FAIL");
+              r.palace.left.fx_px, a.published_left_fx, t.fx_rel_error * 100, kMaxFxRelError * 100,
+              t.fx_ok ? "PASS" : "FAIL");
   std::printf("target baseline: palace %.3f vs OpenCV %.3f mm: %+.3f mm (|.| <= %.0f mm): %s\n",
-              palace_result.baseline_mm, opencv_result.baseline_mm, baseline_diff_mm,
-              kMaxBaselineDiffMm, baseline_ok ? "PASS" : "FAIL");
+              r.palace.baseline_mm, r.opencv.baseline_mm, t.baseline_diff_mm, kMaxBaselineDiffMm,
+              t.baseline_ok ? "PASS" : "FAIL");
+}
 
+Json ComparisonJson(const Args& a, const CompareImages& in, const calib::BoardSpec& board,
+                    const CompareResults& r) {
+  const CompareTargets& t = r.targets;
+  const CornerDifference& d = r.corner_difference;
+  Json j;
+  j["images"] = {{"left", in.files[0]},
+                 {"right", in.files[1]},
+                 {"board", calib::ToString(board)},
+                 {"width_px", in.size.width_px},
+                 {"height_px", in.size.height_px}};
+  j["rms_definition"] =
+      "sqrt(mean over both cameras' observations of |residual|^2), pixels; palace: its inliers, "
+      "OpenCV: every observation (it drops none)";
+  j["palace"] = MethodJson(r.palace, true, t.reference_rms);
+  j["opencv"] = MethodJson(r.opencv, false, t.reference_rms);
+  j["opencv_palace_corners"] = MethodJson(r.opencv_palace, false, t.reference_rms);
+  j["corner_difference_palace_minus_opencv"] = {{"images", d.images},
+                                                {"points", d.points},
+                                                {"mean_dx_px", d.mean_dx_px},
+                                                {"mean_dy_px", d.mean_dy_px},
+                                                {"rms_px", d.rms_px},
+                                                {"max_px", d.max_px},
+                                                {"max_image", in.files[d.max_side][d.max_view]}};
+  j["published_left_fx_px"] = a.published_left_fx;
+  j["targets"] = {{"rms_ratio", t.rms_ratio},
+                  {"rms_ratio_max", kMaxRmsRatio},
+                  {"rms_ratio_ok", t.rms_ok},
+                  {"left_fx_rel_error", t.fx_rel_error},
+                  {"left_fx_rel_error_max", kMaxFxRelError},
+                  {"left_fx_ok", t.fx_ok},
+                  {"baseline_diff_mm", t.baseline_diff_mm},
+                  {"baseline_diff_max_mm", kMaxBaselineDiffMm},
+                  {"baseline_ok", t.baseline_ok},
+                  {"all_ok", t.all_ok()}};
+  return j;
+}
+
+int Run(int argc, char** argv) {
+  Args a;
+  if (int code = 0; !ParseArgs(argc, argv, &a, &code)) return code;
+  if (a.board.empty() || a.left.empty() || a.right.empty()) {
+    std::fputs(kUsage, stderr);
+    return Fail("--board, --left and --right are required", 2);
+  }
+  calib::BoardSpec board;
+  if (const int code = ParseChessboard(a, &board); code != tools::kExitOk) return code;
+  CompareImages in;
+  if (const int code = LoadCompareImages(a, &in); code != tools::kExitOk) return code;
+  const cv::Size cv_size(in.size.width_px, in.size.height_px);
+  const calib::CalibrationOptions options;  // palace_calibrate's defaults
+
+  CompareResults r;
+  r.palace.name = "palace";
+  calib::StereoObservations obs;
+  r.palace_detections = DetectWithPalace(in, board, a.quiet, &obs, &r.palace);
+  if (!a.quiet) std::fprintf(stderr, "palace: calibrating...\n");
+  if (const int code = CalibrateWithPalace(obs, options, &r.palace); code != tools::kExitOk)
+    return code;
+
+  std::vector<cv::Point3d> board_points;
+  for (const auto& p : calib::BoardPoints(board))
+    board_points.emplace_back(p.x(), p.y(), p.z());
+  r.opencv.name = "OpenCV (own corners)";
+  r.opencv_detections = DetectWithOpenCv(in, board, a.quiet, &r.opencv);
+  std::string error;
+  if (!a.quiet) std::fprintf(stderr, "OpenCV (own corners): calibrating...\n");
+  if (!CalibrateWithOpenCv(board_points, r.opencv_detections.corners[0],
+                           r.opencv_detections.corners[1], cv_size, options.min_stereo_views,
+                           &r.opencv, &error)) {
+    return Fail("OpenCV (own corners): " + error);
+  }
+  r.opencv_palace.name = "OpenCV (palace corners)";
+  r.opencv_palace.detect_ms = r.palace.detect_ms;
+  if (!a.quiet) std::fprintf(stderr, "OpenCV (palace corners): calibrating...\n");
+  if (!CalibrateWithOpenCv(board_points, r.palace_detections.corners[0],
+                           r.palace_detections.corners[1], cv_size, options.min_stereo_views,
+                           &r.opencv_palace, &error)) {
+    return Fail("OpenCV (palace corners): " + error);
+  }
+  r.corner_difference = CompareCorners(r.palace_detections.corners, r.opencv_detections.corners);
+  r.targets = EvaluateTargets(a, r.palace, r.opencv);
+
+  PrintComparison(a, in, board, r);
   if (!a.json.empty()) {
-    Json j;
-    j["images"] = {{"left", left_files},
-                   {"right", right_files},
-                   {"board", calib::ToString(*board)},
-                   {"width_px", size.width_px},
-                   {"height_px", size.height_px}};
-    j["rms_definition"] =
-        "sqrt(mean over both cameras' observations of |residual|^2), pixels; palace: its inliers, "
-        "OpenCV: every observation (it drops none)";
-    j["palace"] = MethodJson(palace_result, true, reference_rms);
-    j["opencv"] = MethodJson(opencv_result, false, reference_rms);
-    j["opencv_palace_corners"] = MethodJson(opencv_palace_result, false, reference_rms);
-    j["corner_difference_palace_minus_opencv"] = {
-        {"images", corner_difference.images},
-        {"points", corner_difference.points},
-        {"mean_dx_px", corner_difference.mean_dx_px},
-        {"mean_dy_px", corner_difference.mean_dy_px},
-        {"rms_px", corner_difference.rms_px},
-        {"max_px", corner_difference.max_px},
-        {"max_image",
-         (corner_difference.max_side == 0 ? left_files : right_files)[corner_difference.max_view]}};
-    j["published_left_fx_px"] = a.published_left_fx;
-    j["targets"] = {{"rms_ratio", rms_ratio},
-                    {"rms_ratio_max", kMaxRmsRatio},
-                    {"rms_ratio_ok", rms_ok},
-                    {"left_fx_rel_error", fx_rel_error},
-                    {"left_fx_rel_error_max", kMaxFxRelError},
-                    {"left_fx_ok", fx_ok},
-                    {"baseline_diff_mm", baseline_diff_mm},
-                    {"baseline_diff_max_mm", kMaxBaselineDiffMm},
-                    {"baseline_ok", baseline_ok},
-                    {"all_ok", rms_ok && fx_ok && baseline_ok}};
     std::ofstream file(a.json);
-    file << j.dump(2) << "\n";
+    file << ComparisonJson(a, in, board, r).dump(2) << "\n";
     if (!file) return Fail("cannot write " + a.json);
   }
-  if (a.check && !(rms_ok && fx_ok && baseline_ok)) {
+  if (a.check && !r.targets.all_ok()) {
     return Fail("--check: a target failed (see above)");
   }
   return 0;

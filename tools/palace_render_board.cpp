@@ -72,6 +72,7 @@ Exit status: 0 success, 1 failure (unreadable model, board that does not fit, wr
 )";
 
 using palace::tools::kExitFailure;
+using palace::tools::kExitOk;
 using palace::tools::kExitUsage;
 
 template <typename T>
@@ -199,26 +200,124 @@ std::string ImageName(const char* side, int view, int digits) {
   return std::string(side) + "_" + number + ".png";
 }
 
-int Run(const Arguments& args) {
-  const palace::Expected<BoardSpec> spec = palace::calib::ParseBoardSpec(args.board);
-  if (!spec) return Fail(spec.error().message, kExitUsage);
+// --left and --right in place of the built-in rig; each must know its image size.
+int ReadRigModels(const Arguments& args, palace::calib::SyntheticRig* rig) {
+  PALACE_TOOL_ASSIGN_OR_FAIL(rig->left, palace::camera::ReadCahvorModel(args.left_model),
+                             kExitFailure);
+  PALACE_TOOL_ASSIGN_OR_FAIL(rig->right, palace::camera::ReadCahvorModel(args.right_model),
+                             kExitFailure);
+  if (!rig->left.size().known() || !rig->right.size().known()) {
+    return Fail((rig->left.size().known() ? args.right_model : args.left_model) +
+                ": the model has no image size (a \"Dimensions = W H\" line)");
+  }
+  return kExitOk;
+}
 
-  palace::calib::SyntheticRig rig = palace::calib::DefaultSyntheticRig();
-  if (!args.left_model.empty()) {
-    auto left = palace::camera::ReadCahvorModel(args.left_model);
-    if (!left) return Fail(left.error().message);
-    auto right = palace::camera::ReadCahvorModel(args.right_model);
-    if (!right) return Fail(right.error().message);
-    rig.left = *left;
-    rig.right = *right;
-    if (!rig.left.size().known() || !rig.right.size().known()) {
-      return Fail((rig.left.size().known() ? args.right_model : args.left_model) +
-                  ": the model has no image size (a \"Dimensions = W H\" line)");
+// One view to render: the board's pose and its kind (stereo, left_corner, right_corner).
+using BoardView = std::pair<RigidTransform, const char*>;
+
+// Stereo views first, then each camera's corner views.
+std::vector<BoardView> ListBoardViews(const Arguments& args, const palace::calib::SyntheticRig& rig,
+                                      const BoardSpec& spec,
+                                      const std::vector<RigidTransform>& poses) {
+  std::vector<BoardView> all_views;
+  for (const auto& T : poses)
+    all_views.emplace_back(T, "stereo");
+  for (int camera = 0; camera < 2; ++camera) {
+    const auto corner = palace::calib::GenerateCornerPoses(camera == 0 ? rig.left : rig.right, spec,
+                                                           args.seed + 1 + camera);
+    for (std::size_t k = 0; k < corner.size() && static_cast<int>(k) < args.corner_views; ++k) {
+      all_views.emplace_back(corner[k], camera == 0 ? "left_corner" : "right_corner");
     }
   }
+  return all_views;
+}
 
+// Both images of every view, written as they are rendered; *views gets each view's truth.
+int RenderBoardViews(const Arguments& args, const BoardSpec& spec,
+                     const std::vector<BoardView>& all_views,
+                     const palace::calib::BoardRenderer* const (&renderers)[2],
+                     const std::filesystem::path& dir, nlohmann::json* views) {
+  const int total = static_cast<int>(all_views.size());
+  const int digits = std::max(2, static_cast<int>(std::to_string(total - 1).size()));
+  for (int v = 0; v < total; ++v) {
+    const RigidTransform& T = all_views[static_cast<std::size_t>(v)].first;
+    nlohmann::json view = {{"index", v},
+                           {"kind", all_views[static_cast<std::size_t>(v)].second},
+                           {"T_left_from_board", PoseJson(T)}};
+    for (int camera = 0; camera < 2; ++camera) {
+      const bool left = camera == 0;
+      const palace::calib::BoardRenderer& renderer = *renderers[camera];
+      palace::calib::BoardRenderOptions options = args.render;
+      options.seed = ImageSeed(args.seed, v, camera);
+      PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const cv::Mat image, renderer.Render(T, spec, options),
+                                         kExitFailure, "view " + std::to_string(v));
+      const std::string name = ImageName(left ? "left" : "right", v, digits);
+      const std::string path = (dir / name).string();
+      bool ok = false;
+      try {
+        ok = cv::imwrite(path, image);
+      } catch (const cv::Exception& e) {
+        return Fail("writing " + path + ": " + e.what());
+      }
+      if (!ok) return Fail("writing " + path + " failed");
+      view[left ? "left_image" : "right_image"] = name;
+      view[left ? "left_px" : "right_px"] =
+          PixelsJson(palace::calib::ProjectBoardFeatures(renderer.model(), T, spec));
+    }
+    views->push_back(std::move(view));
+    std::cerr << "rendered " << (v + 1) << "/" << total << "\n";
+  }
+  return kExitOk;
+}
+
+nlohmann::json TruthJson(const Arguments& args, const BoardSpec& spec,
+                         const palace::calib::SyntheticRig& rig, nlohmann::json views) {
+  nlohmann::json truth = {
+      {"generator", "palace_render_board"},
+      {"board", palace::calib::ToString(spec)},
+      {"board_type", spec.type == palace::calib::BoardType::kDots ? "dots" : "chess"},
+      {"cols", spec.cols},
+      {"rows", spec.rows},
+      {"spacing_m", spec.spacing_m},
+      {"dot_diameter_m", spec.dot_diameter_ratio * spec.spacing_m},
+      {"margin_m", args.render.margin_spacings * spec.spacing_m},
+      {"seed", args.seed},
+      {"supersample", args.render.supersample},
+      {"blur_sigma_px", args.render.blur_sigma_px},
+      {"noise_sigma_dn", args.render.noise_sigma_dn},
+      {"models",
+       {{"left", ModelJson(rig.left, "truth_left.cahvor")},
+        {"right", ModelJson(rig.right, "truth_right.cahvor")}}},
+      {"baseline_m", (rig.right.C() - rig.left.C()).norm()},
+      {"views", std::move(views)}};
+  // The right camera relative to the left, from the models' camera frames.
+  const auto left_pose = rig.left.ToIntrinsics();
+  const auto right_pose = rig.right.ToIntrinsics();
+  if (left_pose && right_pose) {
+    truth["T_left_from_right"] = PoseJson(left_pose->second.Inverse() * right_pose->second);
+  }
+  return truth;
+}
+
+int WriteTruth(const std::string& truth_path, const nlohmann::json& truth) {
+  std::ofstream out(truth_path, std::ios::binary | std::ios::trunc);
+  if (!out) return Fail("cannot open " + truth_path + " for writing");
+  out << truth.dump(2) << "\n";
+  out.close();
+  if (!out) return Fail("writing " + truth_path + " failed");
+  return kExitOk;
+}
+
+int Run(const Arguments& args) {
+  PALACE_TOOL_ASSIGN_OR_FAIL(const BoardSpec spec, palace::calib::ParseBoardSpec(args.board),
+                             kExitUsage);
+  palace::calib::SyntheticRig rig = palace::calib::DefaultSyntheticRig();
+  if (!args.left_model.empty()) {
+    if (const int code = ReadRigModels(args, &rig); code != kExitOk) return code;
+  }
   const std::vector<RigidTransform> poses =
-      palace::calib::GenerateBoardPoses(rig, *spec, args.views, args.seed);
+      palace::calib::GenerateBoardPoses(rig, spec, args.views, args.seed);
   if (static_cast<int>(poses.size()) < args.views) {
     return Fail("could place only " + std::to_string(poses.size()) + " of " +
                 std::to_string(args.views) + " views of " + args.board +
@@ -229,93 +328,26 @@ int Run(const Arguments& args) {
   std::filesystem::create_directories(args.output, ec);
   if (ec) return Fail("cannot create " + args.output + ": " + ec.message());
   const std::filesystem::path dir(args.output);
-
-  auto left_renderer = palace::calib::BoardRenderer::Create(rig.left, args.render.supersample);
-  if (!left_renderer) return Fail("left model: " + left_renderer.error().message);
-  auto right_renderer = palace::calib::BoardRenderer::Create(rig.right, args.render.supersample);
-  if (!right_renderer) return Fail("right model: " + right_renderer.error().message);
-
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(
+      const auto left_renderer,
+      palace::calib::BoardRenderer::Create(rig.left, args.render.supersample), kExitFailure,
+      "left model");
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(
+      const auto right_renderer,
+      palace::calib::BoardRenderer::Create(rig.right, args.render.supersample), kExitFailure,
+      "right model");
   for (const auto& [model, name] :
        {std::pair{&rig.left, "truth_left.cahvor"}, std::pair{&rig.right, "truth_right.cahvor"}}) {
-    const palace::Status written = palace::camera::WriteCameraModel(*model, (dir / name).string());
-    if (!written) return Fail(written.error().message);
+    PALACE_TOOL_CHECK(palace::camera::WriteCameraModel(*model, (dir / name).string()),
+                      kExitFailure);
   }
 
-  // Stereo views first, then each camera's corner views.
-  std::vector<std::pair<RigidTransform, const char*>> all_views;
-  for (const auto& T : poses)
-    all_views.emplace_back(T, "stereo");
-  for (int camera = 0; camera < 2; ++camera) {
-    const auto corner = palace::calib::GenerateCornerPoses(camera == 0 ? rig.left : rig.right,
-                                                           *spec, args.seed + 1 + camera);
-    for (std::size_t k = 0; k < corner.size() && static_cast<int>(k) < args.corner_views; ++k) {
-      all_views.emplace_back(corner[k], camera == 0 ? "left_corner" : "right_corner");
-    }
-  }
-  const int total = static_cast<int>(all_views.size());
-  const int digits = std::max(2, static_cast<int>(std::to_string(total - 1).size()));
   nlohmann::json views = nlohmann::json::array();
-  for (int v = 0; v < total; ++v) {
-    const RigidTransform& T = all_views[static_cast<std::size_t>(v)].first;
-    nlohmann::json view = {{"index", v},
-                           {"kind", all_views[static_cast<std::size_t>(v)].second},
-                           {"T_left_from_board", PoseJson(T)}};
-    for (int camera = 0; camera < 2; ++camera) {
-      const bool left = camera == 0;
-      const auto& renderer = left ? *left_renderer : *right_renderer;
-      palace::calib::BoardRenderOptions options = args.render;
-      options.seed = ImageSeed(args.seed, v, camera);
-      const palace::Expected<cv::Mat> image = renderer.Render(T, *spec, options);
-      if (!image) return Fail("view " + std::to_string(v) + ": " + image.error().message);
-      const std::string name = ImageName(left ? "left" : "right", v, digits);
-      const std::string path = (dir / name).string();
-      bool ok = false;
-      try {
-        ok = cv::imwrite(path, *image);
-      } catch (const cv::Exception& e) {
-        return Fail("writing " + path + ": " + e.what());
-      }
-      if (!ok) return Fail("writing " + path + " failed");
-      view[left ? "left_image" : "right_image"] = name;
-      view[left ? "left_px" : "right_px"] =
-          PixelsJson(palace::calib::ProjectBoardFeatures(renderer.model(), T, *spec));
-    }
-    views.push_back(std::move(view));
-    std::cerr << "rendered " << (v + 1) << "/" << total << "\n";
-  }
-
-  // The right camera relative to the left, from the models' camera frames.
-  nlohmann::json truth = {
-      {"generator", "palace_render_board"},
-      {"board", palace::calib::ToString(*spec)},
-      {"board_type", spec->type == palace::calib::BoardType::kDots ? "dots" : "chess"},
-      {"cols", spec->cols},
-      {"rows", spec->rows},
-      {"spacing_m", spec->spacing_m},
-      {"dot_diameter_m", spec->dot_diameter_ratio * spec->spacing_m},
-      {"margin_m", args.render.margin_spacings * spec->spacing_m},
-      {"seed", args.seed},
-      {"supersample", args.render.supersample},
-      {"blur_sigma_px", args.render.blur_sigma_px},
-      {"noise_sigma_dn", args.render.noise_sigma_dn},
-      {"models",
-       {{"left", ModelJson(rig.left, "truth_left.cahvor")},
-        {"right", ModelJson(rig.right, "truth_right.cahvor")}}},
-      {"baseline_m", (rig.right.C() - rig.left.C()).norm()},
-      {"views", std::move(views)}};
-  const auto left_pose = rig.left.ToIntrinsics();
-  const auto right_pose = rig.right.ToIntrinsics();
-  if (left_pose && right_pose) {
-    truth["T_left_from_right"] = PoseJson(left_pose->second.Inverse() * right_pose->second);
-  }
-
-  const std::string truth_path = (dir / "truth.json").string();
-  std::ofstream out(truth_path, std::ios::binary | std::ios::trunc);
-  if (!out) return Fail("cannot open " + truth_path + " for writing");
-  out << truth.dump(2) << "\n";
-  out.close();
-  if (!out) return Fail("writing " + truth_path + " failed");
-  return 0;
+  if (const int code = RenderBoardViews(args, spec, ListBoardViews(args, rig, spec, poses),
+                                        {&left_renderer, &right_renderer}, dir, &views);
+      code != kExitOk)
+    return code;
+  return WriteTruth((dir / "truth.json").string(), TruthJson(args, spec, rig, std::move(views)));
 }
 
 }  // namespace

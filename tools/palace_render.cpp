@@ -97,13 +97,6 @@ Status WriteFloatMap(const std::filesystem::path& path, const cv::Mat& m) {
   return tools::WritePfmImage(path.string(), m);
 }
 
-Status WriteJson(const std::filesystem::path& path, const json& j) {
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");
-  return Status::Ok();
-}
-
 json PoseJson(const VehiclePose& p) {
   return {{"position_ned_m", {p.p_inertial_m.x(), p.p_inertial_m.y(), p.p_inertial_m.z()}},
           {"roll_deg", RadToDeg(p.attitude.roll_rad)},
@@ -342,7 +335,7 @@ Status RenderSingle(const Settings& s, StereoRenderer* renderer, const VehiclePo
               {"supersample", s.options.supersample},
               {"stereo_pair_ms", render_ms}}},
             {"palace_build", tools::BuildVersion()}};
-  PALACE_RETURN_IF_ERROR(WriteJson(dir / "truth.json", j));
+  PALACE_RETURN_IF_ERROR(tools::WriteJsonFile(dir / "truth.json", j));
   std::cout << j.dump(2) << "\n";
   return Status::Ok();
 }
@@ -421,7 +414,7 @@ Status RenderSequence(const Settings& s, StereoRenderer* renderer, const Traject
             {"render_seconds", seconds},
             {"frames_per_second", static_cast<double>(trajectory.size()) / std::max(seconds, 1e-9)},
             {"palace_build", tools::BuildVersion()}};
-  PALACE_RETURN_IF_ERROR(WriteJson(s.out_dir / "sequence.json", j));
+  PALACE_RETURN_IF_ERROR(tools::WriteJsonFile(s.out_dir / "sequence.json", j));
   std::cout << j.dump(2) << "\n";
   return Status::Ok();
 }
@@ -431,6 +424,119 @@ Expected<std::string> DefaultWorld() {
   auto dir = DataDir();
   if (!dir) return dir.error();
   return (*dir / "worlds" / "parking_lot.yaml").string();
+}
+
+// The numbers of the command line, each checked against its range.
+struct RenderNumbers {
+  double camera_pitch_deg = 0, exposure = 0, noise_sigma_dn = 0, seed = 0, lander_base_m = 0,
+         max_slope_deg = 0, max_roughness_m = 0, truth_cell_m = 0, preview_scale = 0, lighting = 0,
+         supersample = 0;
+  GlBackend backend = GlBackend::kAuto;
+};
+
+// The first bad number is the one named (exit 2); --lighting defaults to the world's.
+int ParseRenderNumbers(const tools::CliArgs& args, double world_lighting, RenderNumbers* n) {
+  auto camera_pitch = args.Number("camera-pitch", kDefaultCameraPitchDeg, -90, 90);
+  auto exposure = args.Number("exposure", 1.0, 0.05, 20);
+  auto noise = args.Number("noise-sigma", 0.0, 0, 64);
+  auto seed = args.Number("seed", 1, 0, 4294967295.0);
+  auto base = args.Number("lander-base", 3.0, 0.5, 20);
+  auto slope = args.Number("max-slope", 15, 0.1, 59);
+  auto rough = args.Number("max-roughness", 0.15, 0.005, 5);
+  auto cell = args.Number("truth-cell", 0.1, 0.01, 1);
+  auto preview_scale = args.Number("preview-scale", 1, 0.1, 1);
+  auto lighting = args.Number("lighting", world_lighting, 0, 1);
+  auto supersample = args.Number("supersample", 1, 1, kMaxSupersample);
+  for (const auto* e : {&camera_pitch, &exposure, &noise, &seed, &base, &slope, &rough, &cell,
+                        &preview_scale, &lighting, &supersample})
+    if (!*e) return Fail(e->error().message, 2);
+  if (*supersample != std::floor(*supersample))
+    return Fail("--supersample must be a whole number, got " + args.Get("supersample"), 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL(n->backend, ParseGlBackend(args.Get("gl-backend", "auto")),
+                             tools::kExitUsage);
+  n->camera_pitch_deg = *camera_pitch;
+  n->exposure = *exposure;
+  n->noise_sigma_dn = *noise;
+  n->seed = *seed;
+  n->lander_base_m = *base;
+  n->max_slope_deg = *slope;
+  n->max_roughness_m = *rough;
+  n->truth_cell_m = *cell;
+  n->preview_scale = *preview_scale;
+  n->lighting = *lighting;
+  n->supersample = *supersample;
+  return tools::kExitOk;
+}
+
+// What to render: one pose (--pose, or a viewpoint of the world) or a trajectory; the camera
+// pitch (a viewpoint's unless --camera-pitch is given) and the point to follow.
+struct RenderShot {
+  VehiclePose pose;
+  std::optional<Trajectory> trajectory;
+  double pitch_deg = 0;
+  std::optional<Eigen::Vector3d> track_point;
+};
+
+int ParseRenderShot(const tools::CliArgs& args, const Settings& s, double camera_pitch_deg,
+                    RenderShot* shot) {
+  shot->pitch_deg = camera_pitch_deg;
+  if (args.Has("pose")) {
+    PALACE_TOOL_ASSIGN_OR_FAIL(const std::vector<double> v, args.Numbers("pose", 6),
+                               tools::kExitUsage);
+    shot->pose.p_inertial_m = Eigen::Vector3d(v[0], v[1], v[2]);
+    shot->pose.attitude = {DegToRad(v[3]), DegToRad(v[4]), DegToRad(v[5])};
+    if (Status st = ValidatePoseOverWorld(shot->pose, s.world); !st)
+      return Fail("--" + st.error().message);
+  } else if (args.Has("trajectory")) {
+    PALACE_TOOL_ASSIGN_OR_FAIL(shot->trajectory, ReadTrajectoryCsv(args.Get("trajectory")),
+                               tools::kExitFailure);
+    for (std::size_t i = 0; i < shot->trajectory->size(); ++i)
+      if (Status st = ValidatePoseOverWorld((*shot->trajectory)[i].pose, s.world); !st)
+        return Fail(args.Get("trajectory") + ": sample " + std::to_string(i + 1) + ": " +
+                    st.error().message);
+  } else {
+    const ViewpointSpec* view = args.Has("view") ? FindViewpoint(s.world, args.Get("view"))
+                                : s.world.viewpoints.empty() ? nullptr
+                                                             : &s.world.viewpoints.front();
+    if (view == nullptr)
+      return Fail(args.Has("view")
+                      ? s.world_path + ": no viewpoint named '" + args.Get("view") + "'"
+                      : s.world_path + ": has no viewpoints; give --pose");
+    shot->pose.p_inertial_m = view->position_ned_m;
+    shot->pose.attitude = view->attitude;
+    if (!args.Has("camera-pitch")) shot->pitch_deg = RadToDeg(view->camera_pitch_rad);
+  }
+  if (args.Has("track-point")) {
+    if (!shot->trajectory) return Fail("--track-point needs --trajectory", 2);
+    PALACE_TOOL_ASSIGN_OR_FAIL(const std::vector<double> v, args.Numbers("track-point", 3),
+                               tools::kExitUsage);
+    shot->track_point = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  return tools::kExitOk;
+}
+
+// --left-model and --right-model, or the built-in rig; either at the camera pitch.
+int SetUpRig(const tools::CliArgs& args, double pitch_deg, StereoRig* rig) {
+  if (args.Has("left-model")) {
+    PALACE_TOOL_ASSIGN_OR_FAIL(
+        *rig, ReadStereoRig(args.Get("left-model"), args.Get("right-model"), DegToRad(pitch_deg)),
+        tools::kExitFailure);
+  } else {
+    *rig = DefaultStereoRig();
+    rig->camera_pitch_rad = DegToRad(pitch_deg);
+  }
+  return tools::kExitOk;
+}
+
+void ApplyRenderNumbers(const RenderNumbers& n, Settings* s) {
+  s->options.backend = n.backend;
+  s->options.sensor = {n.exposure, n.noise_sigma_dn};
+  s->options.seed = static_cast<std::uint64_t>(n.seed);
+  s->options.supersample = static_cast<int>(n.supersample);
+  s->lander = {n.lander_base_m, DegToRad(n.max_slope_deg), n.max_roughness_m};
+  s->truth_cell_m = n.truth_cell_m;
+  s->preview_scale = n.preview_scale;
+  s->world.lighting.level = n.lighting;
 }
 
 int Run(int argc, char** argv) {
@@ -450,105 +556,36 @@ int Run(int argc, char** argv) {
     return Fail("--left-model and --right-model go together", 2);
 
   Settings s;
-  auto world_path = args.Has("world") ? Expected<std::string>(args.Get("world")) : DefaultWorld();
-  if (!world_path) return Fail(world_path.error().message);
-  s.world_path = *world_path;
-  auto world = ReadWorld(s.world_path);
-  if (!world) return Fail(world.error().message);
-  s.world = std::move(*world);
-
-  // Numbers from the command line.
-  auto camera_pitch = args.Number("camera-pitch", kDefaultCameraPitchDeg, -90, 90);
-  auto exposure = args.Number("exposure", 1.0, 0.05, 20);
-  auto noise = args.Number("noise-sigma", 0.0, 0, 64);
-  auto seed = args.Number("seed", 1, 0, 4294967295.0);
-  auto base = args.Number("lander-base", 3.0, 0.5, 20);
-  auto slope = args.Number("max-slope", 15, 0.1, 59);
-  auto rough = args.Number("max-roughness", 0.15, 0.005, 5);
-  auto cell = args.Number("truth-cell", 0.1, 0.01, 1);
-  auto preview_scale = args.Number("preview-scale", 1, 0.1, 1);
-  auto lighting = args.Number("lighting", s.world.lighting.level, 0, 1);
-  auto supersample = args.Number("supersample", 1, 1, kMaxSupersample);
-  for (const auto* e : {&camera_pitch, &exposure, &noise, &seed, &base, &slope, &rough, &cell,
-                        &preview_scale, &lighting, &supersample})
-    if (!*e) return Fail(e->error().message, 2);
-  if (*supersample != std::floor(*supersample))
-    return Fail("--supersample must be a whole number, got " + args.Get("supersample"), 2);
-  auto backend = ParseGlBackend(args.Get("gl-backend", "auto"));
-  if (!backend) return Fail(backend.error().message, 2);
-
-  // The pose or trajectory.
-  VehiclePose pose;
-  std::optional<Trajectory> trajectory;
-  double pitch_deg = *camera_pitch;
-  if (args.Has("pose")) {
-    auto v = args.Numbers("pose", 6);
-    if (!v) return Fail(v.error().message, 2);
-    pose.p_inertial_m = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
-    pose.attitude = {DegToRad((*v)[3]), DegToRad((*v)[4]), DegToRad((*v)[5])};
-    if (Status st = ValidatePoseOverWorld(pose, s.world); !st)
-      return Fail("--" + st.error().message);
-  } else if (args.Has("trajectory")) {
-    auto t = ReadTrajectoryCsv(args.Get("trajectory"));
-    if (!t) return Fail(t.error().message);
-    trajectory = std::move(*t);
-    for (std::size_t i = 0; i < trajectory->size(); ++i)
-      if (Status st = ValidatePoseOverWorld((*trajectory)[i].pose, s.world); !st)
-        return Fail(args.Get("trajectory") + ": sample " + std::to_string(i + 1) + ": " +
-                    st.error().message);
-  } else {
-    const ViewpointSpec* view = args.Has("view") ? FindViewpoint(s.world, args.Get("view"))
-                                : s.world.viewpoints.empty() ? nullptr
-                                                             : &s.world.viewpoints.front();
-    if (view == nullptr)
-      return Fail(args.Has("view")
-                      ? s.world_path + ": no viewpoint named '" + args.Get("view") + "'"
-                      : s.world_path + ": has no viewpoints; give --pose");
-    pose.p_inertial_m = view->position_ned_m;
-    pose.attitude = view->attitude;
-    if (!args.Has("camera-pitch")) pitch_deg = RadToDeg(view->camera_pitch_rad);
-  }
-  std::optional<Eigen::Vector3d> track_point;
-  if (args.Has("track-point")) {
-    if (!trajectory) return Fail("--track-point needs --trajectory", 2);
-    auto v = args.Numbers("track-point", 3);
-    if (!v) return Fail(v.error().message, 2);
-    track_point = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
-  }
-
-  // The rig.
-  if (args.Has("left-model")) {
-    auto rig = ReadStereoRig(args.Get("left-model"), args.Get("right-model"), DegToRad(pitch_deg));
-    if (!rig) return Fail(rig.error().message);
-    s.rig = *rig;
-  } else {
-    s.rig = DefaultStereoRig();
-    s.rig.camera_pitch_rad = DegToRad(pitch_deg);
-  }
-  s.options.backend = *backend;
-  s.options.sensor = {*exposure, *noise};
-  s.options.seed = static_cast<std::uint64_t>(*seed);
-  s.options.supersample = static_cast<int>(*supersample);
-  s.lander = {*base, DegToRad(*slope), *rough};
-  s.truth_cell_m = *cell;
-  s.preview_scale = *preview_scale;
-  s.world.lighting.level = *lighting;
+  PALACE_TOOL_ASSIGN_OR_FAIL(
+      s.world_path, args.Has("world") ? Expected<std::string>(args.Get("world")) : DefaultWorld(),
+      tools::kExitFailure);
+  PALACE_TOOL_ASSIGN_OR_FAIL(s.world, ReadWorld(s.world_path), tools::kExitFailure);
+  RenderNumbers numbers;
+  if (const int code = ParseRenderNumbers(args, s.world.lighting.level, &numbers);
+      code != tools::kExitOk)
+    return code;
+  RenderShot shot;
+  if (const int code = ParseRenderShot(args, s, numbers.camera_pitch_deg, &shot);
+      code != tools::kExitOk)
+    return code;
+  if (const int code = SetUpRig(args, shot.pitch_deg, &s.rig); code != tools::kExitOk) return code;
+  ApplyRenderNumbers(numbers, &s);
   s.out_dir = args.Get("output");
   std::error_code ec;
   std::filesystem::create_directories(s.out_dir, ec);
   if (ec) return Fail(s.out_dir.string() + ": cannot create (" + ec.message() + ")");
 
-  auto renderer = StereoRenderer::Create(s.world, s.rig, s.options);
-  if (!renderer) return Fail(renderer.error().message);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto renderer, StereoRenderer::Create(s.world, s.rig, s.options),
+                             tools::kExitFailure);
   for (auto [model, name] :
        {std::pair{&s.rig.left, "left.cahvor"}, std::pair{&s.rig.right, "right.cahvor"}}) {
     PALACE_TOOL_CHECK(camera::WriteCameraModel(*model, (s.out_dir / name).string()),
                       tools::kExitFailure);
   }
-  const Status done = trajectory ? RenderSequence(s, renderer->get(), *trajectory, track_point,
-                                                  args.Has("frame-truth"))
-                                 : RenderSingle(s, renderer->get(), pose);
-  if (!done) return Fail(done.error().message);
+  PALACE_TOOL_CHECK(shot.trajectory ? RenderSequence(s, renderer.get(), *shot.trajectory,
+                                                     shot.track_point, args.Has("frame-truth"))
+                                    : RenderSingle(s, renderer.get(), shot.pose),
+                    tools::kExitFailure);
   return 0;
 }
 

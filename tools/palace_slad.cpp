@@ -145,20 +145,24 @@ Expected<double> MeasuredDisparitySigma(const std::string& spec,
   return sum / static_cast<double>(files.size());
 }
 
-int Run(int argc, char** argv) {
-  auto tool_args = tools::ParseToolArgs(
-      argc, argv, kUsage,
-      {"range", "model", "attitude", "camera-pitch", "image", "grid", "lander-base", "max-slope",
-       "max-roughness", "roughness-ceiling", "baseline", "focal", "disparity-sigma", "stereo-stats",
-       "scale", "output"},
-      {"help", "fixed-roughness"});
-  if (tool_args.exit_code) return *tool_args.exit_code;
-  const tools::CliArgs& args = tool_args.args;
+// The checked command line: the model, the options and the range frames.
+struct SladCommand {
+  std::vector<double> attitude_deg;
+  double camera_pitch_deg = 0, max_slope_deg = 0, scale = 1;
+  camera::CahvorModel model;
+  SladOptions options;
+  std::string range_path;                // --range as given
+  std::vector<std::string> range_paths;  // its frames
+  double measured_sigma_px = 0;          // the stereo's own estimate; NaN when none
+};
+
+// Everything up to the model and the stereo's disparity-error estimate, in the order the
+// errors are reported.
+int ParseSladCommand(const tools::CliArgs& args, SladCommand* c) {
   for (const char* required : {"range", "model", "attitude", "camera-pitch", "output"})
     if (!args.Has(required)) return Fail(std::string("--") + required + " is required", 2);
-  auto attitude = args.Numbers("attitude", 3);
-  if (!attitude) return Fail(attitude.error().message, 2);
-  for (const double deg : *attitude)
+  PALACE_TOOL_ASSIGN_OR_FAIL(c->attitude_deg, args.Numbers("attitude", 3), tools::kExitUsage);
+  for (const double deg : c->attitude_deg)
     if (std::abs(deg) > 360)
       return Fail("--attitude: roll, pitch and yaw are degrees within ±360, got '" +
                       args.Get("attitude") + "'",
@@ -177,10 +181,13 @@ int Run(int argc, char** argv) {
        {&pitch, &grid, &base, &slope, &rough, &ceiling, &baseline, &focal, &sigma, &scale})
     if (!*e) return Fail(e->error().message, 2);
   if (std::round(*grid) != *grid) return Fail("--grid must be a whole number", 2);
+  c->camera_pitch_deg = *pitch;
+  c->max_slope_deg = *slope;
+  c->scale = *scale;
 
-  auto model = camera::ReadCahvorModel(args.Get("model"));
-  if (!model) return Fail(model.error().message);
-  SladOptions options;
+  PALACE_TOOL_ASSIGN_OR_FAIL(c->model, camera::ReadCahvorModel(args.Get("model")),
+                             tools::kExitFailure);
+  SladOptions& options = c->options;
   options.elevation.grid_cells = static_cast<int>(*grid);
   options.lander_base_m = *base;
   options.max_slope_rad = DegToRad(*slope);
@@ -189,115 +196,116 @@ int Run(int argc, char** argv) {
   options.max_roughness_limit_m = std::max(*ceiling, *rough);
   options.noise.baseline_m = *baseline;
   options.noise.disparity_sigma_px = *sigma;
-  const auto& A = model->A();
-  options.noise.focal_px = *focal > 0 ? *focal : A.cross(model->H()).norm();
-  const std::string range_path = args.Get("range");
-  const std::vector<std::string> range_paths = tools::SplitList(range_path);
-  if (range_paths.empty()) return Fail("--range: no range file given", 2);
-  if (range_paths.size() > 16) return Fail("--range: at most 16 frames", 2);
-  options.noise.frames = static_cast<int>(range_paths.size());
-  auto measured = MeasuredDisparitySigma(args.Get("stereo-stats"), range_paths);
+  const auto& A = c->model.A();
+  options.noise.focal_px = *focal > 0 ? *focal : A.cross(c->model.H()).norm();
+  c->range_path = args.Get("range");
+  c->range_paths = tools::SplitList(c->range_path);
+  if (c->range_paths.empty()) return Fail("--range: no range file given", 2);
+  if (c->range_paths.size() > 16) return Fail("--range: at most 16 frames", 2);
+  options.noise.frames = static_cast<int>(c->range_paths.size());
+  auto measured = MeasuredDisparitySigma(args.Get("stereo-stats"), c->range_paths);
   // A wrong number of files is the command line's fault (2); a file that is not there or not
   // palace_stereo's stats is bad input (1).
   if (!measured)
     return Fail(measured.error().message,
                 measured.error().code == ErrorCode::kInvalidArgument ? 2 : 1);
-  auto slad = Slad::Create(options);
-  if (!slad) return Fail(slad.error().message, 2);
-  PALACE_TOOL_CHECK(slad->SetMeasuredDisparitySigma(*measured), tools::kExitUsage);
-  ViewGeometry view;
-  view.attitude = {DegToRad((*attitude)[0]), DegToRad((*attitude)[1]), DegToRad((*attitude)[2])};
-  view.camera_pitch_rad = DegToRad(*pitch);
-  PALACE_TOOL_CHECK(ValidateViewGeometry(view), tools::kExitUsage);
+  c->measured_sigma_px = *measured;
+  return tools::kExitOk;
+}
 
-  const std::string ext = fs::path(range_paths[0]).extension().string();
-  SladTimes times;
-  Expected<SladSite> site = SladSite{};
-  cv::Size range_size;  // empty for a point cloud
-  if (range_paths.size() > 1) {
+// SLAD on the range frames (averaged when several), a PLY's points, or one range map;
+// *range_size: the range map's (empty for a point cloud).
+int FindSladSite(const SladCommand& c, const ViewGeometry& view, Slad* slad, SladTimes* times,
+                 cv::Size* range_size, SladSite* site) {
+  const std::string ext = fs::path(c.range_paths[0]).extension().string();
+  Expected<SladSite> found = SladSite{};
+  if (c.range_paths.size() > 1) {
     std::vector<cv::Mat> ranges;
-    for (const std::string& path : range_paths) {
+    for (const std::string& path : c.range_paths) {
       if (fs::path(path).extension() != ".pfm")
         return Fail("--range: a list of frames must be range.pfm files, got '" + path + "'", 2);
-      auto range = tools::ReadPfmImage(path);
-      if (!range) return Fail(range.error().message);
-      if (range->channels() != 1 || (!ranges.empty() && range->size() != ranges[0].size()))
+      PALACE_TOOL_ASSIGN_OR_FAIL(const cv::Mat range, tools::ReadPfmImage(path),
+                                 tools::kExitFailure);
+      if (range.channels() != 1 || (!ranges.empty() && range.size() != ranges[0].size()))
         return Fail(path + ": not a one-channel range map of the first frame's size");
-      ranges.push_back(*range);
+      ranges.push_back(range);
     }
     cv::Mat mean;
     PALACE_TOOL_CHECK(stereo::AverageRanges(ranges, &mean), tools::kExitFailure);
-    range_size = mean.size();
-    site = slad->Run(mean, *model, view, &times);
+    *range_size = mean.size();
+    found = slad->Run(mean, c.model, view, times);
   } else if (ext == ".ply") {
-    auto lattice = LatticeFromPly(range_path, *model);
-    if (!lattice) return Fail(lattice.error().message);
-    site = slad->RunOnPoints(*lattice, *model, view, &times);
+    PALACE_TOOL_ASSIGN_OR_FAIL(const cv::Mat lattice, LatticeFromPly(c.range_path, c.model),
+                               tools::kExitFailure);
+    found = slad->RunOnPoints(lattice, c.model, view, times);
   } else {
-    auto range = tools::ReadPfmImage(range_path);
-    if (!range) return Fail(range.error().message);
-    if (range->channels() != 1)
-      return Fail(range_path + ": a range map has one channel, this has " +
-                  std::to_string(range->channels()));
-    range_size = range->size();
-    site = slad->Run(*range, *model, view, &times);
+    PALACE_TOOL_ASSIGN_OR_FAIL(const cv::Mat range, tools::ReadPfmImage(c.range_path),
+                               tools::kExitFailure);
+    if (range.channels() != 1)
+      return Fail(c.range_path + ": a range map has one channel, this has " +
+                  std::to_string(range.channels()));
+    *range_size = range.size();
+    found = slad->Run(range, c.model, view, times);
   }
-  if (!site) return Fail(range_path + ": " + site.error().message);
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(*site, std::move(found), tools::kExitFailure, c.range_path);
+  return tools::kExitOk;
+}
 
-  // The picture to mark, read and checked before anything is written: it must be the image
-  // the range map's pixels are in (the rectified left image palace_stereo writes beside it).
+// The picture to mark, read and checked before anything is written: it must be the image the
+// range map's pixels are in (the rectified left image palace_stereo writes beside it). Empty
+// when there is none.
+int ReadSiteImage(const tools::CliArgs& args, const SladCommand& c, const cv::Size& range_size,
+                  cv::Mat* site_image) {
   fs::path image_path = args.Get("image");
   if (image_path.empty()) {
     for (const char* name : {"left_rect.png", "left.png"}) {
-      const fs::path candidate = fs::path(range_path).parent_path() / name;
+      const fs::path candidate = fs::path(c.range_path).parent_path() / name;
       if (fs::exists(candidate)) {
         image_path = candidate;
         break;
       }
     }
   }
-  cv::Mat site_image;
-  if (!image_path.empty()) {
-    auto read = io::ReadImage(image_path.string(), io::ImageColour::kColour);
-    if (!read) return Fail(read.error().message);
-    site_image = std::move(*read);
-    const cv::Size expected =
-        range_size.empty() ? cv::Size(model->size().width_px, model->size().height_px) : range_size;
-    if (expected.width > 0 && site_image.size() != expected)
-      return Fail(image_path.string() + ": " + std::to_string(site_image.cols) + "x" +
-                  std::to_string(site_image.rows) + ", but the range map's pixels are " +
-                  std::to_string(expected.width) + "x" + std::to_string(expected.height) +
-                  " (give the rectified left image, palace_stereo's left_rect.png)");
-  }
+  if (image_path.empty()) return tools::kExitOk;
+  PALACE_TOOL_ASSIGN_OR_FAIL(*site_image,
+                             io::ReadImage(image_path.string(), io::ImageColour::kColour),
+                             tools::kExitFailure);
+  const cv::Size expected =
+      range_size.empty() ? cv::Size(c.model.size().width_px, c.model.size().height_px) : range_size;
+  if (expected.width > 0 && site_image->size() != expected)
+    return Fail(image_path.string() + ": " + std::to_string(site_image->cols) + "x" +
+                std::to_string(site_image->rows) + ", but the range map's pixels are " +
+                std::to_string(expected.width) + "x" + std::to_string(expected.height) +
+                " (give the rectified left image, palace_stereo's left_rect.png)");
+  return tools::kExitOk;
+}
 
-  const fs::path out = args.Get("output");
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) return Fail(out.string() + ": cannot create (" + ec.message() + ")");
+json SiteJson(const SladCommand& c, const Slad& slad, const SladSite& site,
+              const SladTimes& times) {
   json j;
-  j["found"] = site->found;
+  j["found"] = site.found;
   j["palace_build"] = tools::BuildVersion();
-  if (site->found) {
-    j["pixel"] = {site->pixel.x(), site->pixel.y()};
-    j["point"] = {site->point_level.x(), site->point_level.y(), site->point_level.z()};
-    j["confidence"] = site->confidence;
-    j["slope_deg"] = RadToDeg(site->slope_rad);
-    j["roughness_m"] = site->roughness_m;
-    j["clearance_m"] = site->clearance_m;
-    j["cell"] = {site->row, site->col};
+  if (site.found) {
+    j["pixel"] = {site.pixel.x(), site.pixel.y()};
+    j["point"] = {site.point_level.x(), site.point_level.y(), site.point_level.z()};
+    j["confidence"] = site.confidence;
+    j["slope_deg"] = RadToDeg(site.slope_rad);
+    j["roughness_m"] = site.roughness_m;
+    j["clearance_m"] = site.clearance_m;
+    j["cell"] = {site.row, site.col};
   } else {
-    j["reason"] = site->reason;
+    j["reason"] = site.reason;
     j["confidence"] = 0.0;
   }
   // No site: the median limit over the judged ground; null when none was judged.
   j["roughness_limit_m"] =
-      std::isfinite(site->roughness_limit_m) ? json(site->roughness_limit_m) : json(nullptr);
-  j["disparity_sigma_px"] = site->disparity_sigma_px;
-  if (std::isfinite(*measured)) j["measured_disparity_sigma_px"] = *measured;
-  j["frames"] = options.noise.frames;
-  j["distance_margin_m"] = site->distance_margin_m;
-  j["candidates_checked"] = site->candidates_checked;
-  const ElevationMap& e = slad->elevation();
+      std::isfinite(site.roughness_limit_m) ? json(site.roughness_limit_m) : json(nullptr);
+  j["disparity_sigma_px"] = site.disparity_sigma_px;
+  if (std::isfinite(c.measured_sigma_px)) j["measured_disparity_sigma_px"] = c.measured_sigma_px;
+  j["frames"] = c.options.noise.frames;
+  j["distance_margin_m"] = site.distance_margin_m;
+  j["candidates_checked"] = site.candidates_checked;
+  const ElevationMap& e = slad.elevation();
   if (!e.elevation_m.empty()) {
     j["grid"] = {{"cells", e.cells()},
                  {"cell_m", e.cell_m},
@@ -306,44 +314,86 @@ int Run(int argc, char** argv) {
                  {"known_fraction", static_cast<double>(e.known_cells()) /
                                         (static_cast<double>(e.cells()) * e.cells())}};
   }
-  j["limits"] = {{"lander_base_m", options.lander_base_m},
-                 {"max_slope_deg", *slope},
-                 {"max_roughness_m", options.max_roughness_m},
-                 {"dynamic_roughness", options.dynamic_roughness},
-                 {"roughness_ceiling_m", options.max_roughness_limit_m}};
+  j["limits"] = {{"lander_base_m", c.options.lander_base_m},
+                 {"max_slope_deg", c.max_slope_deg},
+                 {"max_roughness_m", c.options.max_roughness_m},
+                 {"dynamic_roughness", c.options.dynamic_roughness},
+                 {"roughness_ceiling_m", c.options.max_roughness_limit_m}};
   j["timing_ms"] = {{"points", times.points_ms},
                     {"elevation", times.elevation_ms},
                     {"hazard", times.hazard_ms},
                     {"select", times.select_ms},
                     {"total", times.total_ms}};
-  PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "site.json", j), tools::kExitFailure);
+  return j;
+}
 
-  if (!e.elevation_m.empty() && !slad->maps().cost.empty()) {
-    const HazardMaps& m = slad->maps();
-    const SladMapImages images =
-        RenderMapImages(e, m, *site, options.lander_base_m, static_cast<int>(*scale));
-    const std::pair<const cv::Mat*, const char*> pngs[] = {
-        {&images.elevation, "elevation.png"}, {&images.slope, "slope.png"},
-        {&images.roughness, "roughness.png"}, {&images.safe_distance, "safe_distance.png"},
-        {&images.cost, "cost.png"},           {&images.safe_landing, "safe_landing.png"},
-        {&images.mosaic, "slad_maps.png"}};
-    for (const auto& [image, name] : pngs)
-      if (!cv::imwrite((out / name).string(), *image))
-        return Fail((out / name).string() + ": cannot write");
-    cv::Mat slope_deg = m.slope_rad * (180.0 / 3.14159265358979323846);
-    const std::pair<const cv::Mat*, const char*> pfms[] = {{&e.elevation_m, "elevation.pfm"},
-                                                           {&slope_deg, "slope_deg.pfm"},
-                                                           {&m.roughness_m, "roughness.pfm"},
-                                                           {&m.distance_m, "distance.pfm"},
-                                                           {&m.cost, "cost.pfm"}};
-    for (const auto& [image, name] : pfms)
-      PALACE_TOOL_CHECK(tools::WritePfmImage((out / name).string(), *image), tools::kExitFailure);
-  }
+// The map PNGs and, for scripts, the maps as PFMs (none when no elevation map was made).
+int WriteSladMaps(const fs::path& out, const SladCommand& c, const Slad& slad,
+                  const SladSite& site) {
+  const ElevationMap& e = slad.elevation();
+  if (e.elevation_m.empty() || slad.maps().cost.empty()) return tools::kExitOk;
+  const HazardMaps& m = slad.maps();
+  const SladMapImages images =
+      RenderMapImages(e, m, site, c.options.lander_base_m, static_cast<int>(c.scale));
+  const std::pair<const cv::Mat*, const char*> pngs[] = {
+      {&images.elevation, "elevation.png"}, {&images.slope, "slope.png"},
+      {&images.roughness, "roughness.png"}, {&images.safe_distance, "safe_distance.png"},
+      {&images.cost, "cost.png"},           {&images.safe_landing, "safe_landing.png"},
+      {&images.mosaic, "slad_maps.png"}};
+  for (const auto& [image, name] : pngs)
+    if (!cv::imwrite((out / name).string(), *image))
+      return Fail((out / name).string() + ": cannot write");
+  cv::Mat slope_deg = m.slope_rad * (180.0 / 3.14159265358979323846);
+  const std::pair<const cv::Mat*, const char*> pfms[] = {{&e.elevation_m, "elevation.pfm"},
+                                                         {&slope_deg, "slope_deg.pfm"},
+                                                         {&m.roughness_m, "roughness.pfm"},
+                                                         {&m.distance_m, "distance.pfm"},
+                                                         {&m.cost, "cost.pfm"}};
+  for (const auto& [image, name] : pfms)
+    PALACE_TOOL_CHECK(tools::WritePfmImage((out / name).string(), *image), tools::kExitFailure);
+  return tools::kExitOk;
+}
+
+int Run(int argc, char** argv) {
+  auto tool_args = tools::ParseToolArgs(
+      argc, argv, kUsage,
+      {"range", "model", "attitude", "camera-pitch", "image", "grid", "lander-base", "max-slope",
+       "max-roughness", "roughness-ceiling", "baseline", "focal", "disparity-sigma", "stereo-stats",
+       "scale", "output"},
+      {"help", "fixed-roughness"});
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
+  SladCommand c;
+  if (const int code = ParseSladCommand(args, &c); code != tools::kExitOk) return code;
+  PALACE_TOOL_ASSIGN_OR_FAIL(auto slad, Slad::Create(c.options), tools::kExitUsage);
+  PALACE_TOOL_CHECK(slad.SetMeasuredDisparitySigma(c.measured_sigma_px), tools::kExitUsage);
+  ViewGeometry view;
+  view.attitude = {DegToRad(c.attitude_deg[0]), DegToRad(c.attitude_deg[1]),
+                   DegToRad(c.attitude_deg[2])};
+  view.camera_pitch_rad = DegToRad(c.camera_pitch_deg);
+  PALACE_TOOL_CHECK(ValidateViewGeometry(view), tools::kExitUsage);
+
+  SladTimes times;
+  cv::Size range_size;  // empty for a point cloud
+  SladSite site;
+  if (const int code = FindSladSite(c, view, &slad, &times, &range_size, &site);
+      code != tools::kExitOk)
+    return code;
+  cv::Mat site_image;
+  if (const int code = ReadSiteImage(args, c, range_size, &site_image); code != tools::kExitOk)
+    return code;
+
+  const fs::path out = args.Get("output");
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return Fail(out.string() + ": cannot create (" + ec.message() + ")");
+  const json j = SiteJson(c, slad, site, times);
+  PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "site.json", j), tools::kExitFailure);
+  if (const int code = WriteSladMaps(out, c, slad, site); code != tools::kExitOk) return code;
   if (!site_image.empty()) {
-    if (Status st =
-            io::WriteImage((out / "left_site.png").string(), MarkSiteOnImage(site_image, *site));
-        !st)
-      return Fail(st.error().message);
+    PALACE_TOOL_CHECK(
+        io::WriteImage((out / "left_site.png").string(), MarkSiteOnImage(site_image, site)),
+        tools::kExitFailure);
   }
   std::cout << j.dump(2) << "\n";
   return 0;

@@ -117,58 +117,59 @@ Status CreateOutput(const fs::path& dir) {
 // output that looks like a result.
 int RunImages(const tools::CliArgs& args, const track::TrackerOptions& options, bool quiet) {
   if (!args.Has("pixel")) return Fail("--images needs --pixel U,V", 2);
-  auto pixel = args.Numbers("pixel", 2);
-  if (!pixel) return Fail(pixel.error().message, 2);
-  auto files = GlobFiles(args.Get("images"));
-  if (!files) return Fail(files.error().message);
-  auto tracker = track::FeatureTracker::Create(options);
-  if (!tracker) return Fail(tracker.error().message, 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const std::vector<double> pixel, args.Numbers("pixel", 2),
+                             tools::kExitUsage);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const std::vector<std::string> files, GlobFiles(args.Get("images")),
+                             tools::kExitFailure);
+  PALACE_TOOL_ASSIGN_OR_FAIL(auto tracker, track::FeatureTracker::Create(options),
+                             tools::kExitUsage);
 
   std::string csv = "frame,file,u,v,coherence,state\n";
   Timing timing;
   int lost = 0;
   cv::Size size;
-  for (std::size_t i = 0; i < files->size(); ++i) {
-    const std::string& file = (*files)[i];
-    auto grey = io::ReadImage(file, io::ImageColour::kGrey);
-    if (!grey) return Fail(grey.error().message);
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string& file = files[i];
+    PALACE_TOOL_ASSIGN_OR_FAIL(const cv::Mat grey, io::ReadImage(file, io::ImageColour::kGrey),
+                               tools::kExitFailure);
     std::string row = std::to_string(i) + "," + file + ",";
     if (i == 0) {
-      size = grey->size();
-      const Eigen::Vector2d q((*pixel)[0], (*pixel)[1]);
+      size = grey.size();
+      const Eigen::Vector2d q(pixel[0], pixel[1]);
       if (q.x() < -0.5 || q.y() < -0.5 || q.x() > size.width - 0.5 || q.y() > size.height - 0.5)
         return Fail("--pixel " + args.Get("pixel") + " is outside " + file + " (" +
                     std::to_string(size.width) + "x" + std::to_string(size.height) + ")");
-      if (Status st = tracker->Initialize(*grey, q); !st)
+      if (Status st = tracker.Initialize(grey, q); !st)
         return Fail(file + ": " + st.error().message);
-      row += Num(tracker->initial_px().x(), 3) + "," + Num(tracker->initial_px().y(), 3) +
+      row += Num(tracker.initial_px().x(), 3) + "," + Num(tracker.initial_px().y(), 3) +
              ",1.0000,initial";
     } else {
-      if (grey->size() != size)
-        return Fail(file + ": " + std::to_string(grey->cols) + "x" + std::to_string(grey->rows) +
-                    ", but " + files->front() + " is " + std::to_string(size.width) + "x" +
+      if (grey.size() != size)
+        return Fail(file + ": " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) +
+                    ", but " + files.front() + " is " + std::to_string(size.width) + "x" +
                     std::to_string(size.height));
       const auto t0 = std::chrono::steady_clock::now();
-      auto r = tracker->Update(*grey);
+      auto update = tracker.Update(grey);
       timing.Add(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      if (!r) return Fail(file + ": " + r.error().message);
-      const bool is_lost = r->state == track::TrackState::kLost;
+      PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const auto r, std::move(update), tools::kExitFailure,
+                                         file);
+      const bool is_lost = r.state == track::TrackState::kLost;
       lost += is_lost ? 1 : 0;
-      row += (is_lost ? "," : Num(r->pixel.x(), 3) + "," + Num(r->pixel.y(), 3)) + "," +
-             Num(r->coherence, 4) + "," + track::ToString(r->state);
+      row += (is_lost ? "," : Num(r.pixel.x(), 3) + "," + Num(r.pixel.y(), 3)) + "," +
+             Num(r.coherence, 4) + "," + track::ToString(r.state);
     }
     csv += row + "\n";
-    if (!quiet && files->size() >= 100 && (i + 1) % 25 == 0)
-      std::fprintf(stderr, "\rpalace_track: frame %zu/%zu", i + 1, files->size());
+    if (!quiet && files.size() >= 100 && (i + 1) % 25 == 0)
+      std::fprintf(stderr, "\rpalace_track: frame %zu/%zu", i + 1, files.size());
   }
-  if (!quiet && files->size() >= 100) std::fprintf(stderr, "\n");
-  const json stats = {{"frames", files->size()},
+  if (!quiet && files.size() >= 100) std::fprintf(stderr, "\n");
+  const json stats = {{"frames", files.size()},
                       {"lost_frames", lost},
                       {"mean_ms", timing.mean_ms()},
                       {"max_ms", timing.max_ms},
-                      {"initial_px", {tracker->initial_px().x(), tracker->initial_px().y()}},
-                      {"initial_eigenvalue", tracker->initial_eigenvalue()},
+                      {"initial_px", {tracker.initial_px().x(), tracker.initial_px().y()}},
+                      {"initial_eigenvalue", tracker.initial_eigenvalue()},
                       {"template_px", options.template_side_px},
                       {"search_px", options.search_side_px},
                       {"policy", track::ToString(options.policy)},
@@ -194,45 +195,54 @@ json MaxOf(const std::vector<double>& v) {
   return *std::max_element(v.begin(), v.end());
 }
 
-int RunSequenceMode(const tools::CliArgs& args, const track::TrackerOptions& options, bool quiet) {
-  tools::SequenceRunOptions so;
-  so.dir = args.Get("sequence");
+// --sequence's options (exit 2 on a bad one).
+int ParseSequenceRunOptions(const tools::CliArgs& args, const track::TrackerOptions& options,
+                            bool quiet, tools::SequenceRunOptions* so) {
+  so->dir = args.Get("sequence");
   auto delay = args.Number("attitude-delay-s", 0, 0, 2);
   auto every = args.Number("sheet-every", 0, 1, 100000);
   auto rate = args.Number("attitude-rate", 100, 0, 1000);
   for (const auto* e : {&delay, &every, &rate})
     if (!*e) return Fail(e->error().message, 2);
   if (*every != std::floor(*every)) return Fail("--sheet-every must be a whole number", 2);
-  so.attitude_delay_s = *delay;
-  so.attitude_rate_hz = *rate;
-  so.synchronise = !args.Has("no-sync");
-  so.true_pixel = args.Has("true-pixel");
-  so.tracker = options;
-  so.progress = !quiet;
-  so.sheet_every = static_cast<int>(*every);
-  auto run = tools::RunSequence(so);
-  if (!run) return Fail(run.error().message);
+  so->attitude_delay_s = *delay;
+  so->attitude_rate_hz = *rate;
+  so->synchronise = !args.Has("no-sync");
+  so->true_pixel = args.Has("true-pixel");
+  so->tracker = options;
+  so->progress = !quiet;
+  so->sheet_every = static_cast<int>(*every);
+  return tools::kExitOk;
+}
 
-  const bool truth = !run->frames.empty() && run->frames.front().row.has_true_position();
+// A sequence run's rows of track.csv and mpe.csv, and the figures stats.json sums up.
+struct SequenceTally {
   std::string track_csv = "frame,file,u,v,coherence,state\n";
-  std::string mpe_csv = "frame,t_s,north_m,east_m,down_m,height_m,latency_ms,status,flag";
-  if (truth) mpe_csv += ",true_north_m,true_east_m,true_down_m,error_horizontal_m,error_down_m";
-  mpe_csv += "\n";
+  std::string mpe_csv;
+  bool truth = false;  // the frames have true positions
   Timing timing;
   int lost = 0, coasting = 0, reacquired = 0, valid = 0;
   std::vector<double> horizontal, down, drift, latency;
   double max_step_m = 0;
+  double final_drift = std::nan("");
+};
+
+SequenceTally TallySequence(const tools::SequenceRun& run, bool true_pixel) {
+  SequenceTally t;
+  t.truth = !run.frames.empty() && run.frames.front().row.has_true_position();
+  t.mpe_csv = "frame,t_s,north_m,east_m,down_m,height_m,latency_ms,status,flag";
+  if (t.truth) t.mpe_csv += ",true_north_m,true_east_m,true_down_m,error_horizontal_m,error_down_m";
+  t.mpe_csv += "\n";
   bool have_e0 = false, have_previous = false;
   Eigen::Vector2d e0(0, 0), previous_error(0, 0);
-  double final_drift = std::nan("");
-  for (const tools::SequenceFrame& f : run->frames) {
-    if (f.timed) timing.Add(f.track_ms);
-    lost += f.state == "lost" ? 1 : 0;
-    coasting += f.state == "coasting" ? 1 : 0;
-    reacquired += f.state == "reacquired" ? 1 : 0;
-    track_csv += std::to_string(f.row.frame) + "," + f.file + "," +
-                 (f.has_pixel ? Num(f.pixel.x(), 3) + "," + Num(f.pixel.y(), 3) : ",") + "," +
-                 (so.true_pixel ? "" : Num(f.coherence, 4)) + "," + f.state + "\n";
+  for (const tools::SequenceFrame& f : run.frames) {
+    if (f.timed) t.timing.Add(f.track_ms);
+    t.lost += f.state == "lost" ? 1 : 0;
+    t.coasting += f.state == "coasting" ? 1 : 0;
+    t.reacquired += f.state == "reacquired" ? 1 : 0;
+    t.track_csv += std::to_string(f.row.frame) + "," + f.file + "," +
+                   (f.has_pixel ? Num(f.pixel.x(), 3) + "," + Num(f.pixel.y(), 3) : ",") + "," +
+                   (true_pixel ? "" : Num(f.coherence, 4)) + "," + f.state + "\n";
     // Drift: the tracking error's change since the first frame (the tracker starts on the
     // true pixel rounded to a whole pixel, its fixed offset is not drift).
     if (f.has_pixel && f.row.has_true_pixel()) {
@@ -241,81 +251,98 @@ int RunSequenceMode(const tools::CliArgs& args, const track::TrackerOptions& opt
         e0 = e;
         have_e0 = true;
       }
-      final_drift = (e - e0).norm();
-      drift.push_back(final_drift);
+      t.final_drift = (e - e0).norm();
+      t.drift.push_back(t.final_drift);
     }
     const mpe::MpeEstimate& est = f.estimate;
     const Eigen::Vector3d p =
         est.valid ? est.p_inertial_m : Eigen::Vector3d::Constant(std::nan(""));
-    mpe_csv += std::to_string(f.row.frame) + "," + Num(f.row.t_s, 4) + "," + Num(p.x(), 4) + "," +
-               Num(p.y(), 4) + "," + Num(p.z(), 4) + "," +
-               Num(est.valid ? est.height_m : std::nan(""), 4) + "," +
-               Num(est.valid ? UsToSeconds(est.latency_us) * 1e3 : std::nan(""), 1) + "," +
-               f.status + "," + f.flag;
-    if (truth) {
-      const Eigen::Vector3d& t = f.row.p_true_ned_m;
-      const Eigen::Vector3d e = p - t;
-      mpe_csv += "," + Num(t.x(), 4) + "," + Num(t.y(), 4) + "," + Num(t.z(), 4) + "," +
-                 Num(e.head<2>().norm(), 4) + "," + Num(e.z(), 4);
+    t.mpe_csv += std::to_string(f.row.frame) + "," + Num(f.row.t_s, 4) + "," + Num(p.x(), 4) + "," +
+                 Num(p.y(), 4) + "," + Num(p.z(), 4) + "," +
+                 Num(est.valid ? est.height_m : std::nan(""), 4) + "," +
+                 Num(est.valid ? UsToSeconds(est.latency_us) * 1e3 : std::nan(""), 1) + "," +
+                 f.status + "," + f.flag;
+    if (t.truth) {
+      const Eigen::Vector3d& truth_ned = f.row.p_true_ned_m;
+      const Eigen::Vector3d e = p - truth_ned;
+      t.mpe_csv += "," + Num(truth_ned.x(), 4) + "," + Num(truth_ned.y(), 4) + "," +
+                   Num(truth_ned.z(), 4) + "," + Num(e.head<2>().norm(), 4) + "," + Num(e.z(), 4);
       if (est.valid) {
-        horizontal.push_back(e.head<2>().norm());
-        down.push_back(std::abs(e.z()));
-        if (have_previous) max_step_m = std::max(max_step_m, (e.head<2>() - previous_error).norm());
+        t.horizontal.push_back(e.head<2>().norm());
+        t.down.push_back(std::abs(e.z()));
+        if (have_previous)
+          t.max_step_m = std::max(t.max_step_m, (e.head<2>() - previous_error).norm());
         previous_error = e.head<2>();
         have_previous = true;
       }
     }
     if (est.valid) {
-      ++valid;
-      latency.push_back(UsToSeconds(est.latency_us) * 1e3);
+      ++t.valid;
+      t.latency.push_back(UsToSeconds(est.latency_us) * 1e3);
     }
-    mpe_csv += "\n";
+    t.mpe_csv += "\n";
   }
-  json stats = {
-      {"frames", run->frames.size()},
-      {"lost_frames", lost},
-      {"coasting_frames", coasting},
-      {"reacquired_frames", reacquired},
-      {"mean_ms", timing.mean_ms()},
-      {"max_ms", timing.max_ms},
+  return t;
+}
+
+json SequenceStatsJson(const tools::SequenceRunOptions& so, const track::TrackerOptions& options,
+                       const tools::SequenceRun& run, const SequenceTally& t) {
+  return {
+      {"frames", run.frames.size()},
+      {"lost_frames", t.lost},
+      {"coasting_frames", t.coasting},
+      {"reacquired_frames", t.reacquired},
+      {"mean_ms", t.timing.mean_ms()},
+      {"max_ms", t.timing.max_ms},
       {"sequence", so.dir.string()},
       {"attitude_delay_s", so.attitude_delay_s},
       {"synchronise", so.synchronise},
       {"true_pixel", so.true_pixel},
       {"attitude_rate_hz", so.attitude_rate_hz},
-      {"attitude_samples", run->attitude_samples},
-      {"landing_point_frame", run->landing_point_frame},
+      {"attitude_samples", run.attitude_samples},
+      {"landing_point_frame", run.landing_point_frame},
       {"template_px", options.template_side_px},
       {"search_px", options.search_side_px},
       {"policy", track::ToString(options.policy)},
       {"mpe",
-       {{"valid_frames", valid},
-        {"invalid_frames", static_cast<int>(run->frames.size()) - valid},
-        {"rms_horizontal_m", Rms(horizontal)},
-        {"max_horizontal_m", MaxOf(horizontal)},
-        {"final_horizontal_m", horizontal.empty() ? json(nullptr) : json(horizontal.back())},
-        {"rms_down_m", Rms(down)},
-        {"max_down_m", MaxOf(down)},
-        {"max_error_step_m", truth ? json(max_step_m) : json(nullptr)},
-        {"mean_latency_ms", latency.empty()
+       {{"valid_frames", t.valid},
+        {"invalid_frames", static_cast<int>(run.frames.size()) - t.valid},
+        {"rms_horizontal_m", Rms(t.horizontal)},
+        {"max_horizontal_m", MaxOf(t.horizontal)},
+        {"final_horizontal_m", t.horizontal.empty() ? json(nullptr) : json(t.horizontal.back())},
+        {"rms_down_m", Rms(t.down)},
+        {"max_down_m", MaxOf(t.down)},
+        {"max_error_step_m", t.truth ? json(t.max_step_m) : json(nullptr)},
+        {"mean_latency_ms", t.latency.empty()
                                 ? json(nullptr)
-                                : json(std::accumulate(latency.begin(), latency.end(), 0.0) /
-                                       static_cast<double>(latency.size()))},
-        {"max_latency_ms", MaxOf(latency)}}},
+                                : json(std::accumulate(t.latency.begin(), t.latency.end(), 0.0) /
+                                       static_cast<double>(t.latency.size()))},
+        {"max_latency_ms", MaxOf(t.latency)}}},
       {"drift",
-       {{"final_px", std::isfinite(final_drift) ? json(final_drift) : json(nullptr)},
-        {"max_px", MaxOf(drift)},
-        {"rms_px", Rms(drift)},
-        {"frames_with_truth", drift.size()}}},
+       {{"final_px", std::isfinite(t.final_drift) ? json(t.final_drift) : json(nullptr)},
+        {"max_px", MaxOf(t.drift)},
+        {"rms_px", Rms(t.drift)},
+        {"frames_with_truth", t.drift.size()}}},
       {"palace_build", tools::BuildVersion()}};
+}
+
+int RunSequenceMode(const tools::CliArgs& args, const track::TrackerOptions& options, bool quiet) {
+  tools::SequenceRunOptions so;
+  if (const int code = ParseSequenceRunOptions(args, options, quiet, &so); code != tools::kExitOk)
+    return code;
+  PALACE_TOOL_ASSIGN_OR_FAIL(const tools::SequenceRun run, tools::RunSequence(so),
+                             tools::kExitFailure);
+  const SequenceTally tally = TallySequence(run, so.true_pixel);
+  const json stats = SequenceStatsJson(so, options, run, tally);
   const fs::path out = args.Get("output");
   PALACE_TOOL_CHECK(CreateOutput(out), tools::kExitFailure);
-  for (const auto& [name, text] : {std::pair<std::string, std::string>{"track.csv", track_csv},
-                                   {"mpe.csv", mpe_csv},
-                                   {"stats.json", stats.dump(2) + "\n"}})
+  for (const auto& [name, text] :
+       {std::pair<std::string, std::string>{"track.csv", tally.track_csv},
+        {"mpe.csv", tally.mpe_csv},
+        {"stats.json", stats.dump(2) + "\n"}})
     PALACE_TOOL_CHECK(tools::WriteTextFile(out / name, text), tools::kExitFailure);
-  if (!run->contact_sheet.empty())
-    PALACE_TOOL_CHECK(io::WriteImage((out / "contact_sheet.png").string(), run->contact_sheet),
+  if (!run.contact_sheet.empty())
+    PALACE_TOOL_CHECK(io::WriteImage((out / "contact_sheet.png").string(), run.contact_sheet),
                       tools::kExitFailure);
   std::cout << stats.dump(2) << "\n";
   return 0;
@@ -359,9 +386,7 @@ int Run(int argc, char** argv) {
   options.template_side_px = static_cast<int>(*templ);
   options.search_side_px = static_cast<int>(*search);
   if (args.Has("policy")) {
-    auto policy = ParsePolicy(args.Get("policy"));
-    if (!policy) return Fail(policy.error().message, 2);
-    options.policy = *policy;
+    PALACE_TOOL_ASSIGN_OR_FAIL(options.policy, ParsePolicy(args.Get("policy")), tools::kExitUsage);
   }
   if (Status st = track::ValidateTrackerOptions(options); !st)
     return Fail("--template/--search: " + st.error().message, 2);

@@ -3,6 +3,7 @@
 // against the renderer's truth (palace::eval judges; docs/campaign.md defines the outcomes).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -16,10 +17,12 @@
 #include "experiments.hpp"
 #include "palace/core/expected.hpp"
 #include "palace/sim/gl_context.hpp"
+#include "palace/sim/landing_truth.hpp"
 #include "palace/sim/stereo_renderer.hpp"
 #include "palace/sim/stereo_rig.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
+#include "trial_pictures.hpp"
 #include "trial_record.hpp"
 
 namespace palace::campaign {
@@ -88,6 +91,26 @@ class SladCampaign {
  private:
   SladCampaign() = default;
   Expected<slad::Slad*> SladFor(int grid_cells);
+  // Run's stages; each error names its stage ("render: ...").
+  // The trial's frames rendered and ranged into m_frame, m_stereo and m_range (their average);
+  // *measured_sigma: the stereo's mean disparity-error estimate (NaN if a frame has none).
+  Status RangeFrames(sim::StereoRenderer* renderer, const sim::VehiclePose& pose,
+                     std::chrono::steady_clock::time_point render_start, TrialRecord* rec,
+                     double* measured_sigma);
+  // SLAD on m_range (a grid size's first run untimed).
+  Expected<slad::SladSite> FindSite(slad::Slad* slad, int grid_cells,
+                                    const camera::CahvorModel& rect_left,
+                                    const slad::ViewGeometry& view, double measured_sigma,
+                                    TrialRecord* rec);
+  // The truth over what the left camera sees, and the verdict on the site.
+  Status JudgeAgainstTruth(const sim::World& world, const sim::StereoRenderer& renderer,
+                           const slad::SladSite& site, TrialRecord* rec,
+                           sim::ImageLandingTruth* image);
+  // m_rectified_left, the image SLAD's pixel refers to, for the trial's pictures.
+  Status RectifyLeftForPictures();
+  TrialPictures PicturesOf(const TrialRecord& rec, const cv::Mat& truth_safe_u8,
+                           const slad::Slad* slad, const slad::SladSite* site,
+                           const camera::CahvorModel& rect_left) const;
   SladCampaignOptions m_options;
   sim::StereoRig m_rig;
   std::optional<stereo::StereoPipeline> m_pipeline;

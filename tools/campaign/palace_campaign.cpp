@@ -144,24 +144,8 @@ Expected<std::set<std::pair<std::string, int>>> ParseTrialList(
   return out;
 }
 
-int RunSlad(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(
-      argc, argv,
-      {"trials", "experiments", "seed", "shard", "pyramid-level", "threads", "noise-sigma",
-       "supersample", "truth-cell", "gl-backend", "only", "frames", "paths", "output"},
-      {"help", "fixed-roughness", "calibrated-noise", "save-failures", "save-trials"});
-  if (!parsed) return Fail("slad: " + parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("slad: unexpected argument '" + args.positional()[0] + "'", 2);
-  if (!args.Has("trials")) return Fail("slad: --trials N is required", 2);
-  if (!args.Has("output")) return Fail("slad: an output folder is required (-o DIR)", 2);
-
-  SladCampaignOptions o;
+// slad's options from the command line (exit 2 on a bad one, the message starting "slad: ").
+int ParseSladCampaignOptions(const tools::CliArgs& args, SladCampaignOptions* o) {
   auto trials = WholeNumber(args, "trials", 1, 1, 1e6);
   auto seed = args.Number("seed", 1, 0, 4294967295.0);
   auto level = WholeNumber(args, "pyramid-level", 0, 0, 2);
@@ -179,34 +163,99 @@ int RunSlad(int argc, char** argv) {
     return Fail("slad: --paths must be 3 or 5, got " + args.Get("paths"), 2);
   if (*seed != std::floor(*seed))
     return Fail("slad: --seed must be a whole number, got " + args.Get("seed"), 2);
-  auto experiments =
-      ParseExperimentList(args.Get("experiments", "safe_areas,spacing,grid,lighting,height"));
-  if (!experiments) return Fail("slad: " + experiments.error().message, 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(
+      o->experiments,
+      ParseExperimentList(args.Get("experiments", "safe_areas,spacing,grid,lighting,height")),
+      tools::kExitUsage, "slad");
   if (args.Has("shard")) {
-    auto shard = ParseShard(args.Get("shard"));
-    if (!shard) return Fail("slad: " + shard.error().message, 2);
-    o.shard = *shard;
+    PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(o->shard, ParseShard(args.Get("shard")), tools::kExitUsage,
+                                       "slad");
   }
-  auto backend = sim::ParseGlBackend(args.Get("gl-backend", "auto"));
-  if (!backend) return Fail("slad: --gl-backend: " + backend.error().message, 2);
-  o.trials = *trials;
-  o.seed = static_cast<std::uint32_t>(*seed);
-  o.experiments = *experiments;
-  o.pyramid_level = *level;
-  o.threads = *threads;
-  o.noise_sigma_dn = *noise;
-  o.supersample = *supersample;
-  o.frames = *frames;
-  o.stereo_paths = *paths;
-  o.truth_cell_m = *cell;
-  o.fixed_roughness = args.Has("fixed-roughness");
-  o.calibrated_noise = args.Has("calibrated-noise");
-  o.backend = *backend;
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(o->backend,
+                                     sim::ParseGlBackend(args.Get("gl-backend", "auto")),
+                                     tools::kExitUsage, "slad: --gl-backend");
+  o->trials = *trials;
+  o->seed = static_cast<std::uint32_t>(*seed);
+  o->pyramid_level = *level;
+  o->threads = *threads;
+  o->noise_sigma_dn = *noise;
+  o->supersample = *supersample;
+  o->frames = *frames;
+  o->stereo_paths = *paths;
+  o->truth_cell_m = *cell;
+  o->fixed_roughness = args.Has("fixed-roughness");
+  o->calibrated_noise = args.Has("calibrated-noise");
   if (args.Has("only")) {
-    auto only = ParseTrialList(args.Get("only"), o.experiments, o.trials);
-    if (!only) return Fail("slad: --only: " + only.error().message, 2);
-    o.only = *only;
+    PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(o->only,
+                                       ParseTrialList(args.Get("only"), o->experiments, o->trials),
+                                       tools::kExitUsage, "slad: --only");
   }
+  return tools::kExitOk;
+}
+
+// Runs the tasks in turn, each record written to trials_file (trials_path) as it is made (a
+// campaign cut short keeps its trials), with progress on stderr.
+int RunSladTrials(SladCampaign* campaign, const std::vector<TrialTask>& tasks,
+                  const fs::path& trials_path, std::ofstream* trials_file,
+                  std::vector<TrialRecord>* records) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const auto t_trial = std::chrono::steady_clock::now();
+    PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(
+        TrialRecord record, campaign->Run(tasks[i]), tools::kExitFailure,
+        tasks[i].condition.id + " trial " + std::to_string(tasks[i].trial));
+    *trials_file << ToJson(record).dump() << "\n";
+    trials_file->flush();
+    if (!*trials_file) return Fail(trials_path.string() + ": write failed");
+    const auto now = std::chrono::steady_clock::now();
+    const double trial_s = std::chrono::duration<double>(now - t_trial).count();
+    const double elapsed = std::chrono::duration<double>(now - t0).count();
+    const double eta =
+        elapsed / static_cast<double>(i + 1) * static_cast<double>(tasks.size() - i - 1);
+    std::cerr << "palace_campaign: trial " << i + 1 << "/" << tasks.size() << " "
+              << record.condition << " #" << record.trial << ": " << OutcomeName(record.outcome)
+              << (record.outcome == Outcome::kError ? " (" + record.error + ")" : std::string())
+              << " [" << Duration(trial_s) << "; elapsed " << Duration(elapsed) << ", ETA "
+              << Duration(eta) << "]\n";
+    records->push_back(std::move(record));
+  }
+  return tools::kExitOk;
+}
+
+// The campaign's description in summary.json.
+CampaignInfo SladCampaignInfo(const SladCampaignOptions& o, bool sharded) {
+  CampaignInfo info;
+  info.seed = o.seed;
+  info.trials_per_condition = o.trials;
+  info.pyramid_level = o.pyramid_level;
+  info.frames = o.frames;
+  info.paths = o.stereo_paths;
+  info.noise_model = o.NoiseModelName();
+  info.palace_builds = {tools::BuildVersion()};
+  if (sharded) info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
+  info.experiments = o.experiments;
+  return info;
+}
+
+int RunSlad(int argc, char** argv) {
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(
+      const tools::CliArgs args,
+      tools::CliArgs::Parse(
+          argc, argv,
+          {"trials", "experiments", "seed", "shard", "pyramid-level", "threads", "noise-sigma",
+           "supersample", "truth-cell", "gl-backend", "only", "frames", "paths", "output"},
+          {"help", "fixed-roughness", "calibrated-noise", "save-failures", "save-trials"}),
+      tools::kExitUsage, "slad");
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!args.positional().empty())
+    return Fail("slad: unexpected argument '" + args.positional()[0] + "'", 2);
+  if (!args.Has("trials")) return Fail("slad: --trials N is required", 2);
+  if (!args.Has("output")) return Fail("slad: an output folder is required (-o DIR)", 2);
+  SladCampaignOptions o;
+  if (const int code = ParseSladCampaignOptions(args, &o); code != tools::kExitOk) return code;
   cv::setNumThreads(o.threads);
 
   std::string error;
@@ -215,8 +264,7 @@ int RunSlad(int argc, char** argv) {
   if (args.Has("save-failures") || args.Has("save-trials"))
     o.pictures_dir = (out / "pictures").string();
   o.pictures_of_all = args.Has("save-trials");
-  auto campaign = SladCampaign::Create(o);
-  if (!campaign) return Fail(campaign.error().message);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto campaign, SladCampaign::Create(o), tools::kExitFailure);
 
   const std::vector<TrialTask> tasks = ShardTasks(o);
   const fs::path trials_path = out / "trials.jsonl";
@@ -227,49 +275,21 @@ int RunSlad(int argc, char** argv) {
             << (args.Has("shard") ? ", shard " + args.Get("shard") : std::string()) << ") into "
             << out.string() << ", " << tools::BuildVersion() << "\n";
   std::vector<TrialRecord> records;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < tasks.size(); ++i) {
-    const auto t_trial = std::chrono::steady_clock::now();
-    auto record = (*campaign)->Run(tasks[i]);
-    if (!record)
-      return Fail(tasks[i].condition.id + " trial " + std::to_string(tasks[i].trial) + ": " +
-                  record.error().message);
-    trials_file << ToJson(*record).dump() << "\n";
-    trials_file.flush();
-    if (!trials_file) return Fail(trials_path.string() + ": write failed");
-    const auto now = std::chrono::steady_clock::now();
-    const double trial_s = std::chrono::duration<double>(now - t_trial).count();
-    const double elapsed = std::chrono::duration<double>(now - t0).count();
-    const double eta =
-        elapsed / static_cast<double>(i + 1) * static_cast<double>(tasks.size() - i - 1);
-    std::cerr << "palace_campaign: trial " << i + 1 << "/" << tasks.size() << " "
-              << record->condition << " #" << record->trial << ": " << OutcomeName(record->outcome)
-              << (record->outcome == Outcome::kError ? " (" + record->error + ")" : std::string())
-              << " [" << Duration(trial_s) << "; elapsed " << Duration(elapsed) << ", ETA "
-              << Duration(eta) << "]\n";
-    records.push_back(std::move(*record));
-  }
-  CampaignInfo info;
-  info.seed = o.seed;
-  info.trials_per_condition = o.trials;
-  info.pyramid_level = o.pyramid_level;
-  info.frames = o.frames;
-  info.paths = o.stereo_paths;
-  info.noise_model = o.NoiseModelName();
-  info.palace_builds = {tools::BuildVersion()};
-  if (args.Has("shard"))
-    info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
-  info.experiments = o.experiments;
-  auto table = WriteSummaryOutputs(out, records, info);
-  if (!table) return Fail(table.error().message);
-  std::cout << *table;
+  if (const int code = RunSladTrials(campaign.get(), tasks, trials_path, &trials_file, &records);
+      code != tools::kExitOk)
+    return code;
+  PALACE_TOOL_ASSIGN_OR_FAIL(
+      const std::string table,
+      WriteSummaryOutputs(out, records, SladCampaignInfo(o, args.Has("shard"))),
+      tools::kExitFailure);
+  std::cout << table;
   return 0;
 }
 
 int RunMerge(int argc, char** argv) {
-  auto parsed = tools::CliArgs::Parse(argc, argv, {"output"}, {"help"});
-  if (!parsed) return Fail("merge: " + parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const tools::CliArgs args,
+                                     tools::CliArgs::Parse(argc, argv, {"output"}, {"help"}),
+                                     tools::kExitUsage, "merge");
   if (args.Has("help")) {
     std::cout << kUsage;
     return 0;
@@ -277,19 +297,20 @@ int RunMerge(int argc, char** argv) {
   if (args.positional().empty())
     return Fail("merge: give the shard folders to merge (merge DIR... -o DIR)", 2);
   if (!args.Has("output")) return Fail("merge: an output folder is required (-o DIR)", 2);
-  auto merged = MergeShardDirs(args.positional());
-  if (!merged) return Fail("merge: " + merged.error().message);
-  for (const std::string& w : merged->warnings)
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const MergedCampaign merged, MergeShardDirs(args.positional()),
+                                     tools::kExitFailure, "merge");
+  for (const std::string& w : merged.warnings)
     std::cerr << "palace_campaign: merge: warning: " << w << "\n";
   std::string error;
   const fs::path out = MakeOutputDir(args, &error);
   if (!error.empty()) return Fail(error);
-  PALACE_TOOL_CHECK(WriteTrials(out / "trials.jsonl", merged->records), tools::kExitFailure);
-  auto table = WriteSummaryOutputs(out, merged->records, merged->info);
-  if (!table) return Fail(table.error().message);
-  std::cerr << "palace_campaign: merged " << merged->records.size() << " trials from "
-            << merged->info.sources.size() << " folders into " << out.string() << "\n";
-  std::cout << *table;
+  PALACE_TOOL_CHECK(WriteTrials(out / "trials.jsonl", merged.records), tools::kExitFailure);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const std::string table,
+                             WriteSummaryOutputs(out, merged.records, merged.info),
+                             tools::kExitFailure);
+  std::cerr << "palace_campaign: merged " << merged.records.size() << " trials from "
+            << merged.info.sources.size() << " folders into " << out.string() << "\n";
+  std::cout << table;
   return 0;
 }
 

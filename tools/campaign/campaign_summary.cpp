@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "campaign_plot.hpp"
+#include "cli.hpp"
 #include "experiments.hpp"
 
 namespace palace::campaign {
@@ -125,8 +126,9 @@ json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info
                   {"totals", CountsJson(totals)},
                   {"experiments", std::move(experiments)},
                   {"conditions", conditions}};
-  // The contract: per condition, at the top level, trials / success / false_positive /
-  // false_negative (condition ids such as "height=20" never collide with the keys above).
+  // Each condition also at the top level (summary["height=20"]), so that a script reads a
+  // condition's trials / success / false_positive / false_negative by its id alone (condition
+  // ids never collide with the keys above).
   for (auto& [id, counts] : conditions.items())
     summary[id] = counts;
   return summary;
@@ -170,13 +172,6 @@ void SortRecords(std::vector<TrialRecord>* records) {
                    });
 }
 
-Status WriteJsonFile(const fs::path& path, const json& j) {
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) return MakeError(ErrorCode::kIoError, path.string() + ": cannot write");
-  return Status::Ok();
-}
-
 Status WriteTrials(const fs::path& path, const std::vector<TrialRecord>& records) {
   std::ofstream out(path);
   for (const TrialRecord& r : records)
@@ -189,112 +184,147 @@ Expected<std::string> WriteSummaryOutputs(const fs::path& dir,
                                           const std::vector<TrialRecord>& records,
                                           const CampaignInfo& info) {
   const json summary = Summarise(records, info);
-  PALACE_RETURN_IF_ERROR(WriteJsonFile(dir / "summary.json", summary));
+  PALACE_RETURN_IF_ERROR(tools::WriteJsonFile(dir / "summary.json", summary));
   PALACE_RETURN_IF_ERROR(WriteCharts(dir, summary));
   return FormatTable(summary);
 }
 
-Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
-  if (dirs.empty())
-    return MakeError(ErrorCode::kInvalidArgument, "give the shard folders to merge");
-  MergedCampaign m;
-  std::string first_file;  // the file that set the campaign's parameters
+namespace {
+
+// MergeShardDirs' state: the campaign so far, the file that set its parameters, where each
+// (condition, trial) was found, and the experiments met.
+struct ShardMerge {
+  MergedCampaign merged;
+  std::string first_file;
   std::map<std::pair<std::string, int>, std::string> seen;
   std::set<std::string> experiments;
-  for (const std::string& dir : dirs) {
-    const fs::path file = fs::path(dir) / "trials.jsonl";
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec))
-      return MakeError(ErrorCode::kNotFound,
-                       dir + ": no trials.jsonl (not a palace_campaign slad output folder)");
-    std::ifstream in(file);
-    if (!in) return MakeError(ErrorCode::kIoError, file.string() + ": cannot read");
-    std::string text;
-    int line_no = 0;
-    while (std::getline(in, text)) {
-      ++line_no;
-      if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-      const std::string where = file.string() + ":" + std::to_string(line_no);
-      const json j = json::parse(text, nullptr, false);
-      if (j.is_discarded())
-        return MakeError(ErrorCode::kInvalidArgument, where + ": not a JSON object");
-      auto r = TrialFromJson(j);
-      if (!r) return r.error().WithContext(where);
-      if (ConditionRank(r->experiment, r->value) < 0 ||
-          r->condition != ConditionId(r->experiment, r->value))
-        return MakeError(ErrorCode::kInvalidArgument,
-                         where + ": unknown condition '" + r->condition + "'");
-      if (first_file.empty()) {
-        first_file = file.string();
-        m.info.seed = r->campaign_seed;
-        m.info.trials_per_condition = r->trials_per_condition;
-        m.info.pyramid_level = r->pyramid_level;
-        m.info.frames = r->frames;
-        m.info.paths = r->paths;
-        m.info.noise_model = r->noise_model;
-      } else {
-        const auto differs = [&](const char* what, long mine, long theirs) {
-          return MakeError(ErrorCode::kInvalidArgument,
-                           where + ": " + what + " " + std::to_string(mine) + " differs from " +
-                               std::to_string(theirs) + " in " + first_file +
-                               " (merge only shards of one campaign)");
-        };
-        if (r->campaign_seed != m.info.seed)
-          return differs("campaign seed", r->campaign_seed, m.info.seed);
-        if (r->trials_per_condition != m.info.trials_per_condition)
-          return differs("trials per condition", r->trials_per_condition,
-                         m.info.trials_per_condition);
-        if (r->pyramid_level != m.info.pyramid_level)
-          return differs("pyramid level", r->pyramid_level, m.info.pyramid_level);
-        if (r->frames != m.info.frames) return differs("frames", r->frames, m.info.frames);
-        if (r->paths != m.info.paths) return differs("semi-global paths", r->paths, m.info.paths);
-        if (r->noise_model != m.info.noise_model)
-          return MakeError(ErrorCode::kInvalidArgument,
-                           where + ": noise model '" + r->noise_model + "' differs from '" +
-                               m.info.noise_model + "' in " + first_file +
-                               " (merge only shards of one campaign)");
-      }
-      if (r->trial < 0 || r->trial >= r->trials_per_condition)
-        return MakeError(ErrorCode::kInvalidArgument,
-                         where + ": trial " + std::to_string(r->trial) + " is outside 0.." +
-                             std::to_string(r->trials_per_condition - 1));
-      const auto key = std::make_pair(r->condition, r->trial);
-      if (const auto it = seen.find(key); it != seen.end())
-        return MakeError(ErrorCode::kInvalidArgument,
-                         where + ": trial " + std::to_string(r->trial) + " of " + r->condition +
-                             " is also in " + it->second + " (overlapping shards?)");
-      seen[key] = where;
-      const std::string build = r->palace_build.empty() ? "(not recorded)" : r->palace_build;
-      if (std::find(m.info.palace_builds.begin(), m.info.palace_builds.end(), build) ==
-          m.info.palace_builds.end()) {
-        if (!m.info.palace_builds.empty())
-          m.warnings.push_back(where + ": built from " + build + ", " + first_file + " from " +
-                               m.info.palace_builds.front() +
-                               " (results may differ between the builds)");
-        m.info.palace_builds.push_back(build);
-      }
-      experiments.insert(r->experiment);
-      m.records.push_back(std::move(*r));
-    }
-    m.info.sources.push_back(dir);
+};
+
+// A record after the first must be of the first one's campaign.
+Status CheckSameCampaign(const TrialRecord& r, const std::string& where, const ShardMerge& s) {
+  const CampaignInfo& info = s.merged.info;
+  const auto differs = [&](const char* what, long mine, long theirs) {
+    return MakeError(ErrorCode::kInvalidArgument, where + ": " + what + " " + std::to_string(mine) +
+                                                      " differs from " + std::to_string(theirs) +
+                                                      " in " + s.first_file +
+                                                      " (merge only shards of one campaign)");
+  };
+  if (r.campaign_seed != info.seed) return differs("campaign seed", r.campaign_seed, info.seed);
+  if (r.trials_per_condition != info.trials_per_condition)
+    return differs("trials per condition", r.trials_per_condition, info.trials_per_condition);
+  if (r.pyramid_level != info.pyramid_level)
+    return differs("pyramid level", r.pyramid_level, info.pyramid_level);
+  if (r.frames != info.frames) return differs("frames", r.frames, info.frames);
+  if (r.paths != info.paths) return differs("semi-global paths", r.paths, info.paths);
+  if (r.noise_model != info.noise_model)
+    return MakeError(ErrorCode::kInvalidArgument, where + ": noise model '" + r.noise_model +
+                                                      "' differs from '" + info.noise_model +
+                                                      "' in " + s.first_file +
+                                                      " (merge only shards of one campaign)");
+  return Status::Ok();
+}
+
+// One line's record (`where`: file and line) into the merge, checked: a known condition, the
+// first record's campaign, a trial number within it, not seen before; its build noted (a
+// warning when it is not the first one's).
+Status AddShardRecord(TrialRecord r, const std::string& file, const std::string& where,
+                      ShardMerge* s) {
+  CampaignInfo& info = s->merged.info;
+  if (ConditionRank(r.experiment, r.value) < 0 || r.condition != ConditionId(r.experiment, r.value))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     where + ": unknown condition '" + r.condition + "'");
+  if (s->first_file.empty()) {
+    s->first_file = file;
+    info.seed = r.campaign_seed;
+    info.trials_per_condition = r.trials_per_condition;
+    info.pyramid_level = r.pyramid_level;
+    info.frames = r.frames;
+    info.paths = r.paths;
+    info.noise_model = r.noise_model;
+  } else {
+    PALACE_RETURN_IF_ERROR(CheckSameCampaign(r, where, *s));
   }
-  if (m.records.empty()) return MakeError(ErrorCode::kInvalidArgument, "the inputs hold no trials");
-  SortRecords(&m.records);
-  for (const Experiment& e : Experiments())
-    if (experiments.count(e.name)) m.info.experiments.push_back(e.name);
+  if (r.trial < 0 || r.trial >= r.trials_per_condition)
+    return MakeError(ErrorCode::kInvalidArgument, where + ": trial " + std::to_string(r.trial) +
+                                                      " is outside 0.." +
+                                                      std::to_string(r.trials_per_condition - 1));
+  const auto key = std::make_pair(r.condition, r.trial);
+  if (const auto it = s->seen.find(key); it != s->seen.end())
+    return MakeError(ErrorCode::kInvalidArgument, where + ": trial " + std::to_string(r.trial) +
+                                                      " of " + r.condition + " is also in " +
+                                                      it->second + " (overlapping shards?)");
+  s->seen[key] = where;
+  const std::string build = r.palace_build.empty() ? "(not recorded)" : r.palace_build;
+  if (std::find(info.palace_builds.begin(), info.palace_builds.end(), build) ==
+      info.palace_builds.end()) {
+    if (!info.palace_builds.empty())
+      s->merged.warnings.push_back(where + ": built from " + build + ", " + s->first_file +
+                                   " from " + info.palace_builds.front() +
+                                   " (results may differ between the builds)");
+    info.palace_builds.push_back(build);
+  }
+  s->experiments.insert(r.experiment);
+  s->merged.records.push_back(std::move(r));
+  return Status::Ok();
+}
+
+// DIR/trials.jsonl, line by line (blank lines skipped).
+Status ReadShard(const std::string& dir, ShardMerge* s) {
+  const fs::path file = fs::path(dir) / "trials.jsonl";
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    return MakeError(ErrorCode::kNotFound,
+                     dir + ": no trials.jsonl (not a palace_campaign slad output folder)");
+  std::ifstream in(file);
+  if (!in) return MakeError(ErrorCode::kIoError, file.string() + ": cannot read");
+  std::string text;
+  int line_no = 0;
+  while (std::getline(in, text)) {
+    ++line_no;
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = file.string() + ":" + std::to_string(line_no);
+    const json j = json::parse(text, nullptr, false);
+    if (j.is_discarded())
+      return MakeError(ErrorCode::kInvalidArgument, where + ": not a JSON object");
+    auto r = TrialFromJson(j);
+    if (!r) return r.error().WithContext(where);
+    PALACE_RETURN_IF_ERROR(AddShardRecord(std::move(*r), file.string(), where, s));
+  }
+  s->merged.info.sources.push_back(dir);
+  return Status::Ok();
+}
+
+// A warning for each condition of the merged experiments with fewer trials than the campaign's.
+void WarnOfMissingTrials(MergedCampaign* m) {
   std::map<std::string, int> per_condition;
-  for (const TrialRecord& r : m.records)
+  for (const TrialRecord& r : m->records)
     ++per_condition[r.condition];
-  for (const std::string& name : m.info.experiments)
+  for (const std::string& name : m->info.experiments)
     for (double v : FindExperiment(name)->values) {
       const std::string id = ConditionId(name, v);
       const int n = per_condition[id];
-      if (n < m.info.trials_per_condition)
-        m.warnings.push_back(id + " has " + std::to_string(n) + " of " +
-                             std::to_string(m.info.trials_per_condition) +
-                             " trials (a shard missing?)");
+      if (n < m->info.trials_per_condition)
+        m->warnings.push_back(id + " has " + std::to_string(n) + " of " +
+                              std::to_string(m->info.trials_per_condition) +
+                              " trials (a shard missing?)");
     }
-  return m;
+}
+
+}  // namespace
+
+Expected<MergedCampaign> MergeShardDirs(const std::vector<std::string>& dirs) {
+  if (dirs.empty())
+    return MakeError(ErrorCode::kInvalidArgument, "give the shard folders to merge");
+  ShardMerge s;
+  for (const std::string& dir : dirs)
+    PALACE_RETURN_IF_ERROR(ReadShard(dir, &s));
+  MergedCampaign& m = s.merged;
+  if (m.records.empty()) return MakeError(ErrorCode::kInvalidArgument, "the inputs hold no trials");
+  SortRecords(&m.records);
+  for (const Experiment& e : Experiments())
+    if (s.experiments.count(e.name)) m.info.experiments.push_back(e.name);
+  WarnOfMissingTrials(&m);
+  return std::move(m);
 }
 
 }  // namespace palace::campaign

@@ -41,7 +41,6 @@ std::string FormatTable(const nlohmann::json& summary);
 // Records in campaign order (experiment, condition value, trial).
 void SortRecords(std::vector<TrialRecord>* records);
 
-Status WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& j);
 Status WriteTrials(const std::filesystem::path& path, const std::vector<TrialRecord>& records);
 // summary.json, the charts and the table (returned) in `dir`.
 Expected<std::string> WriteSummaryOutputs(const std::filesystem::path& dir,

@@ -1,12 +1,13 @@
-// Tracker speed and accuracy (issue 20; thesis §4.2.4: 21/81 windows, 2–3 ms a frame on a
-// 3.3 GHz P4, 60–70 ms on the RMAX).
+// Tracker speed and accuracy, against OpenCV's matcher and the thesis's figures (docs/tracking.md,
+// "Measured" and "Real images"; thesis §4.2.4: 21/81 windows, 2–3 ms a frame on a 3.3 GHz P4,
+// 60–70 ms on the RMAX).
 //   palace_bench_track [--benchmark_* options]   Google Benchmark, one thread (OpenCV's too):
 //     BM_MatchPalace      NccMatcher::Match: one 21 px template over an 81 px window of aero1
 //     BM_MatchOpenCv      cv::matchTemplate(TM_CCOEFF_NORMED) + cv::minMaxLoc, same windows
 //     BM_MatchRatio       both alternately in one loop: counters palace_us, opencv_us, ratio
 //     BM_TrackerUpdate    FeatureTracker::Update, the feature and 6 supports, hover frames;
 //                         counter allocs: heap allocations per frame after the first
-//   palace_bench_track --real-images [--json FILE]
+//   palace_bench_track --real-images [--json FILE]   (the shared command-line layer, cli.hpp)
 //     mean and final error against exact truth of palace (hybrid, the predictions given) and of
 //     the thesis's tracker with OpenCV (matchTemplate, integer peak, replace each frame) on
 //     synthetic warps of aero1.jpg (hover jitter, 4× zoom, 30° yaw, brightness) and on the
@@ -26,6 +27,7 @@
 #include <string>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "heap_count.hpp"
 #include "track_sequences.hpp"
 
@@ -155,29 +157,26 @@ void BM_TrackerUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackerUpdate)->Unit(benchmark::kMicrosecond);
 
-// --real-images
-int RealImages(const std::string& json_path) {
-  const cv::Mat& base = Aero1();
-  if (base.empty()) {
-    std::cerr << "palace_bench_track: cannot read " << kAero1 << "\n";
-    return 1;
-  }
-  nlohmann::json report = nlohmann::json::array();
-  std::printf("%-14s %-18s %10s %10s %8s\n", "sequence", "tracker", "mean px", "final px",
-              "frames");
-  auto row = [&](const std::string& seq_name, const std::string& who,
-                 const sequences::RunStats& st) {
+// --real-images: the table on stdout and the JSON report, a row per sequence and tracker.
+struct RealImagesReport {
+  nlohmann::json rows = nlohmann::json::array();
+  void Add(const std::string& seq_name, const std::string& who, const sequences::RunStats& st) {
     std::printf("%-14s %-18s %10.2f %10.2f %8d%s\n", seq_name.c_str(), who.c_str(),
                 st.mean_error_px, st.final_error_px, st.frames,
                 st.error.empty() ? "" : ("  " + st.error).c_str());
-    report.push_back({{"sequence", seq_name},
-                      {"tracker", who},
-                      {"mean_error_px", st.mean_error_px},
-                      {"final_error_px", st.final_error_px},
-                      {"max_error_px", st.max_error_px},
-                      {"frames", st.frames},
-                      {"error", st.error}});
-  };
+    rows.push_back({{"sequence", seq_name},
+                    {"tracker", who},
+                    {"mean_error_px", st.mean_error_px},
+                    {"final_error_px", st.final_error_px},
+                    {"max_error_px", st.max_error_px},
+                    {"frames", st.frames},
+                    {"error", st.error}});
+  }
+};
+
+// The synthetic warps of aero1, three features each: palace and the thesis's OpenCV tracker,
+// their errors averaged over the features.
+void TrackSyntheticSequences(const cv::Mat& base, RealImagesReport* report) {
   const Eigen::Vector2d requests[] = {{185, 135}, {140, 105}, {175, 100}};
   const std::vector<sequences::Sequence> seqs = {
       sequences::HoverJitter(base, 300, 1), sequences::Zoom(base, 40), sequences::Yaw(base, 31),
@@ -196,28 +195,25 @@ int RealImages(const std::string& json_path) {
         if (!st->error.empty()) acc->error = st->error;
       }
     }
-    row(s.name, "palace hybrid", palace_mean);
-    row(s.name, "opencv replace", opencv_mean);
+    report->Add(s.name, "palace hybrid", palace_mean);
+    report->Add(s.name, "opencv replace", opencv_mean);
   }
-  // Graffiti 1 → 3: each point once, its homography as the prediction (palace warps its template
-  // by the local affine; OpenCV's template is graf1's, searched round the same prediction).
-  const cv::Mat g1 = cv::imread(std::string(kGraf) + "graf1.png", cv::IMREAD_GRAYSCALE);
-  const cv::Mat g3 = cv::imread(std::string(kGraf) + "graf3.png", cv::IMREAD_GRAYSCALE);
-  cv::FileStorage fs(std::string(kGraf) + "H1to3p.xml", cv::FileStorage::READ);
-  cv::Mat h;
-  if (fs.isOpened()) fs["H13"] >> h;
-  if (g1.empty() || g3.empty() || h.rows != 3) {
-    std::cerr << "palace_bench_track: cannot read the graffiti pair under " << kGraf << "\n";
-    return 1;
-  }
-  Eigen::Matrix3d H;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      H(i, j) = h.at<double>(i, j);
+}
+
+// The graffiti pair's errors, palace's and OpenCV's, over the points tracked.
+struct GraffitiScores {
+  sequences::RunStats palace, opencv;
+  int palace_within_1px = 0, opencv_within_1px = 0;
+};
+
+// Each point of a grid over graf1 once into graf3, its homography H as the prediction (palace
+// warps its template by the local affine; OpenCV's template is graf1's, searched round the same
+// prediction). "final" is the median over the points.
+GraffitiScores TrackGraffitiPoints(const cv::Mat& g1, const cv::Mat& g3, const Eigen::Matrix3d& H) {
   TrackPrediction prediction;
   prediction.H_cur_from_prev = H;
-  sequences::RunStats gp, go;
-  int within_p = 0, within_o = 0;
+  GraffitiScores scores;
+  sequences::RunStats &gp = scores.palace, &go = scores.opencv;
   std::vector<double> errors_p, errors_o;
   for (int y = 100; y <= 540; y += 110) {
     for (int x = 150; x <= 650; x += 125) {
@@ -234,64 +230,99 @@ int RealImages(const std::string& json_path) {
           g1(cv::Rect(static_cast<int>(p0.x()) - 10, static_cast<int>(p0.y()) - 10, 21, 21));
       const cv::Rect window(static_cast<int>(std::lround(truth.x())) - 40,
                             static_cast<int>(std::lround(truth.y())) - 40, 81, 81);
-      cv::Mat scores;
-      cv::matchTemplate(g3(window), tmpl, scores, cv::TM_CCOEFF_NORMED);
+      cv::Mat ncc;
+      cv::matchTemplate(g3(window), tmpl, ncc, cv::TM_CCOEFF_NORMED);
       cv::Point loc;
-      cv::minMaxLoc(scores, nullptr, nullptr, nullptr, &loc);
+      cv::minMaxLoc(ncc, nullptr, nullptr, nullptr, &loc);
       const double eo =
           (Eigen::Vector2d(window.x + loc.x + 10, window.y + loc.y + 10) - truth).norm();
       sequences::AddError(&gp, ep);
       sequences::AddError(&go, eo);
       errors_p.push_back(ep);
       errors_o.push_back(eo);
-      within_p += ep <= 1 ? 1 : 0;
-      within_o += eo <= 1 ? 1 : 0;
+      scores.palace_within_1px += ep <= 1 ? 1 : 0;
+      scores.opencv_within_1px += eo <= 1 ? 1 : 0;
     }
   }
   gp.mean_error_px /= std::max(1, gp.frames);
   go.mean_error_px /= std::max(1, go.frames);
-  // For the pair, "final" is the median over the points.
   for (auto [st, e] : {std::pair{&gp, &errors_p}, std::pair{&go, &errors_o}}) {
     std::sort(e->begin(), e->end());
     st->final_error_px = e->empty() ? 0 : (*e)[e->size() / 2];
   }
-  row("graffiti 1->3", "palace hybrid", gp);
-  row("graffiti 1->3", "opencv one match", go);
-  std::printf("graffiti 1->3: within 1 px: palace %d / %d, opencv %d / %d\n", within_p, gp.frames,
-              within_o, go.frames);
-  report.push_back({{"sequence", "graffiti 1->3"},
-                    {"points", gp.frames},
-                    {"palace_within_1px", within_p},
-                    {"opencv_within_1px", within_o}});
+  return scores;
+}
+
+// Graffiti 1 → 3 with its homography.
+int TrackGraffiti(RealImagesReport* report) {
+  const cv::Mat g1 = cv::imread(std::string(kGraf) + "graf1.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat g3 = cv::imread(std::string(kGraf) + "graf3.png", cv::IMREAD_GRAYSCALE);
+  cv::FileStorage fs(std::string(kGraf) + "H1to3p.xml", cv::FileStorage::READ);
+  cv::Mat h;
+  if (fs.isOpened()) fs["H13"] >> h;
+  if (g1.empty() || g3.empty() || h.rows != 3)
+    return palace::tools::Fail(std::string("cannot read the graffiti pair under ") + kGraf);
+  Eigen::Matrix3d H;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      H(i, j) = h.at<double>(i, j);
+  const GraffitiScores scores = TrackGraffitiPoints(g1, g3, H);
+  report->Add("graffiti 1->3", "palace hybrid", scores.palace);
+  report->Add("graffiti 1->3", "opencv one match", scores.opencv);
+  std::printf("graffiti 1->3: within 1 px: palace %d / %d, opencv %d / %d\n",
+              scores.palace_within_1px, scores.palace.frames, scores.opencv_within_1px,
+              scores.opencv.frames);
+  report->rows.push_back({{"sequence", "graffiti 1->3"},
+                          {"points", scores.palace.frames},
+                          {"palace_within_1px", scores.palace_within_1px},
+                          {"opencv_within_1px", scores.opencv_within_1px}});
+  return palace::tools::kExitOk;
+}
+
+// --real-images
+int RealImages(const std::string& json_path) {
+  const cv::Mat& base = Aero1();
+  if (base.empty()) return palace::tools::Fail(std::string("cannot read ") + kAero1);
+  RealImagesReport report;
+  std::printf("%-14s %-18s %10s %10s %8s\n", "sequence", "tracker", "mean px", "final px",
+              "frames");
+  TrackSyntheticSequences(base, &report);
+  if (const int code = TrackGraffiti(&report); code != palace::tools::kExitOk) return code;
   if (!json_path.empty()) {
     std::ofstream out(json_path);
-    out << report.dump(2) << "\n";
-    if (!out) {
-      std::cerr << "palace_bench_track: cannot write " << json_path << "\n";
-      return 1;
-    }
+    out << report.rows.dump(2) << "\n";
+    if (!out) return palace::tools::Fail("cannot write " + json_path);
   } else {
-    std::cout << report.dump() << "\n";
+    std::cout << report.rows.dump() << "\n";
   }
   return 0;
+}
+
+constexpr const char* kRealImagesUsage =
+    "usage: palace_bench_track --real-images [--json FILE]\n"
+    "  the tracking errors of palace and of the thesis's tracker with OpenCV on synthetic warps\n"
+    "  of aero1.jpg and on the graffiti pair 1 -> 3: a table, and JSON (to FILE, or stdout)\n"
+    "palace_bench_track [--benchmark_* options]: the speed benchmarks (--help lists them)\n";
+
+int Run(int argc, char** argv) {
+  cv::setNumThreads(1);
+  const bool real_images = std::any_of(
+      argv + 1, argv + argc, [](const char* a) { return std::string(a) == "--real-images"; });
+  if (!real_images) {
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+  }
+  auto tool_args =
+      palace::tools::ParseToolArgs(argc, argv, kRealImagesUsage, {"json"}, {"help", "real-images"});
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  return RealImages(tool_args.args.Get("json"));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (palace::tools::PrintVersion(argc, argv)) return 0;
-  cv::setNumThreads(1);
-  for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--real-images") {
-      std::string json_path;
-      for (int j = 1; j + 1 < argc; ++j)
-        if (std::string(argv[j]) == "--json") json_path = argv[j + 1];
-      return RealImages(json_path);
-    }
-  }
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return palace::tools::RunTool("palace_bench_track", argc, argv, Run);
 }

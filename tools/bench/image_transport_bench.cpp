@@ -24,14 +24,15 @@
 #include <cstdio>
 #include <fstream>
 #include <future>
-#include <iostream>
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "build_info.hpp"
+#include "cli.hpp"
 #include "palace/bus/image_codec.hpp"
 #include "palace/bus/network_check.hpp"
 #include "palace/core/data_dir.hpp"
@@ -79,80 +80,73 @@ struct Run {
   double max_abs_diff = 0;
 };
 
-void PrintUsage() {
-  std::cout << "usage: palace_bench_image_transport [--encoding gray8|png|jpeg|all] [--rate-hz R]\n"
-               "         [--duration-s S] [--jpeg-quality Q] [--frames N] [--lcm URL]\n"
-               "         [--max-loss-fraction F] [--progress-s S] [--json FILE] [--version]\n"
-               "Stereo pairs over LCM udpm in one process (publisher and subscriber threads):\n"
-               "frames lost, latency, bytes per frame, encode and decode times per encoding.\n"
-               "  --encoding       one encoding, or all in turn (default all)\n"
-               "  --rate-hz        pairs per second (default 10)\n"
-               "  --duration-s     seconds per encoding (default 60)\n"
-               "  --jpeg-quality   1 ... 100 (default 90)\n"
-               "  --frames         rendered pairs, sent in turn (default 30)\n"
-               "  --lcm            LCM URL (default "
-            << msgs::kLocalUdpmUrl
-            << ")\n"
-               "  --max-loss-fraction  exit 1 when more frames are lost (default: not checked)\n"
-               "  --json           write the results as JSON\n"
-               "udpm must stay on this machine: run it in a loopback-only network namespace,\n"
-               "  scripts/bench-image-transport.sh [BENCH] [options]\n"
-               "(unshare -n sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && ...')\n";
+std::string Usage() {
+  return std::string(
+             "usage: palace_bench_image_transport [--encoding gray8|png|jpeg|all] [--rate-hz R]\n"
+             "         [--duration-s S] [--jpeg-quality Q] [--frames N] [--lcm URL]\n"
+             "         [--max-loss-fraction F] [--progress-s S] [--json FILE] [--version]\n"
+             "Stereo pairs over LCM udpm in one process (publisher and subscriber threads):\n"
+             "frames lost, latency, bytes per frame, encode and decode times per encoding.\n"
+             "  --encoding       one encoding, or all in turn (default all)\n"
+             "  --rate-hz        pairs per second (default 10)\n"
+             "  --duration-s     seconds per encoding (default 60)\n"
+             "  --jpeg-quality   1 ... 100 (default 90)\n"
+             "  --frames         rendered pairs, sent in turn (default 30)\n"
+             "  --lcm            LCM URL (default ") +
+         std::string(msgs::kLocalUdpmUrl) +
+         ")\n"
+         "  --max-loss-fraction  exit 1 when more frames are lost (default: not checked)\n"
+         "  --json           write the results as JSON\n"
+         "udpm must stay on this machine: run it in a loopback-only network namespace,\n"
+         "  scripts/bench-image-transport.sh [BENCH] [options]\n"
+         "(unshare -n sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && ...')\n";
 }
 
-// Parses the command line; returns 0 to go on, otherwise the exit status.
-int ParseOptions(int argc, char** argv, Options* o) {
+// Parses the command line (the shared parser, cli.hpp); an exit code when the run stops here.
+std::optional<int> ParseOptions(int argc, char** argv, Options* o) {
+  const std::string usage = Usage();
+  auto tool_args =
+      tools::ParseToolArgs(argc, argv, usage.c_str(),
+                           {"encoding", "rate-hz", "duration-s", "jpeg-quality", "frames", "lcm",
+                            "max-loss-fraction", "progress-s", "json"},
+                           {"help"});
+  if (tool_args.exit_code) return tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
   auto fail = [](const std::string& what) {
-    std::cerr << "palace_bench_image_transport: " << what << " (--help)\n";
-    return 2;
+    return tools::Fail(what + " (--help)", tools::kExitUsage);
   };
-  auto number = [](const char* text, double lo, double hi, double* value) {
+  // A number in [lo, hi] when the option is given (*value unchanged when it is not).
+  auto number = [&args](const char* name, double lo, double hi, double* value) {
+    if (!args.Has(name)) return true;
+    const std::string text = args.Get(name);
     char* end = nullptr;
-    const double v = std::strtod(text, &end);
-    if (end == text || *end != '\0' || !(v >= lo && v <= hi)) return false;
+    const double v = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0' || !(v >= lo && v <= hi)) return false;
     *value = v;
     return true;
   };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      PrintUsage();
-      return -1;
-    }
-    if (i + 1 >= argc) return fail(a + " needs a value");
-    const char* v = argv[++i];
-    double x = 0;
-    if (a == "--encoding") {
-      if (std::string(v) == "all") continue;
-      const auto e = bus::ParseImageEncoding(v);
-      if (!e) return fail(e.error().message + " (or all)");
-      o->encodings = {*e};
-    } else if (a == "--rate-hz") {
-      if (!number(v, 0.1, 1000, &o->rate_hz)) return fail("--rate-hz must be 0.1 ... 1000");
-    } else if (a == "--duration-s") {
-      if (!number(v, 0.1, 3600, &o->duration_s)) return fail("--duration-s must be 0.1 ... 3600");
-    } else if (a == "--jpeg-quality") {
-      if (!number(v, 1, 100, &x) || x != std::floor(x))
-        return fail("--jpeg-quality must be an integer 1 ... 100");
-      o->jpeg_quality = static_cast<int>(x);
-    } else if (a == "--frames") {
-      if (!number(v, 1, 1000, &x) || x != std::floor(x))
-        return fail("--frames must be an integer 1 ... 1000");
-      o->frames = static_cast<int>(x);
-    } else if (a == "--lcm") {
-      o->url = v;
-    } else if (a == "--max-loss-fraction") {
-      if (!number(v, 0, 1, &o->max_loss_fraction))
-        return fail("--max-loss-fraction must be 0 ... 1");
-    } else if (a == "--progress-s") {
-      if (!number(v, 0.5, 3600, &o->progress_s)) return fail("--progress-s must be 0.5 ... 3600");
-    } else if (a == "--json") {
-      o->json_path = v;
-    } else {
-      return fail("unknown option " + a);
-    }
+  if (args.Has("encoding") && args.Get("encoding") != "all") {
+    const auto e = bus::ParseImageEncoding(args.Get("encoding"));
+    if (!e) return fail(e.error().message + " (or all)");
+    o->encodings = {*e};
   }
-  return 0;
+  if (!number("rate-hz", 0.1, 1000, &o->rate_hz)) return fail("--rate-hz must be 0.1 ... 1000");
+  if (!number("duration-s", 0.1, 3600, &o->duration_s))
+    return fail("--duration-s must be 0.1 ... 3600");
+  double quality = o->jpeg_quality, frames = o->frames;
+  if (!number("jpeg-quality", 1, 100, &quality) || quality != std::floor(quality))
+    return fail("--jpeg-quality must be an integer 1 ... 100");
+  o->jpeg_quality = static_cast<int>(quality);
+  if (!number("frames", 1, 1000, &frames) || frames != std::floor(frames))
+    return fail("--frames must be an integer 1 ... 1000");
+  o->frames = static_cast<int>(frames);
+  o->url = args.Get("lcm", o->url);
+  if (!number("max-loss-fraction", 0, 1, &o->max_loss_fraction))
+    return fail("--max-loss-fraction must be 0 ... 1");
+  if (!number("progress-s", 0.5, 3600, &o->progress_s))
+    return fail("--progress-s must be 0.5 ... 3600");
+  o->json_path = args.Get("json");
+  return std::nullopt;
 }
 
 Expected<Frames> RenderFrames(int count) {
@@ -230,6 +224,25 @@ class Receiver {
   std::atomic<int> m_received{0};
   cv::Mat m_left, m_right;  // decoded into the same buffers every frame
 };
+
+// Progress for long runs, from the main thread (the two others keep to their schedules), every
+// progress_s until the publisher is done.
+void PrintProgressWhilePublishing(ImageEncoding encoding, double progress_s, int total,
+                                  const std::atomic<bool>& publisher_done,
+                                  const std::atomic<int>& sent, const Receiver& receiver) {
+  const auto t0 = std::chrono::steady_clock::now();
+  double next_progress_s = progress_s;
+  while (!publisher_done.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const double elapsed_s = MsSince(t0) / 1000;
+    if (elapsed_s >= next_progress_s) {
+      std::printf("  %-5s %5.0f s: %d of %d sent, %d received\n", bus::ImageEncodingName(encoding),
+                  elapsed_s, sent.load(), total, receiver.received());
+      std::fflush(stdout);
+      next_progress_s += progress_s;
+    }
+  }
+}
 
 Run RunEncoding(const Frames& frames, ImageEncoding encoding, const Options& o) {
   Run run;
@@ -311,19 +324,7 @@ Run RunEncoding(const Frames& frames, ImageEncoding encoding, const Options& o) 
     publisher_done = true;
   });
 
-  // Progress for long runs, from the main thread (the two others keep to their schedules).
-  const auto t0 = std::chrono::steady_clock::now();
-  double next_progress_s = o.progress_s;
-  while (!publisher_done.load()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    const double elapsed_s = MsSince(t0) / 1000;
-    if (elapsed_s >= next_progress_s) {
-      std::printf("  %-5s %5.0f s: %d of %d sent, %d received\n", bus::ImageEncodingName(encoding),
-                  elapsed_s, sent.load(), total, receiver.received());
-      std::fflush(stdout);
-      next_progress_s += o.progress_s;
-    }
-  }
+  PrintProgressWhilePublishing(encoding, o.progress_s, total, publisher_done, sent, receiver);
   publisher.join();
   subscriber.join();
   run.setup_error = !publisher_error.empty() ? publisher_error : subscriber_error;
@@ -396,38 +397,27 @@ json RunJson(const Run& r, const std::string& failure) {
           {"failure", failure}};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (tools::PrintVersion(argc, argv)) return 0;
+int Main(int argc, char** argv) {
   Options o;
-  if (const int status = ParseOptions(argc, argv, &o); status != 0) return status < 0 ? 0 : status;
-  if (const std::string problem = msgs::LcmUrlProblem(o.url); !problem.empty()) {
-    std::cerr << "palace_bench_image_transport: " << problem << "\n";
-    return 2;
-  }
+  if (const std::optional<int> stop = ParseOptions(argc, argv, &o)) return *stop;
+  if (const std::string problem = msgs::LcmUrlProblem(o.url); !problem.empty())
+    return tools::Fail(problem, tools::kExitUsage);
   if (o.url.rfind("udpm://", 0) == 0) {
-    if (const Status st = bus::RequireLoopbackOnlyNetwork(); !st) {
-      std::cerr << "palace_bench_image_transport: " << st.error().message
-                << "\n  run it as: scripts/bench-image-transport.sh [BENCH] [options]\n";
-      return 1;
-    }
+    if (const Status st = bus::RequireLoopbackOnlyNetwork(); !st)
+      return tools::Fail(st.error().message +
+                         "\n  run it as: scripts/bench-image-transport.sh [BENCH] [options]");
   }
   std::printf("rendering %d stereo pairs of the parking lot...\n", o.frames);
   std::fflush(stdout);
-  const auto frames = RenderFrames(o.frames);
-  if (!frames) {
-    std::cerr << "palace_bench_image_transport: " << frames.error().message << "\n";
-    return 1;
-  }
+  PALACE_TOOL_ASSIGN_OR_FAIL(const Frames frames, RenderFrames(o.frames), tools::kExitFailure);
   std::printf("%d pairs of %dx%d, %.0f ms each (%s); %g Hz for %g s per encoding on %s\n", o.frames,
-              frames->left[0].cols, frames->left[0].rows, frames->render_ms_mean,
-              frames->gl_renderer.c_str(), o.rate_hz, o.duration_s, o.url.c_str());
+              frames.left[0].cols, frames.left[0].rows, frames.render_ms_mean,
+              frames.gl_renderer.c_str(), o.rate_hz, o.duration_s, o.url.c_str());
   std::fflush(stdout);
 
   std::vector<Run> runs;
   for (const ImageEncoding e : o.encodings)
-    runs.push_back(RunEncoding(*frames, e, o));
+    runs.push_back(RunEncoding(frames, e, o));
 
   std::printf("\n%-8s %6s %6s %5s %7s %12s %8s %8s %8s %8s %8s %8s\n", "encoding", "sent", "recv",
               "lost", "loss", "bytes/frame", "lat p50", "lat p99", "lat max", "enc ms", "dec ms",
@@ -437,15 +427,15 @@ int main(int argc, char** argv) {
                  {"machine",
                   {{"cores", std::thread::hardware_concurrency()},
                    {"cpu", CpuModel()},
-                   {"gl_renderer", frames->gl_renderer}}},
+                   {"gl_renderer", frames.gl_renderer}}},
                  {"url", o.url},
                  {"channel", kChannel},
                  {"rate_hz", o.rate_hz},
                  {"duration_s", o.duration_s},
                  {"jpeg_quality", o.jpeg_quality},
                  {"frames_rendered", o.frames},
-                 {"width", frames->left[0].cols},
-                 {"height", frames->left[0].rows}};
+                 {"width", frames.left[0].cols},
+                 {"height", frames.left[0].rows}};
   int status = 0;
   for (const Run& r : runs) {
     std::printf("%-8s %6d %6d %5d %6.2f%% %12.0f %8.2f %8.2f %8.2f %8.2f %8.2f %8.0f\n",
@@ -455,21 +445,21 @@ int main(int argc, char** argv) {
                 Percentile(r.latency_ms, 99), Percentile(r.latency_ms, 100), Mean(r.encode_ms),
                 Mean(r.decode_ms), r.max_abs_diff);
     const std::string failure = Failure(r, o);
-    if (!failure.empty()) {
-      std::fprintf(stderr, "palace_bench_image_transport: %s: %s\n",
-                   bus::ImageEncodingName(r.encoding), failure.c_str());
-      status = 1;
-    }
+    if (!failure.empty())
+      status = tools::Fail(std::string(bus::ImageEncodingName(r.encoding)) + ": " + failure);
     report["encodings"][bus::ImageEncodingName(r.encoding)] = RunJson(r, failure);
   }
   std::printf("latency in ms (publish to subscriber's handler); bytes: the LCM message\n");
   if (!o.json_path.empty()) {
     std::ofstream out(o.json_path);
     out << report.dump(2) << "\n";
-    if (!out) {
-      std::cerr << "palace_bench_image_transport: cannot write " << o.json_path << "\n";
-      return 1;
-    }
+    if (!out) return tools::Fail("cannot write " + o.json_path);
   }
   return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return palace::tools::RunTool("palace_bench_image_transport", argc, argv, Main);
 }

@@ -427,21 +427,19 @@ struct Args {
   bool check = false, quiet = false;
 };
 
-// The command line (cli_args.hpp); false with *exit_code set when the run stops here.
-bool ParseArgs(int argc, char** argv, Args* a, int* exit_code) {
-  auto parsed =
+// The command line (cli_args.hpp); an exit code when the run stops here.
+std::optional<int> ParseArgs(int argc, char** argv, Args* a) {
+  PALACE_TOOL_ASSIGN_OR_FAIL(
+      const tools::CliArgs cli,
       tools::CliArgs::Parse(argc, argv, {"board", "left", "right", "json", "published-left-fx"},
-                            {"help", "quiet", "check"});
-  *exit_code = tools::kExitUsage;
-  if (!parsed) return Fail(parsed.error(), tools::kExitUsage) == 0;
-  const tools::CliArgs& cli = *parsed;
+                            {"help", "quiet", "check"}),
+      tools::kExitUsage);
   if (cli.Has("help")) {
     std::fputs(kUsage, stdout);
-    *exit_code = tools::kExitOk;
-    return false;
+    return tools::kExitOk;
   }
   if (!cli.positional().empty())
-    return Fail("unknown argument '" + cli.positional()[0] + "' (see --help)", 2) == 0;
+    return Fail("unknown argument '" + cli.positional()[0] + "' (see --help)", 2);
   a->board = cli.Get("board");
   a->left = cli.Get("left");
   a->right = cli.Get("right");
@@ -453,10 +451,10 @@ bool ParseArgs(int argc, char** argv, Args* a, int* exit_code) {
     if (!fx || !(*fx > 0))
       return Fail("--published-left-fx needs a positive number of pixels, not '" +
                       cli.Get("published-left-fx") + "'",
-                  2) == 0;
+                  2);
     a->published_left_fx = *fx;
   }
-  return true;
+  return std::nullopt;
 }
 
 // The images of every view, loaded once: both methods see the same pixels. [0] left, [1] right.
@@ -733,7 +731,7 @@ Json ComparisonJson(const Args& a, const CompareImages& in, const calib::BoardSp
 
 int Run(int argc, char** argv) {
   Args a;
-  if (int code = 0; !ParseArgs(argc, argv, &a, &code)) return code;
+  if (const std::optional<int> stop = ParseArgs(argc, argv, &a)) return *stop;
   if (a.board.empty() || a.left.empty() || a.right.empty()) {
     std::fputs(kUsage, stderr);
     return Fail("--board, --left and --right are required", 2);

@@ -87,8 +87,8 @@ int Run(int argc, char** argv) {
   auto timeout = args.Number("timeout", 3600, 1, 1e6);
   for (const auto* e : {&takeoff, &leg_timeout, &timeout})
     if (!*e) return Fail(e->error().message, 2);
-  auto plan = sim_bus::ReadFlightPlan(args.Get("plan"));
-  if (!plan) return Fail(plan.error().message, 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto plan, sim_bus::ReadFlightPlan(args.Get("plan")),
+                             tools::kExitUsage);
 
   const std::string url = args.Get("lcm");
   if (url.rfind("memq", 0) == 0)
@@ -104,30 +104,30 @@ int Run(int argc, char** argv) {
   fo.takeoff_d_m = *takeoff;
   fo.waypoint_timeout_s = *leg_timeout;
   fo.land = !args.Has("no-land");
-  auto flier = sim_bus::WaypointFlier::Create(&lcm, *plan, fo);
-  if (!flier) return Fail(flier.error().message, 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL(auto flier, sim_bus::WaypointFlier::Create(&lcm, plan, fo),
+                             tools::kExitUsage);
 
   const TimeUs deadline = MonotonicNowUs() + SecondsToUs(*timeout);
   std::size_t reported_legs = 0;
-  while (!(*flier)->finished()) {
+  while (!flier->finished()) {
     if (MonotonicNowUs() > deadline)
       return Fail("no end of the flight in " + args.Get("timeout", "3600") +
                   " s of wall time (is palace_sim running on " + url + "?)");
-    (*flier)->Poll();
+    flier->Poll();
     if (lcm.handleTimeout(100) < 0) return Fail("LCM handle failed on " + url);
-    const auto& legs = (*flier)->result().legs;
+    const auto& legs = flier->result().legs;
     if (!quiet && legs.size() > reported_legs) {
       for (; reported_legs < legs.size(); ++reported_legs)
         std::fprintf(stderr, "palace_fly: t = %.1f s: waypoint %d requested\n",
                      legs[reported_legs].requested_s, legs[reported_legs].waypoint_id);
     }
   }
-  const json result = ResultJson((*flier)->result());
+  const json result = ResultJson(flier->result());
   std::cout << result.dump(2) << "\n";
   if (args.Has("summary"))
     PALACE_TOOL_CHECK(tools::WriteJsonFile(args.Get("summary"), result), tools::kExitFailure);
   // Leave the lock-step (the client unregisters) so that palace_sim does not wait for us.
-  flier->reset();
+  flier.reset();
   if (result["failed"].get<bool>()) return Fail(result["failure"].get<std::string>());
   return 0;
 }

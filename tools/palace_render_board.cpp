@@ -96,12 +96,13 @@ struct Arguments {
 // Parses argv into args (the shared parser, cli_args.hpp); returns an exit code to stop with
 // (after printing), or nullopt.
 std::optional<int> ParseArguments(int argc, char** argv, Arguments& args) {
-  auto parsed = palace::tools::CliArgs::Parse(argc, argv,
-                                              {"output", "board", "views", "corner-views", "seed",
-                                               "left", "right", "blur", "noise", "supersample"},
-                                              {"help"});
-  if (!parsed) return Fail(parsed.error(), kExitUsage);
-  const palace::tools::CliArgs& cli = *parsed;
+  PALACE_TOOL_ASSIGN_OR_FAIL(
+      const palace::tools::CliArgs cli,
+      palace::tools::CliArgs::Parse(argc, argv,
+                                    {"output", "board", "views", "corner-views", "seed", "left",
+                                     "right", "blur", "noise", "supersample"},
+                                    {"help"}),
+      kExitUsage);
   if (cli.Has("help")) {
     std::cout << kUsage;
     return 0;

@@ -172,19 +172,13 @@ int ParseConfig(const tools::CliArgs& args, SimConfig* c) {
   std::string& world_path = c->world_path;
   world_path = args.Get("world");
   if (world_path.empty()) {
-    auto w = DefaultWorld();
-    if (!w) return Fail(w.error().message);
-    world_path = *w;
+    PALACE_TOOL_ASSIGN_OR_FAIL(world_path, DefaultWorld(), tools::kExitFailure);
   }
-  auto world = sim::ReadWorld(world_path);
-  if (!world) return Fail(world.error().message, 2);
+  PALACE_TOOL_ASSIGN_OR_FAIL(c->world, sim::ReadWorld(world_path), tools::kExitUsage);
   if (args.Has("lighting")) {
-    auto level = args.Number("lighting", 1, 0, 1);
-    if (!level) return Fail(level.error().message, 2);
-    world->lighting.level = *level;
+    PALACE_TOOL_ASSIGN_OR_FAIL(c->world.lighting.level, args.Number("lighting", 1, 0, 1),
+                               tools::kExitUsage);
   }
-
-  c->world = std::move(*world);
 
   sim::SimulationOptions& o = c->sim;
   auto seed = args.Number("seed", 1, 0, 4294967295.0);
@@ -208,33 +202,29 @@ int ParseConfig(const tools::CliArgs& args, SimConfig* c) {
   o.auto_exposure.enabled = !args.Has("no-auto-exposure");
   if (args.Has("start")) PALACE_TOOL_CHECK(ParseStart(args.Get("start"), &o), 2);
   if (args.Has("wind")) {
-    auto wind = args.Numbers("wind", 3);
-    if (!wind) return Fail(wind.error().message, 2);
-    o.wind.steady_inertial_mps = Eigen::Vector3d((*wind)[0], (*wind)[1], (*wind)[2]);
+    PALACE_TOOL_ASSIGN_OR_FAIL(const std::vector<double> wind, args.Numbers("wind", 3),
+                               tools::kExitUsage);
+    o.wind.steady_inertial_mps = Eigen::Vector3d(wind[0], wind[1], wind[2]);
     if (o.wind.steady_inertial_mps.norm() > 20)
       return Fail("--wind: more than 20 m/s is beyond the vehicle's class", 2);
   }
   if (args.Has("turbulence")) {
-    auto level = ParseTurbulence(args.Get("turbulence"));
-    if (!level) return Fail(level.error().message, 2);
-    o.wind.level = *level;
+    PALACE_TOOL_ASSIGN_OR_FAIL(o.wind.level, ParseTurbulence(args.Get("turbulence")),
+                               tools::kExitUsage);
   }
   o.wind.w20_override_mps = *w20;
   if (args.Has("latency"))
     PALACE_TOOL_CHECK(ParseLatency(args.Get("latency"), &o.latency), tools::kExitUsage);
   if (args.Has("image-size")) {
-    auto rig = ParseImageSize(args.Get("image-size"));
-    if (!rig) return Fail(rig.error(), 2);
-    o.rig = *rig;
+    PALACE_TOOL_ASSIGN_OR_FAIL(o.rig, ParseImageSize(args.Get("image-size")), tools::kExitUsage);
   }
   sim_bus::SimBusOptions bo;
   bo.pacing = realtime ? sim_bus::Pacing::kRealtime : sim_bus::Pacing::kLockstep;
   bo.answer_timeout_us = SecondsToUs(*client_timeout);
   bo.jpeg_quality = static_cast<int>(*jpeg_quality);
   if (args.Has("image-encoding")) {
-    auto e = bus::ParseImageEncoding(args.Get("image-encoding"));
-    if (!e) return Fail(e.error().message, 2);
-    bo.image_encoding = *e;
+    PALACE_TOOL_ASSIGN_OR_FAIL(
+        bo.image_encoding, bus::ParseImageEncoding(args.Get("image-encoding")), tools::kExitUsage);
   }
 
   c->url = args.Get("lcm", "memq://");
@@ -351,21 +341,21 @@ int Run(int argc, char** argv) {
     sim::Simulation::WriteTruthHeader(truth);
   }
   const auto wall0 = std::chrono::steady_clock::now();
-  auto simulation = sim::Simulation::Create(c.world, c.sim);
-  if (!simulation) return Fail(simulation.error().message, 2);
-  sim::Simulation& s = **simulation;
-  auto bus = sim_bus::SimBus::Create(&lcm, &s, c.bus);
-  if (!bus) return Fail(bus.error().message);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto simulation, sim::Simulation::Create(c.world, c.sim),
+                             tools::kExitUsage);
+  sim::Simulation& s = *simulation;
+  PALACE_TOOL_ASSIGN_OR_FAIL(const auto bus, sim_bus::SimBus::Create(&lcm, &s, c.bus),
+                             tools::kExitFailure);
   if (c.clients > 0 && !c.realtime) {
     if (!c.quiet)
       std::fprintf(stderr, "palace_sim: waiting for %d client(s) on %s\n", c.clients,
                    c.url.c_str());
     PALACE_TOOL_CHECK(
-        (*bus)->server().WaitForClients(c.clients, SecondsToUs(std::max(30.0, c.client_timeout_s))),
+        bus->server().WaitForClients(c.clients, SecondsToUs(std::max(30.0, c.client_timeout_s))),
         tools::kExitFailure);
   }
   const auto run0 = std::chrono::steady_clock::now();
-  const Status flown = Fly(c, s, **bus, lcm, &truth);
+  const Status flown = Fly(c, s, *bus, lcm, &truth);
   const std::string error = flown.ok() ? "" : flown.error().message;
   if (truth.is_open()) {
     if (flown.ok()) s.WriteTruthRow(truth);  // the final state: rows cover t = 0 .. the end
@@ -375,7 +365,7 @@ int Run(int argc, char** argv) {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - run0).count();
   const json summary =
-      SummaryJson(c, s, **bus, std::chrono::duration<double>(run0 - wall0).count(), wall_s, error);
+      SummaryJson(c, s, *bus, std::chrono::duration<double>(run0 - wall0).count(), wall_s, error);
   std::cout << summary.dump(2) << "\n";
   if (!c.summary_path.empty())
     PALACE_TOOL_CHECK(tools::WriteJsonFile(c.summary_path, summary), tools::kExitFailure);

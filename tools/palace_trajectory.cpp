@@ -54,13 +54,13 @@ std::optional<std::string> UnflyablePoint(const std::string& option, const std::
 }
 
 int Run(int argc, char** argv) {
-  auto parsed =
+  PALACE_TOOL_ASSIGN_OR_FAIL(
+      const tools::CliArgs args,
       tools::CliArgs::Parse(argc, argv,
                             {"center", "yaw", "duration", "start", "target", "slope", "speed",
                              "final-height", "rate", "turbulence", "seed", "output"},
-                            {"help"});
-  if (!parsed) return Fail(parsed.error().message, 2);
-  const tools::CliArgs& args = *parsed;
+                            {"help"}),
+      tools::kExitUsage);
   if (args.Has("help")) {
     std::cout << kUsage;
     return 0;
@@ -80,17 +80,16 @@ int Run(int argc, char** argv) {
   if (command == "hover") {
     HoverOptions o;
     if (args.Has("center")) {
-      auto c = args.Numbers("center", 3);
-      if (!c) return Fail(c.error().message, 2);
-      if (auto why = UnflyablePoint("center", *c, args.Get("center"))) return Fail(*why, 2);
-      o.center_ned_m = Eigen::Vector3d((*c)[0], (*c)[1], (*c)[2]);
+      PALACE_TOOL_ASSIGN_OR_FAIL(const std::vector<double> c, args.Numbers("center", 3),
+                                 tools::kExitUsage);
+      if (auto why = UnflyablePoint("center", c, args.Get("center"))) return Fail(*why, 2);
+      o.center_ned_m = Eigen::Vector3d(c[0], c[1], c[2]);
     }
-    auto yaw = args.Number("yaw", 0, -360, 360);
-    auto duration = args.Number("duration", 20, 0.01, 3600);
-    if (!yaw) return Fail(yaw.error().message, 2);
-    if (!duration) return Fail(duration.error().message, 2);
-    o.yaw_rad = DegToRad(*yaw);
-    o.duration_s = *duration;
+    PALACE_TOOL_ASSIGN_OR_FAIL(const double yaw_deg, args.Number("yaw", 0, -360, 360),
+                               tools::kExitUsage);
+    PALACE_TOOL_ASSIGN_OR_FAIL(o.duration_s, args.Number("duration", 20, 0.01, 3600),
+                               tools::kExitUsage);
+    o.yaw_rad = DegToRad(yaw_deg);
     o.rate_hz = *rate;
     o.turbulence = turbulence;
     o.seed = static_cast<std::uint64_t>(*seed);
@@ -98,15 +97,15 @@ int Run(int argc, char** argv) {
   } else {
     GlideOptions o;
     if (args.Has("start")) {
-      auto c = args.Numbers("start", 3);
-      if (!c) return Fail(c.error().message, 2);
-      if (auto why = UnflyablePoint("start", *c, args.Get("start"))) return Fail(*why, 2);
-      o.start_ned_m = Eigen::Vector3d((*c)[0], (*c)[1], (*c)[2]);
+      PALACE_TOOL_ASSIGN_OR_FAIL(const std::vector<double> c, args.Numbers("start", 3),
+                                 tools::kExitUsage);
+      if (auto why = UnflyablePoint("start", c, args.Get("start"))) return Fail(*why, 2);
+      o.start_ned_m = Eigen::Vector3d(c[0], c[1], c[2]);
     }
     if (args.Has("target")) {
-      auto c = args.Numbers("target", 2);
-      if (!c) return Fail(c.error().message, 2);
-      o.target_ne_m = Eigen::Vector2d((*c)[0], (*c)[1]);
+      PALACE_TOOL_ASSIGN_OR_FAIL(const std::vector<double> c, args.Numbers("target", 2),
+                                 tools::kExitUsage);
+      o.target_ne_m = Eigen::Vector2d(c[0], c[1]);
     }
     auto slope = args.Number("slope", 60, 1, 90);
     auto speed = args.Number("speed", 2, 0.01, 30);
@@ -121,12 +120,12 @@ int Run(int argc, char** argv) {
     o.seed = static_cast<std::uint64_t>(*seed);
     trajectory = GlideSlopeTrajectory(o);
   }
-  if (!trajectory) return Fail(trajectory.error().message);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const Trajectory samples, std::move(trajectory), tools::kExitFailure);
   std::ofstream out(args.Get("output"));
-  out << TrajectoryToCsv(*trajectory);
+  out << TrajectoryToCsv(samples);
   if (!out) return Fail(args.Get("output") + ": cannot write");
-  std::cout << "{\"frames\": " << trajectory->size()
-            << ", \"duration_s\": " << trajectory->back().t_s << "}\n";
+  std::cout << "{\"frames\": " << samples.size() << ", \"duration_s\": " << samples.back().t_s
+            << "}\n";
   return 0;
 }
 

@@ -92,22 +92,18 @@ constexpr const char* kUsage =
 
 int Run(int argc, char** argv) {
   using tools::Fail;
-  auto parsed = tools::CliArgs::Parse(argc, argv, {"sizes", "duration-s", "json"}, {"help"});
-  if (!parsed) return Fail(parsed.error(), tools::kExitUsage);
-  const tools::CliArgs& args = *parsed;
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("unexpected argument '" + args.positional()[0] + "'", tools::kExitUsage);
+  auto tool_args =
+      tools::ParseToolArgs(argc, argv, kUsage, {"sizes", "duration-s", "json"}, {"help"});
+  if (tool_args.exit_code) return *tool_args.exit_code;
+  const tools::CliArgs& args = tool_args.args;
   const std::string sizes = args.Get("sizes", "320x240,640x480");
   const std::string json_path = args.Get("json");
-  auto duration = args.Number("duration-s", 180, 1, 360);
-  if (!duration) return Fail(duration.error(), tools::kExitUsage);
-  const double duration_s = *duration;
-  auto world = sim::ReadWorld(std::string(PALACE_SOURCE_DIR) + "/data/worlds/parking_lot.yaml");
-  if (!world) return Fail(world.error().message);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const double duration_s, args.Number("duration-s", 180, 1, 360),
+                             tools::kExitUsage);
+  PALACE_TOOL_ASSIGN_OR_FAIL(
+      const sim::World world,
+      sim::ReadWorld(std::string(PALACE_SOURCE_DIR) + "/data/worlds/parking_lot.yaml"),
+      tools::kExitFailure);
   json out = {{"version", tools::BuildVersion()},
               {"cores", std::thread::hardware_concurrency()},
               {"duration_s", duration_s},
@@ -119,22 +115,22 @@ int Run(int argc, char** argv) {
   while (std::getline(list, item, ',')) {
     int w = 0, h = 0;
     if (std::sscanf(item.c_str(), "%dx%d", &w, &h) != 2) return Fail("bad size '" + item + "'", 2);
-    auto r = RunMission(*world, w, h, duration_s);
-    if (!r) return Fail(item + ": " + r.error().message);
-    std::printf("%-9s %8.1f %8.2f %7.2f %8.2f %9.2f %8.2f %8.2f %8.2f %6lld\n", r->size.c_str(),
-                r->sim_s, r->wall_s, r->sim_s / r->wall_s, r->render_s, r->dynamics_s, r->sensors_s,
-                r->publish_s, r->wait_s, r->frames);
-    out["runs"].push_back({{"size", r->size},
-                           {"sim_s", r->sim_s},
-                           {"wall_s", r->wall_s},
-                           {"realtime_factor", r->sim_s / r->wall_s},
-                           {"frames", r->frames},
+    PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const Result r, RunMission(world, w, h, duration_s),
+                                       tools::kExitFailure, item);
+    std::printf("%-9s %8.1f %8.2f %7.2f %8.2f %9.2f %8.2f %8.2f %8.2f %6lld\n", r.size.c_str(),
+                r.sim_s, r.wall_s, r.sim_s / r.wall_s, r.render_s, r.dynamics_s, r.sensors_s,
+                r.publish_s, r.wait_s, r.frames);
+    out["runs"].push_back({{"size", r.size},
+                           {"sim_s", r.sim_s},
+                           {"wall_s", r.wall_s},
+                           {"realtime_factor", r.sim_s / r.wall_s},
+                           {"frames", r.frames},
                            {"time_split_s",
-                            {{"render", r->render_s},
-                             {"dynamics", r->dynamics_s},
-                             {"sensors", r->sensors_s},
-                             {"bus_publish", r->publish_s},
-                             {"bus_wait", r->wait_s}}}});
+                            {{"render", r.render_s},
+                             {"dynamics", r.dynamics_s},
+                             {"sensors", r.sensors_s},
+                             {"bus_publish", r.publish_s},
+                             {"bus_wait", r.wait_s}}}});
   }
   if (!json_path.empty()) PALACE_TOOL_CHECK(tools::WriteJsonFile(json_path, out), 1);
   return 0;

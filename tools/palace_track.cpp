@@ -357,10 +357,11 @@ Expected<track::TemplatePolicy> ParsePolicy(const std::string& name) {
 }
 
 int Run(int argc, char** argv) {
-  auto tool_args = tools::ParseToolArgs(argc, argv, kUsage,
-                                        {"images", "pixel", "sequence", "attitude-delay-s",
-                                         "sheet-every", "template", "search", "policy", "output"},
-                                        {"help", "quiet", "no-sync", "true-pixel"});
+  auto tool_args =
+      tools::ParseToolArgs(argc, argv, kUsage,
+                           {"images", "pixel", "sequence", "attitude-delay-s", "attitude-rate",
+                            "sheet-every", "template", "search", "policy", "output"},
+                           {"help", "quiet", "no-sync", "true-pixel"});
   if (tool_args.exit_code) return *tool_args.exit_code;
   const tools::CliArgs& args = tool_args.args;
   const bool quiet = args.Has("quiet");

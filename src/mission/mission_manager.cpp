@@ -542,77 +542,64 @@ void MissionManager::Abort(const std::string& why, CycleOutputs* out) {
   Enter(Phase::kAbortClimb, "abort (" + why + "): climbing", out);
 }
 
-Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
-  out->requests.clear();
-  out->estimate.reset();
-  out->vision_navigation.reset();
-  out->nav_reason.clear();
-  out->slad.reset();
-  out->tracker.reset();
-  out->events.clear();
-  m_now_us = now_us;
-  if (m_state_count == 0) return Status::Ok();  // nothing known yet
-  const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
+// The operator's command taken since the last cycle (OnCommand checked it against the phase).
+void MissionManager::ApplyCommand(Command c, const StateIn& s, CycleOutputs* out) {
+  if (c == Command::kAbort) {
+    Abort("operator", out);
+  } else if (c == Command::kPause) {
+    m_paused_from = m_phase;
+    out->requests.push_back({VehicleRequest::Kind::kHold, -1, s.p_inertial_m, kNaN, 0});
+    Enter(Phase::kPaused, "paused by the operator", out);
+  } else if (c == Command::kBegin && m_phase == Phase::kPaused) {
+    // Resume: the waypoint flown when paused, again.
+    SendWaypoint(m_target, m_target_yaw_rad, m_target_speed_mps, out);
+    Enter(m_paused_from, "resumed", out);
+  } else if (c == Command::kBegin) {
+    const double h = m_options.takeoff_height_m > 0 ? m_options.takeoff_height_m
+                                                    : -m_plan.waypoints.front().p_inertial_m.z();
+    SendWaypoint(Eigen::Vector3d(s.p_inertial_m.x(), s.p_inertial_m.y(), GroundD() - h), kNaN, 0,
+                 out);
+    Enter(Phase::kTakeoff, "take-off to " + Metres(h), out);
+  } else if (c == Command::kApprove && m_pending_site) {
+    m_site = m_pending_site->site_inertial_m;
+    m_site_exposure_t_us = m_pending_site->exposure_t_us;
+    FlyToCentre(out);
+  } else if (c == Command::kReject) {
+    m_tracking = false;
+    out->events.push_back("site rejected by the operator");
+    NextSearchPoint(out);
+  }
+}
 
-  // Commands taken since the last cycle.
-  if (m_pending_command) {
-    const Command c = *m_pending_command;
-    m_pending_command.reset();
-    if (c == Command::kAbort) {
-      Abort("operator", out);
-    } else if (c == Command::kPause) {
-      m_paused_from = m_phase;
-      out->requests.push_back({VehicleRequest::Kind::kHold, -1, s.p_inertial_m, kNaN, 0});
-      Enter(Phase::kPaused, "paused by the operator", out);
-    } else if (c == Command::kBegin && m_phase == Phase::kPaused) {
-      // Resume: the waypoint flown when paused, again.
-      SendWaypoint(m_target, m_target_yaw_rad, m_target_speed_mps, out);
-      Enter(m_paused_from, "resumed", out);
-    } else if (c == Command::kBegin) {
-      const double h = m_options.takeoff_height_m > 0 ? m_options.takeoff_height_m
-                                                      : -m_plan.waypoints.front().p_inertial_m.z();
-      SendWaypoint(Eigen::Vector3d(s.p_inertial_m.x(), s.p_inertial_m.y(), GroundD() - h), kNaN, 0,
-                   out);
-      Enter(Phase::kTakeoff, "take-off to " + Metres(h), out);
-    } else if (c == Command::kApprove && m_pending_site) {
-      m_site = m_pending_site->site_inertial_m;
-      m_site_exposure_t_us = m_pending_site->exposure_t_us;
-      FlyToCentre(out);
-    } else if (c == Command::kReject) {
-      m_tracking = false;
-      out->events.push_back("site rejected by the operator");
-      NextSearchPoint(out);
-    }
+// Step 5's picture: after the settle, the newest frame, kept until the state of its exposure has
+// arrived (the state may come later than the images: §3.4) for at most a second, then a newer
+// one; submitted to the site finder.
+Status MissionManager::SubmitSurveyPicture(TimeUs now_us, CycleOutputs* out) {
+  if (now_us < m_settle_until_us) return Status::Ok();
+  if (m_picture_t_us >= 0 && now_us - m_picture_t_us > 1'000'000) m_picture_t_us = -1;
+  if (m_picture_t_us < 0) {
+    if (m_frame_t_us < m_settle_until_us) return Status::Ok();
+    m_left.copyTo(m_picture_left);
+    m_right.copyTo(m_picture_right);
+    m_picture_t_us = m_frame_t_us;
   }
-  if (m_relay && m_phase == Phase::kPaused) {
-    SendWaypoint(m_relay->p_inertial_m, m_relay->yaw_rad, m_relay->speed_mps, out);
-    out->events.push_back("manual waypoint relayed");
-    m_relay.reset();
-  }
+  const auto state = StateAt(m_picture_t_us);
+  if (!state) return Status::Ok();
+  SiteRequest req;
+  req.exposure_t_us = m_picture_t_us;
+  req.left = m_picture_left;
+  req.right = m_picture_right;
+  req.attitude = state->attitude;
+  req.p_body_inertial_m = state->p_inertial_m;
+  m_picture_t_us = -1;
+  if (Status st = m_finder->Submit(req); !st) return st;
+  m_answer_due_us = now_us + SecondsToUs(m_options.analysis_latency_s);
+  Enter(Phase::kAnalysing, "stereo and SLAD on the picture", out);
+  return Status::Ok();
+}
 
-  // Touchdown ends everything.
-  if (m_status && m_status->touched_down && !m_touchdown) {
-    m_touchdown = m_status;
-    m_on_vision = false;
-    Enter(Phase::kLanded,
-          std::string("touchdown at ") + NorthEastText(m_status->touchdown_p_inertial_m.head<2>()) +
-              (m_status->touchdown_hazard ? " ON A HAZARD" : ""),
-          out);
-    return Status::Ok();
-  }
-  // Step 11: below the constant-estimate height no more fixes (the feature is too near to
-  // track); the vehicle holds the estimate it has and dead-reckons to touchdown.
-  if (m_tracking && m_phase != Phase::kFinal) TrackFrame(now_us, out);
-  // On vision the vehicle dead-reckons between fixes; a gap longer than max_fix_gap_s (no
-  // frames, no laser range or no attitude for the images) is an abort on GPS, not a guess.
-  if (m_on_vision && m_phase != Phase::kFinal && m_phase != Phase::kLanded &&
-      now_us - m_last_fix_us > SecondsToUs(m_options.max_fix_gap_s)) {
-    Abort("no vision fix for " + std::to_string(UsToSeconds(now_us - m_last_fix_us)).substr(0, 3) +
-              " s (" + MissingInputs(now_us) + ")",
-          out);
-    return Status::Ok();
-  }
-
+// The phase's next decision (the landing procedure's steps).
+Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
   const bool arrived = m_achieved.has_value();
   switch (m_phase) {
     case Phase::kTakeoff:
@@ -639,31 +626,9 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
       m_settle_until_us = now_us + SecondsToUs(m_options.settle_s);
       Enter(Phase::kSurveySettle, "hovering for the survey picture", out);
       break;
-    case Phase::kSurveySettle: {
-      if (now_us < m_settle_until_us) break;
-      // The picture is kept until the state of its exposure has arrived (the state may come
-      // later than the images: §3.4), for at most a second, then a newer one is taken.
-      if (m_picture_t_us >= 0 && now_us - m_picture_t_us > 1'000'000) m_picture_t_us = -1;
-      if (m_picture_t_us < 0) {
-        if (m_frame_t_us < m_settle_until_us) break;
-        m_left.copyTo(m_picture_left);
-        m_right.copyTo(m_picture_right);
-        m_picture_t_us = m_frame_t_us;
-      }
-      const auto state = StateAt(m_picture_t_us);
-      if (!state) break;
-      SiteRequest req;
-      req.exposure_t_us = m_picture_t_us;
-      req.left = m_picture_left;
-      req.right = m_picture_right;
-      req.attitude = state->attitude;
-      req.p_body_inertial_m = state->p_inertial_m;
-      m_picture_t_us = -1;
-      if (Status st = m_finder->Submit(req); !st) return st;
-      m_answer_due_us = now_us + SecondsToUs(m_options.analysis_latency_s);
-      Enter(Phase::kAnalysing, "stereo and SLAD on the picture", out);
+    case Phase::kSurveySettle:
+      PALACE_RETURN_IF_ERROR(SubmitSurveyPicture(now_us, out));
       break;
-    }
     case Phase::kAnalysing: {
       std::optional<SiteAnswer> answer;
       if (m_options.deterministic) {
@@ -714,6 +679,55 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
       break;
   }
   return Status::Ok();
+}
+
+Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
+  out->requests.clear();
+  out->estimate.reset();
+  out->vision_navigation.reset();
+  out->nav_reason.clear();
+  out->slad.reset();
+  out->tracker.reset();
+  out->events.clear();
+  m_now_us = now_us;
+  if (m_state_count == 0) return Status::Ok();  // nothing known yet
+  const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
+
+  if (m_pending_command) {
+    const Command c = *m_pending_command;
+    m_pending_command.reset();
+    ApplyCommand(c, s, out);
+  }
+  if (m_relay && m_phase == Phase::kPaused) {
+    SendWaypoint(m_relay->p_inertial_m, m_relay->yaw_rad, m_relay->speed_mps, out);
+    out->events.push_back("manual waypoint relayed");
+    m_relay.reset();
+  }
+
+  // Touchdown ends everything.
+  if (m_status && m_status->touched_down && !m_touchdown) {
+    m_touchdown = m_status;
+    m_on_vision = false;
+    Enter(Phase::kLanded,
+          std::string("touchdown at ") + NorthEastText(m_status->touchdown_p_inertial_m.head<2>()) +
+              (m_status->touchdown_hazard ? " ON A HAZARD" : ""),
+          out);
+    return Status::Ok();
+  }
+  // Step 11: below the constant-estimate height no more fixes (the feature is too near to
+  // track); the vehicle holds the estimate it has and dead-reckons to touchdown.
+  if (m_tracking && m_phase != Phase::kFinal) TrackFrame(now_us, out);
+  // On vision the vehicle dead-reckons between fixes; a gap longer than max_fix_gap_s (no
+  // frames, no laser range or no attitude for the images) is an abort on GPS, not a guess.
+  if (m_on_vision && m_phase != Phase::kFinal && m_phase != Phase::kLanded &&
+      now_us - m_last_fix_us > SecondsToUs(m_options.max_fix_gap_s)) {
+    Abort("no vision fix for " + std::to_string(UsToSeconds(now_us - m_last_fix_us)).substr(0, 3) +
+              " s (" + MissingInputs(now_us) + ")",
+          out);
+    return Status::Ok();
+  }
+
+  return Advance(now_us, out);
 }
 
 }  // namespace palace::mission

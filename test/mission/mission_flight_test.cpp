@@ -3,51 +3,23 @@
 // — on a safe site, near the chosen one, the same to the bit for the same seed.
 #include <gtest/gtest.h>
 
-#include "palace/core/data_dir.hpp"
-#include "palace/sim_mission/mission_run.hpp"
+#include "bundled_mission.hpp"
 
 namespace palace::sim_mission {
 namespace {
 
-class MissionFlight : public ::testing::Test {
+class MissionFlight : public test::BundledMissionTest {
  protected:
-  static void SetUpTestSuite() {
-    auto dir = DataDir();
-    ASSERT_TRUE(dir) << dir.error().message;
-    auto world = sim::ReadWorld((*dir / "worlds" / "parking_lot.yaml").string());
-    ASSERT_TRUE(world) << world.error().message;
-    s_world = new sim::World(std::move(*world));
-    auto plan = mission::ReadMissionPlan((*dir / "missions" / "parking_lot.yaml").string());
-    ASSERT_TRUE(plan) << plan.error().message;
-    s_plan = new mission::MissionPlan(*plan);
-  }
-  static void TearDownTestSuite() {
-    delete s_world;
-    delete s_plan;
-  }
-  static MissionRunResult Fly(std::uint32_t seed) {
+  static MissionRunResult FlySeed(std::uint32_t seed) {
     MissionRunOptions o;
     o.simulation.seed = seed;
     o.timeout_s = 400;
-    auto r = RunSimulatedMission(*s_world, *s_plan, o);
-    EXPECT_TRUE(r) << r.error().message;
-    return r ? *r : MissionRunResult{};
+    return Fly(o);
   }
-  static sim::World* s_world;
-  static mission::MissionPlan* s_plan;
 };
-sim::World* MissionFlight::s_world = nullptr;
-mission::MissionPlan* MissionFlight::s_plan = nullptr;
-
-std::string Timeline(const MissionRunResult& r) {
-  std::string s;
-  for (const auto& [t, line] : r.events)
-    s += "  " + std::to_string(t) + " s  " + line + "\n";
-  return s;
-}
 
 TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEveryTime) {
-  const MissionRunResult a = Fly(1);
+  const MissionRunResult a = FlySeed(1);
   ASSERT_TRUE(a.failure.empty()) << a.failure << "\n" << Timeline(a);
   ASSERT_TRUE(a.landed) << Timeline(a);
   EXPECT_FALSE(a.touchdown_hazard) << Timeline(a);
@@ -73,7 +45,7 @@ TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEver
       "drift %.3f m), %.1f s\n%s",
       a.touchdown_error_m, a.touchdown_speed_mps, a.estimate_errors.size(), worst, worst_drift,
       a.end_s, Timeline(a).c_str());
-  const MissionRunResult b = Fly(1);
+  const MissionRunResult b = FlySeed(1);
   EXPECT_EQ(a.touchdown_p_inertial_m, b.touchdown_p_inertial_m);  // to the bit
   EXPECT_EQ(a.end_s, b.end_s);
 }
@@ -113,9 +85,7 @@ TEST_F(MissionFlight, LateAttitudeMakesTheVisionHoverOscillateOnlyWithoutTimeSyn
     o.manager.vision_hover_s = 40;
     o.manager.mpe.synchronise = synchronise;
     o.timeout_s = 150;  // the synchronised run lands at about 110 s
-    auto r = RunSimulatedMission(*s_world, *s_plan, o);
-    EXPECT_TRUE(r) << r.error().message;
-    return r ? *r : MissionRunResult{};
+    return Fly(o);
   };
   const MissionRunResult synced = fly(true), unsynced = fly(false);
   const double t0 = VisionStart(synced), u0 = VisionStart(unsynced);

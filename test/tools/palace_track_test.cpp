@@ -143,6 +143,10 @@ TEST_F(TrackTool, SequenceModeWritesTrackMpeStatsAndContactSheet) {
   const ToolRun r = Tool("palace_track --sequence " + Path("seq") + " -o " + Path("out"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(ReadText(m_dir / "out" / "track.csv").rfind("frame,file,u,v,coherence,state\n", 0), 0u);
+  // --attitude-rate, documented in --help, is taken (it was refused as unknown once).
+  const ToolRun rate = Tool("palace_track -q --sequence " + Path("seq") +
+                            " --attitude-rate 50 -o " + Path("out_rate"));
+  EXPECT_EQ(rate.exit_code, 0) << rate.output;
   const std::string mpe = ReadText(m_dir / "out" / "mpe.csv");
   EXPECT_EQ(mpe.rfind("frame,t_s,north_m,east_m,down_m,height_m,latency_ms,status,flag,"
                       "true_north_m,true_east_m,true_down_m,error_horizontal_m,error_down_m\n",

@@ -158,6 +158,9 @@ class MissionManager {
                  const MissionManagerOptions& options)
       : m_plan(plan), m_rig(rig), m_options(options) {}
   void Enter(Phase phase, const std::string& text, CycleOutputs* out);
+  void ApplyCommand(Command command, const StateIn& state, CycleOutputs* out);
+  Status Advance(TimeUs now_us, CycleOutputs* out);
+  Status SubmitSurveyPicture(TimeUs now_us, CycleOutputs* out);
   void SendWaypoint(const Eigen::Vector3d& p, double yaw_rad, double speed_mps, CycleOutputs* out);
   std::optional<StateIn> StateAt(TimeUs t_us) const;
   void BeginLanding(CycleOutputs* out);

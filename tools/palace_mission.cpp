@@ -41,6 +41,7 @@ docs/mission.md).
   the same to the bit for one seed; writes DIR/mission_report.json, DIR/mission_report.png
   --world FILE          the lot (default: the bundled data/worlds/parking_lot.yaml)
   --seed N              wind, sensor errors, image noise (default 1)
+  --start N,E           where the vehicle stands before take-off (default 0,0)
   --wind N,E            steady wind, m/s, the direction it blows towards (default 0,0)
   --turbulence LEVEL    none|light|moderate|severe (default none)
   --timeout S           simulated seconds before the mission counts as timed out (default 600)
@@ -113,6 +114,11 @@ int Simulate(const tools::CliArgs& args, const mission::MissionPlan& plan,
       return Fail(
           "--turbulence: '" + args.Get("turbulence") + "' is not none, light, moderate or severe",
           2);
+  }
+  if (args.Has("start")) {
+    auto start = args.Numbers("start", 2);
+    if (!start) return Fail(start.error().message, 2);
+    o.simulation.start_ne_m = Eigen::Vector2d((*start)[0], (*start)[1]);
   }
   o.timeout_s = *timeout;
   o.verbose = !args.Has("quiet");
@@ -205,7 +211,7 @@ int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
 int Run(int argc, char** argv) {
   auto tool_args =
       tools::ParseToolArgs(argc, argv, kUsage,
-                           {"mission", "image-size", "world", "seed", "wind", "turbulence",
+                           {"mission", "image-size", "world", "seed", "start", "wind", "turbulence",
                             "timeout", "truth-log", "output", "lcm", "wall-timeout", "key"},
                            {"help", "quiet", "simulate", "lockstep", "realtime", "no-begin"});
   if (tool_args.exit_code) return *tool_args.exit_code;

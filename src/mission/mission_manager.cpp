@@ -343,8 +343,8 @@ void MissionManager::FlyToSurvey(CycleOutputs* out) {
 
 Eigen::Vector2d MissionManager::SearchOffset(int index) const {
   // Eqs. 3.4–3.5: the ground one picture covers at the survey height, less the overlap.
-  const mpe::GroundFootprint f =
-      mpe::ViewFootprint(m_survey_height_m, m_rig.camera_pitch_rad, m_hfov_rad, m_vfov_rad);
+  const mpe::GroundFootprint f = mpe::ViewFootprint(m_plan.landing.survey_height_m,
+                                                    m_rig.camera_pitch_rad, m_hfov_rad, m_vfov_rad);
   const double along = std::isfinite(f.length_m) ? f.length_m : f.near_width_m;
   const double step_along = along * (1.0 - m_plan.landing.overlap);
   const double step_across = f.near_width_m * (1.0 - m_plan.landing.overlap);
@@ -355,6 +355,9 @@ Eigen::Vector2d MissionManager::SearchOffset(int index) const {
 }
 
 void MissionManager::NextSearchPoint(CycleOutputs* out) {
+  // A "descend" lowers the survey for its own spot only: the search goes on from the survey
+  // height, whose footprint sets the spiral's steps.
+  m_survey_height_m = m_plan.landing.survey_height_m;
   ++m_search_index;
   const Eigen::Vector2d offset = SearchOffset(m_search_index);
   if (offset.norm() > m_plan.landing.search_radius_m) {

@@ -9,6 +9,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "palace/bus/image_codec.hpp"
 #include "palace/calib/board.hpp"
@@ -17,11 +18,14 @@
 #include "palace/core/expected.hpp"
 #include "palace/core/frames.hpp"
 #include "palace/dynamic_state_t.hpp"
+#include "palace/mission/command_auth.hpp"
+#include "palace/mission/mission_plan.hpp"
 #include "palace/msgs/lcm_url.hpp"
 #include "palace/sim/stereo_renderer.hpp"
 #include "palace/sim/stereo_rig.hpp"
 #include "palace/sim/world.hpp"
 #include "palace/sim_bus/sim_bus.hpp"
+#include "palace/sim_mission/mission_run.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/stereo_pipeline.hpp"
 #include "palace/stereo_image_pair_t.hpp"
@@ -189,6 +193,25 @@ bool CheckBus() {
   return true;
 }
 
+// mission and sim_mission: the installed bundled mission reads; a signature verifies; a
+// simulated mission over an empty world without cameras runs its cycle until its time-out.
+bool CheckMission(const fs::path& data_dir) {
+  auto plan = mission::ReadMissionPlan((data_dir / "missions" / "parking_lot.yaml").string());
+  if (!plan) return Fail(plan.error().message);
+  if (!plan->waypoints.back().land) return Fail("the bundled mission has no landing waypoint");
+  const std::vector<std::uint8_t> key(32, 7), data = {'p', 'a', 'l', 'a', 'c', 'e'};
+  const mission::Signature mac = mission::HmacSha256(key, data);
+  if (mac == mission::Signature{}) return Fail("HMAC-SHA256 gave all zeros");
+  sim::World world;
+  sim_mission::MissionRunOptions options;
+  options.simulation.camera_rate_hz = 0;
+  options.timeout_s = 1;
+  auto run = sim_mission::RunSimulatedMission(world, *plan, options);
+  if (!run) return Fail(run.error().message);
+  if (!run->timed_out) return Fail("a 1 s mission over an empty world did not time out");
+  return true;
+}
+
 }  // namespace
 
 int main() {
@@ -197,7 +220,7 @@ int main() {
   sim::StereoFrame frame;
   if (!CheckCore(&data_dir) || !CheckCamera() || !CheckCalib() ||
       !CheckSim(data_dir, &rig, &frame) || !CheckStereo(rig, frame) || !CheckSlad(rig) ||
-      !CheckMsgs() || !CheckBus())
+      !CheckMsgs() || !CheckBus() || !CheckMission(data_dir))
     return 1;
   std::printf("palace consumer: every component answered (data: %s)\n", data_dir.c_str());
   return 0;

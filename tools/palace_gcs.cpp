@@ -255,25 +255,52 @@ Expected<TimeUs> MissionClock(const tools::CliArgs& args, Bus* bus, double timeo
   return s->utime;
 }
 
+// What every sending command opens, in this order: the signer (the key), the bus and the
+// mission's clock. nullopt after the message (exit code in *code) when one fails.
+struct Sender {
+  mission::CommandSigner signer;
+  std::unique_ptr<Bus> bus;
+  TimeUs utime = 0;
+};
+
+std::optional<Sender> OpenSender(const tools::CliArgs& args, double timeout_s, int* code) {
+  auto signer = Signer(args);
+  if (!signer) {
+    *code = FailOpen(signer.error());
+    return std::nullopt;
+  }
+  auto bus = Bus::Open(args);
+  if (!bus) {
+    *code = FailOpen(bus.error());
+    return std::nullopt;
+  }
+  auto utime = MissionClock(args, bus->get(), timeout_s);
+  if (!utime) {
+    *code = FailOpen(utime.error());
+    return std::nullopt;
+  }
+  return Sender{std::move(*signer), std::move(*bus), *utime};
+}
+
 int RunCommand(const std::string& name, std::int8_t command, int argc, char** argv) {
   auto ta = tools::ParseToolArgs(argc, argv, kCommandUsage,
                                  {"lcm", "key", "key-id", "timeout", "utime"}, {"help"});
   if (ta.exit_code) return *ta.exit_code;
   auto timeout = ta.args.Number("timeout", 5, 0, 1e6);
   if (!timeout) return Fail(timeout.error(), 2);
-  auto signer = Signer(ta.args);
-  if (!signer) return FailOpen(signer.error());
-  auto bus = Bus::Open(ta.args);
-  if (!bus) return FailOpen(bus.error());
-  auto utime = MissionClock(ta.args, bus->get(), *timeout);
-  if (!utime) return FailOpen(utime.error());
+  int code = 0;
+  auto sender = OpenSender(ta.args, *timeout, &code);
+  if (!sender) return code;
+  mission::CommandSigner* signer = &sender->signer;
+  Bus* bus = sender->bus.get();
+  const TimeUs* utime = &sender->utime;
   palace::mission_command_t c{};
   c.utime = *utime;
   c.seq = 1;
   c.command = command;
   signer->Sign(&c);
-  if ((*bus)->lcm().publish("PALACE_MISSION_COMMAND", &c) != 0)
-    return Fail("publish on " + (*bus)->url() + " failed");
+  if (bus->lcm().publish("PALACE_MISSION_COMMAND", &c) != 0)
+    return Fail("publish on " + bus->url() + " failed");
   std::fprintf(stderr, "palace_gcs: sent %s (key_id %d, timestamp %lld µs)\n", name.c_str(),
                c.key_id, static_cast<long long>(c.timestamp_us));
   return 0;
@@ -289,12 +316,12 @@ int RunMission(int argc, char** argv) {
   if (!timeout) return Fail(timeout.error(), 2);
   auto plan = mission::ReadMissionPlan(ta.args.positional()[0]);
   if (!plan) return Fail(plan.error());
-  auto signer = Signer(ta.args);
-  if (!signer) return FailOpen(signer.error());
-  auto bus = Bus::Open(ta.args);
-  if (!bus) return FailOpen(bus.error());
-  auto utime = MissionClock(ta.args, bus->get(), *timeout);
-  if (!utime) return FailOpen(utime.error());
+  int code = 0;
+  auto sender = OpenSender(ta.args, *timeout, &code);
+  if (!sender) return code;
+  mission::CommandSigner* signer = &sender->signer;
+  Bus* bus = sender->bus.get();
+  const TimeUs* utime = &sender->utime;
 
   palace::mission_waypoints_t w{};
   w.utime = *utime;
@@ -321,9 +348,9 @@ int RunMission(int argc, char** argv) {
   a.level = static_cast<std::int8_t>(plan->autonomy);
   a.approval_timeout_s = plan->approval_timeout_s;
   signer->Sign(&a);
-  if ((*bus)->lcm().publish("PALACE_MISSION_WAYPOINTS", &w) != 0 ||
-      (*bus)->lcm().publish("PALACE_AUTONOMY_LEVEL", &a) != 0)
-    return Fail("publish on " + (*bus)->url() + " failed");
+  if (bus->lcm().publish("PALACE_MISSION_WAYPOINTS", &w) != 0 ||
+      bus->lcm().publish("PALACE_AUTONOMY_LEVEL", &a) != 0)
+    return Fail("publish on " + bus->url() + " failed");
   std::fprintf(stderr, "palace_gcs: sent %d waypoints and autonomy %s (key_id %d)\n",
                w.num_waypoints, mission::AutonomyLevelName(plan->autonomy), w.key_id);
   return 0;

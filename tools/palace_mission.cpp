@@ -20,6 +20,7 @@
 #include "palace/msgs/lcm_url.hpp"
 #include "palace/sim/stereo_rig.hpp"
 #include "palace/sim_mission/mission_run.hpp"
+#include "sim_args.hpp"
 
 namespace {
 
@@ -60,16 +61,6 @@ Exit status: 0 landed (safely, in --simulate), 1 the mission failed, aborted or 
 hazard, 2 bad arguments.
 )";
 
-Expected<sim::StereoRig> RigOfSize(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x')
-    return MakeError(ErrorCode::kInvalidArgument, "--image-size: '" + text + "' is not WxH");
-  auto rig = sim::DefaultStereoRigOfSize(w, h);
-  if (!rig) return rig.error().WithContext("--image-size");
-  return rig;
-}
-
 Expected<fs::path> Bundled(const std::string& relative) {
   auto dir = DataDir();
   if (!dir) return dir.error();
@@ -103,17 +94,9 @@ int Simulate(const tools::CliArgs& args, const mission::MissionPlan& plan,
       return Fail("--wind: more than 20 m/s is beyond the vehicle's class", 2);
   }
   if (args.Has("turbulence")) {
-    bool known = false;
-    for (auto level : {sim::TurbulenceLevel::kNone, sim::TurbulenceLevel::kLight,
-                       sim::TurbulenceLevel::kModerate, sim::TurbulenceLevel::kSevere})
-      if (args.Get("turbulence") == sim::TurbulenceLevelName(level)) {
-        o.simulation.wind.level = level;
-        known = true;
-      }
-    if (!known)
-      return Fail(
-          "--turbulence: '" + args.Get("turbulence") + "' is not none, light, moderate or severe",
-          2);
+    auto level = tools::ParseTurbulence(args.Get("turbulence"));
+    if (!level) return Fail(level.error(), 2);
+    o.simulation.wind.level = *level;
   }
   if (args.Has("start")) {
     auto start = args.Numbers("start", 2);
@@ -188,19 +171,12 @@ int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
     if (lcm.handleTimeout(100) < 0) return Fail("LCM handle failed on " + url);
   }
   const bool landed = m.phase() == mission::Phase::kLanded;
-  std::vector<double> cycle_ms = node->timing().cycle_ms;
-  double p99_ms = 0;
-  if (!cycle_ms.empty()) {
-    const auto k = static_cast<std::size_t>(0.99 * static_cast<double>(cycle_ms.size() - 1));
-    std::nth_element(cycle_ms.begin(), cycle_ms.begin() + static_cast<long>(k), cycle_ms.end());
-    p99_ms = cycle_ms[k];
-  }
   const nlohmann::json result = {{"landed", landed},
                                  {"phase", mission::PhaseName(m.phase())},
                                  {"text", m.text()},
                                  {"cycles", node->timing().cycles},
                                  {"missed_deadlines", node->timing().missed_deadlines},
-                                 {"p99_cycle_ms", p99_ms},
+                                 {"p99_cycle_ms", tools::Percentile(node->timing().cycle_ms, 0.99)},
                                  {"max_cycle_ms", node->timing().max_ms}};
   std::printf("%s\n", result.dump().c_str());
   node.reset();  // leaves the lock-step, so that palace_sim does not wait for us
@@ -226,7 +202,7 @@ int Run(int argc, char** argv) {
   }
   auto plan = mission::ReadMissionPlan(mission_path);
   if (!plan) return Fail(plan.error(), 2);
-  auto rig = RigOfSize(args.Get("image-size", "320x240"));
+  auto rig = tools::ParseImageSize(args.Get("image-size", "320x240"));
   if (!rig) return Fail(rig.error(), 2);
   return args.Has("simulate") ? Simulate(args, *plan, *rig) : Daemon(args, *plan, *rig);
 }

@@ -18,6 +18,7 @@
 #include "palace/io/image_file.hpp"
 #include "palace/msgs/lcm_url.hpp"
 #include "palace/sim_bus/sim_bus.hpp"
+#include "sim_args.hpp"
 
 namespace {
 
@@ -107,14 +108,6 @@ Status ParseLatency(const std::string& text, sim::ChannelLatencies* l) {
   return Status::Ok();
 }
 
-Expected<sim::TurbulenceLevel> ParseTurbulence(const std::string& name) {
-  for (auto level : {sim::TurbulenceLevel::kNone, sim::TurbulenceLevel::kLight,
-                     sim::TurbulenceLevel::kModerate, sim::TurbulenceLevel::kSevere})
-    if (name == sim::TurbulenceLevelName(level)) return level;
-  return MakeError(ErrorCode::kInvalidArgument,
-                   "--turbulence: '" + name + "' is not none, light, moderate or severe");
-}
-
 // Everything the command line sets, checked.
 struct SimConfig {
   std::string world_path;
@@ -146,17 +139,6 @@ Status ParseStart(const std::string& text, sim::SimulationOptions* o) {
   if (f[2] != "ground") o->start_d_m = v[2];
   o->start_yaw_rad = DegToRad(v[3]);
   return Status::Ok();
-}
-
-Expected<sim::StereoRig> ParseImageSize(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0;
-  std::istringstream in(text);
-  if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
-    return MakeError(ErrorCode::kInvalidArgument, "--image-size: '" + text + "' is not WxH");
-  auto rig = sim::DefaultStereoRigOfSize(w, h);
-  if (!rig) return rig.error().WithContext("--image-size");
-  return rig;
 }
 
 // The command line into a SimConfig; 0, or the exit code to stop with (after the message).
@@ -209,14 +191,15 @@ int ParseConfig(const tools::CliArgs& args, SimConfig* c) {
       return Fail("--wind: more than 20 m/s is beyond the vehicle's class", 2);
   }
   if (args.Has("turbulence")) {
-    PALACE_TOOL_ASSIGN_OR_FAIL(o.wind.level, ParseTurbulence(args.Get("turbulence")),
+    PALACE_TOOL_ASSIGN_OR_FAIL(o.wind.level, tools::ParseTurbulence(args.Get("turbulence")),
                                tools::kExitUsage);
   }
   o.wind.w20_override_mps = *w20;
   if (args.Has("latency"))
     PALACE_TOOL_CHECK(ParseLatency(args.Get("latency"), &o.latency), tools::kExitUsage);
   if (args.Has("image-size")) {
-    PALACE_TOOL_ASSIGN_OR_FAIL(o.rig, ParseImageSize(args.Get("image-size")), tools::kExitUsage);
+    PALACE_TOOL_ASSIGN_OR_FAIL(o.rig, tools::ParseImageSize(args.Get("image-size")),
+                               tools::kExitUsage);
   }
   sim_bus::SimBusOptions bo;
   bo.pacing = realtime ? sim_bus::Pacing::kRealtime : sim_bus::Pacing::kLockstep;

@@ -127,8 +127,7 @@ SiteAnswer SiteFinder::Analyse(const SiteRequest& request) {
   }
   a.ok = true;
   a.site = *site;
-  // SLAD's "the range noise … hides obstacles …: descend" (slad.cpp): too high to judge.
-  a.descend = !site->found && site->reason.find(": descend") != std::string::npos;
+  a.descend = site->descend;  // too high to judge
   if (!site->found) return a;
   // point_level: NED axes from the left camera's centre (R_level_from_rig = E · R_body_from_rig).
   const Eigen::Matrix3d R_inertial_from_body = RInertialFromBody(request.attitude);

@@ -400,7 +400,8 @@ void Slad::SelectSite(const camera::CahvorModel& left_model, const ViewGeometry&
     site->reason = "no clear area: the roomiest spot has " + Metres(best_clearance) +
                    " to the nearest hazard or unseen ground, the lander needs " +
                    Metres(m_maps.d_min_m);
-    if (counted.noisy > counted.known / 2)
+    site->descend = counted.noisy > counted.known / 2;
+    if (site->descend)
       site->reason += "; the range noise at " + Metres(ground.typical_range_m) +
                       " hides obstacles lower than the " + Metres(options.max_roughness_limit_m) +
                       " the roughness limit may reach on " +

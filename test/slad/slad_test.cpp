@@ -362,6 +362,7 @@ TEST(Slad, TheRoughnessLimitRisesWithRangeNoise) {
   ASSERT_TRUE(c);
   EXPECT_FALSE(c->found);
   EXPECT_NE(c->reason.find("descend"), std::string::npos) << c->reason;
+  EXPECT_TRUE(c->descend);
 }
 
 // Frames averaged while hovering count as n / (1 + (n − 1)ρ) independent ones in the noise
@@ -433,6 +434,8 @@ TEST(Slad, AMeasuredDisparityErrorAboveTheCalibrationRaisesTheLimit) {
   const SladSite dark = site_with(1.0);
   EXPECT_FALSE(dark.found);
   EXPECT_NE(dark.reason.find("descend"), std::string::npos) << dark.reason;
+  EXPECT_TRUE(dark.descend);
+  EXPECT_FALSE(dim.descend);
   // The estimate holds until set again; NaN clears it.
   EXPECT_DOUBLE_EQ(slad->Run(range, rig.left, view)->disparity_sigma_px, 1.0);
   EXPECT_DOUBLE_EQ(site_with(none).roughness_limit_m, calibrated.roughness_limit_m);

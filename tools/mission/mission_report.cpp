@@ -16,14 +16,6 @@ json Vec(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  const double last = static_cast<double>(v.size() - 1);
-  const auto k = static_cast<std::size_t>(std::min(last, q * last + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
-
 // One panel of a time series: x = time, y = value, with its axes and title.
 void PlotSeries(cv::Mat* canvas, const cv::Rect& box, const std::vector<cv::Point2d>& points,
                 const std::string& title, double y_max) {
@@ -69,6 +61,14 @@ cv::Mat ElevationMap(const sim::World& world, const Eigen::Vector2d& centre, dou
 }
 
 }  // namespace
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  const double last = static_cast<double>(v.size() - 1);
+  const auto k = static_cast<std::size_t>(std::min(last, q * last + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
 
 json MissionReportJson(const sim_mission::MissionRunResult& r, const mission::MissionPlan& plan) {
   json j;

@@ -7,12 +7,16 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "palace/mission/mission_plan.hpp"
 #include "palace/sim/world.hpp"
 #include "palace/sim_mission/mission_run.hpp"
 
 namespace palace::tools {
+
+// The q-quantile (0..1) of v, nearest rank; NaN for none.
+double Percentile(std::vector<double> v, double q);
 
 nlohmann::json MissionReportJson(const sim_mission::MissionRunResult& result,
                                  const mission::MissionPlan& plan);

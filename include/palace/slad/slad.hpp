@@ -98,6 +98,9 @@ struct SladSite {
   double disparity_sigma_px = 0;  // the noise model's σ_d in force (RangeNoiseModel)
   double distance_margin_m = 0;   // the margin beyond base / 2 in force
   int candidates_checked = 0;
+  // "No site" because more than half the seen ground is too noisy to judge at this range: the
+  // reason ends "…: descend", and a closer look may answer.
+  bool descend = false;
 };
 
 struct SladTimes {

@@ -24,6 +24,8 @@ PACKAGES=(
   libaravis-dev aravis-tools aravis-tools-cli libusb-1.0-0-dev libv4l-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # campaigns on Slurm job arrays (scripts/slurm_campaign.sh; its test starts a one-node Slurm)
+  slurmctld slurmd slurm-client munge
   # oracle for the CAHVOR tests (mrcal's Python bindings, needs /usr/bin/python3)
   python3-mrcal python3-numpy
 )

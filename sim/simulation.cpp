@@ -372,7 +372,7 @@ Status Simulation::Sample() {
     m_skids_q.push_back(*m_measured.skids);
   }
   m_timing.sensors_us += UsSince(t0);
-  if (m_renderer && Due(m_options.camera_rate_hz) &&
+  if (m_renderer && m_cameras_streaming && Due(m_options.camera_rate_hz) &&
       !m_options.faults.camera_stall.Active(m_t_us)) {
     const auto t1 = std::chrono::steady_clock::now();
     CameraFrame frame;

@@ -178,9 +178,24 @@ palace_add_test_suite(bus LABELS unit DEPS palace::bus palace::sim_bus)
 # The mission manager: mission files (unit) and the bundled mission flown in lock-step
 # (rendering: one ctest entry per test, GL's threads).
 palace_add_test_suite(mission LABELS integration GL_THREADS DEPS palace::sim_mission)
+# The mission campaign's trial draws, outcomes, records, summary and merge (unit; no flight).
+palace_add_test_suite(campaign LABELS unit DEPS palace_mission_campaign)
 # palace_gcs_test.cpp runs palace_gcs on LCM log files (file://); palace_mission_test.cpp runs
 # palace_mission --simulate.
 add_dependencies(palace_mission_tests palace_gcs palace_mission)
+# Whole-mission campaigns on a real one-node Slurm (label slurm): a job array of shards through
+# scripts/slurm_campaign.sh, merged, equal to the unsharded run (test/campaign/, in a
+# loopback-only network namespace).
+find_program(PALACE_UNSHARE unshare)
+find_program(PALACE_IP ip PATHS /usr/sbin /sbin)
+if(PALACE_UNSHARE AND PALACE_IP)
+  add_test(NAME campaign.slurm_mission_array
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign/slurm_campaign_test.sh
+            $<TARGET_FILE:palace_campaign> ${PROJECT_SOURCE_DIR}/scripts
+            ${CMAKE_CURRENT_BINARY_DIR}/slurm_campaign)
+  set_tests_properties(campaign.slurm_mission_array PROPERTIES LABELS "integration;slurm"
+    TIMEOUT 900 ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}")
+endif()
 add_test(NAME msgs.every_type_has_utime_seq
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/msgs/utime_seq_check.cmake)

@@ -43,12 +43,20 @@ palace_add_tool(palace_stereo SOURCES palace_stereo.cpp
   DEPS palace::stereo palace::io opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 palace_add_tool(palace_slad SOURCES palace_slad.cpp
   DEPS palace::slad palace::stereo palace::io opencv_imgcodecs nlohmann_json::nlohmann_json)
+# The whole-mission campaign's logic (trial draws, outcomes, summary, merge), a library for
+# palace_campaign and its unit tests (test/campaign/).
+add_library(palace_mission_campaign STATIC campaign/mission_campaign.cpp campaign/experiments.cpp
+  mission/mission_report.cpp)
+target_link_libraries(palace_mission_campaign PUBLIC palace::sim_mission palace::io
+  palace_tools_build_info opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+target_include_directories(palace_mission_campaign PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+palace_set_warnings(palace_mission_campaign)
 # palace_campaign: Monte Carlo campaigns on rendered scenes (docs/campaign.md).
 palace_add_tool(palace_campaign
-  SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp campaign/experiments.cpp
+  SOURCES campaign/palace_campaign.cpp campaign/slad_campaign.cpp
           campaign/trial_record.cpp campaign/campaign_summary.cpp campaign/campaign_plot.cpp
           campaign/trial_pictures.cpp
-  DEPS palace::eval palace::sim palace::stereo palace::slad palace::io opencv_imgcodecs
+  DEPS palace_mission_campaign palace::eval palace::sim palace::stereo palace::slad palace::io opencv_imgcodecs
        opencv_imgproc nlohmann_json::nlohmann_json)
 target_include_directories(palace_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 # palace_track: tracker and MPE on image sequences and rendered sequences (docs/tracking.md).

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "palace/bus/image_codec.hpp"
+#include "palace/camera_control_t.hpp"
 #include "palace/dynamic_state_t.hpp"
 #include "palace/gps_fix_t.hpp"
 #include "palace/laser_range_t.hpp"
@@ -35,6 +36,7 @@ const char* const kHeadingChannel = "PALACE_VEHICLE_HEADING";
 const char* const kCommandChannel = "PALACE_VEHICLE_COMMAND";
 const char* const kNavSourceChannel = "PALACE_NAV_SOURCE";
 const char* const kEstimateChannel = "PALACE_POSITION_ESTIMATE";
+const char* const kCameraControlChannel = "PALACE_CAMERA_CONTROL";
 
 double UsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
@@ -66,7 +68,8 @@ bool Decode(const std::vector<std::uint8_t>& bytes, T* msg) {
 }  // namespace
 
 std::vector<std::string> RequestChannels() {
-  return {kWaypointChannel, kHeadingChannel, kCommandChannel, kNavSourceChannel, kEstimateChannel};
+  return {kWaypointChannel,  kHeadingChannel,  kCommandChannel,
+          kNavSourceChannel, kEstimateChannel, kCameraControlChannel};
 }
 
 Expected<std::unique_ptr<SimBus>> SimBus::Create(lcm::LCM* lcm, sim::Simulation* sim,
@@ -172,6 +175,13 @@ void SimBus::ApplyRequests() {
       Refused(p.channel, m_sim->SubmitPositionEstimate(
                              m.utime, Eigen::Vector3d(m.p_inertial_m[0], m.p_inertial_m[1],
                                                       m.p_inertial_m[2])));
+    } else if (p.channel == kCameraControlChannel) {
+      palace::camera_control_t m{};
+      if (!Decode(p.bytes, &m)) {
+        malformed();
+        continue;
+      }
+      m_sim->SetCamerasStreaming(m.streaming);
     }
   }
   m_pending.clear();

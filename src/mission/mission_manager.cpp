@@ -9,6 +9,9 @@ namespace palace::mission {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// The cameras start streaming this long before a survey picture is due (the auto-exposure has
+// a few frames to settle, and a frame of the hover is there when the settle ends).
+constexpr TimeUs kCameraLeadUs = 500'000;
 
 std::string Metres(double v) {
   char buf[32];
@@ -120,6 +123,8 @@ Expected<std::unique_ptr<MissionManager>> MissionManager::Create(
   m->m_approval_timeout_s = plan.approval_timeout_s;
   m->m_left.create(rig.left.size().height_px, rig.left.size().width_px, CV_8UC1);
   m->m_right.create(rig.left.size().height_px, rig.left.size().width_px, CV_8UC1);
+  for (cv::Mat& f : m->m_track_frames)
+    f.create(rig.left.size().height_px, rig.left.size().width_px, CV_8UC1);
   return m;
 }
 
@@ -173,6 +178,9 @@ void MissionManager::OnFrame(TimeUs t_us, const cv::Mat& left, const cv::Mat& ri
   left.copyTo(m_left);
   right.copyTo(m_right);
   m_frame_t_us = t_us;
+  const std::size_t slot = m_track_frames_end++ % m_track_frames.size();
+  left.copyTo(m_track_frames[slot]);
+  m_track_frame_t_us[slot] = t_us;
 }
 
 void MissionManager::OnAchieved(TimeUs, int waypoint_id) {
@@ -345,9 +353,16 @@ Eigen::Vector2d MissionManager::SearchOffset(int index) const {
   // Eqs. 3.4–3.5: the ground one picture covers at the survey height, less the overlap.
   const mpe::GroundFootprint f = mpe::ViewFootprint(m_plan.landing.survey_height_m,
                                                     m_rig.camera_pitch_rad, m_hfov_rad, m_vfov_rad);
+  // The overlap is also at least the lander's base and a metre: a safe disk that one picture
+  // cuts at its edge is then whole in the next (the thesis's 10 % of a 12 m footprint, 1.2 m,
+  // can cut a clearing of the lander's size in both pictures, and the search passes it by).
+  const double min_overlap_m = m_options.site_finder.lander_base_m + 1.0;
+  const auto step = [&](double extent_m) {
+    return std::max(1.0, extent_m - std::max(extent_m * m_plan.landing.overlap, min_overlap_m));
+  };
   const double along = std::isfinite(f.length_m) ? f.length_m : f.near_width_m;
-  const double step_along = along * (1.0 - m_plan.landing.overlap);
-  const double step_across = f.near_width_m * (1.0 - m_plan.landing.overlap);
+  const double step_along = step(along);
+  const double step_across = step(f.near_width_m);
   const Eigen::Vector2i cell = SpiralCell(index);
   const Eigen::Vector2d forward(std::cos(m_landing_yaw_rad), std::sin(m_landing_yaw_rad));
   const Eigen::Vector2d right(-forward.y(), forward.x());
@@ -410,7 +425,11 @@ void MissionManager::OnAnswer(const SiteAnswer& answer, CycleOutputs* out) {
       return;
     }
     m_survey_height_m = lower;
-    out->events.push_back("SLAD: too high to judge; descending to " + Metres(lower));
+    // The closer look is aimed at the roomiest spot of the picture (the lower view covers less
+    // ground: aimed at the old target it can miss the clearing that the picture hinted at).
+    if (answer.look_inertial_m) m_survey_target = answer.look_inertial_m->head<2>();
+    out->events.push_back("SLAD: too high to judge; descending to " + Metres(lower) + " over " +
+                          NorthEastText(m_survey_target));
     FlyToSurvey(out);
     return;
   }
@@ -444,39 +463,80 @@ Status MissionManager::StartTracking(const SiteAnswer& answer, CycleOutputs* out
                      std::string("MPE could not place the landing point: ") + ToString(e.status));
   m_tracking = true;
   m_tracked_frame_t_us = answer.exposure_t_us;
-  m_previous_frame_attitude = state->attitude;
+  m_previous_frame_state = *state;
   const Eigen::Vector2d q = m_tracker->initial_px();
   out->events.push_back("tracker on the site's feature at pixel (" + std::to_string(q.x()) + ", " +
                         std::to_string(q.y()) + ")");
   return Status::Ok();
 }
 
-void MissionManager::TrackFrame(TimeUs now_us, CycleOutputs* out) {
-  if (m_frame_t_us <= m_tracked_frame_t_us) return;
-  const auto state = StateAt(m_frame_t_us);
-  track::TrackPrediction prediction;
-  if (state && m_previous_frame_attitude) {
-    const Eigen::Matrix3d R_cam_from_inertial_now =
-        (RInertialFromBody(state->attitude) * m_R_body_from_camera).transpose();
-    const Eigen::Matrix3d R_inertial_from_cam_prev =
-        RInertialFromBody(*m_previous_frame_attitude) * m_R_body_from_camera;
-    prediction.R_cur_from_prev = R_cam_from_inertial_now * R_inertial_from_cam_prev;
-    prediction.K = m_K;
+// §3.4 for the tracker too: each frame is tracked once the state of its exposure has arrived
+// (the images may come before the attitude), oldest first, so that its prediction is the
+// motion between the two exposures; a frame whose state is over half a second late is tracked
+// without one. With the time sync off (options.mpe.synchronise = false: the thesis's
+// pipeline, for §3.4's comparison) frames are tracked on arrival.
+void MissionManager::TrackFrames(TimeUs now_us, CycleOutputs* out) {
+  const std::size_t n = m_track_frames.size();
+  std::size_t k = m_track_frames_end > n ? m_track_frames_end - n : 0;
+  for (; k < m_track_frames_end && m_tracking; ++k) {
+    const TimeUs t_us = m_track_frame_t_us[k % n];
+    if (t_us <= m_tracked_frame_t_us) continue;
+    const auto state = StateAt(t_us);
+    // (Without time sync, the thesis's pipeline, a frame is tracked as it comes.)
+    if (!state && m_options.mpe.synchronise && now_us - t_us < 500'000) return;
+    TrackOne(now_us, t_us, m_track_frames[k % n], state, out);
   }
-  auto result = m_tracker->Update(m_left, &prediction);
-  m_tracked_frame_t_us = m_frame_t_us;
-  if (state) m_previous_frame_attitude = state->attitude;
+}
+
+track::TrackPrediction MissionManager::PredictFrame(const StateIn& now) const {
+  // The ground plane's homography between the two exposures, from the navigation's poses:
+  // x_cur ~ K R_cur (I + (c_prev − c_cur) nᵀ / h_prev) R_prevᵀ K⁻¹ x_prev, with n the down
+  // axis and h_prev the previous camera's height above the site's plane. The motion between
+  // frames (centring on the site moves it across the image) is predicted, not only the
+  // rotation, so the search window stays on the feature, not on a painted line next to it.
+  track::TrackPrediction prediction;
+  const StateIn& prev = *m_previous_frame_state;
+  const Eigen::Matrix3d R_ib_now = RInertialFromBody(now.attitude);
+  const Eigen::Matrix3d R_ib_prev = RInertialFromBody(prev.attitude);
+  const Eigen::Matrix3d R_cam_from_inertial_now = (R_ib_now * m_R_body_from_camera).transpose();
+  const Eigen::Matrix3d R_inertial_from_cam_prev = R_ib_prev * m_R_body_from_camera;
+  const Eigen::Vector3d c_body = m_rig.T_body_from_rig * m_rig.left.C();
+  const Eigen::Vector3d c_now = now.p_inertial_m + R_ib_now * c_body;
+  const Eigen::Vector3d c_prev = prev.p_inertial_m + R_ib_prev * c_body;
+  const double plane_d = m_site           ? m_site->z()
+                         : m_pending_site ? m_pending_site->site_inertial_m.z()
+                                          : GroundD();
+  const double h_prev = plane_d - c_prev.z();
+  prediction.K = m_K;
+  if (h_prev > 0.5) {
+    const Eigen::Matrix3d plane =
+        Eigen::Matrix3d::Identity() + (c_prev - c_now) * Eigen::RowVector3d(0, 0, 1) / h_prev;
+    prediction.H_cur_from_prev =
+        m_K * R_cam_from_inertial_now * plane * R_inertial_from_cam_prev * m_K.inverse();
+  } else {
+    prediction.R_cur_from_prev = R_cam_from_inertial_now * R_inertial_from_cam_prev;
+  }
+  return prediction;
+}
+
+void MissionManager::TrackOne(TimeUs now_us, TimeUs t_us, const cv::Mat& image,
+                              const std::optional<StateIn>& state, CycleOutputs* out) {
+  track::TrackPrediction prediction;
+  if (state && m_previous_frame_state) prediction = PredictFrame(*state);
+  auto result = m_tracker->Update(image, &prediction);
+  m_tracked_frame_t_us = t_us;
+  m_previous_frame_state = state;
   if (!result) {
     Abort("tracker: " + result.error().message, out);
     return;
   }
-  out->tracker = TrackerOut{m_frame_t_us, *result};
+  out->tracker = TrackerOut{t_us, *result};
   if (result->state == track::TrackState::kLost) {
     Abort("the tracker lost the landing site", out);
     return;
   }
   if (!m_on_vision) return;  // tracking under review: no fixes until the site is chosen
-  m_mpe_queue[m_mpe_queue_end++ % m_mpe_queue.size()] = {m_frame_t_us, result->pixel};
+  m_mpe_queue[m_mpe_queue_end++ % m_mpe_queue.size()] = {t_us, result->pixel};
   if (m_mpe_queue_end - m_mpe_queue_begin > m_mpe_queue.size())
     m_mpe_queue_begin = m_mpe_queue_end - m_mpe_queue.size();
   EstimateQueued(now_us, out);
@@ -571,6 +631,23 @@ void MissionManager::ApplyCommand(Command c, const StateIn& s, CycleOutputs* out
     m_tracking = false;
     out->events.push_back("site rejected by the operator");
     NextSearchPoint(out);
+  }
+}
+
+bool MissionManager::cameras_wanted() const {
+  if (m_tracking) return true;
+  const Phase p = m_phase == Phase::kPaused ? m_paused_from : m_phase;
+  switch (p) {
+    case Phase::kSurveySettle:
+      return m_now_us >= m_settle_until_us - kCameraLeadUs;
+    case Phase::kAnalysing:  // the tracker, if SLAD finds a site, starts from these frames
+    case Phase::kReview:
+    case Phase::kCentre:
+    case Phase::kGlide:
+    case Phase::kFinal:
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -719,7 +796,7 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
   }
   // Step 11: below the constant-estimate height no more fixes (the feature is too near to
   // track); the vehicle holds the estimate it has and dead-reckons to touchdown.
-  if (m_tracking && m_phase != Phase::kFinal) TrackFrame(now_us, out);
+  if (m_tracking && m_phase != Phase::kFinal) TrackFrames(now_us, out);
   // On vision the vehicle dead-reckons between fixes; a gap longer than max_fix_gap_s (no
   // frames, no laser range or no attitude for the images) is an abort on GPS, not a guess.
   if (m_on_vision && m_phase != Phase::kFinal && m_phase != Phase::kLanded &&

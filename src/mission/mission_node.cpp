@@ -6,6 +6,7 @@
 
 #include "palace/autonomy_level_t.hpp"
 #include "palace/bus/image_codec.hpp"
+#include "palace/camera_control_t.hpp"
 #include "palace/dynamic_state_t.hpp"
 #include "palace/laser_range_t.hpp"
 #include "palace/mission_command_t.hpp"
@@ -226,6 +227,17 @@ void MissionNode::Publish(TimeUs now_us) {
       c.yaw_rad = r.yaw_rad;
       m_lcm->publish("PALACE_VEHICLE_COMMAND", &c);
     }
+  }
+  const bool cameras = m_manager->cameras_wanted();
+  if (cameras != m_cameras_sent || now_us - m_cameras_sent_us >= 1'000'000) {
+    palace::camera_control_t c{};
+    c.utime = now_us;
+    c.seq = ++m_seq;
+    c.streaming = cameras;
+    c.reason = PhaseName(m_manager->phase());
+    m_lcm->publish("PALACE_CAMERA_CONTROL", &c);
+    m_cameras_sent = cameras;
+    m_cameras_sent_us = now_us;
   }
   if (m_out.vision_navigation) {
     palace::nav_source_t n{};

@@ -128,11 +128,15 @@ SiteAnswer SiteFinder::Analyse(const SiteRequest& request) {
   a.ok = true;
   a.site = *site;
   a.descend = site->descend;  // too high to judge
-  if (!site->found) return a;
+  if (!site->found && !(site->descend && site->row >= 0)) return a;
   // point_level: NED axes from the left camera's centre (R_level_from_rig = E · R_body_from_rig).
   const Eigen::Matrix3d R_inertial_from_body = RInertialFromBody(request.attitude);
   const Eigen::Vector3d c_left_inertial =
       request.p_body_inertial_m + R_inertial_from_body * (m_rig.T_body_from_rig * m_rig.left.C());
+  if (!site->found) {  // "descend": the roomiest spot, where to look closer
+    a.look_inertial_m = c_left_inertial + site->point_level;
+    return a;
+  }
   a.site_inertial_m = c_left_inertial + site->point_level;
   // The raw left image's pixel of the site, for the tracker.
   const Eigen::Vector3d p_rig =

@@ -388,11 +388,15 @@ void Slad::SelectSite(const camera::CahvorModel& left_model, const ViewGeometry&
   const int cells = m_elevation.cells();
   m_clear.clear();
   double best_clearance = 0;
+  int roomiest = -1;
   for (int r = 0; r < cells; ++r) {
     const float* cost = m_maps.cost.ptr<float>(r);
     const float* dist = m_maps.distance_m.ptr<float>(r);
     for (int c = 0; c < cells; ++c) {
-      best_clearance = std::max(best_clearance, static_cast<double>(dist[c]));
+      if (static_cast<double>(dist[c]) > best_clearance) {
+        best_clearance = static_cast<double>(dist[c]);
+        roomiest = r * cells + c;
+      }
       if (cost[c] < 1.0f) m_clear.push_back(r * cells + c);
     }
   }
@@ -401,6 +405,15 @@ void Slad::SelectSite(const camera::CahvorModel& left_model, const ViewGeometry&
                    " to the nearest hazard or unseen ground, the lander needs " +
                    Metres(m_maps.d_min_m);
     site->descend = counted.noisy > counted.known / 2;
+    if (site->descend && roomiest >= 0) {
+      // Where a closer look is most promising: the roomiest spot (row, col, point_level).
+      site->row = roomiest / cells;
+      site->col = roomiest % cells;
+      const Eigen::Vector2d ne = m_elevation.CellCenter(site->row, site->col);
+      const float up = m_elevation.elevation_m.at<float>(site->row, site->col);
+      site->point_level =
+          Eigen::Vector3d(ne.x(), ne.y(), std::isfinite(up) ? -static_cast<double>(up) : 0.0);
+    }
     if (site->descend)
       site->reason += "; the range noise at " + Metres(ground.typical_range_m) +
                       " hides obstacles lower than the " + Metres(options.max_roughness_limit_m) +

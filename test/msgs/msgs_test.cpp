@@ -17,16 +17,15 @@ namespace {
 template <typename T>
 class MsgsRoundTrip : public ::testing::Test {};
 
-using AllTypes =
-    ::testing::Types<palace::dynamic_state_t, palace::mission_waypoints_t, palace::autonomy_level_t,
-                     palace::heading_fuzzy_t, palace::mission_command_t,
-                     palace::waypoint_achieved_t, palace::laser_range_t,
-                     palace::position_estimate_t, palace::vehicle_waypoint_t,
-                     palace::vehicle_heading_t, palace::mission_status_t, palace::slad_result_t,
-                     palace::stereo_image_pair_t, palace::sonar_range_t, palace::skid_switches_t,
-                     palace::gps_fix_t, palace::tracker_status_t, palace::nav_source_t,
-                     palace::landing_request_t, palace::sim_client_t, palace::sim_step_t,
-                     palace::sim_step_ack_t, palace::vehicle_command_t, palace::vehicle_status_t>;
+using AllTypes = ::testing::Types<
+    palace::dynamic_state_t, palace::mission_waypoints_t, palace::autonomy_level_t,
+    palace::heading_fuzzy_t, palace::mission_command_t, palace::waypoint_achieved_t,
+    palace::laser_range_t, palace::position_estimate_t, palace::vehicle_waypoint_t,
+    palace::vehicle_heading_t, palace::mission_status_t, palace::slad_result_t,
+    palace::stereo_image_pair_t, palace::sonar_range_t, palace::skid_switches_t, palace::gps_fix_t,
+    palace::tracker_status_t, palace::nav_source_t, palace::landing_request_t, palace::sim_client_t,
+    palace::sim_step_t, palace::sim_step_ack_t, palace::vehicle_command_t, palace::vehicle_status_t,
+    palace::camera_control_t>;
 TYPED_TEST_SUITE(MsgsRoundTrip, AllTypes);
 
 TYPED_TEST(MsgsRoundTrip, EncodesAndDecodesThroughMemq) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "palace/autonomy_level_t.hpp"
+#include "palace/camera_control_t.hpp"
 #include "palace/dynamic_state_t.hpp"
 #include "palace/gps_fix_t.hpp"
 #include "palace/heading_fuzzy_t.hpp"
@@ -289,6 +290,13 @@ inline palace::nav_source_t Sample() {
   auto m = Stamped<palace::nav_source_t>();
   m.source = palace::nav_source_t::SOURCE_VISION;
   m.reason = "descent begun";
+  return m;
+}
+template <>
+inline palace::camera_control_t Sample() {
+  auto m = Stamped<palace::camera_control_t>();
+  m.streaming = true;
+  m.reason = "survey_settle";
   return m;
 }
 template <>

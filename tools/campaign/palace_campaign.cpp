@@ -18,7 +18,9 @@
 #include "cli.hpp"
 #include "cli_args.hpp"
 #include "experiments.hpp"
+#include "mission_campaign.hpp"
 #include "palace/io/image_file.hpp"
+#include "sim_args.hpp"
 #include "slad_campaign.hpp"
 
 namespace {
@@ -29,6 +31,7 @@ using namespace palace::campaign;
 namespace fs = std::filesystem;
 
 constexpr const char* kUsage = R"(usage: palace_campaign slad --trials N -o DIR [options]
+       palace_campaign mission --trials N -o DIR [options]
        palace_campaign merge SHARD_DIR... -o DIR
 
 Monte Carlo campaigns of the landing software on rendered scenes, judged against the
@@ -79,6 +82,32 @@ a safe one is in full view).
   --only LIST           run only these trials, a comma list of <condition>#<trial>, e.g.
                         height=10#7,safe_areas=1#12 (with --save-trials: to look again)
   -o, --output DIR      output folder (created)
+mission: whole missions (docs/mission.md, "Campaigns"), each in lock-step as palace_mission
+--simulate flies it: a fresh random lot (1-3 safe areas near the nominal landing point in a
+90 m field of cars and boxes; or, for a share of the trials, a field that reaches past the
+search radius with no safe site in it), take-off from a random point and heading on the open
+ground around the field, the flight at 15 m to the nominal point, the landing procedure;
+steady wind of random direction and speed, and turbulence. Outcomes: landed_safe,
+landed_hazard, aborted_correct (no safe site within the radius), aborted_needless, lost (the
+estimate or the touchdown over 3 m off), crashed (touchdown outside the final descent or over
+1.5 m/s), timed_out, error.
+  --trials N            missions (>= 1)
+  --seed S              campaign seed (default 1); trial t is seeded by a hash of (S, t)
+  --shard i/N           only the trials t with t % N == i - 1; merge the folders afterwards
+                        (scripts/slurm_campaign.sh runs the shards as a Slurm job array)
+  --image-size WxH      the built-in stereo rig at this 4:3 size (default 320x240)
+  --no-site-fraction F  share of lots with no safe site within the radius (default 0.05)
+  --max-wind MPS        steady wind up to this speed (default 4.5)
+  --turbulence LEVEL    none|light|moderate|severe (default moderate)
+  --search-radius M     the mission's search radius, abort past it (default 100)
+  --timeout S           simulated seconds a mission may take (default 3600)
+  --save-failures       DIR/missions/trial_<t>/ (world.yaml, mission_report.json and .png) of
+                        every mission that did not end landed_safe or aborted_correct
+  --save-missions       the same for every mission
+  --only LIST           run only these trials, a comma list of numbers (to look again)
+  writes campaign.json (the options) first, trials.jsonl (a line per mission as it ends) and
+  summary.json (outcome counts, safe-landing and correct-abort rates, touchdown_error_m
+  {median, p95, max}, phase times); prints the table.
 merge: concatenates the trials of shard folders of one campaign (refusing a trial found
 twice and shards of different campaigns) and writes the same outputs for the whole.
   -o, --output DIR      output folder (created; may be one of the inputs)
@@ -286,6 +315,129 @@ int RunSlad(int argc, char** argv) {
   return 0;
 }
 
+// mission's options from the command line (exit 2 on a bad one, the message starting "mission: ").
+int ParseMissionCampaignOptions(const tools::CliArgs& args, MissionCampaignOptions* o) {
+  auto trials = WholeNumber(args, "trials", 1, 1, 1e6);
+  if (!trials) return Fail("mission: " + trials.error().message, 2);
+  auto seed = args.Number("seed", 1, 0, 4294967295.0);
+  auto fraction = args.Number("no-site-fraction", 0.05, 0, 1);
+  auto wind = args.Number("max-wind", 4.5, 0, 20);
+  auto radius = args.Number("search-radius", 100, 5, 1000);
+  auto timeout = args.Number("timeout", 3600, 10, 36000);
+  for (const auto* e : {&seed, &fraction, &wind, &radius, &timeout})
+    if (!*e) return Fail("mission: " + e->error().message, 2);
+  if (*seed != std::floor(*seed))
+    return Fail("mission: --seed must be a whole number, got " + args.Get("seed"), 2);
+  if (args.Has("shard")) {
+    PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(o->shard, ParseShard(args.Get("shard")), tools::kExitUsage,
+                                       "mission");
+  }
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(o->turbulence,
+                                     tools::ParseTurbulence(args.Get("turbulence", "moderate")),
+                                     tools::kExitUsage, "mission");
+  o->image_size = args.Get("image-size", "320x240");
+  if (auto rig = tools::ParseImageSize(o->image_size); !rig)
+    return Fail("mission: " + rig.error().message, 2);
+  o->trials = *trials;
+  o->seed = static_cast<std::uint32_t>(*seed);
+  o->no_site_fraction = *fraction;
+  o->max_wind_mps = *wind;
+  o->search_radius_m = *radius;
+  o->timeout_s = *timeout;
+  for (const std::string& item : tools::SplitList(args.Get("only"))) {
+    char* end = nullptr;
+    const long t = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || t < 0 || t >= o->trials)
+      return Fail("mission: --only: '" + item + "' is not a trial number from 0 to " +
+                      std::to_string(o->trials - 1),
+                  2);
+    o->only.insert(static_cast<int>(t));
+  }
+  return tools::kExitOk;
+}
+
+int RunMission(int argc, char** argv) {
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(
+      const tools::CliArgs args,
+      tools::CliArgs::Parse(
+          argc, argv,
+          {"trials", "seed", "shard", "image-size", "no-site-fraction", "max-wind", "turbulence",
+           "search-radius", "timeout", "only", "output"},
+          {"help", "save-failures", "save-missions"}),
+      tools::kExitUsage, "mission");
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!args.positional().empty())
+    return Fail("mission: unexpected argument '" + args.positional()[0] + "'", 2);
+  if (!args.Has("trials")) return Fail("mission: --trials N is required", 2);
+  if (!args.Has("output")) return Fail("mission: an output folder is required (-o DIR)", 2);
+  MissionCampaignOptions o;
+  if (const int code = ParseMissionCampaignOptions(args, &o); code != tools::kExitOk) return code;
+  std::string error;
+  const fs::path out = MakeOutputDir(args, &error);
+  if (!error.empty()) return Fail(error);
+  if (args.Has("save-failures") || args.Has("save-missions"))
+    o.reports_dir = (out / "missions").string();
+  o.reports_of_all = args.Has("save-missions");
+  const nlohmann::json campaign = CampaignJson(o);
+  PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "campaign.json", campaign), tools::kExitFailure);
+  std::vector<int> trials;
+  for (int t = 0; t < o.trials; ++t)
+    if (o.shard.Runs(t) && (o.only.empty() || o.only.count(t))) trials.push_back(t);
+  const fs::path trials_path = out / "trials.jsonl";
+  std::ofstream trials_file(trials_path);
+  if (!trials_file) return Fail(trials_path.string() + ": cannot write");
+  std::cerr << "palace_campaign: " << trials.size() << " missions"
+            << (args.Has("shard") ? " (shard " + args.Get("shard") + ")" : std::string())
+            << " into " << out.string() << ", " << tools::BuildVersion() << "\n";
+  std::vector<MissionTrialRecord> records;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    PALACE_TOOL_ASSIGN_OR_FAIL(MissionTrialRecord r, RunMissionTrial(o, trials[i]),
+                               tools::kExitFailure);
+    trials_file << ToJson(r).dump() << "\n";
+    trials_file.flush();
+    if (!trials_file) return Fail(trials_path.string() + ": write failed");
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta =
+        elapsed / static_cast<double>(i + 1) * static_cast<double>(trials.size() - i - 1);
+    std::cerr << "palace_campaign: mission " << i + 1 << "/" << trials.size() << " #" << trials[i]
+              << ": " << MissionOutcomeName(r.outcome) << " after " << Duration(r.end_s)
+              << " simulated [" << Duration(r.wall_s) << "; elapsed " << Duration(elapsed)
+              << ", ETA " << Duration(eta) << "]\n";
+    records.push_back(std::move(r));
+  }
+  trials_file.close();
+  PALACE_TOOL_ASSIGN_OR_FAIL(const std::string table,
+                             WriteMissionOutputs(out, std::move(records), campaign),
+                             tools::kExitFailure);
+  std::cout << table;
+  return 0;
+}
+
+int RunMissionMerge(const tools::CliArgs& args) {
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const MergedMissions merged,
+                                     MergeMissionDirs(args.positional()), tools::kExitFailure,
+                                     "merge");
+  for (const std::string& w : merged.warnings)
+    std::cerr << "palace_campaign: merge: warning: " << w << "\n";
+  std::string error;
+  const fs::path out = MakeOutputDir(args, &error);
+  if (!error.empty()) return Fail(error);
+  PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "campaign.json", merged.campaign),
+                    tools::kExitFailure);
+  PALACE_TOOL_ASSIGN_OR_FAIL(const std::string table,
+                             WriteMissionOutputs(out, merged.records, merged.campaign),
+                             tools::kExitFailure);
+  std::cerr << "palace_campaign: merged " << merged.records.size() << " missions from "
+            << args.positional().size() << " folders into " << out.string() << "\n";
+  std::cout << table;
+  return 0;
+}
+
 int RunMerge(int argc, char** argv) {
   PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const tools::CliArgs args,
                                      tools::CliArgs::Parse(argc, argv, {"output"}, {"help"}),
@@ -297,6 +449,7 @@ int RunMerge(int argc, char** argv) {
   if (args.positional().empty())
     return Fail("merge: give the shard folders to merge (merge DIR... -o DIR)", 2);
   if (!args.Has("output")) return Fail("merge: an output folder is required (-o DIR)", 2);
+  if (IsMissionCampaignDir(args.positional()[0])) return RunMissionMerge(args);
   PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(const MergedCampaign merged, MergeShardDirs(args.positional()),
                                      tools::kExitFailure, "merge");
   for (const std::string& w : merged.warnings)
@@ -326,8 +479,9 @@ int Run(int argc, char** argv) {
   }
   // The subcommand's own arguments: argv[1] takes argv[0]'s place.
   if (command == "slad") return RunSlad(argc - 1, argv + 1);
+  if (command == "mission") return RunMission(argc - 1, argv + 1);
   if (command == "merge") return RunMerge(argc - 1, argv + 1);
-  return Fail("unknown command '" + command + "' (slad or merge; see --help)", 2);
+  return Fail("unknown command '" + command + "' (slad, mission or merge; see --help)", 2);
 }
 
 }  // namespace

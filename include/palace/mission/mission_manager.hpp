@@ -152,6 +152,10 @@ class MissionManager {
   const std::vector<SiteAnswer>& slad_decisions() const { return m_decisions; }
   const std::optional<VehicleStatusIn>& touchdown() const { return m_touchdown; }
   const std::optional<PositionEstimateOut>& last_estimate() const { return m_last_estimate; }
+  // Whether the cameras should stream now (camera_control_t): from half a second before a
+  // survey picture until SLAD's answer, and while the site is tracked (review, centre, glide,
+  // final). The rest of the flight needs no images.
+  bool cameras_wanted() const;
 
  private:
   MissionManager(const MissionPlan& plan, const RigGeometry& rig,
@@ -169,7 +173,10 @@ class MissionManager {
   void OnAnswer(const SiteAnswer& answer, CycleOutputs* out);
   void FlyToCentre(CycleOutputs* out);
   Status StartTracking(const SiteAnswer& answer, CycleOutputs* out);
-  void TrackFrame(TimeUs now_us, CycleOutputs* out);
+  void TrackFrames(TimeUs now_us, CycleOutputs* out);
+  track::TrackPrediction PredictFrame(const StateIn& now) const;
+  void TrackOne(TimeUs now_us, TimeUs t_us, const cv::Mat& image,
+                const std::optional<StateIn>& state, CycleOutputs* out);
   void EstimateQueued(TimeUs now_us, CycleOutputs* out);
   std::string MissingInputs(TimeUs now_us) const;
   void NextGlideStep(CycleOutputs* out);
@@ -205,6 +212,10 @@ class MissionManager {
   double m_height_m = std::numeric_limits<double>::quiet_NaN();
   cv::Mat m_left, m_right;
   TimeUs m_frame_t_us = -1, m_tracked_frame_t_us = -1;
+  // The newest frames (left), for tracking each once its state has arrived; a ring.
+  std::array<cv::Mat, 8> m_track_frames;
+  std::array<TimeUs, 8> m_track_frame_t_us{};
+  std::size_t m_track_frames_end = 0;
   std::optional<VehicleStatusIn> m_status, m_touchdown;
 
   // The landing procedure.
@@ -221,7 +232,7 @@ class MissionManager {
   bool m_on_vision = false, m_tracking = false;
   double m_glide_height_m = 0;
   std::optional<PositionEstimateOut> m_last_estimate;
-  std::optional<EulerAngles> m_previous_frame_attitude;
+  std::optional<StateIn> m_previous_frame_state;  // the last tracked frame's exposure
   std::optional<Command> m_pending_command;
   cv::Mat m_picture_left, m_picture_right;  // the survey picture awaiting its state
   TimeUs m_picture_t_us = -1;

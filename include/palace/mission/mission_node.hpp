@@ -6,6 +6,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,8 @@ class MissionNode {
   bool m_begun = false;
   Phase m_last_phase = Phase::kIdle;
   TimeUs m_last_status_us = -1;
+  std::optional<bool> m_cameras_sent;  // camera_control_t's last state
+  TimeUs m_cameras_sent_us = -1;
   std::int64_t m_seq = 0, m_image_seq = 0;
   cv::Mat m_left, m_right;  // decoded frames (reused)
 };

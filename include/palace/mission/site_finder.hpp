@@ -44,6 +44,8 @@ struct SiteAnswer {
   bool descend = false;  // "no site" because the ground is too far to judge: descend
   Eigen::Vector3d site_inertial_m = Eigen::Vector3d::Zero();  // found: the site, NED
   Eigen::Vector2d site_left_px = Eigen::Vector2d::Zero();     // found: in the raw left image
+  // descend: the roomiest spot SLAD saw (NED), where the closer look is aimed
+  std::optional<Eigen::Vector3d> look_inertial_m;
   double stereo_density = 0;
   double compute_ms = 0;  // wall time of stereo + SLAD
   cv::Mat left;           // the left image analysed (the tracker starts on it)

@@ -199,6 +199,10 @@ class Simulation {
   // palace's position estimate (position_estimate_t): a navigation fix when on vision.
   Status SubmitPositionEstimate(TimeUs t_us, const Eigen::Vector3d& p_inertial_m);
   void SetGpsDenied(bool denied) { m_gps->set_denied(denied); }
+  // camera_control_t: while off the cameras take no frames (and nothing is rendered); on by
+  // default, as a camera that is never told otherwise streams.
+  void SetCamerasStreaming(bool on) { m_cameras_streaming = on; }
+  bool cameras_streaming() const { return m_cameras_streaming; }
   // A request that could not even be decoded (a malformed message): counted and reported.
   void Reject(const std::string& why);
 
@@ -237,7 +241,8 @@ class Simulation {
   TimeUs m_t_us = 0;
   double m_rest_d_m = 0;      // D of the reference point at rest on the ground
   double m_skid_depth_m = 0;  // the skids below the reference point (wind height above ground)
-  bool m_armed = false;       // touchdown detection: after a climb clear of the ground
+  bool m_cameras_streaming = true;
+  bool m_armed = false;  // touchdown detection: after a climb clear of the ground
   Eigen::Vector3d m_accel_inertial_mps2 = Eigen::Vector3d::Zero();
   TimeUs m_last_gps_fix_us = -1, m_last_vision_fix_us = -1;
   std::uint64_t m_accel_count = 0;

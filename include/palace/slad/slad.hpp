@@ -99,7 +99,8 @@ struct SladSite {
   double distance_margin_m = 0;   // the margin beyond base / 2 in force
   int candidates_checked = 0;
   // "No site" because more than half the seen ground is too noisy to judge at this range: the
-  // reason ends "…: descend", and a closer look may answer.
+  // reason ends "…: descend", and a closer look may answer; row, col and point_level are then
+  // the roomiest spot's (the cell farthest from any hazard or unseen ground), where to look.
   bool descend = false;
 };
 

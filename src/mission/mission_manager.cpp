@@ -536,6 +536,9 @@ void MissionManager::TrackOne(TimeUs now_us, TimeUs t_us, const cv::Mat& image,
     return;
   }
   if (!m_on_vision) return;  // tracking under review: no fixes until the site is chosen
+  // Coasting on the prediction alone (out of view, or no match and no support consensus) is no
+  // observation: no fix from it (the vehicle dead-reckons; max_fix_gap_s bounds the gap).
+  if (result->state == track::TrackState::kCoasting && result->support_used == 0) return;
   m_mpe_queue[m_mpe_queue_end++ % m_mpe_queue.size()] = {t_us, result->pixel};
   if (m_mpe_queue_end - m_mpe_queue_begin > m_mpe_queue.size())
     m_mpe_queue_begin = m_mpe_queue_end - m_mpe_queue.size();

@@ -102,6 +102,7 @@ Status ValidateTrackerOptions(const TrackerOptions& o) {
       o.policy != TemplatePolicy::kHybrid)
     return bad("policy is not a TemplatePolicy");
   if (o.lost_after_frames < 1) return bad("lost_after_frames must be ≥ 1");
+  if (o.out_of_view_frames < 0) return bad("out_of_view_frames must be ≥ 0");
   if (o.support_points < 0 || o.support_points > 16)
     return bad("support_points must be in [0, 16]");
   if (!finite_nonneg(o.support_inner_px) || !std::isfinite(o.support_outer_px) ||
@@ -164,6 +165,7 @@ Status FeatureTracker::Initialize(const cv::Mat& grey, const Eigen::Vector2d& re
   m_position = m_initial_px;
   m_velocity.setZero();
   m_frames_without_position = 0;
+  m_frames_out_of_view = 0;
   m_last = TrackResult{};
   m_last.pixel = m_position;
   m_last.predicted_px = m_position;
@@ -270,14 +272,25 @@ TrackResult FeatureTracker::Settle(const cv::Mat& grey, const Motion& motion, bo
     result.support_used = consensus.agreeing;
   } else {
     observed = false;
-    ++m_frames_without_position;
-    result.state = m_frames_without_position >= o.lost_after_frames ? TrackState::kLost
-                                                                    : TrackState::kCoasting;
+    const double margin = 0.5 * o.template_side_px;
+    const Eigen::Vector2d& p = motion.predicted_px;
+    const bool out_of_view = p.x() < -margin || p.y() < -margin ||
+                             p.x() > m_size.width - 1 + margin ||
+                             p.y() > m_size.height - 1 + margin;
+    if (out_of_view && m_caller_predicted && m_frames_out_of_view < o.out_of_view_frames) {
+      ++m_frames_out_of_view;
+      result.state = TrackState::kCoasting;
+    } else {
+      ++m_frames_without_position;
+      result.state = m_frames_without_position >= o.lost_after_frames ? TrackState::kLost
+                                                                      : TrackState::kCoasting;
+    }
   }
   if (observed) {
     // Constant velocity from the last observed position (over the frames skipped since).
     m_velocity = (position - m_position) / 1.0;
     m_frames_without_position = 0;
+    m_frames_out_of_view = 0;
   } else if (result.state == TrackState::kLost) {
     m_velocity.setZero();  // no extrapolating a lost feature: search round where it was
   }
@@ -305,6 +318,8 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
       m_last.state == TrackState::kCoasting || m_last.state == TrackState::kLost;
   auto motion = PredictMotion(prediction);
   if (!motion) return motion.error();
+  m_caller_predicted = prediction != nullptr && (prediction->H_cur_from_prev.has_value() ||
+                                                 prediction->R_cur_from_prev.has_value());
 
   // 2. The feature's match (over the wider window while lost).
   m_main.Predict(motion->A_main);

@@ -47,6 +47,11 @@ struct TrackerOptions {
   double refresh_scale_ratio = 1.3;
   // Consecutive frames without a position (no match, no consensus) before kLost.
   int lost_after_frames = 5;
+  // While the caller's prediction (a homography or rotation) puts the feature outside the image,
+  // frames are out of view, not misses: the feature coasts on the prediction for up to this
+  // many frames (a helicopter pitching to start a move swings a feature near the image's edge
+  // out for a moment), then counts as lost. 0: out of view is a miss like any other.
+  int out_of_view_frames = 30;
   // While lost: the search window round the prediction, odd, px, and the coherence a match
   // needs to count as reacquired.
   int reacquire_search_side_px = 161;
@@ -157,6 +162,8 @@ class FeatureTracker {
   double m_initial_eigenvalue = 0;
   Eigen::Vector2d m_position{0, 0}, m_velocity{0, 0};
   int m_frames_without_position = 0;
+  int m_frames_out_of_view = 0;
+  bool m_caller_predicted = false;  // this frame's prediction came from the caller
   TrackResult m_last;
 };
 

@@ -5,7 +5,9 @@
 #      the build short on a 2-core machine), every test except those labelled `regression`:
 #      those measure figures (range error, calibration residuals) on long runs whose code the
 #      unit and integration tests already drive under the sanitizers, and take half of the
-#      sanitized suite's time (CI must stay well under 20 minutes on two cores)
+#      sanitized suite's time (CI must stay well under 20 minutes on two cores); and except
+#      `slurm` (whole missions through a one-node Slurm: the mission code runs under the
+#      sanitizers in the mission suite, the campaign's own code in its unit tests)
 #   3. the stereo and tracker suites once more with the portable kernels alone (build/portable,
 #      PALACE_PORTABLE_SIMD: what an aarch64 or any non-x86 flight computer builds and runs;
 #      src/stereo/simd_targets.hpp), the Middlebury accuracy included; about a minute
@@ -36,7 +38,7 @@ run_suite() {
 CTEST_ARGS=("$@")
 run_suite release '' -DCMAKE_BUILD_TYPE=Release
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  run_suite asan regression -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+  run_suite asan 'regression|slurm' -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DPALACE_SANITIZERS=address,undefined -DPALACE_BUILD_BENCHMARKS=OFF
 echo "=== palace: portable stereo and tracker kernels ==="
 cmake -S . -B build/portable -G Ninja -DCMAKE_UNITY_BUILD=ON -DCMAKE_BUILD_TYPE=Release \

@@ -439,17 +439,25 @@ Status Simulation::RequestWaypoint(int waypoint_id, const Eigen::Vector3d& p_ine
                                    double yaw_rad, double speed_mps) {
   if (!p_inertial_m.allFinite())
     return Refuse(MakeError(ErrorCode::kInvalidArgument, "waypoint request: NaN or inf position"));
-  // Below the world's surface (its geometry, not D = 0): refused with the surface named.
-  const auto surface = SurfaceD(p_inertial_m.head<2>());
+  // Below the world's surface (its geometry, not D = 0): refused with the surface named. The
+  // request is in the vehicle's navigation frame, which it will fly: the point it would reach
+  // is the request less the navigation's error (on vision the navigation follows the site's
+  // frame, which keeps the GPS error of the site's picture, metres in D).
+  const Eigen::Vector3d nav_error_m =
+      m_nav->estimate().p_inertial_m - m_vehicle->state().p_inertial_m;
+  const Eigen::Vector3d p_reached_m = p_inertial_m - nav_error_m;
+  const auto surface = SurfaceD(p_reached_m.head<2>());
   if (!surface)
     return Refuse(MakeError(ErrorCode::kInvalidArgument,
                             "waypoint request: (" + FormatNumber(p_inertial_m.x()) + ", " +
                                 FormatNumber(p_inertial_m.y()) + ") is off the world"));
   constexpr double kMinClearanceM = 1.0;  // the skids' 0.9 m and a margin
-  if (p_inertial_m.z() > *surface - kMinClearanceM)
+  if (p_reached_m.z() > *surface - kMinClearanceM)
     return Refuse(MakeError(ErrorCode::kInvalidArgument,
                             "waypoint request: D = " + FormatNumber(p_inertial_m.z()) +
-                                " m is below the ground or within " + FormatNumber(kMinClearanceM) +
+                                " m (navigation; " + FormatNumber(p_reached_m.z()) +
+                                " m where the vehicle would fly) is below the ground or within " +
+                                FormatNumber(kMinClearanceM) +
                                 " m of it (surface at D = " + FormatNumber(*surface) + " m)"));
   if (std::isnan(yaw_rad))
     yaw_rad = EulerFromRInertialFromBody(m_vehicle->state().q_inertial_from_body.toRotationMatrix())

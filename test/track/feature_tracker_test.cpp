@@ -49,6 +49,9 @@ TEST(TrackerOptions, DefaultsAreValidAndEachBadValueIsNamed) {
   o = {};
   o.reacquire_search_side_px = 61;
   expect_bad(o, "reacquire_search_side_px");
+  o = {};
+  o.out_of_view_frames = -1;
+  expect_bad(o, "out_of_view_frames");
 }
 
 TEST(FeatureTracker, BadInputsAreClearErrors) {
@@ -152,6 +155,46 @@ TEST(FeatureTracker, OcclusionCoastsThenLosesThenReacquires) {
   EXPECT_EQ(states[18], TrackState::kLost);  // frame 19
   EXPECT_EQ(last.state, TrackState::kTracking);
   EXPECT_LT((last.pixel - (p0 + 30 * v)).norm(), 0.2);
+}
+
+// A feature that the caller's prediction (a homography) carries out of the image and back is
+// out of view, not lost: it coasts on the prediction and is matched again on its return; with
+// out_of_view_frames = 0 the same frames lose it.
+TEST(FeatureTracker, AFeaturePredictedOutOfViewCoastsAndIsMatchedOnItsReturn) {
+  const cv::Mat image = Texture(320, 240, 7);
+  for (int allowed : {30, 0}) {
+    TrackerOptions o;
+    o.support_points = 0;
+    o.out_of_view_frames = allowed;
+    auto t = FeatureTracker::Create(o);
+    ASSERT_TRUE(t);
+    ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(160, 200)));
+    const Eigen::Vector2d p0 = t->initial_px();
+    // Down 12 px a frame for 8 frames (out past the bottom edge), then back up.
+    const auto dy = [](int k) { return 12.0 * (k <= 8 ? k : 16 - k); };
+    bool lost = false, out_of_view_seen = false;
+    TrackResult last;
+    for (int k = 1; k <= 16; ++k) {
+      cv::Mat frame = Shifted(image, 0, dy(k));
+      TrackPrediction prediction;
+      Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+      H(1, 2) = dy(k) - dy(k - 1);
+      prediction.H_cur_from_prev = H;
+      auto r = t->Update(frame, &prediction);
+      ASSERT_TRUE(r) << r.error().message;
+      lost = lost || r->state == TrackState::kLost;
+      if (p0.y() + dy(k) > 250) out_of_view_seen = true;
+      last = *r;
+    }
+    ASSERT_TRUE(out_of_view_seen);
+    if (allowed > 0) {
+      EXPECT_FALSE(lost);
+      EXPECT_EQ(last.state, TrackState::kTracking);
+      EXPECT_LT((last.pixel - p0).norm(), 0.5);
+    } else {
+      EXPECT_TRUE(lost);
+    }
+  }
 }
 
 // R6: the feature alone occluded: the support points' consensus carries it within 1 px.

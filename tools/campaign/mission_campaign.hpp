@@ -32,7 +32,9 @@ struct MissionCampaignOptions {
   double max_wind_mps = 4.5;           // steady wind, uniform in [0, max], any direction
   sim::TurbulenceLevel turbulence = sim::TurbulenceLevel::kModerate;
   double search_radius_m = 100;  // the plan's: abort past it (step 5)
-  double timeout_s = 3600;       // simulated, per mission
+  // Simulated, per mission: a 100 m search of a lot without a site takes ~3 400 s before its
+  // abort, and the flight to the rally point follows.
+  double timeout_s = 7200;
   // When set, missions leave reports_dir/trial_<t>/ (world.yaml, mission_report.json and .png,
   // as palace_mission --simulate writes them): those that did not end well (landed_safe or
   // aborted_correct), or all with reports_of_all.

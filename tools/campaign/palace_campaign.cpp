@@ -100,7 +100,7 @@ estimate or the touchdown over 3 m off), crashed (touchdown outside the final de
   --max-wind MPS        steady wind up to this speed (default 4.5)
   --turbulence LEVEL    none|light|moderate|severe (default moderate)
   --search-radius M     the mission's search radius, abort past it (default 100)
-  --timeout S           simulated seconds a mission may take (default 3600)
+  --timeout S           simulated seconds a mission may take (default 7200)
   --save-failures       DIR/missions/trial_<t>/ (world.yaml, mission_report.json and .png) of
                         every mission that did not end landed_safe or aborted_correct
   --save-missions       the same for every mission
@@ -323,7 +323,7 @@ int ParseMissionCampaignOptions(const tools::CliArgs& args, MissionCampaignOptio
   auto fraction = args.Number("no-site-fraction", 0.05, 0, 1);
   auto wind = args.Number("max-wind", 4.5, 0, 20);
   auto radius = args.Number("search-radius", 100, 5, 1000);
-  auto timeout = args.Number("timeout", 3600, 10, 36000);
+  auto timeout = args.Number("timeout", 7200, 10, 36000);
   for (const auto* e : {&seed, &fraction, &wind, &radius, &timeout})
     if (!*e) return Fail("mission: " + e->error().message, 2);
   if (*seed != std::floor(*seed))

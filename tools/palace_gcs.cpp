@@ -291,16 +291,13 @@ int RunCommand(const std::string& name, std::int8_t command, int argc, char** ar
   int code = 0;
   auto sender = OpenSender(ta.args, *timeout, &code);
   if (!sender) return code;
-  mission::CommandSigner* signer = &sender->signer;
-  Bus* bus = sender->bus.get();
-  const TimeUs* utime = &sender->utime;
   palace::mission_command_t c{};
-  c.utime = *utime;
+  c.utime = sender->utime;
   c.seq = 1;
   c.command = command;
-  signer->Sign(&c);
-  if (bus->lcm().publish("PALACE_MISSION_COMMAND", &c) != 0)
-    return Fail("publish on " + bus->url() + " failed");
+  sender->signer.Sign(&c);
+  if (sender->bus->lcm().publish("PALACE_MISSION_COMMAND", &c) != 0)
+    return Fail("publish on " + sender->bus->url() + " failed");
   std::fprintf(stderr, "palace_gcs: sent %s (key_id %d, timestamp %lld µs)\n", name.c_str(),
                c.key_id, static_cast<long long>(c.timestamp_us));
   return 0;
@@ -319,12 +316,8 @@ int RunMission(int argc, char** argv) {
   int code = 0;
   auto sender = OpenSender(ta.args, *timeout, &code);
   if (!sender) return code;
-  mission::CommandSigner* signer = &sender->signer;
-  Bus* bus = sender->bus.get();
-  const TimeUs* utime = &sender->utime;
-
   palace::mission_waypoints_t w{};
-  w.utime = *utime;
+  w.utime = sender->utime;
   w.seq = 1;
   w.mode = palace::mission_waypoints_t::MODE_REPLACE;
   for (const mission::MissionWaypoint& mw : plan->waypoints) {
@@ -341,16 +334,16 @@ int RunMission(int argc, char** argv) {
     w.waypoints.push_back(x);
   }
   w.num_waypoints = static_cast<std::int32_t>(w.waypoints.size());
-  signer->Sign(&w);
+  sender->signer.Sign(&w);
   palace::autonomy_level_t a{};
-  a.utime = *utime;
+  a.utime = sender->utime;
   a.seq = 1;
   a.level = static_cast<std::int8_t>(plan->autonomy);
   a.approval_timeout_s = plan->approval_timeout_s;
-  signer->Sign(&a);
-  if (bus->lcm().publish("PALACE_MISSION_WAYPOINTS", &w) != 0 ||
-      bus->lcm().publish("PALACE_AUTONOMY_LEVEL", &a) != 0)
-    return Fail("publish on " + bus->url() + " failed");
+  sender->signer.Sign(&a);
+  if (sender->bus->lcm().publish("PALACE_MISSION_WAYPOINTS", &w) != 0 ||
+      sender->bus->lcm().publish("PALACE_AUTONOMY_LEVEL", &a) != 0)
+    return Fail("publish on " + sender->bus->url() + " failed");
   std::fprintf(stderr, "palace_gcs: sent %d waypoints and autonomy %s (key_id %d)\n",
                w.num_waypoints, mission::AutonomyLevelName(plan->autonomy), w.key_id);
   return 0;

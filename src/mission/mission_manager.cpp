@@ -116,6 +116,7 @@ Expected<std::unique_ptr<MissionManager>> MissionManager::Create(
   if (!intrinsics) return intrinsics.error().WithContext("left camera");
   const auto& [k, T_rig_from_camera] = *intrinsics;
   m->m_K << k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1;
+  m->m_K_inverse = m->m_K.inverse();
   m->m_R_body_from_camera = rig.T_body_from_rig.R * T_rig_from_camera.R;
   m->m_hfov_rad = 2 * std::atan(0.5 * rig.left.size().width_px / k.fx_px);
   m->m_vfov_rad = 2 * std::atan(0.5 * rig.left.size().height_px / k.fy_px);
@@ -175,12 +176,13 @@ void MissionManager::OnFrame(TimeUs t_us, const cv::Mat& left, const cv::Mat& ri
   if (left.size() != m_left.size() || right.size() != m_right.size() || left.type() != CV_8UC1 ||
       right.type() != CV_8UC1)
     return;  // counted by the node; not the rig's pair
-  left.copyTo(m_left);
-  right.copyTo(m_right);
-  m_frame_t_us = t_us;
+  // One copy of the left image: into the tracking ring, whose newest slot m_left then shares.
   const std::size_t slot = m_track_frames_end++ % m_track_frames.size();
   left.copyTo(m_track_frames[slot]);
   m_track_frame_t_us[slot] = t_us;
+  m_left = m_track_frames[slot];
+  right.copyTo(m_right);
+  m_frame_t_us = t_us;
 }
 
 void MissionManager::OnAchieved(TimeUs, int waypoint_id) {
@@ -512,7 +514,7 @@ track::TrackPrediction MissionManager::PredictFrame(const StateIn& now) const {
     const Eigen::Matrix3d plane =
         Eigen::Matrix3d::Identity() + (c_prev - c_now) * Eigen::RowVector3d(0, 0, 1) / h_prev;
     prediction.H_cur_from_prev =
-        m_K * R_cam_from_inertial_now * plane * R_inertial_from_cam_prev * m_K.inverse();
+        m_K * R_cam_from_inertial_now * plane * R_inertial_from_cam_prev * m_K_inverse;
   } else {
     prediction.R_cur_from_prev = R_cam_from_inertial_now * R_inertial_from_cam_prev;
   }

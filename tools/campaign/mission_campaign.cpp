@@ -209,16 +209,10 @@ MissionTrialRecord RecordOfRun(const MissionTrialSetup& setup,
   if (run.site_inertial_m) r.site_ne_m = run.site_inertial_m->head<2>();
   if (run.site_true_inertial_m) r.site_true_ne_m = run.site_true_inertial_m->head<2>();
   if (!run.estimate_errors.empty()) {
-    double max = 0, sum2 = 0, drift = 0;
-    const auto& first = run.estimate_errors.front();
-    for (const auto& e : run.estimate_errors) {
-      max = std::max(max, e.horizontal_m);
-      sum2 += e.horizontal_m * e.horizontal_m;
-      drift = std::max(drift, std::hypot(e.north_m - first.north_m, e.east_m - first.east_m));
-    }
-    r.estimate_error_max_m = max;
-    r.estimate_drift_max_m = drift;
-    r.estimate_error_rms_m = std::sqrt(sum2 / static_cast<double>(run.estimate_errors.size()));
+    const tools::EstimateErrorStats e = tools::SummariseEstimateErrors(run.estimate_errors);
+    r.estimate_error_max_m = e.horizontal_max_m;
+    r.estimate_error_rms_m = e.horizontal_rms_m;
+    r.estimate_drift_max_m = e.drift_max_m;
   }
   for (std::size_t i = 0; i < run.phases.size(); ++i) {
     const double until = i + 1 < run.phases.size() ? run.phases[i + 1].first : run.end_s;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -148,6 +149,20 @@ fs::path MakeOutputDir(const tools::CliArgs& args, std::string* error) {
   return out;
 }
 
+// What slad and mission both require of their command lines: --help answered, no positional
+// argument, --trials and -o given. An exit code when the command ends here.
+std::optional<int> CheckRunArgs(const tools::CliArgs& args, const std::string& command) {
+  if (args.Has("help")) {
+    std::cout << kUsage;
+    return tools::kExitOk;
+  }
+  if (!args.positional().empty())
+    return Fail(command + ": unexpected argument '" + args.positional()[0] + "'", 2);
+  if (!args.Has("trials")) return Fail(command + ": --trials N is required", 2);
+  if (!args.Has("output")) return Fail(command + ": an output folder is required (-o DIR)", 2);
+  return std::nullopt;
+}
+
 // "height=10#7,safe_areas=1#12": trials of the campaign's own conditions.
 Expected<std::set<std::pair<std::string, int>>> ParseTrialList(
     const std::string& list, const std::vector<std::string>& experiments, int trials) {
@@ -275,14 +290,7 @@ int RunSlad(int argc, char** argv) {
            "supersample", "truth-cell", "gl-backend", "only", "frames", "paths", "output"},
           {"help", "fixed-roughness", "calibrated-noise", "save-failures", "save-trials"}),
       tools::kExitUsage, "slad");
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("slad: unexpected argument '" + args.positional()[0] + "'", 2);
-  if (!args.Has("trials")) return Fail("slad: --trials N is required", 2);
-  if (!args.Has("output")) return Fail("slad: an output folder is required (-o DIR)", 2);
+  if (const auto code = CheckRunArgs(args, "slad")) return *code;
   SladCampaignOptions o;
   if (const int code = ParseSladCampaignOptions(args, &o); code != tools::kExitOk) return code;
   cv::setNumThreads(o.threads);
@@ -365,14 +373,7 @@ int RunMission(int argc, char** argv) {
            "search-radius", "timeout", "only", "output"},
           {"help", "save-failures", "save-missions"}),
       tools::kExitUsage, "mission");
-  if (args.Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (!args.positional().empty())
-    return Fail("mission: unexpected argument '" + args.positional()[0] + "'", 2);
-  if (!args.Has("trials")) return Fail("mission: --trials N is required", 2);
-  if (!args.Has("output")) return Fail("mission: an output folder is required (-o DIR)", 2);
+  if (const auto code = CheckRunArgs(args, "mission")) return *code;
   MissionCampaignOptions o;
   if (const int code = ParseMissionCampaignOptions(args, &o); code != tools::kExitOk) return code;
   std::string error;

@@ -70,6 +70,21 @@ double Percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
+EstimateErrorStats SummariseEstimateErrors(const std::vector<sim_mission::EstimateError>& errors) {
+  EstimateErrorStats s;
+  if (errors.empty()) return s;
+  double sum2 = 0;
+  for (const auto& e : errors) {
+    sum2 += e.horizontal_m * e.horizontal_m;
+    s.horizontal_max_m = std::max(s.horizontal_max_m, e.horizontal_m);
+    s.drift_max_m = std::max(s.drift_max_m, std::hypot(e.north_m - errors.front().north_m,
+                                                       e.east_m - errors.front().east_m));
+  }
+  s.count = errors.size();
+  s.horizontal_rms_m = std::sqrt(sum2 / static_cast<double>(s.count));
+  return s;
+}
+
 json MissionReportJson(const sim_mission::MissionRunResult& r, const mission::MissionPlan& plan) {
   json j;
   j["landed"] = r.landed;
@@ -104,20 +119,11 @@ json MissionReportJson(const sim_mission::MissionRunResult& r, const mission::Mi
                          {"stereo_density", a.stereo_density},
                          {"compute_ms", a.compute_ms}});
   j["slad_decisions"] = decisions;
-  std::vector<double> horizontal, drift;
-  for (const auto& e : r.estimate_errors) {
-    horizontal.push_back(e.horizontal_m);
-    drift.push_back(std::hypot(e.north_m - r.estimate_errors.front().north_m,
-                               e.east_m - r.estimate_errors.front().east_m));
-  }
-  double sum2 = 0;
-  for (double h : horizontal)
-    sum2 += h * h;
-  j["mpe"] = {{"estimates", horizontal.size()},
-              {"horizontal_rms_m",
-               horizontal.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(horizontal.size()))},
-              {"horizontal_max_m", horizontal.empty() ? 0.0 : Percentile(horizontal, 1.0)},
-              {"drift_max_m", drift.empty() ? 0.0 : Percentile(drift, 1.0)}};
+  const EstimateErrorStats e = SummariseEstimateErrors(r.estimate_errors);
+  j["mpe"] = {{"estimates", e.count},
+              {"horizontal_rms_m", e.horizontal_rms_m},
+              {"horizontal_max_m", e.horizontal_max_m},
+              {"drift_max_m", e.drift_max_m}};
   j["cycle"] = {{"cycles", r.timing.cycles},
                 {"missed_deadlines", r.timing.missed_deadlines},
                 {"p50_ms", Percentile(r.timing.cycle_ms, 0.5)},

@@ -190,7 +190,7 @@ class MissionManager {
   std::unique_ptr<SiteFinder> m_finder;
   std::optional<track::FeatureTracker> m_tracker;
   std::optional<mpe::MonocularEstimator> m_mpe;
-  Eigen::Matrix3d m_K = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d m_K = Eigen::Matrix3d::Identity(), m_K_inverse = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d m_R_body_from_camera = Eigen::Matrix3d::Identity();
   double m_hfov_rad = 1, m_vfov_rad = 1;
 
@@ -210,7 +210,7 @@ class MissionManager {
   std::size_t m_state_count = 0;
   std::optional<double> m_laser_m;
   double m_height_m = std::numeric_limits<double>::quiet_NaN();
-  cv::Mat m_left, m_right;
+  cv::Mat m_left, m_right;  // the newest pair (m_left: a view of m_track_frames' newest slot)
   TimeUs m_frame_t_us = -1, m_tracked_frame_t_us = -1;
   // The newest frames (left), for tracking each once its state has arrived; a ring.
   std::array<cv::Mat, 8> m_track_frames;

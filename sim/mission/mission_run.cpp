@@ -98,6 +98,12 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
   EstimateJudge judge(&lcm, &s, &r.estimate_errors);
   mission::MissionManager& m = (*node)->manager();
   mission::Phase last = mission::Phase::kIdle;
+  std::optional<Eigen::Vector3d> site_nav_error;  // the navigation's error at the site's picture
+  const auto nav_error_since_site = [&]() -> std::optional<Eigen::Vector2d> {
+    if (!site_nav_error) return std::nullopt;
+    const Eigen::Vector3d e = s.navigation().p_inertial_m - s.truth().p_inertial_m;
+    return (e - *site_nav_error).head<2>();
+  };
   const TimeUs end_us = SecondsToUs(options.timeout_s);
   while (true) {
     judge.Record();
@@ -118,10 +124,14 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
       // Where the chosen site is on the ground: SLAD placed it from the navigation position at
       // its picture, so the navigation's error then is taken out.
       const auto error = judge.NavErrorAt(m.site_exposure_t_us());
-      if (error) r.site_true_inertial_m = *m.site_inertial_m() - *error;
+      if (error) {
+        r.site_true_inertial_m = *m.site_inertial_m() - *error;
+        site_nav_error = *error;
+      }
     }
     if (m.phase() != last) {
       last = m.phase();
+      if (last == mission::Phase::kFinal) r.final_nav_error_ne_m = nav_error_since_site();
       r.phases.emplace_back(UsToSeconds(s.t_us()), mission::PhaseName(last));
     }
     if (!(*node)->failure().empty()) {
@@ -139,6 +149,11 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
     }
   }
   r.end_s = UsToSeconds(s.t_us());
+  if (s.status().touchdown && m.site_inertial_m()) {
+    // The loop ends on the step of the contact: the navigation is the touchdown's.
+    r.touchdown_nav_error_ne_m = nav_error_since_site();
+    r.touchdown_control_ne_m = (s.navigation().p_inertial_m - *m.site_inertial_m()).head<2>();
+  }
   if (const auto& td = s.status().touchdown) {
     r.landed = true;
     r.touchdown_hazard = td->hazard;
@@ -153,6 +168,9 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
     r.events.emplace_back(UsToSeconds(t_us), line);
   r.timing = (*node)->timing();
   r.slad_decisions = m.slad_decisions();
+  for (const mission::SiteAnswer& a : r.slad_decisions)
+    if (a.site.found && r.site_inertial_m && a.site_inertial_m == *r.site_inertial_m)
+      r.site_px = a.site_left_px;
   r.vehicle_rejections = s.status().rejected_count;
   return r;
 }

@@ -211,6 +211,16 @@ std::optional<StateIn> MissionManager::StateAt(TimeUs t_us) const {
   return best;
 }
 
+// In the final descent: the navigation's height above the site is still over the
+// constant-estimate height (once under it, no more fixes until touchdown).
+bool MissionManager::FixesInFinalDescent() {
+  if (!m_site || m_state_count == 0 || m_final_estimate_held) return false;
+  const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
+  if (m_site->z() - s.p_inertial_m.z() > m_plan.landing.constant_estimate_below_m) return true;
+  m_final_estimate_held = true;
+  return false;
+}
+
 double MissionManager::GroundD() const {
   // The ground under the laser spot, from the newest state and the laser height; D = 0 (the
   // mission file's datum) until both are known.
@@ -440,26 +450,34 @@ void MissionManager::OnAnswer(const SiteAnswer& answer, CycleOutputs* out) {
 }
 
 void MissionManager::FlyToCentre(CycleOutputs* out) {
-  // Step 7: vision navigation from here.
-  m_on_vision = true;
-  m_last_fix_us = m_now_us;
-  out->vision_navigation = true;
-  out->nav_reason = "site chosen, descent begun (step 7)";
+  // Step 7: vision navigation from the first estimate whose laser is on the landing point's
+  // plane (MPE's laser gate). Until then the centring flies on GPS: with the site off the image
+  // centre the laser spot, on the optical axis, lies elsewhere (on a car, in a dip), and a fix
+  // from it would put the vehicle off by the height error times the ray's slope.
+  m_vision_pending = true;
+  m_centre_arrived_us.reset();
   m_glide_height_m = m_survey_height_m;
   const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_site->head<2>(), m_survey_height_m,
                                                      m_landing_yaw_rad, m_rig.camera_pitch_rad);
   SendWaypoint(Eigen::Vector3d(vp.x(), vp.y(), m_site->z() - m_survey_height_m), m_landing_yaw_rad,
                m_options.approach_speed_mps, out);
   Enter(Phase::kCentre,
-        "site " + NorthEastText(m_site->head<2>()) + " chosen; centring on it on vision", out);
+        "site " + NorthEastText(m_site->head<2>()) +
+            " chosen; centring on it (on vision from MPE's first gated fix)",
+        out);
 }
 
 Status MissionManager::StartTracking(const SiteAnswer& answer, CycleOutputs* out) {
   const auto state = StateAt(answer.exposure_t_us);
   if (!state) return MakeError(ErrorCode::kNotFound, "no state at the picture's exposure");
   PALACE_RETURN_IF_ERROR(m_tracker->Initialize(answer.left, answer.site_left_px));
-  const mpe::MpeEstimate e = m_mpe->InitialiseLandingPoint(
-      answer.exposure_t_us, m_tracker->initial_px(), state->p_inertial_m, m_now_us);
+  // The landing point on the site's ground plane from stereo (SLAD's site depth, in the same
+  // navigation frame), not on the laser's: at the survey picture the laser spot is at the
+  // image centre, the site anywhere in the image, and a car roof under the spot would place
+  // the landing point off by its height times the ray's slope, for the whole descent.
+  const mpe::MpeEstimate e = m_mpe->InitialiseLandingPointOnGround(
+      answer.exposure_t_us, m_tracker->initial_px(), state->p_inertial_m,
+      answer.site_inertial_m.z(), m_now_us);
   if (!e.valid)
     return MakeError(ErrorCode::kNumericalFailure,
                      std::string("MPE could not place the landing point: ") + ToString(e.status));
@@ -537,7 +555,8 @@ void MissionManager::TrackOne(TimeUs now_us, TimeUs t_us, const cv::Mat& image,
     Abort("the tracker lost the landing site", out);
     return;
   }
-  if (!m_on_vision) return;  // tracking under review: no fixes until the site is chosen
+  // Tracking under review: no fixes until the site is chosen (then, the first switches).
+  if (!m_on_vision && !m_vision_pending) return;
   // Coasting on the prediction alone (out of view, or no match and no support consensus) is no
   // observation: no fix from it (the vehicle dead-reckons; max_fix_gap_s bounds the gap).
   if (result->state == track::TrackState::kCoasting && result->support_used == 0) return;
@@ -547,15 +566,49 @@ void MissionManager::TrackOne(TimeUs now_us, TimeUs t_us, const cv::Mat& image,
   EstimateQueued(now_us, out);
 }
 
+// The laser gate (docs/mission.md, "The laser gate"). Before vision (the centring, on GPS): the
+// spot near the feature, on the site's flat ground. On vision: the laser's height near the one
+// expected from the last accepted laser height and the navigation's change of height since
+// (short-term: the navigation's own height is no reference, on GPS its error wanders by a metre
+// in seconds and the switch to vision kicks it), with a tolerance growing 0.5 m/s with the
+// anchor's age. Refused for max_fix_gap_s, the mission aborts: taking the laser again after a
+// long gap made one estimate that had gone wrong kick the navigation's velocity by metres per
+// second (the campaign's trial 28 dived into the ground).
+mpe::LaserGate MissionManager::GateFor(TimeUs t_us) const {
+  mpe::LaserGate gate;
+  if (!m_options.laser_gate) return gate;
+  if (!m_on_vision) {
+    gate.spot_near_feature = true;
+    return gate;
+  }
+  const auto state = StateAt(t_us);
+  if (!state || !m_gate_anchor) return gate;
+  const double age_s = UsToSeconds(t_us - m_gate_anchor->t_us);
+  gate.expected_height_m =
+      m_gate_anchor->height_m - (state->p_inertial_m.z() - m_gate_anchor->nav_d_m);
+  gate.extra_tolerance_m = 0.5 * age_s;
+  return gate;
+}
+
 // §3.4: each tracked image's estimate waits for the attitude and range of its exposure (up to
 // a second); the newest estimate made in this cycle is published.
 void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
   while (m_mpe_queue_begin < m_mpe_queue_end) {
     const auto& [t_us, pixel] = m_mpe_queue[m_mpe_queue_begin % m_mpe_queue.size()];
-    const mpe::MpeEstimate e = m_mpe->Estimate(t_us, pixel, now_us);
+    const mpe::LaserGate gate = GateFor(t_us);
+    const mpe::MpeEstimate e = m_mpe->Estimate(t_us, pixel, now_us, gate);
     if (e.retry_later() && now_us - t_us < 1'000'000) return;  // its samples are on their way
     ++m_mpe_queue_begin;
-    if (!e.valid) continue;  // no estimate for this image (the vehicle dead-reckons)
+    if (!e.valid) continue;                // no estimate for this image (the vehicle dead-reckons)
+    if (const auto state = StateAt(t_us))  // the gate's anchor: the laser's accepted height
+      m_gate_anchor = GateAnchor{t_us, e.height_m, state->p_inertial_m.z()};
+    if (m_vision_pending) {
+      m_vision_pending = false;
+      m_on_vision = true;
+      out->vision_navigation = true;
+      out->nav_reason = "laser on the site's plane: vision navigation (step 7)";
+      out->events.push_back("vision navigation: the laser is on the site's plane (step 7)");
+    }
     PositionEstimateOut p;
     p.t_us = e.t_us;
     p.p_inertial_m = e.p_inertial_m;
@@ -567,10 +620,11 @@ void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
 }
 
 void MissionManager::NextGlideStep(CycleOutputs* out) {
-  const double floor_m = m_plan.landing.constant_estimate_below_m;
+  const double floor_m = m_plan.landing.final_glide_height_m;
   if (m_glide_height_m <= floor_m + 1e-6) {
-    // Steps 11–12: below 3 m the feature is too near to track; the vehicle holds its estimate
-    // and lands over the site on sonar.
+    // Steps 11–12: LAND over the site; the fixes go on down to the constant-estimate height
+    // (the thesis's 3 m, where its feature was too near to track), then the vehicle holds its
+    // estimate and lands on sonar.
     VehicleRequest r;
     r.kind = VehicleRequest::Kind::kLand;
     r.p_inertial_m = *m_site;
@@ -597,6 +651,7 @@ void MissionManager::NextGlideStep(CycleOutputs* out) {
 void MissionManager::Abort(const std::string& why, CycleOutputs* out) {
   out->events.push_back("abort: " + why);
   m_tracking = false;
+  m_vision_pending = false;
   if (m_on_vision) {
     // Back to GPS (the reversal of the descent on vision is not built yet: docs/mission.md).
     m_on_vision = false;
@@ -738,6 +793,14 @@ Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
       break;
     case Phase::kCentre:
       if (!arrived) break;
+      if (m_vision_pending) {
+        // Over the viewpoint the site is at the image centre, under the laser: its estimates
+        // should pass the gate within the fix gap, or the ground there is not as SLAD saw it.
+        if (!m_centre_arrived_us) m_centre_arrived_us = now_us;
+        if (now_us - *m_centre_arrived_us > SecondsToUs(m_options.max_fix_gap_s))
+          Abort("the laser never met the site's plane (MPE's laser gate)", out);
+        break;
+      }
       if (m_options.vision_hover_s > 0 && !m_hovering) {
         m_hovering = true;
         m_hover_until_us = now_us + SecondsToUs(m_options.vision_hover_s);
@@ -801,7 +864,17 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
   }
   // Step 11: below the constant-estimate height no more fixes (the feature is too near to
   // track); the vehicle holds the estimate it has and dead-reckons to touchdown.
-  if (m_tracking && m_phase != Phase::kFinal) TrackFrames(now_us, out);
+  if (m_tracking && (m_phase != Phase::kFinal || FixesInFinalDescent())) TrackFrames(now_us, out);
+  // Above the final descent the laser must see the ground well below: a glide step that puts
+  // the vehicle within min_glide_height_m of what is under it is an estimate gone wrong (a
+  // tracker slip the gate did not catch), and climbing away is the safe action.
+  if ((m_phase == Phase::kCentre || m_phase == Phase::kGlide) &&
+      m_height_m < m_options.min_glide_height_m) {
+    Abort("the laser says " + Metres(m_height_m) + " above the ground in the " +
+              PhaseName(m_phase) + " (the estimate is wrong)",
+          out);
+    return Status::Ok();
+  }
   // On vision the vehicle dead-reckons between fixes; a gap longer than max_fix_gap_s (no
   // frames, no laser range or no attitude for the images) is an abort on GPS, not a guess.
   if (m_on_vision && m_phase != Phase::kFinal && m_phase != Phase::kLanded &&

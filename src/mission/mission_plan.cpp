@@ -108,6 +108,8 @@ Status ParseLanding(const std::string& name, const YAML::Node& node, LandingSett
   const Field fields[] = {{"survey_height_m", &s->survey_height_m, 3, 100},
                           {"search_radius_m", &s->search_radius_m, 0, 1000},
                           {"glide_step_m", &s->glide_step_m, 1, 30},
+                          {"final_glide_height_m", &s->final_glide_height_m, 1, 30},
+                          {"constant_estimate_below_m", &s->constant_estimate_below_m, 0.5, 30},
                           {"overlap", &s->overlap, 0, 0.9}};
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();
@@ -143,9 +145,13 @@ Status LandingSettings::Validate() const {
     return MakeError(ErrorCode::kInvalidArgument,
                      "landing: survey height must be at least the minimum survey height (" +
                          std::to_string(min_survey_height_m) + " m)");
-  if (!(constant_estimate_below_m > 0 && constant_estimate_below_m < survey_height_m))
+  if (!(final_glide_height_m > 0 && final_glide_height_m < survey_height_m))
     return MakeError(ErrorCode::kInvalidArgument,
-                     "landing: the constant-estimate height must be below the survey height");
+                     "landing: the final glide height must be below the survey height");
+  if (!(constant_estimate_below_m > 0 && constant_estimate_below_m <= final_glide_height_m))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "landing: the constant-estimate height must be at most the final glide "
+                     "height (the fixes stop in the final descent, not before it)");
   return Status::Ok();
 }
 
@@ -220,6 +226,25 @@ Expected<MissionPlan> ParseMissionPlan(const std::string& yaml_text, const std::
   }
   if (Status st = plan.Validate(); !st) return st.error().WithContext(name);
   return plan;
+}
+
+Status ParseLandingSettings(const std::string& text, const std::string& name,
+                            LandingSettings* settings) {
+  const std::size_t first = text.find_first_not_of(" \t");
+  const bool braced = first != std::string::npos && text[first] == '{';
+  YAML::Node node;
+  try {
+    node = YAML::Load(braced ? text : "{" + text + "}");
+  } catch (const YAML::Exception& e) {
+    return Error{ErrorCode::kParseError, name + ": not a YAML map of landing fields: " + e.msg};
+  }
+  LandingSettings s = *settings;
+  if (Status st = ParseLanding(name, node, &s); !st) {
+    const std::string& m = st.error().message;
+    return m.rfind(name, 0) == 0 ? st : st.error().WithContext(name);
+  }
+  *settings = s;
+  return Status::Ok();
 }
 
 Expected<MissionPlan> ReadMissionPlan(const std::string& path) {

@@ -24,6 +24,8 @@ const char* ToString(MpeStatus status) {
       return "attitude unavailable";
     case MpeStatus::kRangeUnavailable:
       return "range unavailable";
+    case MpeStatus::kLaserOffLandingPlane:
+      return "laser off the landing plane";
   }
   return "unknown";
 }

@@ -95,19 +95,16 @@ HeightSolution HeightAboveLaserSpot(const MpeGeometry& geometry, const MpeLimits
   return SolveHeight(geometry, limits, range_m, RInertialFromBody(attitude));
 }
 
-ViewSolution SolveView(const MpeGeometry& geometry, const MpeLimits& limits,
-                       const Eigen::Vector2d& pixel, double range_m, const EulerAngles& attitude) {
-  ViewSolution v;
-  v.height = HeightAboveLaserSpot(geometry, limits, range_m, attitude);
-  if (v.height.status != MpeStatus::kOk) {
-    v.status = v.height.status;
-    return v;
-  }
+namespace {
+
+// Eqs. 2.6–2.12 once the feature plane's depth below the body (v->height) is known.
+void SolveRay(const MpeGeometry& geometry, const MpeLimits& limits, const Eigen::Vector2d& pixel,
+              const EulerAngles& attitude, ViewSolution* v) {
   const camera::CahvorModel& camera = geometry.camera_rig();
   camera::Ray ray_rig;
   if (!PixelInImage(pixel, camera.size()) || !camera.Unproject(pixel, &ray_rig)) {
-    v.status = MpeStatus::kBadPixel;
-    return v;
+    v->status = MpeStatus::kBadPixel;
+    return;
   }
   // Rig → body (T_body_from_rig, eq. 2.9 for a pitched rig) → inertial axes (eq. 2.11),
   // origin kept at the body reference point.
@@ -117,17 +114,41 @@ ViewSolution SolveView(const MpeGeometry& geometry, const MpeLimits& limits,
       R_inertial_from_body * (T_body_from_rig * ray_rig.origin);
   const Eigen::Vector3d d_inertial = R_inertial_from_body * (T_body_from_rig.R * ray_rig.direction);
   if (!(d_inertial.z() >= std::sin(limits.min_depression_rad))) {
-    v.status = MpeStatus::kRayMissesGround;
-    return v;
+    v->status = MpeStatus::kRayMissesGround;
+    return;
   }
   // Assumption 2: the feature is at the laser spot's height. Eq. 2.12 solved for the ray's
   // scale (Z_f there; the distance along the unit ray here).
-  v.ray_range_m = (v.height.height_m - origin_inertial_m.z()) / d_inertial.z();
-  if (!(v.ray_range_m > 0)) {  // the camera is below the plane (a camera far below the body)
-    v.status = MpeStatus::kRayMissesGround;
-    return v;
+  v->ray_range_m = (v->height.height_m - origin_inertial_m.z()) / d_inertial.z();
+  if (!(v->ray_range_m > 0)) {  // the camera is below the plane (a camera far below the body)
+    v->status = MpeStatus::kRayMissesGround;
+    return;
   }
-  v.view_inertial_m = origin_inertial_m + v.ray_range_m * d_inertial;
+  v->view_inertial_m = origin_inertial_m + v->ray_range_m * d_inertial;
+}
+
+}  // namespace
+
+ViewSolution SolveView(const MpeGeometry& geometry, const MpeLimits& limits,
+                       const Eigen::Vector2d& pixel, double range_m, const EulerAngles& attitude) {
+  ViewSolution v;
+  v.height = HeightAboveLaserSpot(geometry, limits, range_m, attitude);
+  v.status = v.height.status;
+  if (v.status == MpeStatus::kOk) SolveRay(geometry, limits, pixel, attitude, &v);
+  return v;
+}
+
+ViewSolution SolveViewAtHeight(const MpeGeometry& geometry, const MpeLimits& limits,
+                               const Eigen::Vector2d& pixel, double height_m,
+                               const EulerAngles& attitude) {
+  ViewSolution v;
+  v.height.height_m = height_m;
+  if (!AttitudeIsFinite(attitude))
+    v.status = MpeStatus::kBadAttitude;
+  else if (!(height_m >= limits.min_height_m) || !std::isfinite(height_m))
+    v.status = MpeStatus::kLaserMissesGround;
+  v.height.status = v.status;
+  if (v.status == MpeStatus::kOk) SolveRay(geometry, limits, pixel, attitude, &v);
   return v;
 }
 

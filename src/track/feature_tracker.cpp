@@ -248,6 +248,13 @@ FeatureTracker::Consensus FeatureTracker::MatchSupports(const cv::Mat& grey, con
   return consensus;
 }
 
+// The feature's template round p lies wholly inside the image.
+bool FeatureTracker::TemplateInView(const Eigen::Vector2d& p) const {
+  const double half = 0.5 * (m_options.template_side_px - 1);
+  return p.allFinite() && p.x() >= half && p.y() >= half && p.x() <= m_size.width - 1 - half &&
+         p.y() <= m_size.height - 1 - half;
+}
+
 // Stage 4: the state and the position.
 TrackResult FeatureTracker::Settle(const cv::Mat& grey, const Motion& motion, bool main_ok,
                                    const NccPeak& main_peak, bool main_was_missing,
@@ -272,12 +279,8 @@ TrackResult FeatureTracker::Settle(const cv::Mat& grey, const Motion& motion, bo
     result.support_used = consensus.agreeing;
   } else {
     observed = false;
-    const double margin = 0.5 * o.template_side_px;
-    const Eigen::Vector2d& p = motion.predicted_px;
-    const bool out_of_view = p.x() < -margin || p.y() < -margin ||
-                             p.x() > m_size.width - 1 + margin ||
-                             p.y() > m_size.height - 1 + margin;
-    if (out_of_view && m_caller_predicted && m_frames_out_of_view < o.out_of_view_frames) {
+    if (!TemplateInView(motion.predicted_px) && m_caller_predicted &&
+        m_frames_out_of_view < o.out_of_view_frames) {
       ++m_frames_out_of_view;
       result.state = TrackState::kCoasting;
     } else {
@@ -328,7 +331,11 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
   const double needed = was_lost ? o.reacquire_coherence : o.min_coherence;
   // A best score on the effective window's edge is no peak: the true one may lie beyond (the
   // feature moved further than the window, or its template left the image).
-  bool main_ok = m_main.Match(grey, motion->predicted_px, search, &main_peak) &&
+  // A feature whose predicted template leaves the image is not matched at all: what matches
+  // there is a look-alike at the image's edge (the campaign's tracker slips: a site near the
+  // top edge as the vehicle pitched to start centring, matched 36 px from its prediction).
+  bool main_ok = TemplateInView(motion->predicted_px) &&
+                 m_main.Match(grey, motion->predicted_px, search, &main_peak) &&
                  !main_peak.on_border && main_peak.score >= needed;
 
   const Consensus consensus = MatchSupports(grey, *motion);

@@ -45,12 +45,34 @@ TEST(MissionPlan, BadFieldsAreNamedWithTheirLine) {
       {"landing: {survey_height_m: 12}\n", "waypoints: missing"},
       {"waypoints:\n  - {ne_m: [0, 0], height_m: 15, yaw_deg: .nan, land: true}\n",
        "waypoints[0].yaw_deg: must be in"},
+      {"waypoints:\n  - {ne_m: [0, 0], height_m: 15, land: true}\nlanding: "
+       "{final_glide_height_m: 3, constant_estimate_below_m: 4}\n",
+       "the constant-estimate height must be at most the final glide height"},
   };
   for (const BadCase& c : cases) {
     auto plan = ParseMissionPlan(c.text, "m.yaml");
     ASSERT_FALSE(plan) << c.text;
     EXPECT_NE(plan.error().message.find(c.expected), std::string::npos)
         << plan.error().message << "\n  expected: " << c.expected;
+  }
+}
+
+TEST(MissionPlan, LandingSettingsOverrideOnlyTheFieldsNamed) {
+  LandingSettings s;
+  ASSERT_TRUE(
+      ParseLandingSettings("constant_estimate_below_m: 1.5, glide_step_m: 4", "--landing", &s));
+  EXPECT_DOUBLE_EQ(s.constant_estimate_below_m, 1.5);
+  EXPECT_DOUBLE_EQ(s.glide_step_m, 4);
+  EXPECT_DOUBLE_EQ(s.survey_height_m, 12);  // untouched
+  ASSERT_TRUE(ParseLandingSettings("{final_glide_height_m: 4}", "--landing", &s));
+  EXPECT_DOUBLE_EQ(s.final_glide_height_m, 4);
+
+  const LandingSettings before = s;
+  for (const char* bad : {"colour: red", "glide_step_m: [", "constant_estimate_below_m: 9"}) {
+    const Status st = ParseLandingSettings(bad, "--landing", &s);
+    ASSERT_FALSE(st) << bad;
+    EXPECT_NE(st.error().message.find("--landing"), std::string::npos) << st.error().message;
+    EXPECT_DOUBLE_EQ(s.constant_estimate_below_m, before.constant_estimate_below_m) << bad;
   }
 }
 

@@ -235,6 +235,65 @@ TEST(MonocularEstimator, BadInputsAreFlagged) {
             MpeStatus::kLaserMissesGround);
 }
 
+// The laser gate (docs/mpe.md, "The laser gate"): with the site far from the image centre the
+// laser spot, on the optical axis, lies elsewhere; on a car roof its height puts the estimate
+// metres off (assumption 2 broken). The landing point placed on the site's plane from stereo is
+// exact; the gate refuses the spot off the feature, and a spot whose height is not the
+// expected one; it passes the spot on the feature's flat ground.
+TEST(MonocularEstimator, TheLaserGateRefusesASpotOffTheLandingPlane) {
+  const sim::StereoRig rig = sim::DefaultStereoRig();
+  MonocularEstimator est = MakeEstimator(rig);
+  sim::VehiclePose pose;
+  pose.p_inertial_m = {0, 0, -12};
+  const sim::PosedRig posed = sim::PoseRig(rig, pose);
+  const double roof_range_m = test::RangeToFlatGround(
+      posed.laser_origin_ned_m + Eigen::Vector3d(0, 0, 1.5), posed.laser_direction_ned);
+  const Eigen::Vector3d site = test::GroundAtPixel(rig, pose, {500, 60});  // top right
+  const test::RigObservation o = ObserveWithRig(rig, pose, site);
+  ASSERT_TRUE(o.ok);
+  const Eigen::Vector3d gps_error_m(0.4, -0.3, 0.8);  // the picture's navigation error
+  (void)est.AddAttitude(0, pose.attitude);
+  (void)est.AddRange(0, roof_range_m);
+
+  // Placed on the laser (the thesis) the landing point is off by the roof's height × the slope;
+  // on the site's plane from stereo (in the same navigation frame) it is exact.
+  MonocularEstimator thesis = MakeEstimator(rig);
+  (void)thesis.AddAttitude(0, pose.attitude);
+  (void)thesis.AddRange(0, roof_range_m);
+  ASSERT_TRUE(thesis.InitialiseLandingPoint(0, o.pixel, pose.p_inertial_m + gps_error_m, 0).valid);
+  EXPECT_GT((thesis.landing_point_inertial_m() - (site + gps_error_m)).head<2>().norm(), 1.0);
+  const MpeEstimate placed = est.InitialiseLandingPointOnGround(
+      0, o.pixel, pose.p_inertial_m + gps_error_m, site.z() + gps_error_m.z(), 0);
+  ASSERT_TRUE(placed.valid) << ToString(placed.status);
+  EXPECT_TRUE(placed.height_from_prior);
+  EXPECT_LT((est.landing_point_inertial_m() - (site + gps_error_m)).norm(), 1e-9);
+
+  // Without a gate the roof's range makes an estimate metres off; the gate refuses it.
+  const MpeEstimate ungated = est.Estimate(0, o.pixel, 0);
+  ASSERT_TRUE(ungated.valid);
+  EXPECT_GT((ungated.p_inertial_m - (pose.p_inertial_m + gps_error_m)).head<2>().norm(), 1.0);
+  LaserGate near;
+  near.spot_near_feature = true;
+  const MpeEstimate refused = est.Estimate(0, o.pixel, 0, near);
+  EXPECT_FALSE(refused.valid);
+  EXPECT_EQ(refused.status, MpeStatus::kLaserOffLandingPlane);
+
+  // Over the site (the feature at the image centre, the spot on its flat ground) it passes and
+  // is exact; a spot on a box there, 1.5 m off the expected height, is refused.
+  sim::VehiclePose over = pose;
+  over.p_inertial_m.head<2>() += (site - test::GroundAtPixel(rig, pose, {320, 240})).head<2>();
+  const test::RigObservation c = ObserveWithRig(rig, over, site);
+  ASSERT_TRUE(c.ok);
+  (void)est.AddAttitude(100'000, over.attitude);
+  (void)est.AddRange(100'000, c.range_m);
+  near.expected_height_m = 12.0;
+  const MpeEstimate passed = est.Estimate(100'000, c.pixel, 100'000, near);
+  ASSERT_TRUE(passed.valid) << ToString(passed.status);
+  EXPECT_LT((passed.p_inertial_m - (over.p_inertial_m + gps_error_m)).norm(), 1e-6);
+  near.expected_height_m = 13.5;
+  EXPECT_EQ(est.Estimate(100'000, c.pixel, 100'000, near).status, MpeStatus::kLaserOffLandingPlane);
+}
+
 TEST(MonocularEstimator, CreateRefusesBadGeometryAndOptions) {
   const sim::StereoRig rig = sim::DefaultStereoRig();
   camera::CahvorModel no_size = rig.left;
@@ -257,6 +316,12 @@ TEST(MonocularEstimator, CreateRefusesBadGeometryAndOptions) {
   const auto bad = MonocularEstimator::Create(test::GeometryOf(rig), o);
   ASSERT_FALSE(bad.has_value());
   EXPECT_NE(bad.error().message.find("attitude history"), std::string::npos);
+  o = {};
+  o.laser_trust_radius_m = -1;
+  EXPECT_FALSE(MonocularEstimator::Create(test::GeometryOf(rig), o).has_value());
+  o = {};
+  o.laser_gate_fraction = 1.5;
+  EXPECT_FALSE(MonocularEstimator::Create(test::GeometryOf(rig), o).has_value());
 }
 
 // The per-frame path (samples in, estimate out) allocates nothing after Create.

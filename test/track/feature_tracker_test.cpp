@@ -197,6 +197,33 @@ TEST(FeatureTracker, AFeaturePredictedOutOfViewCoastsAndIsMatchedOnItsReturn) {
   }
 }
 
+// A feature predicted at the image's edge, its template partly outside, is not matched: a
+// look-alike inside the search window there is no match (the campaign's slips: a site near the
+// top edge as the vehicle pitched, matched 36 px from its prediction on another feature).
+TEST(FeatureTracker, AFeatureWhoseTemplateLeavesTheImageIsNotMatchedOnALookAlike) {
+  const cv::Mat image = Texture(320, 240, 9);
+  TrackerOptions o;
+  o.support_points = 0;
+  auto t = FeatureTracker::Create(o);
+  ASSERT_TRUE(t);
+  ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(160, 24)));
+  const Eigen::Vector2d p0 = t->initial_px();
+  const int half = o.template_side_px / 2;
+  const double dy = 5 - p0.y();  // the feature's centre 5 px from the top
+  cv::Mat frame = Shifted(image, 0, dy);
+  const cv::Rect patch(static_cast<int>(p0.x()) - half, static_cast<int>(p0.y()) - half,
+                       o.template_side_px, o.template_side_px);
+  image(patch).copyTo(frame(patch + cv::Point(8, static_cast<int>(dy) + 20)));  // a look-alike
+  TrackPrediction prediction;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H(1, 2) = dy;
+  prediction.H_cur_from_prev = H;
+  auto r = t->Update(frame, &prediction);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->state, TrackState::kCoasting);
+  EXPECT_LT((r->pixel - (p0 + Eigen::Vector2d(0, dy))).norm(), 1e-6);
+}
+
 // R6: the feature alone occluded: the support points' consensus carries it within 1 px.
 TEST(FeatureTracker, SupportPointsCarryTheFeatureThroughAnOcclusion) {
   const cv::Mat image = Texture(320, 240, 6);

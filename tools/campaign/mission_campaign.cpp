@@ -166,6 +166,7 @@ mission::MissionPlan MissionTrialPlan(const MissionCampaignOptions& options,
   plan.rally_p_inertial_m =
       Eigen::Vector3d(setup.start_ne_m.x(), setup.start_ne_m.y(), -kRallyHeightM);
   plan.autonomy = mission::AutonomyLevel::kFull;
+  plan.landing = options.landing;
   plan.landing.search_radius_m = options.search_radius_m;
   return plan;
 }
@@ -208,6 +209,10 @@ MissionTrialRecord RecordOfRun(const MissionTrialSetup& setup,
   }
   if (run.site_inertial_m) r.site_ne_m = run.site_inertial_m->head<2>();
   if (run.site_true_inertial_m) r.site_true_ne_m = run.site_true_inertial_m->head<2>();
+  r.site_px = run.site_px;
+  r.touchdown_control_ne_m = run.touchdown_control_ne_m;
+  r.touchdown_nav_error_ne_m = run.touchdown_nav_error_ne_m;
+  r.final_nav_error_ne_m = run.final_nav_error_ne_m;
   if (!run.estimate_errors.empty()) {
     const tools::EstimateErrorStats e = tools::SummariseEstimateErrors(run.estimate_errors);
     r.estimate_error_max_m = e.horizontal_max_m;
@@ -307,6 +312,10 @@ json ToJson(const MissionTrialRecord& r) {
       {"touchdown_ne_m", r.landed ? NorthEast(r.touchdown_ne_m) : json(nullptr)},
       {"site_ne_m", NorthEast(r.site_ne_m)},
       {"site_true_ne_m", NorthEast(r.site_true_ne_m)},
+      {"site_px", NorthEast(r.site_px)},
+      {"touchdown_control_ne_m", NorthEast(r.touchdown_control_ne_m)},
+      {"touchdown_nav_error_ne_m", NorthEast(r.touchdown_nav_error_ne_m)},
+      {"final_nav_error_ne_m", NorthEast(r.final_nav_error_ne_m)},
       {"estimate_error_max_m", Number(r.estimate_error_max_m)},
       {"estimate_error_rms_m", Number(r.estimate_error_rms_m)},
       {"estimate_drift_max_m", Number(r.estimate_drift_max_m)},
@@ -358,6 +367,13 @@ Expected<MissionTrialRecord> MissionRecordFromJson(const json& j) {
     if (r.landed) r.touchdown_ne_m = NorthEastOf(j.at("touchdown_ne_m"));
     r.site_ne_m = OptionalNorthEast(j.at("site_ne_m"));
     r.site_true_ne_m = OptionalNorthEast(j.at("site_true_ne_m"));
+    // Added after the first campaigns: absent from their records.
+    if (j.contains("touchdown_control_ne_m")) {
+      r.site_px = OptionalNorthEast(j.at("site_px"));
+      r.touchdown_control_ne_m = OptionalNorthEast(j.at("touchdown_control_ne_m"));
+      r.touchdown_nav_error_ne_m = OptionalNorthEast(j.at("touchdown_nav_error_ne_m"));
+      r.final_nav_error_ne_m = OptionalNorthEast(j.at("final_nav_error_ne_m"));
+    }
     r.estimate_error_max_m = Finite(j.at("estimate_error_max_m"));
     r.estimate_error_rms_m = Finite(j.at("estimate_error_rms_m"));
     r.estimate_drift_max_m = Finite(j.at("estimate_drift_max_m"));
@@ -386,6 +402,7 @@ json CampaignJson(const MissionCampaignOptions& o) {
           {"turbulence", sim::TurbulenceLevelName(o.turbulence)},
           {"search_radius_m", o.search_radius_m},
           {"timeout_s", o.timeout_s},
+          {"landing", o.landing_text},
           {"shard", o.shard.count > 1
                         ? std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)
                         : std::string()}};

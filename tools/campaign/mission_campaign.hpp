@@ -32,6 +32,10 @@ struct MissionCampaignOptions {
   double max_wind_mps = 4.5;           // steady wind, uniform in [0, max], any direction
   sim::TurbulenceLevel turbulence = sim::TurbulenceLevel::kModerate;
   double search_radius_m = 100;  // the plan's: abort past it (step 5)
+  // The plan's other landing settings (the mission file's `landing:` fields), and the text
+  // they were set from (campaign.json's "landing"; empty: the defaults).
+  mission::LandingSettings landing;
+  std::string landing_text;
   // Simulated, per mission: a 100 m search of a lot without a site takes ~3 400 s before its
   // abort, and the flight to the rally point follows.
   double timeout_s = 7200;
@@ -92,6 +96,11 @@ struct MissionTrialRecord {
   double touchdown_speed_mps = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector2d touchdown_ne_m = Eigen::Vector2d::Zero();
   std::optional<Eigen::Vector2d> site_ne_m, site_true_ne_m;
+  std::optional<Eigen::Vector2d> site_px;  // in SLAD's left image (x, y)
+  // The touchdown error's parts (MissionRunResult): the control's, and the navigation's at
+  // touchdown and at the start of the final descent.
+  std::optional<Eigen::Vector2d> touchdown_control_ne_m, touchdown_nav_error_ne_m,
+      final_nav_error_ne_m;
   double estimate_error_max_m = std::numeric_limits<double>::quiet_NaN();  // horizontal
   double estimate_error_rms_m = std::numeric_limits<double>::quiet_NaN();
   double estimate_drift_max_m = std::numeric_limits<double>::quiet_NaN();  // from the first

@@ -102,6 +102,8 @@ estimate or the touchdown over 3 m off), crashed (touchdown outside the final de
   --turbulence LEVEL    none|light|moderate|severe (default moderate)
   --search-radius M     the mission's search radius, abort past it (default 100)
   --timeout S           simulated seconds a mission may take (default 7200)
+  --landing FIELDS      the plan's landing settings, as a mission file's landing: map, e.g.
+                        "constant_estimate_below_m: 2, glide_step_m: 4" (default: its defaults)
   --save-failures       DIR/missions/trial_<t>/ (world.yaml, mission_report.json and .png) of
                         every mission that did not end landed_safe or aborted_correct
   --save-missions       the same for every mission
@@ -352,6 +354,11 @@ int ParseMissionCampaignOptions(const tools::CliArgs& args, MissionCampaignOptio
   o->max_wind_mps = *wind;
   o->search_radius_m = *radius;
   o->timeout_s = *timeout;
+  if (args.Has("landing")) {
+    o->landing_text = args.Get("landing");
+    if (Status st = mission::ParseLandingSettings(o->landing_text, "--landing", &o->landing); !st)
+      return Fail("mission: " + st.error().message, 2);
+  }
   for (const std::string& item : tools::SplitList(args.Get("only"))) {
     char* end = nullptr;
     const long t = std::strtol(item.c_str(), &end, 10);
@@ -370,7 +377,7 @@ int RunMission(int argc, char** argv) {
       tools::CliArgs::Parse(
           argc, argv,
           {"trials", "seed", "shard", "image-size", "no-site-fraction", "max-wind", "turbulence",
-           "search-radius", "timeout", "only", "output"},
+           "search-radius", "timeout", "landing", "only", "output"},
           {"help", "save-failures", "save-missions"}),
       tools::kExitUsage, "mission");
   if (const auto code = CheckRunArgs(args, "mission")) return *code;

@@ -98,6 +98,14 @@ struct MissionManagerOptions {
   // On vision, the longest time without a position fix before an abort (the vehicle
   // dead-reckons meanwhile: a camera stall of 2 s is ridden out).
   double max_fix_gap_s = 3.0;
+  // MPE's laser gate (mpe::LaserGate; docs/mission.md, "The laser gate"): a fix only from a
+  // laser spot near the tracked feature and, on vision, at the expected height; vision
+  // navigation begins at the first such fix. false: every estimate, vision at once (the
+  // thesis).
+  bool laser_gate = true;
+  // Centring and glide steps: a laser height under this is an abort (the glide's lowest step is
+  // 3 m; a car roof under the spot there reads 1.5 m).
+  double min_glide_height_m = 1.0;
 };
 
 // The inputs, each stamped at its source.
@@ -183,6 +191,8 @@ class MissionManager {
   void Abort(const std::string& why, CycleOutputs* out);
   Eigen::Vector2d SearchOffset(int index) const;
   double GroundD() const;
+  bool FixesInFinalDescent();
+  mpe::LaserGate GateFor(TimeUs t_us) const;
 
   MissionPlan m_plan;
   RigGeometry m_rig;
@@ -228,8 +238,17 @@ class MissionManager {
   std::optional<SiteAnswer> m_last_slad, m_pending_site;
   std::vector<SiteAnswer> m_decisions;
   std::optional<Eigen::Vector3d> m_site;
+  bool m_final_estimate_held = false;  // step 11: below the constant-estimate height
   TimeUs m_site_exposure_t_us = 0;
   bool m_on_vision = false, m_tracking = false;
+  bool m_vision_pending = false;  // site chosen; vision from MPE's first gated estimate
+  struct GateAnchor {
+    TimeUs t_us = 0;
+    double height_m = 0;  // the accepted estimate's laser height
+    double nav_d_m = 0;   // the navigation's down at its exposure
+  };
+  std::optional<GateAnchor> m_gate_anchor;
+  std::optional<TimeUs> m_centre_arrived_us;  // over the centring viewpoint, still pending
   double m_glide_height_m = 0;
   std::optional<PositionEstimateOut> m_last_estimate;
   std::optional<StateIn> m_previous_frame_state;  // the last tracked frame's exposure

@@ -40,7 +40,8 @@ struct LandingSettings {
   double survey_height_m = 12;           // the height SLAD judges the ground from (§4.1.3: 12 m)
   double search_radius_m = 100;          // abort past this distance from the nominal point (step 5)
   double glide_step_m = 6;               // steps 8–10: height lost per glide-slope step
-  double constant_estimate_below_m = 3;  // step 11
+  double final_glide_height_m = 3;       // steps 10–11: the last glide step's height; then LAND
+  double constant_estimate_below_m = 3;  // step 11: no vision fixes below this height
   double high_review_m = 61;             // step 3: above this, descend first
   double descend_to_m = 30.5;            // … to this
   double min_survey_height_m = 6;        // a "descend" answer below this is an abort
@@ -63,5 +64,10 @@ struct MissionPlan {
 
 Expected<MissionPlan> ParseMissionPlan(const std::string& yaml_text, const std::string& name);
 Expected<MissionPlan> ReadMissionPlan(const std::string& path);
+// Sets the landing fields named in text, a YAML map in the mission file's `landing:` form
+// ("constant_estimate_below_m: 1.5, glide_step_m: 4"; the braces may be left out), over
+// settings; errors name `name` and the field. On error settings is unchanged.
+Status ParseLandingSettings(const std::string& text, const std::string& name,
+                            LandingSettings* settings);
 
 }  // namespace palace::mission

@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <optional>
 
 #include "palace/core/expected.hpp"
 #include "palace/core/frames.hpp"
@@ -37,8 +38,27 @@ struct MonocularEstimatorOptions {
   // false: use the newest attitude and range whatever their stamps (thesis §3.4's failure;
   // for tests and comparisons only).
   bool synchronise = true;
+  // The laser gate (LaserGate, per Estimate): assumption 2 (the feature lies at the laser
+  // spot's height) holds only where the ground is known flat, within laser_trust_radius_m of
+  // the feature (the site SLAD chose is flat over the lander's base); and a laser height
+  // farther than laser_gate_m + laser_gate_fraction × the expected height from it has hit a
+  // car roof or a box, not the landing point's plane. Either way: no estimate
+  // (kLaserOffLandingPlane).
+  double laser_trust_radius_m = 1.5;
+  double laser_gate_m = 0.5;
+  double laser_gate_fraction = 0.05;
 
   Status Validate() const;
+};
+
+// What an estimate's laser range is checked against (the options' laser gate); nothing by
+// default, as the thesis.
+struct LaserGate {
+  bool spot_near_feature = false;  // the spot within laser_trust_radius_m of the feature
+  // The landing point's depth below the vehicle's predicted position at the exposure (e.g. the
+  // navigation's, when it is on vision: a GPS height wanders by a metre in seconds).
+  std::optional<double> expected_height_m;
+  double extra_tolerance_m = 0;  // added to the options' height tolerance (an older expectation)
 };
 
 struct MpeEstimate {
@@ -64,6 +84,9 @@ struct MpeEstimate {
   // interpolated; the samples' age in the unsynchronised mode).
   TimeUs attitude_age_us = 0;
   TimeUs range_age_us = 0;
+  // The height used was the caller's (the landing point placed on a known ground plane), not
+  // the laser's.
+  bool height_from_prior = false;
 
   // The samples for the exposure have not all arrived yet: try the same image again later.
   bool retry_later() const {
@@ -88,14 +111,24 @@ class MonocularEstimator {
   // estimate's position is p_vehicle_inertial_m; on failure the landing point is unchanged.
   MpeEstimate InitialiseLandingPoint(TimeUs exposure_t_us, const Eigen::Vector2d& pixel,
                                      const Eigen::Vector3d& p_vehicle_inertial_m, TimeUs now_us);
+  // The same with the landing point's ground plane known (ground_d_m, inertial down, e.g. from
+  // stereo: SLAD's site) instead of taken from the laser: the view is solved at the height
+  // ground_d_m − p_vehicle_inertial_m.z(). The laser spot need not lie on that plane (at the
+  // survey picture it is at the image centre, the site anywhere in the image). Needs the
+  // attitude at the exposure, not the range.
+  MpeEstimate InitialiseLandingPointOnGround(TimeUs exposure_t_us, const Eigen::Vector2d& pixel,
+                                             const Eigen::Vector3d& p_vehicle_inertial_m,
+                                             double ground_d_m, TimeUs now_us);
   // §3.3: the tracker moves from the old landing point (pixel_old) to a new one (pixel_new) in
   // the image exposed at exposure_t_us. The vehicle position is estimated from the old point
   // and pixel_old, and the new point placed relative to it: the returned estimate (from the new
   // point) equals that position, so the output is continuous. On failure nothing changes.
   MpeEstimate ReinitialiseLandingPoint(TimeUs exposure_t_us, const Eigen::Vector2d& pixel_old,
                                        const Eigen::Vector2d& pixel_new, TimeUs now_us);
-  // The vehicle position at exposure_t_us from the tracked pixel of that image.
-  MpeEstimate Estimate(TimeUs exposure_t_us, const Eigen::Vector2d& pixel, TimeUs now_us);
+  // The vehicle position at exposure_t_us from the tracked pixel of that image, its laser
+  // range through `gate`.
+  MpeEstimate Estimate(TimeUs exposure_t_us, const Eigen::Vector2d& pixel, TimeUs now_us,
+                       const LaserGate& gate = {});
 
   bool has_landing_point() const { return m_has_landing_point; }
   // Inertial NED, metres. Precondition: has_landing_point().
@@ -115,8 +148,10 @@ class MonocularEstimator {
         m_range(options.range_history) {}
   // The view vector at the exposure: samples found, geometry solved. estimate->valid stays
   // false; the caller sets the position.
+  // The height: the laser's, through the gate; or, given prior_height_m, that.
   bool SolveAt(TimeUs exposure_t_us, const Eigen::Vector2d& pixel, TimeUs now_us,
-               MpeEstimate* estimate);
+               const LaserGate& gate, std::optional<double> prior_height_m, MpeEstimate* estimate);
+  void PlaceLandingPoint(const Eigen::Vector3d& p_vehicle_inertial_m, MpeEstimate* e);
 
   MpeGeometry m_geometry;
   MonocularEstimatorOptions m_options;

@@ -105,5 +105,12 @@ struct ViewSolution {
 // unprojectable), kRayMissesGround. Allocates nothing.
 ViewSolution SolveView(const MpeGeometry& geometry, const MpeLimits& limits,
                        const Eigen::Vector2d& pixel, double range_m, const EulerAngles& attitude);
+// The same with the feature's ground plane known otherwise: height_m below the body reference
+// point (e.g. the landing point's depth from stereo against the navigation's), no laser.
+// solution.height holds that height and a zero spot. Flags kBadAttitude, kLaserMissesGround
+// (height_m below min_height_m or not finite), then as SolveView.
+ViewSolution SolveViewAtHeight(const MpeGeometry& geometry, const MpeLimits& limits,
+                               const Eigen::Vector2d& pixel, double height_m,
+                               const EulerAngles& attitude);
 
 }  // namespace palace::mpe

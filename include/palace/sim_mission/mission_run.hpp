@@ -36,7 +36,15 @@ struct MissionRunResult {
   double touchdown_speed_mps = 0;
   std::optional<Eigen::Vector3d> site_inertial_m;       // as SLAD placed it (navigation frame)
   std::optional<Eigen::Vector3d> site_true_inertial_m;  // where that is on the ground (truth)
+  std::optional<Eigen::Vector2d> site_px;  // the chosen site's pixel in SLAD's left image
   double touchdown_error_m = std::numeric_limits<double>::quiet_NaN();  // to the true site
+  // The touchdown error's parts (north, east; touchdown − true site = control − navigation):
+  // control: the navigation's touchdown position − the site (both in the navigation's frame);
+  // navigation: its error at touchdown against its error at the site's picture (the frame's
+  // own GPS error cancels), and the same at the start of the final descent (step 11), whose
+  // difference is what the constant-estimate descent dead-reckoned.
+  std::optional<Eigen::Vector2d> touchdown_control_ne_m, touchdown_nav_error_ne_m,
+      final_nav_error_ne_m;
   double end_s = 0;
   std::vector<std::pair<double, std::string>> events;  // (simulated s, line)
   std::vector<std::pair<double, std::string>> phases;  // (entered at s, phase)

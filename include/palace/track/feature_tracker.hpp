@@ -47,8 +47,10 @@ struct TrackerOptions {
   double refresh_scale_ratio = 1.3;
   // Consecutive frames without a position (no match, no consensus) before kLost.
   int lost_after_frames = 5;
-  // While the caller's prediction (a homography or rotation) puts the feature outside the image,
-  // frames are out of view, not misses: the feature coasts on the prediction for up to this
+  // A feature whose predicted template is not wholly inside the image is not matched (what
+  // matches at the edge is a look-alike). While the caller's prediction (a homography or
+  // rotation) puts it there, frames are out of view, not misses: it coasts on the prediction
+  // for up to this
   // many frames (a helicopter pitching to start a move swings a feature near the image's edge
   // out for a moment), then counts as lost. 0: out of view is a miss like any other.
   int out_of_view_frames = 30;
@@ -149,6 +151,7 @@ class FeatureTracker {
   };
   Expected<Motion> PredictMotion(const TrackPrediction* prediction) const;
   Consensus MatchSupports(const cv::Mat& grey, const Motion& motion);
+  bool TemplateInView(const Eigen::Vector2d& p) const;
   TrackResult Settle(const cv::Mat& grey, const Motion& motion, bool main_ok,
                      const NccPeak& main_peak, bool main_was_missing, const Consensus& consensus);
 

@@ -386,6 +386,10 @@ Status Simulation::Sample() {
       return st.error().WithContext("simulation camera frame " + std::to_string(frame.seq));
     frame.left = m_render_buffer.left.grey_u8.clone();
     frame.right = m_render_buffer.right.grey_u8.clone();
+    if (m_options.faults.camera_blind.Active(m_t_us)) {
+      frame.left.setTo(128);
+      frame.right.setTo(128);
+    }
     const std::uint64_t stream = MixSeed(m_options.seed, 2 * static_cast<std::uint64_t>(frame.seq));
     AddReadNoise(m_noise_table, m_options.camera_noise_sigma_dn, stream << 32 | (2 * frame.seq),
                  &frame.left);

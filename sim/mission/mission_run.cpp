@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "palace/position_estimate_t.hpp"
+#include "palace/sim/landing_truth.hpp"
 #include "palace/sim/stereo_rig.hpp"
 #include "palace/sim_bus/sim_bus.hpp"
 
@@ -57,6 +58,61 @@ class EstimateJudge {
   std::int64_t m_count = 0;
 };
 
+// The truth's attitude every 0.1 s and ground track every 0.5 s.
+void RecordTruth(const sim::Simulation& s, MissionRunResult* r) {
+  if (s.step() % 10 == 0) {
+    const EulerAngles a =
+        EulerFromRInertialFromBody(s.truth().q_inertial_from_body.toRotationMatrix());
+    r->attitude.emplace_back(UsToSeconds(s.t_us()), a.roll_rad, a.pitch_rad);
+  }
+  if (s.step() % 50 == 0) {
+    const auto ground = s.SurfaceD(s.truth().p_inertial_m.head<2>());
+    r->track.emplace_back(UsToSeconds(s.t_us()), s.truth().p_inertial_m.x(),
+                          s.truth().p_inertial_m.y(),
+                          ground ? *ground - s.truth().p_inertial_m.z() : 0.0);
+  }
+}
+
+// The truth's clearance round a touchdown point: the landing truth on a 16 m square, 0.1 m cells
+// (a hazard farther than 8 m counts as 8 m away).
+std::optional<double> ClearanceAt(const sim::World& world, const Eigen::Vector2d& ne_m) {
+  sim::TruthGrid grid;
+  grid.center_ne_m = ne_m;
+  grid.size_m = 16;
+  grid.cell_m = 0.1;
+  const auto truth = sim::ComputeLandingTruth(world, sim::LanderSpec{}, grid);
+  int row = 0, col = 0;
+  if (!truth || !truth->CellAt(ne_m, &row, &col)) return std::nullopt;
+  if (!truth->safe.at<std::uint8_t>(row, col)) return 0.0;
+  return std::min(8.0, static_cast<double>(truth->distance_to_hazard_m.at<float>(row, col)));
+}
+
+// What the run ended with: the touchdown against the site, the events, the SLAD answers.
+void FinishResult(const sim::World& world, const sim::Simulation& s,
+                  const mission::MissionNode& node, MissionRunResult* r) {
+  const mission::MissionManager& m = node.manager();
+  r->end_s = UsToSeconds(s.t_us());
+  if (const auto& td = s.status().touchdown) {
+    r->landed = true;
+    r->touchdown_hazard = td->hazard;
+    r->touchdown_p_inertial_m = td->pose.p_inertial_m;
+    r->touchdown_speed_mps = td->vertical_speed_mps;
+    r->touchdown_clearance_m = ClearanceAt(world, r->touchdown_p_inertial_m.head<2>());
+  }
+  r->site_inertial_m = m.site_inertial_m();
+  if (r->landed && r->site_true_inertial_m)
+    r->touchdown_error_m =
+        (r->touchdown_p_inertial_m.head<2>() - r->site_true_inertial_m->head<2>()).norm();
+  for (const auto& [t_us, line] : node.events())
+    r->events.emplace_back(UsToSeconds(t_us), line);
+  r->timing = node.timing();
+  r->slad_decisions = m.slad_decisions();
+  for (const mission::SiteAnswer& a : r->slad_decisions)
+    if (a.site.found && r->site_inertial_m && a.site_inertial_m == *r->site_inertial_m)
+      r->site_px = a.site_left_px;
+  r->vehicle_rejections = s.status().rejected_count;
+}
+
 }  // namespace
 
 Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
@@ -108,17 +164,7 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
   while (true) {
     judge.Record();
     if (truth.is_open()) s.WriteTruthRow(truth);
-    if (s.step() % 10 == 0) {
-      const EulerAngles a =
-          EulerFromRInertialFromBody(s.truth().q_inertial_from_body.toRotationMatrix());
-      r.attitude.emplace_back(UsToSeconds(s.t_us()), a.roll_rad, a.pitch_rad);
-    }
-    if (s.step() % 50 == 0) {
-      const auto ground = s.SurfaceD(s.truth().p_inertial_m.head<2>());
-      r.track.emplace_back(UsToSeconds(s.t_us()), s.truth().p_inertial_m.x(),
-                           s.truth().p_inertial_m.y(),
-                           ground ? *ground - s.truth().p_inertial_m.z() : 0.0);
-    }
+    RecordTruth(s, &r);
     PALACE_RETURN_IF_ERROR((*bus)->RunStep());
     if (m.site_inertial_m() && !r.site_true_inertial_m) {
       // Where the chosen site is on the ground: SLAD placed it from the navigation position at
@@ -148,30 +194,12 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
       break;
     }
   }
-  r.end_s = UsToSeconds(s.t_us());
   if (s.status().touchdown && m.site_inertial_m()) {
     // The loop ends on the step of the contact: the navigation is the touchdown's.
     r.touchdown_nav_error_ne_m = nav_error_since_site();
     r.touchdown_control_ne_m = (s.navigation().p_inertial_m - *m.site_inertial_m()).head<2>();
   }
-  if (const auto& td = s.status().touchdown) {
-    r.landed = true;
-    r.touchdown_hazard = td->hazard;
-    r.touchdown_p_inertial_m = td->pose.p_inertial_m;
-    r.touchdown_speed_mps = td->vertical_speed_mps;
-  }
-  r.site_inertial_m = m.site_inertial_m();
-  if (r.landed && r.site_true_inertial_m)
-    r.touchdown_error_m =
-        (r.touchdown_p_inertial_m.head<2>() - r.site_true_inertial_m->head<2>()).norm();
-  for (const auto& [t_us, line] : (*node)->events())
-    r.events.emplace_back(UsToSeconds(t_us), line);
-  r.timing = (*node)->timing();
-  r.slad_decisions = m.slad_decisions();
-  for (const mission::SiteAnswer& a : r.slad_decisions)
-    if (a.site.found && r.site_inertial_m && a.site_inertial_m == *r.site_inertial_m)
-      r.site_px = a.site_left_px;
-  r.vehicle_rejections = s.status().rejected_count;
+  FinishResult(world, s, **node, &r);
   return r;
 }
 

@@ -89,7 +89,7 @@ sinfo -h -o %T | grep -q idle ||
 
 # A small campaign: 4 missions, one of them over a lot with no safe site (a short search radius
 # keeps its search to a few pictures), as 2 array tasks.
-args=(mission --trials 4 --seed 7 --no-site-fraction 0.25 --search-radius 12 --timeout 900)
+args=(mission --trials 4 --seed 7 --image-size 320x240 --no-site-fraction 0.25 --search-radius 12 --timeout 900)
 PALACE_CAMPAIGN=$campaign "$scripts/slurm_campaign.sh" --shards 2 --wait -o "$work/array" -- "${args[@]}"
 "$campaign" "${args[@]}" -o "$work/whole" 2> "$work/whole.log"
 

@@ -1,7 +1,8 @@
 // Faults in flight (docs/mission.md, "Faults"), each injected into the bundled mission's glide on
 // vision at 50 s (the switch to vision is at 46.4 s, the glide's last step at 55.9 s): a camera
 // stall of 2 s is ridden out on dead reckoning; a laser drop-out or a stopped attitude stream
-// longer than the 3 s fix gap is an abort on GPS to the rally point, with the reason named.
+// longer than the 3 s fix gap, or blind cameras (the tracker loses the feature), is an abort on
+// GPS to the rally point, with the reason named.
 #include <gtest/gtest.h>
 
 #include "bundled_mission.hpp"
@@ -38,6 +39,15 @@ TEST_F(MissionFaults, ALaserDropOutOnVisionAbortsToTheRallyPointOnGps) {
   ASSERT_TRUE(r.aborted) << Timeline(r);
   EXPECT_TRUE(HasEvent(r, "no vision fix")) << Timeline(r);
   EXPECT_TRUE(HasEvent(r, "no laser range")) << Timeline(r);
+}
+
+TEST_F(MissionFaults, BlindCamerasOnVisionLoseTheFeatureAndAbortToTheRallyPointOnGps) {
+  sim::SensorFaults f;
+  f.camera_blind = {50.0, 8.0};
+  const MissionRunResult r = FlyWith(f);
+  EXPECT_FALSE(r.landed) << Timeline(r);
+  ASSERT_TRUE(r.aborted) << Timeline(r);
+  EXPECT_TRUE(HasEvent(r, "the tracker lost the landing site")) << Timeline(r);
 }
 
 TEST_F(MissionFaults, AStoppedAttitudeStreamOnVisionAbortsToTheRallyPointOnGps) {

@@ -210,6 +210,7 @@ MissionTrialRecord RecordOfRun(const MissionTrialSetup& setup,
   if (run.site_inertial_m) r.site_ne_m = run.site_inertial_m->head<2>();
   if (run.site_true_inertial_m) r.site_true_ne_m = run.site_true_inertial_m->head<2>();
   r.site_px = run.site_px;
+  r.touchdown_clearance_m = run.touchdown_clearance_m;
   r.touchdown_control_ne_m = run.touchdown_control_ne_m;
   r.touchdown_nav_error_ne_m = run.touchdown_nav_error_ne_m;
   r.final_nav_error_ne_m = run.final_nav_error_ne_m;
@@ -313,6 +314,8 @@ json ToJson(const MissionTrialRecord& r) {
       {"site_ne_m", NorthEast(r.site_ne_m)},
       {"site_true_ne_m", NorthEast(r.site_true_ne_m)},
       {"site_px", NorthEast(r.site_px)},
+      {"touchdown_clearance_m",
+       r.touchdown_clearance_m ? json(*r.touchdown_clearance_m) : json(nullptr)},
       {"touchdown_control_ne_m", NorthEast(r.touchdown_control_ne_m)},
       {"touchdown_nav_error_ne_m", NorthEast(r.touchdown_nav_error_ne_m)},
       {"final_nav_error_ne_m", NorthEast(r.final_nav_error_ne_m)},
@@ -370,6 +373,8 @@ Expected<MissionTrialRecord> MissionRecordFromJson(const json& j) {
     // Added after the first campaigns: absent from their records.
     if (j.contains("touchdown_control_ne_m")) {
       r.site_px = OptionalNorthEast(j.at("site_px"));
+      if (const json& c = j.at("touchdown_clearance_m"); c.is_number())
+        r.touchdown_clearance_m = c.get<double>();
       r.touchdown_control_ne_m = OptionalNorthEast(j.at("touchdown_control_ne_m"));
       r.touchdown_nav_error_ne_m = OptionalNorthEast(j.at("touchdown_nav_error_ne_m"));
       r.final_nav_error_ne_m = OptionalNorthEast(j.at("final_nav_error_ne_m"));
@@ -414,7 +419,7 @@ json SummariseMissions(const std::vector<MissionTrialRecord>& records, const jso
   std::set<std::string> builds;
   std::map<MissionOutcome, int> counts;
   int with_site = 0, without_site = 0, safe_with_site = 0, correct_aborts = 0;
-  std::vector<double> touchdown, mission_time, estimate_max, drift_max, wall;
+  std::vector<double> touchdown, clearance, mission_time, estimate_max, drift_max, wall;
   std::map<std::string, std::vector<double>> phase_times;
   for (const MissionTrialRecord& r : records) {
     ++counts[r.outcome];
@@ -427,6 +432,7 @@ json SummariseMissions(const std::vector<MissionTrialRecord>& records, const jso
       if (r.outcome == MissionOutcome::kAbortedCorrect) ++correct_aborts;
     }
     if (r.landed && std::isfinite(r.touchdown_error_m)) touchdown.push_back(r.touchdown_error_m);
+    if (r.landed && r.touchdown_clearance_m) clearance.push_back(*r.touchdown_clearance_m);
     mission_time.push_back(r.end_s);
     if (std::isfinite(r.estimate_error_max_m)) estimate_max.push_back(r.estimate_error_max_m);
     if (std::isfinite(r.estimate_drift_max_m)) drift_max.push_back(r.estimate_drift_max_m);
@@ -446,6 +452,11 @@ json SummariseMissions(const std::vector<MissionTrialRecord>& records, const jso
                             {"aborted_correct", correct_aborts},
                             {"correct_abort_rate", rate(correct_aborts, without_site)}};
   s["touchdown_error_m"] = Distribution(touchdown);
+  // The hazard clearance of the touchdowns (to 8 m): the smallest is the figure that matters.
+  s["touchdown_clearance_m"] = Distribution(clearance);
+  s["touchdown_clearance_m"]["min"] =
+      clearance.empty() ? json(nullptr)
+                        : json(*std::min_element(clearance.begin(), clearance.end()));
   s["mission_time_s"] = Distribution(mission_time);
   s["estimate_error_max_m"] = Distribution(estimate_max);
   s["estimate_drift_max_m"] = Distribution(drift_max);

@@ -27,7 +27,7 @@ struct MissionCampaignOptions {
   int trials = 1;
   std::uint32_t seed = 1;
   Shard shard;
-  std::string image_size = "320x240";  // the built-in rig's (palace_mission --image-size)
+  std::string image_size = "640x480";  // the built-in rig's (palace_mission --image-size)
   double no_site_fraction = 0.05;      // share of lots with no safe site within the search radius
   double max_wind_mps = 4.5;           // steady wind, uniform in [0, max], any direction
   sim::TurbulenceLevel turbulence = sim::TurbulenceLevel::kModerate;
@@ -94,6 +94,7 @@ struct MissionTrialRecord {
   std::string touchdown_phase;  // the phase the vehicle touched down from ("" if it did not)
   double touchdown_error_m = std::numeric_limits<double>::quiet_NaN();  // to the true site
   double touchdown_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  std::optional<double> touchdown_clearance_m;  // to the nearest hazard (0 on one; ≤ 8 m)
   Eigen::Vector2d touchdown_ne_m = Eigen::Vector2d::Zero();
   std::optional<Eigen::Vector2d> site_ne_m, site_true_ne_m;
   std::optional<Eigen::Vector2d> site_px;  // in SLAD's left image (x, y)

@@ -96,7 +96,8 @@ estimate or the touchdown over 3 m off), crashed (touchdown outside the final de
   --seed S              campaign seed (default 1); trial t is seeded by a hash of (S, t)
   --shard i/N           only the trials t with t % N == i - 1; merge the folders afterwards
                         (scripts/slurm_campaign.sh runs the shards as a Slurm job array)
-  --image-size WxH      the built-in stereo rig at this 4:3 size (default 320x240)
+  --image-size WxH      the built-in stereo rig at this 4:3 size (default 640x480, the
+                        thesis's cameras; 320x240 is ~3x faster and lands less safely)
   --no-site-fraction F  share of lots with no safe site within the radius (default 0.05)
   --max-wind MPS        steady wind up to this speed (default 4.5)
   --turbulence LEVEL    none|light|moderate|severe (default moderate)
@@ -345,7 +346,7 @@ int ParseMissionCampaignOptions(const tools::CliArgs& args, MissionCampaignOptio
   PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(o->turbulence,
                                      tools::ParseTurbulence(args.Get("turbulence", "moderate")),
                                      tools::kExitUsage, "mission");
-  o->image_size = args.Get("image-size", "320x240");
+  o->image_size = args.Get("image-size", "640x480");
   if (auto rig = tools::ParseImageSize(o->image_size); !rig)
     return Fail("mission: " + rig.error().message, 2);
   o->trials = *trials;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -11,6 +12,7 @@ namespace palace::tools {
 namespace {
 
 using json = nlohmann::json;
+constexpr double kNaNClearance = std::numeric_limits<double>::quiet_NaN();
 
 json Vec(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
@@ -94,9 +96,11 @@ json MissionReportJson(const sim_mission::MissionRunResult& r, const mission::Mi
   j["end_s"] = r.end_s;
   j["nominal_landing_ne_m"] = {plan.nominal_landing_ne_m().x(), plan.nominal_landing_ne_m().y()};
   if (r.landed) {
-    j["touchdown"] = {{"p_inertial_m", Vec(r.touchdown_p_inertial_m)},
-                      {"vertical_speed_mps", r.touchdown_speed_mps},
-                      {"hazard", r.touchdown_hazard}};
+    j["touchdown"] = {
+        {"p_inertial_m", Vec(r.touchdown_p_inertial_m)},
+        {"vertical_speed_mps", r.touchdown_speed_mps},
+        {"hazard", r.touchdown_hazard},
+        {"clearance_m", r.touchdown_clearance_m ? json(*r.touchdown_clearance_m) : json(nullptr)}};
   }
   if (r.site_inertial_m) j["site_inertial_m"] = Vec(*r.site_inertial_m);
   if (r.site_true_inertial_m) j["site_true_inertial_m"] = Vec(*r.site_true_inertial_m);
@@ -162,11 +166,12 @@ Status WriteMissionReportPng(const std::filesystem::path& path, const sim::World
     cv::circle(map, px(r.touchdown_p_inertial_m.head<2>()), 6,
                r.touchdown_hazard ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 120, 0), 2, cv::LINE_AA);
   map.copyTo(canvas(cv::Rect(10, 30, kMapPx, kMapPx)));
-  char title[160];
-  std::snprintf(title, sizeof title, "%s   touchdown %.2f m from the site   %.0f m square",
+  char title[200];
+  std::snprintf(title, sizeof title,
+                "%s   touchdown %.2f m from the site, %.1f m clear of hazards   %.0f m square",
                 r.landed ? (r.touchdown_hazard ? "LANDED ON A HAZARD" : "landed safely")
                          : (r.aborted ? "aborted" : "no touchdown"),
-                r.touchdown_error_m, side_m);
+                r.touchdown_error_m, r.touchdown_clearance_m.value_or(kNaNClearance), side_m);
   cv::putText(canvas, title, cv::Point(10, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   // SLAD's pictures, up to four, each with its answer.

@@ -42,6 +42,7 @@ class MissionNode {
   ~MissionNode();
   void Poll();  // in the handle loop (lock-step registration)
   MissionManager& manager() { return *m_manager; }
+  const MissionManager& manager() const { return *m_manager; }
   const CycleTiming& timing() const { return m_timing; }
   // Every event line with its simulated time, for the report.
   const std::vector<std::pair<TimeUs, std::string>>& events() const { return m_events; }

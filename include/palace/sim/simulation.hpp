@@ -64,6 +64,9 @@ struct FaultWindow {
 // no frame, the dynamic state (attitude) stops coming.
 struct SensorFaults {
   FaultWindow laser_dropout, camera_stall, state_stall;
+  // The cameras deliver frames of a flat grey (a lens covered, the view washed out): the
+  // tracker finds nothing to match and loses the feature.
+  FaultWindow camera_blind;
 };
 
 struct SimulationOptions {

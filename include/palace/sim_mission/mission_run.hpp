@@ -34,6 +34,10 @@ struct MissionRunResult {
   bool touchdown_hazard = false;
   Eigen::Vector3d touchdown_p_inertial_m = Eigen::Vector3d::Zero();
   double touchdown_speed_mps = 0;
+  // The hazard clearance at touchdown: the distance from the touchdown point to the nearest
+  // point where a lander centred would be on a hazard (landing_truth.hpp's distance to hazard;
+  // 0 on a hazard), for the default 3 m lander; nullopt without a touchdown.
+  std::optional<double> touchdown_clearance_m;
   std::optional<Eigen::Vector3d> site_inertial_m;       // as SLAD placed it (navigation frame)
   std::optional<Eigen::Vector3d> site_true_inertial_m;  // where that is on the ground (truth)
   std::optional<Eigen::Vector2d> site_px;  // the chosen site's pixel in SLAD's left image

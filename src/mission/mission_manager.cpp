@@ -214,6 +214,11 @@ std::optional<StateIn> MissionManager::StateAt(TimeUs t_us) const {
 // In the final descent: the navigation's height above the site is still over the
 // constant-estimate height (once under it, no more fixes until touchdown).
 bool MissionManager::FixesInFinalDescent() {
+  // At the thesis's settings (the constant estimate from the last glide step's height) none:
+  // fixes in the final descent are only for a lower constant-estimate height set on purpose
+  // (an estimate gone wrong there fed the navigation a climb: the campaign's trial 84 hovered
+  // in its final descent until the time-out).
+  if (m_plan.landing.constant_estimate_below_m >= m_plan.landing.final_glide_height_m) return false;
   if (!m_site || m_state_count == 0 || m_final_estimate_held) return false;
   const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
   if (m_site->z() - s.p_inertial_m.z() > m_plan.landing.constant_estimate_below_m) return true;
@@ -865,6 +870,22 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
   // Step 11: below the constant-estimate height no more fixes (the feature is too near to
   // track); the vehicle holds the estimate it has and dead-reckons to touchdown.
   if (m_tracking && (m_phase != Phase::kFinal || FixesInFinalDescent())) TrackFrames(now_us, out);
+  // Watchdogs: the centring on GPS waiting for a gated estimate, and the final descent, are
+  // bounded (a vehicle that never arrives or never touches down is not left hovering).
+  const TimeUs in_phase_us = now_us - m_phase_since_us;
+  if (m_vision_pending && m_phase == Phase::kCentre &&
+      in_phase_us > SecondsToUs(m_options.max_centring_s)) {
+    Abort("no estimate passed the laser gate in " +
+              std::to_string(static_cast<int>(m_options.max_centring_s)) + " s of centring",
+          out);
+    return Status::Ok();
+  }
+  if (m_phase == Phase::kFinal && in_phase_us > SecondsToUs(m_options.max_final_descent_s)) {
+    Abort("no touchdown in " + std::to_string(static_cast<int>(m_options.max_final_descent_s)) +
+              " s of final descent",
+          out);
+    return Status::Ok();
+  }
   // Above the final descent the laser must see the ground well below: a glide step that puts
   // the vehicle within min_glide_height_m of what is under it is an estimate gone wrong (a
   // tracker slip the gate did not catch), and climbing away is the safe action.

@@ -106,6 +106,10 @@ struct MissionManagerOptions {
   // Centring and glide steps: a laser height under this is an abort (the glide's lowest step is
   // 3 m; a car roof under the spot there reads 1.5 m).
   double min_glide_height_m = 1.0;
+  // Watchdogs (aborts): the centring on GPS waiting for a gated estimate, and the final descent
+  // (3 m at 0.3–1 m/s takes under 15 s).
+  double max_centring_s = 60;
+  double max_final_descent_s = 60;
 };
 
 // The inputs, each stamped at its source.

@@ -627,9 +627,9 @@ void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
 void MissionManager::NextGlideStep(CycleOutputs* out) {
   const double floor_m = m_plan.landing.final_glide_height_m;
   if (m_glide_height_m <= floor_m + 1e-6) {
-    // Steps 11–12: LAND over the site; the fixes go on down to the constant-estimate height
-    // (the thesis's 3 m, where its feature was too near to track), then the vehicle holds its
-    // estimate and lands on sonar.
+    // Steps 11–12: LAND over the site and hold the estimate (the thesis's 3 m, where its
+    // feature was too near to track; fixes go on below only down to a constant-estimate height
+    // set lower on purpose), then the vehicle lands on sonar.
     VehicleRequest r;
     r.kind = VehicleRequest::Kind::kLand;
     r.p_inertial_m = *m_site;

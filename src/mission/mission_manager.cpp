@@ -579,14 +579,13 @@ void MissionManager::TrackOne(TimeUs now_us, TimeUs t_us, const cv::Mat& image,
 // anchor's age. Refused for max_fix_gap_s, the mission aborts: taking the laser again after a
 // long gap made one estimate that had gone wrong kick the navigation's velocity by metres per
 // second (the campaign's trial 28 dived into the ground).
-mpe::LaserGate MissionManager::GateFor(TimeUs t_us) const {
+mpe::LaserGate MissionManager::GateFor(TimeUs t_us, const std::optional<StateIn>& state) const {
   mpe::LaserGate gate;
   if (!m_options.laser_gate) return gate;
   if (!m_on_vision) {
     gate.spot_near_feature = true;
     return gate;
   }
-  const auto state = StateAt(t_us);
   if (!state || !m_gate_anchor) return gate;
   const double age_s = UsToSeconds(t_us - m_gate_anchor->t_us);
   gate.expected_height_m =
@@ -600,12 +599,12 @@ mpe::LaserGate MissionManager::GateFor(TimeUs t_us) const {
 void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
   while (m_mpe_queue_begin < m_mpe_queue_end) {
     const auto& [t_us, pixel] = m_mpe_queue[m_mpe_queue_begin % m_mpe_queue.size()];
-    const mpe::LaserGate gate = GateFor(t_us);
-    const mpe::MpeEstimate e = m_mpe->Estimate(t_us, pixel, now_us, gate);
+    const std::optional<StateIn> state = StateAt(t_us);
+    const mpe::MpeEstimate e = m_mpe->Estimate(t_us, pixel, now_us, GateFor(t_us, state));
     if (e.retry_later() && now_us - t_us < 1'000'000) return;  // its samples are on their way
     ++m_mpe_queue_begin;
-    if (!e.valid) continue;                // no estimate for this image (the vehicle dead-reckons)
-    if (const auto state = StateAt(t_us))  // the gate's anchor: the laser's accepted height
+    if (!e.valid) continue;  // no estimate for this image (the vehicle dead-reckons)
+    if (state)               // the gate's anchor: the laser's accepted height
       m_gate_anchor = GateAnchor{t_us, e.height_m, state->p_inertial_m.z()};
     if (m_vision_pending) {
       m_vision_pending = false;

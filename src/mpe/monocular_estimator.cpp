@@ -53,7 +53,10 @@ bool MonocularEstimator::SolveAt(TimeUs exposure_t_us, const Eigen::Vector2d& pi
   e->attitude = attitude.value;
   if (!m_options.synchronise) e->attitude_age_us = exposure_t_us - attitude.after_t_us;
   ViewSolution view;
-  if (!prior_height_m) {
+  if (prior_height_m) {
+    e->height_from_prior = true;
+    view = SolveViewAtHeight(m_geometry, m_options.limits, pixel, *prior_height_m, attitude.value);
+  } else {
     const RangeHistory::Result range =
         m_options.synchronise ? m_range.Interpolate(exposure_t_us) : m_range.Latest();
     e->range_query = range.status;
@@ -64,30 +67,28 @@ bool MonocularEstimator::SolveAt(TimeUs exposure_t_us, const Eigen::Vector2d& pi
     e->range_m = range.value;
     if (!m_options.synchronise) e->range_age_us = exposure_t_us - range.after_t_us;
     view = SolveView(m_geometry, m_options.limits, pixel, range.value, attitude.value);
-    if (view.status == MpeStatus::kOk) {
-      const double spot_to_feature_m =
-          (view.view_inertial_m - view.height.laser_spot_inertial_m).head<2>().norm();
-      const bool far = gate.spot_near_feature && spot_to_feature_m > m_options.laser_trust_radius_m;
-      const double h = gate.expected_height_m.value_or(view.height.height_m);
-      const bool off = std::abs(view.height.height_m - h) >
-                       m_options.laser_gate_m + m_options.laser_gate_fraction * std::abs(h) +
-                           std::max(0.0, gate.extra_tolerance_m);
-      if (far || off) {
-        e->height_m = view.height.height_m;
-        e->status = MpeStatus::kLaserOffLandingPlane;
-        return false;
-      }
+    if (view.status == MpeStatus::kOk && !PassesLaserGate(view, gate)) {
+      e->height_m = view.height.height_m;
+      e->status = MpeStatus::kLaserOffLandingPlane;
+      return false;
     }
-  }
-  if (prior_height_m) {
-    e->height_from_prior = true;
-    view = SolveViewAtHeight(m_geometry, m_options.limits, pixel, *prior_height_m, attitude.value);
   }
   e->status = view.status;
   if (view.height.status == MpeStatus::kOk) e->height_m = view.height.height_m;
   if (view.status != MpeStatus::kOk) return false;
   e->view_inertial_m = view.view_inertial_m;
   return true;
+}
+
+bool MonocularEstimator::PassesLaserGate(const ViewSolution& view, const LaserGate& gate) const {
+  const double spot_to_feature_m =
+      (view.view_inertial_m - view.height.laser_spot_inertial_m).head<2>().norm();
+  if (gate.spot_near_feature && spot_to_feature_m > m_options.laser_trust_radius_m) return false;
+  if (!gate.expected_height_m) return true;
+  const double h = *gate.expected_height_m;
+  return std::abs(view.height.height_m - h) <= m_options.laser_gate_m +
+                                                   m_options.laser_gate_fraction * std::abs(h) +
+                                                   std::max(0.0, gate.extra_tolerance_m);
 }
 
 void MonocularEstimator::PlaceLandingPoint(const Eigen::Vector3d& p_vehicle_inertial_m,

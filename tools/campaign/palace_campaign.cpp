@@ -104,7 +104,8 @@ estimate or the touchdown over 3 m off), crashed (touchdown outside the final de
   --search-radius M     the mission's search radius, abort past it (default 100)
   --timeout S           simulated seconds a mission may take (default 7200)
   --landing FIELDS      the plan's landing settings, as a mission file's landing: map, e.g.
-                        "constant_estimate_below_m: 2, glide_step_m: 4" (default: its defaults)
+                        "constant_estimate_below_m: 2, glide_step_m: 4" (default: its
+                        defaults; the search radius is --search-radius's)
   --save-failures       DIR/missions/trial_<t>/ (world.yaml, mission_report.json and .png) of
                         every mission that did not end landed_safe or aborted_correct
   --save-missions       the same for every mission
@@ -357,6 +358,8 @@ int ParseMissionCampaignOptions(const tools::CliArgs& args, MissionCampaignOptio
   o->timeout_s = *timeout;
   if (args.Has("landing")) {
     o->landing_text = args.Get("landing");
+    if (o->landing_text.find("search_radius_m") != std::string::npos)
+      return Fail("mission: --landing: set the search radius with --search-radius", 2);
     if (Status st = mission::ParseLandingSettings(o->landing_text, "--landing", &o->landing); !st)
       return Fail("mission: " + st.error().message, 2);
   }

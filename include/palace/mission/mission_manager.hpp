@@ -196,7 +196,7 @@ class MissionManager {
   Eigen::Vector2d SearchOffset(int index) const;
   double GroundD() const;
   bool FixesInFinalDescent();
-  mpe::LaserGate GateFor(TimeUs t_us) const;
+  mpe::LaserGate GateFor(TimeUs t_us, const std::optional<StateIn>& state) const;
 
   MissionPlan m_plan;
   RigGeometry m_rig;

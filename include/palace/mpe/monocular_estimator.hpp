@@ -147,10 +147,11 @@ class MonocularEstimator {
         m_attitude(options.attitude_history),
         m_range(options.range_history) {}
   // The view vector at the exposure: samples found, geometry solved. estimate->valid stays
-  // false; the caller sets the position.
-  // The height: the laser's, through the gate; or, given prior_height_m, that.
+  // false; the caller sets the position. The feature's depth: prior_height_m when given, else
+  // the laser's height, which must pass `gate`.
   bool SolveAt(TimeUs exposure_t_us, const Eigen::Vector2d& pixel, TimeUs now_us,
                const LaserGate& gate, std::optional<double> prior_height_m, MpeEstimate* estimate);
+  bool PassesLaserGate(const ViewSolution& view, const LaserGate& gate) const;
   void PlaceLandingPoint(const Eigen::Vector3d& p_vehicle_inertial_m, MpeEstimate* e);
 
   MpeGeometry m_geometry;

@@ -50,9 +50,9 @@ struct TrackerOptions {
   // A feature whose predicted template is not wholly inside the image is not matched (what
   // matches at the edge is a look-alike). While the caller's prediction (a homography or
   // rotation) puts it there, frames are out of view, not misses: it coasts on the prediction
-  // for up to this
-  // many frames (a helicopter pitching to start a move swings a feature near the image's edge
-  // out for a moment), then counts as lost. 0: out of view is a miss like any other.
+  // for up to this many frames (a helicopter pitching to start a move swings a feature near
+  // the image's edge out for a moment), then counts as lost. 0: out of view is a miss like any
+  // other.
   int out_of_view_frames = 30;
   // While lost: the search window round the prediction, odd, px, and the coherence a match
   // needs to count as reacquired.

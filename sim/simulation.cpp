@@ -132,6 +132,8 @@ Status ValidateSimulationOptions(const SimulationOptions& o) {
   PALACE_RETURN_IF_ERROR(ValidateGpsOptions(o.gps));
   PALACE_RETURN_IF_ERROR(ValidateSonarOptions(o.sonar));
   PALACE_RETURN_IF_ERROR(ValidateAutoExposureOptions(o.auto_exposure));
+  if (!o.faults.gps_step_m.allFinite())
+    return MakeError(ErrorCode::kInvalidArgument, "simulation: the GPS step fault is not finite");
   if (!(o.camera_noise_sigma_dn >= 0 && o.camera_noise_sigma_dn <= 64))
     return MakeError(ErrorCode::kInvalidArgument, "simulation: camera noise must be in [0, 64] DN");
   return Status::Ok();
@@ -345,6 +347,8 @@ Status Simulation::Sample() {
   }
   if (Due(m_options.gps_rate_hz)) {
     m_measured.gps = m_gps->Measure(truth, m_t_us, 1.0 / m_options.gps_rate_hz);
+    if (m_options.faults.gps_step.Active(m_t_us) && m_measured.gps->valid)
+      m_measured.gps->p_inertial_m += m_options.faults.gps_step_m;
     m_gps_q.push_back(*m_measured.gps);
   }
   if (Due(m_options.laser_rate_hz)) {

@@ -461,6 +461,9 @@ void MissionManager::FlyToCentre(CycleOutputs* out) {
   // from it would put the vehicle off by the height error times the ray's slope.
   m_vision_pending = true;
   m_centre_arrived_us.reset();
+  m_recentres = 0;
+  m_spot_offset.reset();
+  m_vision_offset_m = Eigen::Vector3d::Zero();
   m_glide_height_m = m_survey_height_m;
   const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_site->head<2>(), m_survey_height_m,
                                                      m_landing_yaw_rad, m_rig.camera_pitch_rad);
@@ -526,8 +529,13 @@ track::TrackPrediction MissionManager::PredictFrame(const StateIn& now) const {
   const Eigen::Matrix3d R_cam_from_inertial_now = (R_ib_now * m_R_body_from_camera).transpose();
   const Eigen::Matrix3d R_inertial_from_cam_prev = R_ib_prev * m_R_body_from_camera;
   const Eigen::Vector3d c_body = m_rig.T_body_from_rig * m_rig.left.C();
-  const Eigen::Vector3d c_now = now.p_inertial_m + R_ib_now * c_body;
+  // The camera's motion from the navigation's velocity, not its positions: those step at every
+  // fix (a GPS or vision correction), which is no motion of the camera.
   const Eigen::Vector3d c_prev = prev.p_inertial_m + R_ib_prev * c_body;
+  const Eigen::Vector3d c_now =
+      c_prev +
+      0.5 * (now.v_inertial_mps + prev.v_inertial_mps) * UsToSeconds(now.t_us - prev.t_us) +
+      (R_ib_now - R_ib_prev) * c_body;
   const double plane_d = m_site           ? m_site->z()
                          : m_pending_site ? m_pending_site->site_inertial_m.z()
                                           : GroundD();
@@ -590,7 +598,7 @@ mpe::LaserGate MissionManager::GateFor(TimeUs t_us, const std::optional<StateIn>
   const double age_s = UsToSeconds(t_us - m_gate_anchor->t_us);
   gate.expected_height_m =
       m_gate_anchor->height_m - (state->p_inertial_m.z() - m_gate_anchor->nav_d_m);
-  gate.extra_tolerance_m = 0.5 * age_s;
+  gate.extra_tolerance_m = m_options.laser_gate_growth_mps * age_s;
   return gate;
 }
 
@@ -603,10 +611,22 @@ void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
     const mpe::MpeEstimate e = m_mpe->Estimate(t_us, pixel, now_us, GateFor(t_us, state));
     if (e.retry_later() && now_us - t_us < 1'000'000) return;  // its samples are on their way
     ++m_mpe_queue_begin;
+    if (m_vision_pending && e.status == mpe::MpeStatus::kLaserOffLandingPlane &&
+        e.spot_to_feature_ne_m.allFinite())
+      m_spot_offset = SpotOffset{t_us, e.spot_to_feature_ne_m};
     if (!e.valid) continue;  // no estimate for this image (the vehicle dead-reckons)
     if (state)               // the gate's anchor: the laser's accepted height
       m_gate_anchor = GateAnchor{t_us, e.height_m, state->p_inertial_m.z()};
     if (m_vision_pending) {
+      // Step 7 without a jump: the estimates are in the frame of the GPS at the survey
+      // picture (the site's); the navigation has followed the GPS since, which wanders by a
+      // metre or two in a minute. Fed as they are, the first fixes would jump the navigation
+      // by that (and kick its velocity); shifted onto the navigation's position at the
+      // exposure, with the site, the vehicle flies on without a step.
+      m_vision_offset_m = Eigen::Vector3d::Zero();
+      if (m_options.continuous_vision_switch && state)
+        m_vision_offset_m = state->p_inertial_m - e.p_inertial_m;
+      *m_site += m_vision_offset_m;
       m_vision_pending = false;
       m_on_vision = true;
       out->vision_navigation = true;
@@ -615,7 +635,7 @@ void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
     }
     PositionEstimateOut p;
     p.t_us = e.t_us;
-    p.p_inertial_m = e.p_inertial_m;
+    p.p_inertial_m = e.p_inertial_m + m_vision_offset_m;
     p.latency_us = e.latency_us;
     out->estimate = p;
     m_last_estimate = p;
@@ -650,6 +670,31 @@ void MissionManager::NextGlideStep(CycleOutputs* out) {
   SendWaypoint(Eigen::Vector3d(vp.x(), vp.y(), site.z() - m_glide_height_m), m_landing_yaw_rad,
                m_options.glide_speed_mps, out);
   Enter(Phase::kGlide, "glide-slope step to " + Metres(m_glide_height_m), out);
+}
+
+// Over the centring viewpoint the site should be under the laser; the GPS has wandered since
+// the survey picture (a metre or two in the minute), so it may not be. One settled second after
+// arriving, a spot that the image shows further than MPE's trust radius from the feature moves
+// the vehicle by that offset (seen relative to the vehicle: no GPS in it), and the wait for a
+// gated estimate starts again. True: a move was sent.
+bool MissionManager::Recentre(TimeUs now_us, CycleOutputs* out) {
+  if (m_recentres >= m_options.max_recentres || !m_spot_offset ||
+      now_us - *m_centre_arrived_us < 1'000'000 || now_us - m_spot_offset->t_us > 500'000)
+    return false;
+  const Eigen::Vector2d offset = m_spot_offset->spot_to_feature_ne_m;
+  if (offset.norm() <= m_options.mpe.laser_trust_radius_m) return false;
+  const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
+  const Eigen::Vector2d to = s.p_inertial_m.head<2>() + offset;
+  SendWaypoint(Eigen::Vector3d(to.x(), to.y(), m_site->z() - m_survey_height_m), m_landing_yaw_rad,
+               m_options.approach_speed_mps, out);
+  ++m_recentres;
+  m_centre_arrived_us.reset();
+  m_spot_offset.reset();
+  out->events.push_back("centre: the laser spot is " + Metres(offset.norm()) +
+                        " from the site's feature; moving " + NorthEastText(offset) +
+                        " to put it there (" + std::to_string(m_recentres) + " of " +
+                        std::to_string(m_options.max_recentres) + ")");
+  return true;
 }
 
 void MissionManager::Abort(const std::string& why, CycleOutputs* out) {
@@ -801,6 +846,7 @@ Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
         // Over the viewpoint the site is at the image centre, under the laser: its estimates
         // should pass the gate within the fix gap, or the ground there is not as SLAD saw it.
         if (!m_centre_arrived_us) m_centre_arrived_us = now_us;
+        if (Recentre(now_us, out)) break;
         if (now_us - *m_centre_arrived_us > SecondsToUs(m_options.max_fix_gap_s))
           Abort("the laser never met the site's plane (MPE's laser gate)", out);
         break;

@@ -114,6 +114,8 @@ void MissionNode::OnMessage(const lcm::ReceiveBuffer* rbuf, const std::string& c
     in.t_us = s.utime;
     in.attitude = {s.roll_rad, s.pitch_rad, s.yaw_rad};
     in.p_inertial_m = Eigen::Vector3d(s.p_inertial_m[0], s.p_inertial_m[1], s.p_inertial_m[2]);
+    in.v_inertial_mps =
+        Eigen::Vector3d(s.v_inertial_mps[0], s.v_inertial_mps[1], s.v_inertial_mps[2]);
     m.OnState(in);
   } else if (channel == "PALACE_LASER_RANGE") {
     palace::laser_range_t l;

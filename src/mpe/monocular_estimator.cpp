@@ -67,6 +67,9 @@ bool MonocularEstimator::SolveAt(TimeUs exposure_t_us, const Eigen::Vector2d& pi
     e->range_m = range.value;
     if (!m_options.synchronise) e->range_age_us = exposure_t_us - range.after_t_us;
     view = SolveView(m_geometry, m_options.limits, pixel, range.value, attitude.value);
+    if (view.status == MpeStatus::kOk)
+      e->spot_to_feature_ne_m =
+          (view.view_inertial_m - view.height.laser_spot_inertial_m).head<2>();
     if (view.status == MpeStatus::kOk && !PassesLaserGate(view, gate)) {
       e->height_m = view.height.height_m;
       e->status = MpeStatus::kLaserOffLandingPlane;

@@ -83,6 +83,8 @@ Status ValidateTrackerOptions(const TrackerOptions& o) {
     return Status::Ok();
   };
   PALACE_RETURN_IF_ERROR(window("search_side_px", o.search_side_px));
+  if (o.predicted_search_side_px != 0)
+    PALACE_RETURN_IF_ERROR(window("predicted_search_side_px", o.predicted_search_side_px));
   PALACE_RETURN_IF_ERROR(window("reacquire_search_side_px", o.reacquire_search_side_px));
   PALACE_RETURN_IF_ERROR(window("support_search_side_px", o.support_search_side_px));
   if (o.reacquire_search_side_px < o.search_side_px)
@@ -327,7 +329,12 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
   // 2. The feature's match (over the wider window while lost).
   m_main.Predict(motion->A_main);
   NccPeak main_peak;
-  const int search = was_lost ? o.reacquire_search_side_px : o.search_side_px;
+  // The caller's prediction narrows the window while the feature was matched in the frame
+  // before; after a miss the prediction has run on unchecked, and the full window looks again.
+  const bool narrow = m_caller_predicted && o.predicted_search_side_px != 0 && !main_was_missing;
+  const int search = was_lost ? o.reacquire_search_side_px
+                     : narrow ? o.predicted_search_side_px
+                              : o.search_side_px;
   const double needed = was_lost ? o.reacquire_coherence : o.min_coherence;
   // A best score on the effective window's edge is no peak: the true one may lie beyond (the
   // feature moved further than the window, or its template left the image).

@@ -224,6 +224,61 @@ TEST(FeatureTracker, AFeatureWhoseTemplateLeavesTheImageIsNotMatchedOnALookAlike
   EXPECT_LT((r->pixel - (p0 + Eigen::Vector2d(0, dy))).norm(), 1e-6);
 }
 
+// With the caller's prediction the search window is predicted_search_side_px: a look-alike
+// 20 px from a good prediction, the feature itself hidden, is outside it and not matched (the
+// campaign's slips: matches 25–40 px from the prediction, whose error is otherwise under 8 px);
+// with the full window it is taken. Either way the visible feature is tracked within a pixel.
+TEST(FeatureTracker, APredictedMotionKeepsTheMatchOffALookAlikeOutsideItsWindow) {
+  const cv::Mat image = Texture(320, 240, 11);
+  for (const int side : {0, 41}) {
+    TrackerOptions o;
+    o.support_points = 0;
+    o.predicted_search_side_px = side;
+    auto t = FeatureTracker::Create(o);
+    ASSERT_TRUE(t);
+    ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(160, 120)));
+    const Eigen::Vector2d p0 = t->initial_px(), shift(4, 3);
+    TrackPrediction prediction;
+    Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+    H(0, 2) = shift.x();
+    H(1, 2) = shift.y();
+    prediction.H_cur_from_prev = H;
+    const int half = o.template_side_px / 2;
+    const cv::Rect patch(static_cast<int>(p0.x()) - half, static_cast<int>(p0.y()) - half,
+                         o.template_side_px, o.template_side_px);
+    cv::Mat seen = Shifted(image, shift.x(), shift.y());
+    auto r = t->Update(seen, &prediction);
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->state, TrackState::kTracking) << side;
+    EXPECT_LT((r->pixel - (p0 + shift)).norm(), 1.0) << side;
+
+    cv::Mat hidden = Shifted(image, 2 * shift.x(), 2 * shift.y());
+    const cv::Point at(static_cast<int>(2 * shift.x()), static_cast<int>(2 * shift.y()));
+    hidden(patch + at).setTo(90);                                // the feature hidden
+    image(patch).copyTo(hidden(patch + at + cv::Point(20, 0)));  // its look-alike 20 px off
+    r = t->Update(hidden, &prediction);
+    ASSERT_TRUE(r) << r.error().message;
+    if (side == 0) {
+      EXPECT_EQ(r->state, TrackState::kTracking);
+      EXPECT_LT((r->pixel - (p0 + 2 * shift + Eigen::Vector2d(20, 0))).norm(), 1.0);
+    } else {
+      EXPECT_EQ(r->state, TrackState::kCoasting);
+      EXPECT_LT((r->pixel - r->predicted_px).norm(), 1e-9);  // on the prediction
+      EXPECT_LT((r->pixel - (p0 + 2 * shift)).norm(), 1.0);
+    }
+  }
+}
+
+TEST(FeatureTracker, ThePredictedSearchWindowIsValidated) {
+  TrackerOptions o;
+  o.predicted_search_side_px = 20;  // even
+  EXPECT_FALSE(FeatureTracker::Create(o));
+  o.predicted_search_side_px = 21;  // not larger than the template
+  EXPECT_FALSE(FeatureTracker::Create(o));
+  o.predicted_search_side_px = 41;
+  EXPECT_TRUE(FeatureTracker::Create(o));
+}
+
 // R6: the feature alone occluded: the support points' consensus carries it within 1 px.
 TEST(FeatureTracker, SupportPointsCarryTheFeatureThroughAnOcclusion) {
   const cv::Mat image = Texture(320, 240, 6);

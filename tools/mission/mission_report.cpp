@@ -128,6 +128,15 @@ json MissionReportJson(const sim_mission::MissionRunResult& r, const mission::Mi
               {"horizontal_rms_m", e.horizontal_rms_m},
               {"horizontal_max_m", e.horizontal_max_m},
               {"drift_max_m", e.drift_max_m}};
+  // Every estimate against the truth at its exposure, for plots and post-mortems.
+  json series = json::array();
+  for (const sim_mission::EstimateError& x : r.estimate_errors)
+    series.push_back({{"t_s", x.t_s},
+                      {"height_m", x.height_m},
+                      {"north_m", x.north_m},
+                      {"east_m", x.east_m},
+                      {"down_m", x.down_m}});
+  j["mpe"]["series"] = series;
   j["cycle"] = {{"cycles", r.timing.cycles},
                 {"missed_deadlines", r.timing.missed_deadlines},
                 {"p50_ms", Percentile(r.timing.cycle_ms, 0.5)},

@@ -79,9 +79,19 @@ struct CycleOutputs {
   std::vector<std::string> events;  // one line per decision, for the log and the operator
 };
 
+// The tracker as the mission runs it: the navigation predicts each frame's motion, and the
+// search window narrows to 41 px (±10 px of travel) round the prediction while the feature is
+// matched. The campaign's tracker slips were matches 25–40 px from the prediction, whose own
+// error is under 8 px (p99, 640×480) on a good track.
+inline track::TrackerOptions MissionTrackerOptions() {
+  track::TrackerOptions o;
+  o.predicted_search_side_px = 41;
+  return o;
+}
+
 struct MissionManagerOptions {
   SiteFinderOptions site_finder;
-  track::TrackerOptions tracker;
+  track::TrackerOptions tracker = MissionTrackerOptions();
   double settle_s = 2.0;  // hover before a survey picture
   // Lock-step runs take the SLAD answer this long after the picture (simulated time), waiting
   // for the worker if it is late, so that a run does not depend on the machine's speed; real
@@ -103,6 +113,10 @@ struct MissionManagerOptions {
   // navigation begins at the first such fix. false: every estimate, vision at once (the
   // thesis).
   bool laser_gate = true;
+  // On vision the gate's tolerance grows this fast with the age of its anchor (the last
+  // accepted laser height): the navigation's height drifts slowly between fixes, and a faster
+  // growth let a car roof 1.3 m up through after half a second of refusals (campaign trial 48).
+  double laser_gate_growth_mps = 0.2;
   // Centring and glide steps: a laser height under this is an abort (the glide's lowest step is
   // 3 m; a car roof under the spot there reads 1.5 m).
   double min_glide_height_m = 1.0;
@@ -110,6 +124,14 @@ struct MissionManagerOptions {
   // (3 m at 0.3–1 m/s takes under 15 s).
   double max_centring_s = 60;
   double max_final_descent_s = 60;
+  // Over the centring viewpoint on GPS, a laser spot further than MPE's trust radius from the
+  // feature (the GPS has wandered since the survey picture) moves the vehicle by the spot's
+  // offset, seen in the image, up to this many times before the centring gives up.
+  int max_recentres = 3;
+  // Step 7 shifts the estimates (and the site) by the navigation's drift on GPS since the
+  // survey picture, so the switch to vision puts no step into the navigation (false: the
+  // estimates in the picture's frame, as the thesis fed them).
+  bool continuous_vision_switch = true;
 };
 
 // The inputs, each stamped at its source.
@@ -117,6 +139,7 @@ struct StateIn {
   TimeUs t_us = 0;
   EulerAngles attitude;
   Eigen::Vector3d p_inertial_m = Eigen::Vector3d::Zero();  // the vehicle's navigation
+  Eigen::Vector3d v_inertial_mps = Eigen::Vector3d::Zero();
 };
 struct VehicleStatusIn {
   TimeUs t_us = 0;
@@ -197,6 +220,7 @@ class MissionManager {
   double GroundD() const;
   bool FixesInFinalDescent();
   mpe::LaserGate GateFor(TimeUs t_us, const std::optional<StateIn>& state) const;
+  bool Recentre(TimeUs now_us, CycleOutputs* out);
 
   MissionPlan m_plan;
   RigGeometry m_rig;
@@ -226,9 +250,12 @@ class MissionManager {
   double m_height_m = std::numeric_limits<double>::quiet_NaN();
   cv::Mat m_left, m_right;  // the newest pair (m_left: a view of m_track_frames' newest slot)
   TimeUs m_frame_t_us = -1, m_tracked_frame_t_us = -1;
-  // The newest frames (left), for tracking each once its state has arrived; a ring.
-  std::array<cv::Mat, 8> m_track_frames;
-  std::array<TimeUs, 8> m_track_frame_t_us{};
+  // The newest frames (left), for tracking each once its state has arrived; a ring of 3.2 s
+  // at 10 Hz, longer than SLAD's answer takes: the tracker starts on the survey picture and
+  // catches up through every frame since (a gap of frames is a jump in the image, and the
+  // first match after it the likeliest slip).
+  std::array<cv::Mat, 32> m_track_frames;
+  std::array<TimeUs, 32> m_track_frame_t_us{};
   std::size_t m_track_frames_end = 0;
   std::optional<VehicleStatusIn> m_status, m_touchdown;
 
@@ -253,6 +280,14 @@ class MissionManager {
   };
   std::optional<GateAnchor> m_gate_anchor;
   std::optional<TimeUs> m_centre_arrived_us;  // over the centring viewpoint, still pending
+  int m_recentres = 0;                        // the centring's moves to put the spot on the site
+  struct SpotOffset {
+    TimeUs t_us = 0;
+    Eigen::Vector2d spot_to_feature_ne_m{0, 0};
+  };
+  std::optional<SpotOffset> m_spot_offset;  // the last refused estimate's, while pending
+  // The navigation's position − MPE's at step 7: added to every estimate since (and the site).
+  Eigen::Vector3d m_vision_offset_m = Eigen::Vector3d::Zero();
   double m_glide_height_m = 0;
   std::optional<PositionEstimateOut> m_last_estimate;
   std::optional<StateIn> m_previous_frame_state;  // the last tracked frame's exposure

@@ -46,7 +46,7 @@ struct MonocularEstimatorOptions {
   // (kLaserOffLandingPlane).
   double laser_trust_radius_m = 1.5;
   double laser_gate_m = 0.5;
-  double laser_gate_fraction = 0.05;
+  double laser_gate_fraction = 0.02;
 
   Status Validate() const;
 };
@@ -70,6 +70,10 @@ struct MpeEstimate {
   Eigen::Vector3d p_inertial_m = Eigen::Vector3d::Constant(kNaN);
   // Body reference point → tracked feature, inertial axes (NaN unless the geometry solved).
   Eigen::Vector3d view_inertial_m = Eigen::Vector3d::Constant(kNaN);
+  // The laser spot → the feature, north and east, metres, the feature taken at the spot's
+  // height (NaN unless the laser's geometry solved; set for refused estimates too: the
+  // centring moves the vehicle by it to put the spot on the site).
+  Eigen::Vector2d spot_to_feature_ne_m = Eigen::Vector2d::Constant(kNaN);
   // Body reference point above the laser spot (eq. 2.13 / 3.1 generalised).
   double height_m = kNaN;
   TimeUs t_us = 0;        // the image's exposure time: the estimate is of this instant

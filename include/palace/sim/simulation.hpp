@@ -67,6 +67,10 @@ struct SensorFaults {
   // The cameras deliver frames of a flat grey (a lens covered, the view washed out): the
   // tracker finds nothing to match and loses the feature.
   FaultWindow camera_blind;
+  // The GPS fixes jump by gps_step_m (NED) while the window lasts (multipath, a constellation
+  // change): the navigation follows, and a point chosen on GPS before it is off by the step.
+  FaultWindow gps_step;
+  Eigen::Vector3d gps_step_m = Eigen::Vector3d::Zero();
 };
 
 struct SimulationOptions {

@@ -34,6 +34,10 @@ struct TrackerOptions {
   // Windows, odd, px (thesis §4.2.4: 21 and 81, an effective window of 61).
   int template_side_px = 21;
   int search_side_px = 81;
+  // The search window, odd, px, when the caller predicts the motion (a homography or rotation
+  // from the navigation's poses): a smaller window keeps the match near a good prediction, off
+  // look-alikes a window away (0: search_side_px).
+  int predicted_search_side_px = 0;
   // Initialisation: the feature may move this far from the requested pixel, and must have a
   // Shi–Tomasi value of at least min_eigenvalue, (grey levels/px)².
   double max_selection_distance_px = 15;

@@ -51,6 +51,8 @@ docs/mission.md).
 --lcm URL: the daemon, on palace_sim's (or a vehicle's) bus; udpm:// must be loopback-only
   (ttl=0); ends at touchdown or at the rally point
   --lockstep            answer palace_sim's lock-step (default); --realtime: follow its steps
+  --wall-clock          run the 10 Hz cycle on this machine's clock (a vehicle without
+                        palace_sim; its sources stamp µs since the Unix epoch)
   --no-begin            wait for the operator's BEGIN (mission_command_t); default: begin at once
   --key FILE            accept only operator messages signed with this key (palace_gcs --key;
                         HMAC-SHA256, docs/mission.md "Commands and signing"); refusals are logged
@@ -136,8 +138,9 @@ int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
     return Fail("--lcm memq:// is private to one process; use --simulate, or palace_sim's URL", 2);
   if (const std::string problem = msgs::LcmUrlProblem(url); !problem.empty())
     return Fail("--lcm: " + problem, 2);
-  if (args.Has("lockstep") && args.Has("realtime"))
-    return Fail("give one of --lockstep and --realtime", 2);
+  const bool wall = args.Has("wall-clock");
+  if (args.Has("lockstep") + args.Has("realtime") + wall > 1)
+    return Fail("give one of --lockstep, --realtime and --wall-clock", 2);
   auto wall_timeout = args.Number("wall-timeout", 3600, 1, 1e6);
   if (!wall_timeout) return Fail(wall_timeout.error().message, 2);
   lcm::LCM lcm(url);
@@ -145,11 +148,12 @@ int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
   const mission::RigGeometry geometry{rig.left, rig.right, sim::TBodyFromRig(rig),
                                       rig.camera_pitch_rad};
   mission::MissionManagerOptions mo;
-  mo.deterministic = !args.Has("realtime");
+  mo.deterministic = !args.Has("realtime") && !wall;
   auto manager = mission::MissionManager::Create(plan, geometry, mo);
   if (!manager) return Fail(manager.error());
   mission::MissionNodeOptions no;
-  no.lockstep = !args.Has("realtime");
+  no.lockstep = !args.Has("realtime") && !wall;
+  no.wall_clock = wall;
   no.begin_at_start = !args.Has("no-begin");
   no.verbose = !args.Has("quiet");
   if (args.Has("key")) {
@@ -168,7 +172,12 @@ int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
       return Fail("no end of the mission in " + args.Get("wall-timeout", "3600") +
                   " s of wall time (is palace_sim running on " + url + "?)");
     node->Poll();
-    if (lcm.handleTimeout(100) < 0) return Fail("LCM handle failed on " + url);
+    int wait_ms = 100;
+    if (wall) {
+      const TimeUs now_us = WallClockNowUs();
+      wait_ms = static_cast<int>(std::clamp<TimeUs>((node->Tick(now_us) - now_us) / 1000, 0, 100));
+    }
+    if (lcm.handleTimeout(wait_ms) < 0) return Fail("LCM handle failed on " + url);
   }
   const bool landed = m.phase() == mission::Phase::kLanded;
   const nlohmann::json result = {{"landed", landed},
@@ -185,11 +194,11 @@ int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
 }
 
 int Run(int argc, char** argv) {
-  auto tool_args =
-      tools::ParseToolArgs(argc, argv, kUsage,
-                           {"mission", "image-size", "world", "seed", "start", "wind", "turbulence",
-                            "timeout", "truth-log", "output", "lcm", "wall-timeout", "key"},
-                           {"help", "quiet", "simulate", "lockstep", "realtime", "no-begin"});
+  auto tool_args = tools::ParseToolArgs(
+      argc, argv, kUsage,
+      {"mission", "image-size", "world", "seed", "start", "wind", "turbulence", "timeout",
+       "truth-log", "output", "lcm", "wall-timeout", "key"},
+      {"help", "quiet", "simulate", "lockstep", "realtime", "wall-clock", "no-begin"});
   if (tool_args.exit_code) return *tool_args.exit_code;
   const tools::CliArgs& args = tool_args.args;
   if (args.Has("simulate") == args.Has("lcm"))

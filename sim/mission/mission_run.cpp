@@ -136,6 +136,7 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
                                       rig.camera_pitch_rad};
   mission::MissionManagerOptions mo = options.manager;
   mo.deterministic = true;
+  mo.site_finder.keep_maps = true;  // the report shows SLAD's map at each decision
   auto manager = mission::MissionManager::Create(plan, geometry, mo);
   if (!manager) return manager.error();
   mission::MissionNodeOptions no;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "palace/mission/spiral_descent.hpp"
 #include "palace/mpe/waypoint_geometry.hpp"
 
 namespace palace::mission {
@@ -55,6 +56,8 @@ const char* PhaseName(Phase phase) {
       return "waypoints";
     case Phase::kPaused:
       return "paused";
+    case Phase::kSpiral:
+      return "spiral";
     case Phase::kSurveyFly:
       return "survey_fly";
     case Phase::kSurveySettle:
@@ -131,6 +134,8 @@ Expected<std::unique_ptr<MissionManager>> MissionManager::Create(
 
 int MissionManager::step() const {
   switch (m_phase) {
+    case Phase::kSpiral:
+      return 3;
     case Phase::kSurveyFly:
     case Phase::kSurveySettle:
       return m_search_index == 0 ? 2 : 5;
@@ -351,7 +356,34 @@ void MissionManager::BeginLanding(CycleOutputs* out) {
   m_search_index = 0;
   out->events.push_back("landing procedure begun at the nominal point " +
                         NorthEastText(m_search_centre));
-  FlyToSurvey(out);
+  // Steps 2–3: above high_review_m (the 61 m rule) a rapid spiral descent to descend_to_m
+  // round the nominal point first; lower, straight to the survey viewpoint. The height is eq.
+  // 3.1's from the laser, else the navigation's above the mission's datum.
+  const LandingSettings& l = m_plan.landing;
+  const double height_m = std::isfinite(m_height_m) ? m_height_m : GroundD() - s.p_inertial_m.z();
+  m_spiral.clear();
+  m_spiral_index = 0;
+  if (height_m > l.high_review_m) {
+    SpiralDescent spiral;
+    spiral.centre_ne_m = m_search_centre;
+    spiral.ground_d_m = s.p_inertial_m.z() + height_m;
+    spiral.from_height_m = height_m;
+    spiral.to_height_m = l.descend_to_m;
+    spiral.radius_m = l.spiral_radius_m;
+    spiral.drop_per_turn_m = l.spiral_drop_per_turn_m;
+    const Eigen::Vector2d from = s.p_inertial_m.head<2>() - m_search_centre;
+    spiral.start_bearing_rad = from.norm() > 1e-3 ? std::atan2(from.y(), from.x()) : 0.0;
+    if (auto w = SpiralDescentWaypoints(spiral); w) m_spiral = std::move(*w);
+  }
+  if (m_spiral.empty()) {
+    FlyToSurvey(out);
+    return;
+  }
+  SendWaypoint(m_spiral.front(), kNaN, m_options.spiral_speed_mps, out);
+  Enter(Phase::kSpiral,
+        "rapid spiral descent from " + Metres(height_m) + " to " + Metres(l.descend_to_m) +
+            " round the nominal point (" + std::to_string(m_spiral.size()) + " waypoints)",
+        out);
 }
 
 void MissionManager::FlyToSurvey(CycleOutputs* out) {
@@ -810,6 +842,14 @@ Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
       Enter(Phase::kWaypoints, "to waypoint " + std::to_string(wp.id), out);
       break;
     }
+    case Phase::kSpiral:
+      if (!arrived) break;
+      if (++m_spiral_index < m_spiral.size()) {
+        SendWaypoint(m_spiral[m_spiral_index], kNaN, m_options.spiral_speed_mps, out);
+        break;
+      }
+      FlyToSurvey(out);
+      break;
     case Phase::kSurveyFly:
       if (!arrived) break;
       m_settle_until_us = now_us + SecondsToUs(m_options.settle_s);

@@ -48,6 +48,7 @@ std::int8_t StatusState(Phase p) {
       return S::STATE_PAUSED;
     case Phase::kReview:
       return S::STATE_REVIEW_SITE;
+    case Phase::kSpiral:
     case Phase::kSurveyFly:
     case Phase::kSurveySettle:
     case Phase::kAnalysing:
@@ -77,13 +78,29 @@ Expected<std::unique_ptr<MissionNode>> MissionNode::Create(lcm::LCM* lcm,
   MissionNode* self = n.get();
   for (const char* channel : kInputChannels)
     n->m_subscriptions.push_back(lcm->subscribe(channel, &MissionNode::OnMessage, self));
+  if (options.wall_clock && options.lockstep)
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "mission node: the wall clock and palace_sim's lock-step exclude each other");
+  n->m_timing.cycle_ms.reserve(36'000);  // an hour of cycles
+  if (options.wall_clock) return n;      // no simulator steps to follow
   auto client = bus::LockstepClient::Create(
       lcm, options.client_id, [self](const palace::sim_step_t& s) { self->OnStep(s); });
   if (!client) return client.error();
   n->m_client = std::move(*client);
   if (!options.lockstep) n->m_client->Unregister();
-  n->m_timing.cycle_ms.reserve(36'000);  // an hour of cycles
   return n;
+}
+
+TimeUs MissionNode::Tick(TimeUs now_us) {
+  if (!m_options.wall_clock || !m_failure.empty()) return now_us + kCycleUs;
+  if (m_next_cycle_us < 0) m_next_cycle_us = now_us;
+  if (now_us < m_next_cycle_us) return m_next_cycle_us;
+  // Late by whole cycles: those are skipped (each a missed deadline), not run in a burst.
+  const TimeUs late_cycles = (now_us - m_next_cycle_us) / kCycleUs;
+  m_timing.missed_deadlines += late_cycles;
+  RunCycle(now_us);
+  m_next_cycle_us += (late_cycles + 1) * kCycleUs;
+  return m_next_cycle_us;
 }
 
 MissionNode::~MissionNode() {

@@ -110,7 +110,11 @@ Status ParseLanding(const std::string& name, const YAML::Node& node, LandingSett
                           {"glide_step_m", &s->glide_step_m, 1, 30},
                           {"final_glide_height_m", &s->final_glide_height_m, 1, 30},
                           {"constant_estimate_below_m", &s->constant_estimate_below_m, 0.5, 30},
-                          {"overlap", &s->overlap, 0, 0.9}};
+                          {"overlap", &s->overlap, 0, 0.9},
+                          {"high_review_m", &s->high_review_m, 10, 1000},
+                          {"descend_to_m", &s->descend_to_m, 3, 1000},
+                          {"spiral_radius_m", &s->spiral_radius_m, 2, 200},
+                          {"spiral_drop_per_turn_m", &s->spiral_drop_per_turn_m, 2, 200}};
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();
     bool known = false;
@@ -148,6 +152,10 @@ Status LandingSettings::Validate() const {
   if (!(final_glide_height_m > 0 && final_glide_height_m < survey_height_m))
     return MakeError(ErrorCode::kInvalidArgument,
                      "landing: the final glide height must be below the survey height");
+  if (!(descend_to_m >= survey_height_m && descend_to_m < high_review_m))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "landing: the spiral descent's end height (descend_to_m) must be at least "
+                     "the survey height and below high_review_m");
   if (!(constant_estimate_below_m > 0 && constant_estimate_below_m <= final_glide_height_m))
     return MakeError(ErrorCode::kInvalidArgument,
                      "landing: the constant-estimate height must be at most the final glide "

@@ -18,6 +18,46 @@ class MissionFlight : public test::BundledMissionTest {
   }
 };
 
+// Step 3: flown at 80 m, above the 61 m rule, the landing begins with the rapid spiral descent
+// to 30.5 m round the nominal point (15 m radius), then surveys from 12 m and lands as usual.
+TEST_F(MissionFlight, AboveThe61MetreRuleItSpiralsDownBeforeTheSurveyAndLands) {
+  mission::MissionPlan plan = *s_plan;
+  for (mission::MissionWaypoint& w : plan.waypoints)
+    w.p_inertial_m.z() = -80;
+  MissionRunOptions o;
+  o.simulation.seed = 1;
+  o.timeout_s = 600;
+  auto run = RunSimulatedMission(*s_world, plan, o);
+  ASSERT_TRUE(run) << run.error().message;
+  const MissionRunResult& r = *run;
+  ASSERT_TRUE(HasEvent(r, "rapid spiral descent from")) << Timeline(r);
+  ASSERT_TRUE(r.landed) << Timeline(r);
+  EXPECT_FALSE(r.touchdown_hazard) << Timeline(r);
+  EXPECT_LT(r.touchdown_error_m, 0.5) << Timeline(r);
+  double spiral_from = -1, spiral_to = -1;
+  for (std::size_t i = 0; i + 1 < r.phases.size(); ++i)
+    if (r.phases[i].second == "spiral") {
+      spiral_from = r.phases[i].first;
+      spiral_to = r.phases[i + 1].first;
+      EXPECT_EQ(r.phases[i + 1].second, "survey_fly");
+    }
+  ASSERT_GT(spiral_to, spiral_from) << Timeline(r);
+  // On the spiral: from 80 m down to 30.5 m, never far off its circle round the nominal point.
+  const Eigen::Vector2d nominal = plan.nominal_landing_ne_m();
+  double lowest = 1e9, farthest = 0;
+  for (const Eigen::Vector4d& p : r.track) {
+    if (p[0] < spiral_from + 5 || p[0] > spiral_to) continue;
+    lowest = std::min(lowest, p[3]);
+    farthest = std::max(farthest, (Eigen::Vector2d(p[1], p[2]) - nominal).norm());
+  }
+  EXPECT_GT(lowest, 27.0);
+  EXPECT_LT(lowest, 34.0);
+  EXPECT_LT(farthest, 20.0);
+  std::printf(
+      "[mission] spiral descent %.1f–%.1f s, lowest %.1f m, widest %.1f m; touchdown %.3f m\n",
+      spiral_from, spiral_to, lowest, farthest, r.touchdown_error_m);
+}
+
 TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEveryTime) {
   const MissionRunResult a = FlySeed(1);
   ASSERT_TRUE(a.failure.empty()) << a.failure << "\n" << Timeline(a);

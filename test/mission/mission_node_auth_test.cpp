@@ -1,6 +1,7 @@
 // MissionNode with a CommandVerifier (MissionNodeOptions::verifier): on memq, in one thread,
 // signed commands reach the mission manager; forged, replayed, unsigned and stale ones are
-// refused and recorded as events; without a verifier everything is accepted as before.
+// refused and recorded as events; without a verifier everything is accepted as before. And the
+// node's wall clock (a vehicle without palace_sim's steps).
 #include <gtest/gtest.h>
 
 #include <lcm/lcm-cpp.hpp>
@@ -25,7 +26,7 @@ CommandKey NodeKey(std::uint8_t fill = 0x42) {
 
 class MissionNodeAuth : public ::testing::Test {
  protected:
-  void Build(std::shared_ptr<CommandVerifier> verifier) {
+  void Build(std::shared_ptr<CommandVerifier> verifier, bool wall_clock = false) {
     ASSERT_TRUE(m_lcm.good());
     auto dir = DataDir();
     ASSERT_TRUE(dir) << dir.error().message;
@@ -41,6 +42,7 @@ class MissionNodeAuth : public ::testing::Test {
     o.lockstep = false;
     o.begin_at_start = false;
     o.verifier = std::move(verifier);
+    o.wall_clock = wall_clock;
     auto node = MissionNode::Create(&m_lcm, std::move(*manager), o);
     ASSERT_TRUE(node) << node.error().message;
     m_node = std::move(*node);
@@ -125,6 +127,57 @@ TEST_F(MissionNodeAuth, WithoutAVerifierUnsignedCommandsAreAccepted) {
   c.utime = 1'000'000;
   c.command = palace::mission_command_t::COMMAND_BEGIN;
   EXPECT_EQ(Send(c), "command begin");
+}
+
+// MissionNodeOptions::wall_clock (palace_mission --wall-clock): Tick runs the cycle at each
+// 100 ms deadline of the clock it is given, and a loop late by whole cycles skips them, each a
+// missed deadline. Times given, not measured.
+TEST_F(MissionNodeAuth, OnTheWallClockTheCycleRunsAtEachDeadlineAndCountsTheMissedOnes) {
+  Build(nullptr, true);
+  ASSERT_TRUE(m_node);
+  int statuses = 0;
+  struct Counter {
+    int* n;
+    void On(const lcm::ReceiveBuffer*, const std::string&) { ++*n; }
+  } counter{&statuses};
+  lcm::Subscription* sub = m_lcm.subscribe("PALACE_MISSION_STATUS", &Counter::On, &counter);
+  const TimeUs t0 = kNodeNowUs;
+  EXPECT_EQ(m_node->Tick(t0), t0 + 100'000);
+  EXPECT_EQ(m_node->Tick(t0 + 50'000), t0 + 100'000);  // not yet
+  EXPECT_EQ(m_node->Tick(t0 + 100'000), t0 + 200'000);
+  EXPECT_EQ(m_node->timing().cycles, 2);
+  EXPECT_EQ(m_node->timing().missed_deadlines, 0);
+  EXPECT_EQ(m_node->Tick(t0 + 430'000), t0 + 500'000);  // 200 and 300 ms were missed
+  EXPECT_EQ(m_node->timing().cycles, 3);
+  EXPECT_EQ(m_node->timing().missed_deadlines, 2);
+  // The status goes out on a change of phase and once a second.
+  while (m_lcm.handleTimeout(0) > 0) {
+  }
+  EXPECT_EQ(statuses, 1);
+  EXPECT_EQ(m_node->Tick(t0 + 1'000'000), t0 + 1'100'000);
+  while (m_lcm.handleTimeout(0) > 0) {
+  }
+  EXPECT_EQ(statuses, 2);
+  EXPECT_EQ(m_node->timing().missed_deadlines, 7);  // and 500–900 ms
+  m_lcm.unsubscribe(sub);
+}
+
+TEST(MissionNode, TheWallClockAndTheLockStepExcludeEachOther) {
+  lcm::LCM lcm("memq://");
+  auto dir = DataDir();
+  ASSERT_TRUE(dir);
+  auto plan = ReadMissionPlan((*dir / "missions" / "parking_lot.yaml").string());
+  ASSERT_TRUE(plan);
+  auto rig = sim::DefaultStereoRigOfSize(320, 240);
+  ASSERT_TRUE(rig);
+  auto manager = MissionManager::Create(
+      *plan, RigGeometry{rig->left, rig->right, sim::TBodyFromRig(*rig), rig->camera_pitch_rad},
+      MissionManagerOptions{});
+  ASSERT_TRUE(manager);
+  MissionNodeOptions o;
+  o.lockstep = true;
+  o.wall_clock = true;
+  EXPECT_FALSE(MissionNode::Create(&lcm, std::move(*manager), o));
 }
 
 }  // namespace

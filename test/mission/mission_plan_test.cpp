@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "palace/core/data_dir.hpp"
+#include "palace/mission/spiral_descent.hpp"
 
 namespace palace::mission {
 namespace {
@@ -74,6 +78,59 @@ TEST(MissionPlan, LandingSettingsOverrideOnlyTheFieldsNamed) {
     EXPECT_NE(st.error().message.find("--landing"), std::string::npos) << st.error().message;
     EXPECT_DOUBLE_EQ(s.constant_estimate_below_m, before.constant_estimate_below_m) << bad;
   }
+}
+
+// Step 3's settings: the 61 m rule, the spiral's end height, radius and drop per turn; an end
+// height below the survey height or at the rule's is refused by name.
+TEST(MissionPlan, TheSpiralDescentsSettingsReadAndAreChecked) {
+  LandingSettings s;
+  ASSERT_TRUE(ParseLandingSettings(
+      "high_review_m: 50, descend_to_m: 25, spiral_radius_m: 10, spiral_drop_per_turn_m: 12",
+      "--landing", &s));
+  EXPECT_DOUBLE_EQ(s.high_review_m, 50);
+  EXPECT_DOUBLE_EQ(s.descend_to_m, 25);
+  EXPECT_DOUBLE_EQ(s.spiral_radius_m, 10);
+  EXPECT_DOUBLE_EQ(s.spiral_drop_per_turn_m, 12);
+  for (const char* bad : {"descend_to_m: 8", "descend_to_m: 61", "spiral_radius_m: 0"}) {
+    LandingSettings t;
+    const Status st = ParseLandingSettings(bad, "--landing", &t);
+    ASSERT_FALSE(st) << bad;
+    EXPECT_NE(st.error().message.find(std::string(bad).substr(0, 8)), std::string::npos)
+        << st.error().message;
+  }
+}
+
+TEST(SpiralDescent, EightWaypointsATurnOnTheCircleDownToItsEndHeight) {
+  SpiralDescent d;
+  d.centre_ne_m = Eigen::Vector2d(10, -5);
+  d.ground_d_m = 0.5;
+  d.from_height_m = 80;
+  d.to_height_m = 30.5;
+  d.radius_m = 15;
+  d.drop_per_turn_m = 20;
+  auto w = SpiralDescentWaypoints(d);
+  ASSERT_TRUE(w) << w.error().message;
+  ASSERT_EQ(w->size(), 20u);  // 49.5 m at 2.5 m a waypoint
+  double last_height = d.from_height_m;
+  for (const Eigen::Vector3d& p : *w) {
+    EXPECT_NEAR((p.head<2>() - d.centre_ne_m).norm(), 15.0, 1e-9);
+    const double height = d.ground_d_m - p.z();
+    EXPECT_LT(height, last_height);
+    EXPECT_GE(height, d.to_height_m - 1e-9);
+    last_height = height;
+  }
+  EXPECT_NEAR(d.ground_d_m - w->back().z(), 30.5, 1e-9);
+  // Consecutive waypoints 45 degrees apart.
+  const Eigen::Vector2d a = (*w)[0].head<2>() - d.centre_ne_m,
+                        b = (*w)[1].head<2>() - d.centre_ne_m;
+  EXPECT_NEAR(std::acos(a.dot(b) / (a.norm() * b.norm())), std::numbers::pi / 4, 1e-9);
+
+  SpiralDescent low = d;
+  low.from_height_m = 30;
+  EXPECT_FALSE(SpiralDescentWaypoints(low));
+  SpiralDescent bad = d;
+  bad.radius_m = std::nan("");
+  EXPECT_FALSE(SpiralDescentWaypoints(bad));
 }
 
 }  // namespace

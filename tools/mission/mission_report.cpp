@@ -157,7 +157,7 @@ Status WriteMissionReportPng(const std::filesystem::path& path, const sim::World
     side_m =
         std::max(side_m, 2.2 * std::max(std::abs(p[1] - centre.x()), std::abs(p[2] - centre.y())));
   side_m = std::min(side_m, 200.0);
-  cv::Mat canvas(kMapPx + 280, kMapPx + 520, CV_8UC3, cv::Scalar(250, 250, 250));
+  cv::Mat canvas(kMapPx + 280, kMapPx + 900, CV_8UC3, cv::Scalar(250, 250, 250));
   cv::Mat map = ElevationMap(world, centre, side_m, kMapPx);
   auto px = [&](const Eigen::Vector2d& ne) {
     return cv::Point(static_cast<int>((ne.y() - centre.y() + 0.5 * side_m) / side_m * kMapPx),
@@ -183,7 +183,7 @@ Status WriteMissionReportPng(const std::filesystem::path& path, const sim::World
                 r.touchdown_error_m, r.touchdown_clearance_m.value_or(kNaNClearance), side_m);
   cv::putText(canvas, title, cv::Point(10, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-  // SLAD's pictures, up to four, each with its answer.
+  // SLAD's pictures, up to four, each with its answer and its safe-landing map (Fig. 2.7).
   int slot = 0;
   for (const mission::SiteAnswer& a : r.slad_decisions) {
     if (slot == 4 || a.left.empty()) break;
@@ -196,8 +196,13 @@ Status WriteMissionReportPng(const std::filesystem::path& path, const sim::World
                      cv::Point(static_cast<int>(a.site_left_px.x() * sx),
                                static_cast<int>(a.site_left_px.y() * sy)),
                      cv::Scalar(0, 200, 0), cv::MARKER_CROSS, 18, 2);
-    const cv::Rect box(kMapPx + 20 + (slot % 2) * 250, 30 + (slot / 2) * 215, 240, 180);
+    const cv::Rect box(kMapPx + 20 + (slot % 2) * 440, 30 + (slot / 2) * 215, 240, 180);
     colour.copyTo(canvas(box));
+    if (!a.safe_landing_map.empty()) {  // SLAD's safe-landing map beside its picture
+      cv::Mat map_px;
+      cv::resize(a.safe_landing_map, map_px, cv::Size(180, 180), 0, 0, cv::INTER_NEAREST);
+      map_px.copyTo(canvas(cv::Rect(box.x + 250, box.y, 180, 180)));
+    }
     char caption[96];
     std::snprintf(caption, sizeof caption, "SLAD %.1f s: %s", UsToSeconds(a.exposure_t_us),
                   a.site.found ? "site" : (a.descend ? "descend" : "no site"));

@@ -30,6 +30,7 @@ enum class Phase {
   kTakeoff,       // climbing to the first waypoint's height
   kWaypoints,     // flying the plan
   kPaused,        // hovering on the operator's pause
+  kSpiral,        // step 3: the rapid spiral descent from above high_review_m
   kSurveyFly,     // steps 1–4 (and 5's search): to a survey viewpoint
   kSurveySettle,  // hovering there before the picture
   kAnalysing,     // step 5: stereo + SLAD on the picture
@@ -100,6 +101,7 @@ struct MissionManagerOptions {
   double analysis_latency_s = 1.0;
   double takeoff_height_m = 0;  // 0: the first waypoint's height
   double approach_speed_mps = 2.0;
+  double spiral_speed_mps = 5.0;  // step 3's spiral: forward speed while it descends
   double glide_speed_mps = 1.0;
   // Hover this long on vision at the site's viewpoint before the glide (the thesis's hover of
   // Fig. 3.12, where late attitude made it oscillate; §3.4).
@@ -280,7 +282,9 @@ class MissionManager {
   };
   std::optional<GateAnchor> m_gate_anchor;
   std::optional<TimeUs> m_centre_arrived_us;  // over the centring viewpoint, still pending
-  int m_recentres = 0;                        // the centring's moves to put the spot on the site
+  std::vector<Eigen::Vector3d> m_spiral;      // step 3's waypoints (allocated when it begins)
+  std::size_t m_spiral_index = 0;
+  int m_recentres = 0;  // the centring's moves to put the spot on the site
   struct SpotOffset {
     TimeUs t_us = 0;
     Eigen::Vector2d spot_to_feature_ne_m{0, 0};

@@ -1,5 +1,6 @@
 // palace_mission on the bus: the MissionManager's inputs from LCM messages (docs/messages.md),
-// its 10 Hz cycle driven by the simulator's steps (lock-step or real-time ticks), and its
+// its 10 Hz cycle driven by the simulator's steps (lock-step or real-time ticks) or by this
+// machine's clock (MissionNodeOptions::wall_clock, a vehicle without the simulator), and its
 // outputs published. Per cycle it measures its own latency and counts missed deadlines (a
 // cycle over 100 ms of wall time), reported in mission_status_t.
 #pragma once
@@ -20,6 +21,10 @@ namespace palace::mission {
 struct MissionNodeOptions {
   std::string client_id = "palace_mission";
   bool lockstep = true;
+  // The cycle on this machine's clock, Tick() called from the handle loop, instead of
+  // palace_sim's steps: a vehicle without the simulator. Every source must stamp its messages
+  // on the same clock (µs since the Unix epoch, LCM's utime convention).
+  bool wall_clock = false;
   bool begin_at_start = true;  // BEGIN as soon as the vehicle reports (the main job, campaigns)
   bool verbose = false;        // events on stderr
   // Set: commands, waypoints and autonomy levels must be signed (command_auth.hpp); refused
@@ -41,6 +46,10 @@ class MissionNode {
                                                        const MissionNodeOptions& options);
   ~MissionNode();
   void Poll();  // in the handle loop (lock-step registration)
+  // wall_clock: runs the cycle when its 100 ms deadline has come (now_us on the messages'
+  // clock); cycles the loop was too late for are skipped, each a missed deadline. Returns when
+  // the next cycle is due.
+  TimeUs Tick(TimeUs now_us);
   MissionManager& manager() { return *m_manager; }
   const MissionManager& manager() const { return *m_manager; }
   const CycleTiming& timing() const { return m_timing; }
@@ -71,6 +80,7 @@ class MissionNode {
   bool m_begun = false;
   Phase m_last_phase = Phase::kIdle;
   TimeUs m_last_status_us = -1;
+  TimeUs m_next_cycle_us = -1;         // wall_clock: the next cycle's deadline
   std::optional<bool> m_cameras_sent;  // camera_control_t's last state
   TimeUs m_cameras_sent_us = -1;
   std::int64_t m_seq = 0, m_image_seq = 0;

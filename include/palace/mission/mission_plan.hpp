@@ -42,8 +42,10 @@ struct LandingSettings {
   double glide_step_m = 6;               // steps 8–10: height lost per glide-slope step
   double final_glide_height_m = 3;       // steps 10–11: the last glide step's height; then LAND
   double constant_estimate_below_m = 3;  // step 11: no vision fixes below this height
-  double high_review_m = 61;             // step 3: above this, descend first
+  double high_review_m = 61;             // step 2: above this, step 3's spiral descent
   double descend_to_m = 30.5;            // … to this
+  double spiral_radius_m = 15;           // step 3: the spiral round the nominal point
+  double spiral_drop_per_turn_m = 20;    // … and the height it loses a turn
   double min_survey_height_m = 6;        // a "descend" answer below this is an abort
   double overlap = 0.10;                 // step 5(d): image overlap of the search spiral
 

@@ -49,6 +49,9 @@ struct SiteAnswer {
   double stereo_density = 0;
   double compute_ms = 0;  // wall time of stereo + SLAD
   cv::Mat left;           // the left image analysed (the tracker starts on it)
+  // SLAD's safe-landing map (Fig. 2.7: BGR, N×N cells, north up, unknown black, the site's
+  // footprint circled), with SiteFinderOptions::keep_maps only: for the mission's report.
+  cv::Mat safe_landing_map;
 };
 
 struct SiteFinderOptions {
@@ -58,6 +61,7 @@ struct SiteFinderOptions {
   double max_slope_rad = 0.2618;  // 15°
   double max_roughness_m = 0.15;
   bool worker_thread = true;  // false: Submit computes at once (tests, campaigns' one core)
+  bool keep_maps = false;     // render SLAD's safe-landing map into each answer (a few ms)
 };
 
 class SiteFinder {

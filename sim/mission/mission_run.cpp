@@ -108,7 +108,7 @@ void FinishResult(const sim::World& world, const sim::Simulation& s,
   r->timing = node.timing();
   r->slad_decisions = m.slad_decisions();
   for (const mission::SiteAnswer& a : r->slad_decisions)
-    if (a.site.found && r->site_inertial_m && a.site_inertial_m == *r->site_inertial_m)
+    if (a.site.found && r->site_inertial_m && a.exposure_t_us == m.site_exposure_t_us())
       r->site_px = a.site_left_px;
   r->vehicle_rejections = s.status().rejected_count;
 }
@@ -166,6 +166,12 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
     judge.Record();
     if (truth.is_open()) s.WriteTruthRow(truth);
     RecordTruth(s, &r);
+    for (const auto& [t_s, command] : options.commands)
+      if (std::abs(UsToSeconds(s.t_us()) - t_s) < 0.5 * UsToSeconds(s.options().step_us))
+        if (Status st = m.OnCommand(command, s.t_us()); !st)
+          r.events.emplace_back(UsToSeconds(s.t_us()),
+                                "command " + std::string(mission::CommandName(command)) +
+                                    " refused: " + st.error().message);
     PALACE_RETURN_IF_ERROR((*bus)->RunStep());
     if (m.site_inertial_m() && !r.site_true_inertial_m) {
       // Where the chosen site is on the ground: SLAD placed it from the navigation position at

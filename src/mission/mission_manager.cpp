@@ -74,6 +74,8 @@ const char* PhaseName(Phase phase) {
       return "final";
     case Phase::kLanded:
       return "landed";
+    case Phase::kAbortReverse:
+      return "abort_reverse";
     case Phase::kAbortClimb:
       return "abort_climb";
     case Phase::kAbortFly:
@@ -265,7 +267,8 @@ Status MissionManager::OnCommand(Command command, TimeUs now_us) {
       return Status::Ok();
     case Command::kAbort:
       if (m_phase == Phase::kIdle || m_phase == Phase::kLanded || m_phase == Phase::kAborted ||
-          m_phase == Phase::kAbortClimb || m_phase == Phase::kAbortFly)
+          m_phase == Phase::kAbortReverse || m_phase == Phase::kAbortClimb ||
+          m_phase == Phase::kAbortFly)
         return refuse("nothing to abort");
       m_pending_command = Command::kAbort;
       return Status::Ok();
@@ -496,6 +499,7 @@ void MissionManager::FlyToCentre(CycleOutputs* out) {
   m_recentres = 0;
   m_spot_offset.reset();
   m_vision_offset_m = Eigen::Vector3d::Zero();
+  m_vision_start_p.reset();
   m_glide_height_m = m_survey_height_m;
   const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_site->head<2>(), m_survey_height_m,
                                                      m_landing_yaw_rad, m_rig.camera_pitch_rad);
@@ -659,6 +663,7 @@ void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
       if (m_options.continuous_vision_switch && state)
         m_vision_offset_m = state->p_inertial_m - e.p_inertial_m;
       *m_site += m_vision_offset_m;
+      if (state) m_vision_start_p = state->p_inertial_m;
       m_vision_pending = false;
       m_on_vision = true;
       out->vision_navigation = true;
@@ -729,12 +734,29 @@ bool MissionManager::Recentre(TimeUs now_us, CycleOutputs* out) {
   return true;
 }
 
-void MissionManager::Abort(const std::string& why, CycleOutputs* out) {
+void MissionManager::Abort(const std::string& why, CycleOutputs* out, bool vision_ok) {
   out->events.push_back("abort: " + why);
+  if (vision_ok && m_on_vision && m_tracking && m_vision_start_p && m_phase != Phase::kFinal) {
+    // §3.3: after step 7 the descent is reversed on vision, the tracker still on the site, to
+    // where GPS was abandoned (its error there is what the vision frame was built on), then
+    // GPS to the rally point. The fix-gap and lost-feature watchdogs still hold: either puts
+    // it on GPS at once.
+    SendWaypoint(*m_vision_start_p, m_landing_yaw_rad, m_options.glide_speed_mps, out);
+    Enter(Phase::kAbortReverse,
+          "abort (" + why + "): reversing the descent on vision to " +
+              NorthEastText(m_vision_start_p->head<2>()) + " at " +
+              Metres(m_site->z() - m_vision_start_p->z()) + ", where GPS was left",
+          out);
+    return;
+  }
+  AbortOnGps(why, out);
+}
+
+void MissionManager::AbortOnGps(const std::string& why, CycleOutputs* out) {
   m_tracking = false;
   m_vision_pending = false;
   if (m_on_vision) {
-    // Back to GPS (the reversal of the descent on vision is not built yet: docs/mission.md).
+    // Back to GPS (at once, or at the end of the reversal on vision).
     m_on_vision = false;
     out->vision_navigation = false;
     out->nav_reason = "abort: " + why;
@@ -749,7 +771,7 @@ void MissionManager::Abort(const std::string& why, CycleOutputs* out) {
 // The operator's command taken since the last cycle (OnCommand checked it against the phase).
 void MissionManager::ApplyCommand(Command c, const StateIn& s, CycleOutputs* out) {
   if (c == Command::kAbort) {
-    Abort("operator", out);
+    Abort("operator", out, /*vision_ok=*/true);
   } else if (c == Command::kPause) {
     m_paused_from = m_phase;
     out->requests.push_back({VehicleRequest::Kind::kHold, -1, s.p_inertial_m, kNaN, 0});
@@ -903,6 +925,11 @@ Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
       break;
     case Phase::kGlide:
       if (arrived) NextGlideStep(out);
+      break;
+    case Phase::kAbortReverse:
+      if (!arrived) break;
+      out->events.push_back("abort: back where GPS was left; on GPS again");
+      AbortOnGps("the descent reversed on vision", out);
       break;
     case Phase::kAbortClimb:
       if (!arrived) break;

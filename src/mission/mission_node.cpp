@@ -59,6 +59,7 @@ std::int8_t StatusState(Phase p) {
       return S::STATE_DESCENDING;
     case Phase::kLanded:
       return S::STATE_LANDED;
+    case Phase::kAbortReverse:
     case Phase::kAbortClimb:
     case Phase::kAbortFly:
     case Phase::kAborted:

@@ -79,5 +79,34 @@ TEST_F(MissionFaults, AStoppedAttitudeStreamOnVisionAbortsToTheRallyPointOnGps) 
   EXPECT_TRUE(HasEvent(r, "no attitude")) << Timeline(r);
 }
 
+// The operator aborts in the glide on vision (52 s, the switch at 46.5 s): the descent is
+// reversed on vision to where GPS was left, then GPS takes the vehicle to the rally point.
+TEST_F(MissionFaults, AnOperatorAbortOnVisionReversesTheDescentOnVisionThenFliesOnGps) {
+  MissionRunOptions o;
+  o.simulation.seed = 1;
+  o.timeout_s = 200;
+  o.commands = {{52.0, mission::Command::kAbort}};
+  const MissionRunResult r = Fly(o);
+  EXPECT_FALSE(r.landed) << Timeline(r);
+  ASSERT_TRUE(r.aborted) << Timeline(r);
+  EXPECT_TRUE(HasEvent(r, "reversing the descent on vision")) << Timeline(r);
+  EXPECT_TRUE(HasEvent(r, "back where GPS was left")) << Timeline(r);
+  double reverse_from = -1, climb_from = -1;
+  for (const auto& [t, phase] : r.phases) {
+    if (phase == "abort_reverse") reverse_from = t;
+    if (phase == "abort_climb") climb_from = t;
+  }
+  ASSERT_GT(reverse_from, 0) << Timeline(r);
+  std::printf("[mission] operator abort at 52 s: reversed on vision %.1f–%.1f s\n%s", reverse_from,
+              climb_from, Timeline(r).c_str());
+  EXPECT_GT(climb_from, reverse_from + 2) << Timeline(r);  // it flew back before the climb
+  // At the end of the reversal the vehicle is back near the height where GPS was left (12 m).
+  for (const Eigen::Vector4d& p : r.track) {
+    if (p[0] >= climb_from - 0.25 && p[0] < climb_from + 0.25) {
+      EXPECT_NEAR(p[3], 12.0, 1.5) << "t " << p[0];
+    }
+  }
+}
+
 }  // namespace
 }  // namespace palace::sim_mission

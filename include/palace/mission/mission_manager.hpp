@@ -39,9 +39,10 @@ enum class Phase {
   kGlide,         // steps 8–10: on vision, glide-slope steps
   kFinal,         // steps 11–12: constant estimate, sonar descent, touchdown
   kLanded,
-  kAbortClimb,  // abort: climbing to the rally height
-  kAbortFly,    // … flying to the rally point
-  kAborted,     // at the rally point, waiting
+  kAbortReverse,  // abort after step 7: back up the descent on vision to where GPS was left
+  kAbortClimb,    // abort: climbing to the rally height
+  kAbortFly,      // … flying to the rally point
+  kAborted,       // at the rally point, waiting
 };
 const char* PhaseName(Phase phase);
 
@@ -217,7 +218,10 @@ class MissionManager {
   void EstimateQueued(TimeUs now_us, CycleOutputs* out);
   std::string MissingInputs(TimeUs now_us) const;
   void NextGlideStep(CycleOutputs* out);
-  void Abort(const std::string& why, CycleOutputs* out);
+  // vision_ok: the vision navigation still works (the operator's abort): after step 7 the
+  // descent is reversed on vision first (§3.3). Otherwise GPS at once.
+  void Abort(const std::string& why, CycleOutputs* out, bool vision_ok = false);
+  void AbortOnGps(const std::string& why, CycleOutputs* out);
   Eigen::Vector2d SearchOffset(int index) const;
   double GroundD() const;
   bool FixesInFinalDescent();
@@ -289,7 +293,8 @@ class MissionManager {
     TimeUs t_us = 0;
     Eigen::Vector2d spot_to_feature_ne_m{0, 0};
   };
-  std::optional<SpotOffset> m_spot_offset;  // the last refused estimate's, while pending
+  std::optional<SpotOffset> m_spot_offset;          // the last refused estimate's, while pending
+  std::optional<Eigen::Vector3d> m_vision_start_p;  // the navigation's position at step 7
   // The navigation's position − MPE's at step 7: added to every estimate since (and the site).
   Eigen::Vector3d m_vision_offset_m = Eigen::Vector3d::Zero();
   double m_glide_height_m = 0;

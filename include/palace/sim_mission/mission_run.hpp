@@ -21,6 +21,9 @@ struct MissionRunOptions {
   double timeout_s = 600;  // simulated
   bool verbose = false;
   std::string truth_csv;  // the simulation's truth log, if named
+  // The operator's commands, each given at its simulated time (s), as palace_gcs would send
+  // them; a refusal is an event ("command abort refused: ...").
+  std::vector<std::pair<double, mission::Command>> commands;
 };
 
 // A vision estimate against the truth at its exposure (estimate − truth).

@@ -389,6 +389,15 @@ void MissionManager::BeginLanding(CycleOutputs* out) {
         out);
 }
 
+// Step 3: the spiral's next waypoint, or at its end the survey viewpoint.
+void MissionManager::NextSpiralWaypoint(CycleOutputs* out) {
+  if (++m_spiral_index < m_spiral.size()) {
+    SendWaypoint(m_spiral[m_spiral_index], kNaN, m_options.spiral_speed_mps, out);
+    return;
+  }
+  FlyToSurvey(out);
+}
+
 void MissionManager::FlyToSurvey(CycleOutputs* out) {
   // Eqs. 3.2–3.3: the viewpoint that has the target at the image centre from the survey height.
   const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_survey_target, m_survey_height_m,
@@ -865,12 +874,7 @@ Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
       break;
     }
     case Phase::kSpiral:
-      if (!arrived) break;
-      if (++m_spiral_index < m_spiral.size()) {
-        SendWaypoint(m_spiral[m_spiral_index], kNaN, m_options.spiral_speed_mps, out);
-        break;
-      }
-      FlyToSurvey(out);
+      if (arrived) NextSpiralWaypoint(out);
       break;
     case Phase::kSurveyFly:
       if (!arrived) break;

@@ -227,6 +227,7 @@ class MissionManager {
   bool FixesInFinalDescent();
   mpe::LaserGate GateFor(TimeUs t_us, const std::optional<StateIn>& state) const;
   bool Recentre(TimeUs now_us, CycleOutputs* out);
+  void NextSpiralWaypoint(CycleOutputs* out);
 
   MissionPlan m_plan;
   RigGeometry m_rig;

@@ -130,9 +130,8 @@ SiteAnswer SiteFinder::Analyse(const SiteRequest& request) {
   a.ok = true;
   a.site = *site;
   if (m_options.keep_maps)
-    a.safe_landing_map =
-        slad::RenderMapImages(m_slad->elevation(), m_slad->maps(), *site, m_options.lander_base_m)
-            .safe_landing;
+    a.safe_landing_map = slad::RenderSafeLandingMap(m_slad->elevation(), m_slad->maps(), *site,
+                                                    m_options.lander_base_m);
   a.descend = site->descend;  // too high to judge
   if (!site->found && !(site->descend && site->row >= 0)) return a;
   // point_level: NED axes from the left camera's centre (R_level_from_rig = E · R_body_from_rig).

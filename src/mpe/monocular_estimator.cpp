@@ -67,13 +67,14 @@ bool MonocularEstimator::SolveAt(TimeUs exposure_t_us, const Eigen::Vector2d& pi
     e->range_m = range.value;
     if (!m_options.synchronise) e->range_age_us = exposure_t_us - range.after_t_us;
     view = SolveView(m_geometry, m_options.limits, pixel, range.value, attitude.value);
-    if (view.status == MpeStatus::kOk)
+    if (view.status == MpeStatus::kOk) {
       e->spot_to_feature_ne_m =
           (view.view_inertial_m - view.height.laser_spot_inertial_m).head<2>();
-    if (view.status == MpeStatus::kOk && !PassesLaserGate(view, gate)) {
-      e->height_m = view.height.height_m;
-      e->status = MpeStatus::kLaserOffLandingPlane;
-      return false;
+      if (!PassesLaserGate(e->spot_to_feature_ne_m.norm(), view.height.height_m, gate)) {
+        e->height_m = view.height.height_m;
+        e->status = MpeStatus::kLaserOffLandingPlane;
+        return false;
+      }
     }
   }
   e->status = view.status;
@@ -83,15 +84,14 @@ bool MonocularEstimator::SolveAt(TimeUs exposure_t_us, const Eigen::Vector2d& pi
   return true;
 }
 
-bool MonocularEstimator::PassesLaserGate(const ViewSolution& view, const LaserGate& gate) const {
-  const double spot_to_feature_m =
-      (view.view_inertial_m - view.height.laser_spot_inertial_m).head<2>().norm();
+bool MonocularEstimator::PassesLaserGate(double spot_to_feature_m, double height_m,
+                                         const LaserGate& gate) const {
   if (gate.spot_near_feature && spot_to_feature_m > m_options.laser_trust_radius_m) return false;
   if (!gate.expected_height_m) return true;
   const double h = *gate.expected_height_m;
-  return std::abs(view.height.height_m - h) <= m_options.laser_gate_m +
-                                                   m_options.laser_gate_fraction * std::abs(h) +
-                                                   std::max(0.0, gate.extra_tolerance_m);
+  return std::abs(height_m - h) <= m_options.laser_gate_m +
+                                       m_options.laser_gate_fraction * std::abs(h) +
+                                       std::max(0.0, gate.extra_tolerance_m);
 }
 
 void MonocularEstimator::PlaceLandingPoint(const Eigen::Vector3d& p_vehicle_inertial_m,

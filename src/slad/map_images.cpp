@@ -77,7 +77,38 @@ cv::Mat Captioned(const cv::Mat& image, const std::string& caption) {
   return out;
 }
 
+// Safe landing: green where a lander fits (cost < 1), red hazard, dark red too close, black
+// unknown; N×N, one pixel a cell.
+cv::Mat SafeLandingCells(const ElevationMap& elevation, const HazardMaps& maps) {
+  const int N = elevation.cells();
+  cv::Mat out(N, N, CV_8UC3);
+  for (int r = 0; r < N; ++r) {
+    const float* z = maps.filled_m.ptr<float>(r);
+    const std::uint8_t* hz = maps.hazard.ptr<std::uint8_t>(r);
+    const float* cost = maps.cost.ptr<float>(r);
+    cv::Vec3b* row = out.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < N; ++c) {
+      if (!std::isfinite(z[c]))
+        row[c] = cv::Vec3b(0, 0, 0);
+      else if (hz[c])
+        row[c] = cv::Vec3b(40, 40, 220);
+      else if (cost[c] >= 1.0f)
+        row[c] = cv::Vec3b(40, 40, 110);
+      else
+        row[c] = cv::Vec3b(60, 190, 60);
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+cv::Mat RenderSafeLandingMap(const ElevationMap& elevation, const HazardMaps& maps,
+                             const SladSite& site, double lander_base_m, int scale) {
+  cv::Mat image = Upscale(SafeLandingCells(elevation, maps), scale);
+  MarkSite(&image, site, 0.5 * lander_base_m / elevation.cell_m, std::max(1, scale));
+  return image;
+}
 
 SladMapImages RenderMapImages(const ElevationMap& elevation, const HazardMaps& maps,
                               const SladSite& site, double lander_base_m, int scale) {
@@ -90,32 +121,12 @@ SladMapImages RenderMapImages(const ElevationMap& elevation, const HazardMaps& m
   m.roughness = Colour(maps.roughness_m, 0, 0.3, cv::COLORMAP_INFERNO);
   m.safe_distance = Colour(maps.distance_m, 0, lander_base_m, cv::COLORMAP_VIRIDIS);
   m.cost = Colour(maps.smoothed_cost, 0, 1, cv::COLORMAP_JET);
-  // Safe landing: green where a lander fits (cost < 1), red hazard, dark red too close,
-  // black unknown.
-  const int N = elevation.cells();
-  m.safe_landing.create(N, N, CV_8UC3);
-  for (int r = 0; r < N; ++r) {
-    const float* z = maps.filled_m.ptr<float>(r);
-    const std::uint8_t* hz = maps.hazard.ptr<std::uint8_t>(r);
-    const float* cost = maps.cost.ptr<float>(r);
-    cv::Vec3b* out = m.safe_landing.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < N; ++c) {
-      if (!std::isfinite(z[c]))
-        out[c] = cv::Vec3b(0, 0, 0);
-      else if (hz[c])
-        out[c] = cv::Vec3b(40, 40, 220);
-      else if (cost[c] >= 1.0f)
-        out[c] = cv::Vec3b(40, 40, 110);
-      else
-        out[c] = cv::Vec3b(60, 190, 60);
-    }
-  }
   const double radius_cells = 0.5 * lander_base_m / elevation.cell_m;
-  for (cv::Mat* image :
-       {&m.elevation, &m.slope, &m.roughness, &m.safe_distance, &m.cost, &m.safe_landing}) {
+  for (cv::Mat* image : {&m.elevation, &m.slope, &m.roughness, &m.safe_distance, &m.cost}) {
     *image = Upscale(*image, scale);
     MarkSite(image, site, radius_cells, std::max(1, scale));
   }
+  m.safe_landing = RenderSafeLandingMap(elevation, maps, site, lander_base_m, scale);
   const cv::Mat top[3] = {Captioned(m.elevation, "(a) elevation"),
                           Captioned(m.slope, "(b) slope, 0-30 deg"),
                           Captioned(m.roughness, "(c) roughness, 0-0.3 m")};

@@ -6,6 +6,8 @@
 // is corrected from the image.
 #include <gtest/gtest.h>
 
+#include <initializer_list>
+
 #include "bundled_mission.hpp"
 
 namespace palace::sim_mission {
@@ -13,13 +15,24 @@ namespace {
 
 class MissionFaults : public test::BundledMissionTest {
  protected:
-  static MissionRunResult FlyWith(const sim::SensorFaults& faults, int max_recentres = 3) {
+  static MissionRunOptions Options() {
     MissionRunOptions o;
     o.simulation.seed = 1;
+    o.timeout_s = 200;
+    return o;
+  }
+  static MissionRunResult FlyWith(const sim::SensorFaults& faults, int max_recentres = 3) {
+    MissionRunOptions o = Options();
     o.simulation.faults = faults;
     o.manager.max_recentres = max_recentres;
-    o.timeout_s = 200;
     return Fly(o);
+  }
+  // The fault leads to an abort on GPS to the rally point, its reason naming each of `why`.
+  static void ExpectAbortOnGps(const MissionRunResult& r, std::initializer_list<const char*> why) {
+    EXPECT_FALSE(r.landed) << Timeline(r);
+    ASSERT_TRUE(r.aborted) << Timeline(r);
+    for (const char* text : why)
+      EXPECT_TRUE(HasEvent(r, text)) << text << "\n" << Timeline(r);
   }
 };
 
@@ -54,43 +67,29 @@ TEST_F(MissionFaults, ACameraStallOfTwoSecondsOnVisionIsRiddenOut) {
 TEST_F(MissionFaults, ALaserDropOutOnVisionAbortsToTheRallyPointOnGps) {
   sim::SensorFaults f;
   f.laser_dropout = {50.0, 8.0};
-  const MissionRunResult r = FlyWith(f);
-  EXPECT_FALSE(r.landed) << Timeline(r);
-  ASSERT_TRUE(r.aborted) << Timeline(r);
-  EXPECT_TRUE(HasEvent(r, "no vision fix")) << Timeline(r);
-  EXPECT_TRUE(HasEvent(r, "no laser range")) << Timeline(r);
+  ExpectAbortOnGps(FlyWith(f), {"no vision fix", "no laser range"});
 }
 
 TEST_F(MissionFaults, BlindCamerasOnVisionLoseTheFeatureAndAbortToTheRallyPointOnGps) {
   sim::SensorFaults f;
   f.camera_blind = {50.0, 8.0};
-  const MissionRunResult r = FlyWith(f);
-  EXPECT_FALSE(r.landed) << Timeline(r);
-  ASSERT_TRUE(r.aborted) << Timeline(r);
-  EXPECT_TRUE(HasEvent(r, "the tracker lost the landing site")) << Timeline(r);
+  ExpectAbortOnGps(FlyWith(f), {"the tracker lost the landing site"});
 }
 
 TEST_F(MissionFaults, AStoppedAttitudeStreamOnVisionAbortsToTheRallyPointOnGps) {
   sim::SensorFaults f;
   f.state_stall = {50.0, 8.0};
-  const MissionRunResult r = FlyWith(f);
-  EXPECT_FALSE(r.landed) << Timeline(r);
-  ASSERT_TRUE(r.aborted) << Timeline(r);
-  EXPECT_TRUE(HasEvent(r, "no attitude")) << Timeline(r);
+  ExpectAbortOnGps(FlyWith(f), {"no attitude"});
 }
 
 // The operator aborts in the glide on vision (52 s, the switch at 46.5 s): the descent is
 // reversed on vision to where GPS was left, then GPS takes the vehicle to the rally point.
 TEST_F(MissionFaults, AnOperatorAbortOnVisionReversesTheDescentOnVisionThenFliesOnGps) {
-  MissionRunOptions o;
-  o.simulation.seed = 1;
-  o.timeout_s = 200;
+  MissionRunOptions o = Options();
   o.commands = {{52.0, mission::Command::kAbort}};
   const MissionRunResult r = Fly(o);
-  EXPECT_FALSE(r.landed) << Timeline(r);
-  ASSERT_TRUE(r.aborted) << Timeline(r);
-  EXPECT_TRUE(HasEvent(r, "reversing the descent on vision")) << Timeline(r);
-  EXPECT_TRUE(HasEvent(r, "back where GPS was left")) << Timeline(r);
+  ExpectAbortOnGps(r, {"reversing the descent on vision", "back where GPS was left"});
+  if (::testing::Test::HasFatalFailure()) return;
   double reverse_from = -1, climb_from = -1;
   for (const auto& [t, phase] : r.phases) {
     if (phase == "abort_reverse") reverse_from = t;

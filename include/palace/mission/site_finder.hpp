@@ -61,7 +61,7 @@ struct SiteFinderOptions {
   double max_slope_rad = 0.2618;  // 15°
   double max_roughness_m = 0.15;
   bool worker_thread = true;  // false: Submit computes at once (tests, campaigns' one core)
-  bool keep_maps = false;     // render SLAD's safe-landing map into each answer (a few ms)
+  bool keep_maps = false;     // render SLAD's safe-landing map into each answer
 };
 
 class SiteFinder {

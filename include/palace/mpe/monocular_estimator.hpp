@@ -155,7 +155,8 @@ class MonocularEstimator {
   // the laser's height, which must pass `gate`.
   bool SolveAt(TimeUs exposure_t_us, const Eigen::Vector2d& pixel, TimeUs now_us,
                const LaserGate& gate, std::optional<double> prior_height_m, MpeEstimate* estimate);
-  bool PassesLaserGate(const ViewSolution& view, const LaserGate& gate) const;
+  // The spot's distance from the feature on the ground and the laser's height, against gate.
+  bool PassesLaserGate(double spot_to_feature_m, double height_m, const LaserGate& gate) const;
   void PlaceLandingPoint(const Eigen::Vector3d& p_vehicle_inertial_m, MpeEstimate* e);
 
   MpeGeometry m_geometry;

@@ -20,6 +20,10 @@ struct SladMapImages {
 SladMapImages RenderMapImages(const ElevationMap& elevation, const HazardMaps& maps,
                               const SladSite& site, double lander_base_m, int scale = 1);
 
+// The safe-landing map alone (the mosaic's (f); the mission's report shows it at each decision).
+cv::Mat RenderSafeLandingMap(const ElevationMap& elevation, const HazardMaps& maps,
+                             const SladSite& site, double lander_base_m, int scale = 1);
+
 // The camera image (grey or colour) with a large "X" on the site's pixel, or a "no safe site"
 // caption.
 cv::Mat MarkSiteOnImage(const cv::Mat& image, const SladSite& site);

@@ -6,8 +6,11 @@
 
 namespace palace::track {
 
-cv::Mat MinEigenvalueMap(const cv::Mat& grey, const cv::Rect& region, int template_side) {
+cv::Mat MinEigenvalueMap(const cv::Mat& grey, const cv::Rect& region, int template_side,
+                         cv::Mat* isotropy) {
   cv::Mat out(region.height, region.width, CV_32FC1, cv::Scalar(-1));
+  if (isotropy != nullptr) isotropy->create(region.height, region.width, CV_32FC1);
+  if (isotropy != nullptr) isotropy->setTo(cv::Scalar(-1));
   const int h = template_side / 2;
   // Gradients over the region grown by the template's half; valid one pixel inside the image.
   const cv::Rect grown(region.x - h, region.y - h, region.width + 2 * h, region.height + 2 * h);
@@ -46,25 +49,33 @@ cv::Mat MinEigenvalueMap(const cv::Mat& grey, const cv::Rect& region, int templa
                s.at<double>(y, x);
       };
       const double a = box(sxx) / n, b = box(sxy) / n, d = box(syy) / n;
-      const double lambda_min = 0.5 * (a + d) - std::sqrt(0.25 * (a - d) * (a - d) + b * b);
-      out.at<float>(r, c) = static_cast<float>(std::max(lambda_min, 0.0));
+      const double root = std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+      const double lambda_min = std::max(0.5 * (a + d) - root, 0.0);
+      const double lambda_max = 0.5 * (a + d) + root;
+      out.at<float>(r, c) = static_cast<float>(lambda_min);
+      if (isotropy != nullptr)
+        isotropy->at<float>(r, c) =
+            lambda_max > 0 ? static_cast<float>(lambda_min / lambda_max) : 0.0f;
     }
   }
   return out;
 }
 
 Expected<FeatureCandidate> SelectFeature(const cv::Mat& grey, const Eigen::Vector2d& requested_px,
-                                         int template_side, double max_distance_px) {
+                                         int template_side, double max_distance_px,
+                                         double min_isotropy, double min_eigenvalue) {
   const int reach = static_cast<int>(std::floor(max_distance_px));
   const int cx = static_cast<int>(std::lround(requested_px.x()));
   const int cy = static_cast<int>(std::lround(requested_px.y()));
   const cv::Rect region = cv::Rect(cx - reach, cy - reach, 2 * reach + 1, 2 * reach + 1) &
                           cv::Rect(0, 0, grey.cols, grey.rows);
-  FeatureCandidate best;
-  best.min_eigenvalue = -1;
-  double best_distance = 0;
+  // best[0]: of all; best[1]: of those at least min_isotropy.
+  FeatureCandidate best[2];
+  double best_distance[2] = {0, 0};
+  best[0].min_eigenvalue = best[1].min_eigenvalue = -1;
   if (region.width > 0 && region.height > 0) {
-    const cv::Mat eig = MinEigenvalueMap(grey, region, template_side);
+    cv::Mat isotropy;
+    const cv::Mat eig = MinEigenvalueMap(grey, region, template_side, &isotropy);
     for (int r = 0; r < region.height; ++r) {
       for (int c = 0; c < region.width; ++c) {
         const double v = eig.at<float>(r, c);
@@ -72,26 +83,31 @@ Expected<FeatureCandidate> SelectFeature(const cv::Mat& grey, const Eigen::Vecto
         const Eigen::Vector2i p(region.x + c, region.y + r);
         const double d = (p.cast<double>() - requested_px).norm();
         if (d > max_distance_px) continue;
-        if (v > best.min_eigenvalue || (v == best.min_eigenvalue && d < best_distance)) {
-          best.pixel = p;
-          best.min_eigenvalue = v;
-          best_distance = d;
+        const double iso = isotropy.at<float>(r, c);
+        for (int k = 0; k < 2; ++k) {
+          if (k == 1 && !(min_isotropy > 0 && iso >= min_isotropy)) continue;
+          if (v > best[k].min_eigenvalue || (v == best[k].min_eigenvalue && d < best_distance[k])) {
+            best[k] = {p, v, iso};
+            best_distance[k] = d;
+          }
         }
       }
     }
   }
-  if (best.min_eigenvalue < 0)
+  if (best[0].min_eigenvalue < 0)
     return MakeError(ErrorCode::kNotFound,
                      "no " + std::to_string(template_side) + " px template fits inside the " +
                          std::to_string(grey.cols) + "x" + std::to_string(grey.rows) +
                          " image within " + std::to_string(max_distance_px) + " px of the request");
-  return best;
+  if (best[1].min_eigenvalue >= 0 && best[1].min_eigenvalue >= min_eigenvalue) return best[1];
+  return best[0];
 }
 
 std::vector<FeatureCandidate> SelectRingFeatures(const cv::Mat& grey,
                                                  const Eigen::Vector2d& centre_px, double inner_px,
                                                  double outer_px, int template_side, int count,
-                                                 double min_separation_px, double min_eigenvalue) {
+                                                 double min_separation_px, double min_eigenvalue,
+                                                 double min_isotropy) {
   std::vector<FeatureCandidate> all, chosen;
   const int reach = static_cast<int>(std::ceil(outer_px));
   const int cx = static_cast<int>(std::lround(centre_px.x()));
@@ -99,7 +115,8 @@ std::vector<FeatureCandidate> SelectRingFeatures(const cv::Mat& grey,
   const cv::Rect region = cv::Rect(cx - reach, cy - reach, 2 * reach + 1, 2 * reach + 1) &
                           cv::Rect(0, 0, grey.cols, grey.rows);
   if (region.width <= 0 || region.height <= 0 || count <= 0) return chosen;
-  const cv::Mat eig = MinEigenvalueMap(grey, region, template_side);
+  cv::Mat isotropy;
+  const cv::Mat eig = MinEigenvalueMap(grey, region, template_side, &isotropy);
   for (int r = 0; r < region.height; ++r) {
     for (int c = 0; c < region.width; ++c) {
       const double v = eig.at<float>(r, c);
@@ -107,10 +124,14 @@ std::vector<FeatureCandidate> SelectRingFeatures(const cv::Mat& grey,
       const Eigen::Vector2i p(region.x + c, region.y + r);
       const double d = (p.cast<double>() - centre_px).norm();
       if (d < inner_px || d > outer_px) continue;
-      all.push_back({p, v});
+      all.push_back({p, v, isotropy.at<float>(r, c)});
     }
   }
-  std::sort(all.begin(), all.end(), [](const FeatureCandidate& a, const FeatureCandidate& b) {
+  const auto isotropic = [&](const FeatureCandidate& f) {
+    return min_isotropy > 0 && f.isotropy >= min_isotropy;
+  };
+  std::sort(all.begin(), all.end(), [&](const FeatureCandidate& a, const FeatureCandidate& b) {
+    if (isotropic(a) != isotropic(b)) return isotropic(a);
     if (a.min_eigenvalue != b.min_eigenvalue) return a.min_eigenvalue > b.min_eigenvalue;
     if (a.pixel.y() != b.pixel.y()) return a.pixel.y() < b.pixel.y();
     return a.pixel.x() < b.pixel.x();

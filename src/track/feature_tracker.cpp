@@ -1,5 +1,6 @@
 #include "palace/track/feature_tracker.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -50,6 +51,21 @@ double MedianOf(std::vector<double>& v, int n) {
   return m;
 }
 
+// The match moved back toward the prediction along the template's weak axis (edge_eigen_ratio
+// in feature_tracker.hpp); *weight: the share of that axis's displacement kept.
+Eigen::Vector2d ApertureLimited(const Eigen::Vector2d& match_px,
+                                const Eigen::Vector2d& predicted_px,
+                                const Eigen::Matrix2d& structure, double ratio, double* weight) {
+  *weight = 1;
+  if (!(ratio > 0)) return match_px;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(structure);  // ascending
+  const double weak = std::max(eig.eigenvalues()(0), 0.0), strong = eig.eigenvalues()(1);
+  if (!(strong > 0)) return match_px;
+  *weight = std::min(1.0, weak / (ratio * strong));
+  const Eigen::Vector2d axis = eig.eigenvectors().col(0);
+  return match_px - (1 - *weight) * axis.dot(match_px - predicted_px) * axis;
+}
+
 bool Odd(int v) {
   return v % 2 == 1;
 }
@@ -95,6 +111,7 @@ Status ValidateTrackerOptions(const TrackerOptions& o) {
   if (!finite_nonneg(o.max_selection_distance_px))
     return bad("max_selection_distance_px must be finite and ≥ 0");
   if (!finite_nonneg(o.min_eigenvalue)) return bad("min_eigenvalue must be finite and ≥ 0");
+  if (!unit(o.min_isotropy)) return bad("min_isotropy must be in [0, 1]");
   if (!unit(o.min_coherence)) return bad("min_coherence must be in [0, 1]");
   if (!unit(o.refresh_coherence)) return bad("refresh_coherence must be in [0, 1]");
   if (!unit(o.reacquire_coherence)) return bad("reacquire_coherence must be in [0, 1]");
@@ -114,6 +131,8 @@ Status ValidateTrackerOptions(const TrackerOptions& o) {
   if (!(o.support_agreement_px > 0) || !std::isfinite(o.support_agreement_px))
     return bad("support_agreement_px must be finite and > 0");
   if (!(o.jump_px > 0) || !std::isfinite(o.jump_px)) return bad("jump_px must be finite and > 0");
+  if (!(o.edge_eigen_ratio >= 0 && o.edge_eigen_ratio <= 1))
+    return bad("edge_eigen_ratio must be in [0, 1]");
   return Status::Ok();
 }
 
@@ -132,7 +151,8 @@ Status FeatureTracker::Initialize(const cv::Mat& grey, const Eigen::Vector2d& re
                      "requested pixel (" + std::to_string(requested_px.x()) + ", " +
                          std::to_string(requested_px.y()) + ") is outside the " +
                          SizeText(grey.cols, grey.rows) + " image");
-  auto feature = SelectFeature(grey, requested_px, o.template_side_px, o.max_selection_distance_px);
+  auto feature = SelectFeature(grey, requested_px, o.template_side_px, o.max_selection_distance_px,
+                               o.min_isotropy, o.min_eigenvalue);
   if (!feature) return feature.error();
   if (feature->min_eigenvalue < o.min_eigenvalue)
     return MakeError(ErrorCode::kNotFound,
@@ -150,7 +170,7 @@ Status FeatureTracker::Initialize(const cv::Mat& grey, const Eigen::Vector2d& re
 
   const auto ring = SelectRingFeatures(grey, m_initial_px, o.support_inner_px, o.support_outer_px,
                                        o.template_side_px, o.support_points, o.template_side_px,
-                                       o.min_eigenvalue);
+                                       o.min_eigenvalue, o.min_isotropy);
   m_supports.clear();
   m_supports.resize(ring.size());
   for (std::size_t i = 0; i < ring.size(); ++i) {
@@ -219,6 +239,10 @@ FeatureTracker::Consensus FeatureTracker::MatchSupports(const cv::Mat& grey, con
     NccPeak peak;
     if (s.tracker.Match(grey, s_predicted, o.support_search_side_px, &peak) && !peak.on_border &&
         peak.score >= o.min_coherence) {
+      double weight = 1;
+      if (m_caller_predicted)
+        peak.pixel = ApertureLimited(peak.pixel, s_predicted, s.tracker.template_structure(),
+                                     o.edge_eigen_ratio, &weight);
       s.pixel = peak.pixel;
       s.misses = 0;
       m_votes_x[votes] = peak.pixel.x() - offset.x();
@@ -345,11 +369,18 @@ Expected<TrackResult> FeatureTracker::Update(const cv::Mat& grey,
                  m_main.Match(grey, motion->predicted_px, search, &main_peak) &&
                  !main_peak.on_border && main_peak.score >= needed;
 
+  double aperture_weight = 1;
+  if (main_ok && m_caller_predicted)
+    main_peak.pixel =
+        ApertureLimited(main_peak.pixel, motion->predicted_px, m_main.template_structure(),
+                        o.edge_eigen_ratio, &aperture_weight);
+
   const Consensus consensus = MatchSupports(grey, *motion);
   // A match far from a firm consensus is a jump (a look-alike, a partial occlusion).
   if (main_ok && consensus.firm && (main_peak.pixel - consensus.pixel).norm() > o.jump_px)
     main_ok = false;
   m_last = Settle(grey, *motion, main_ok, main_peak, main_was_missing, consensus);
+  m_last.aperture_weight = aperture_weight;
   return m_last;
 }
 

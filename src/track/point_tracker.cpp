@@ -91,12 +91,10 @@ void PointTracker::BuildTemplate() {
   }
 }
 
-// The NCC peak's quadratic fit is biased by up to ≈ 0.2 px on real texture (the correlation
-// peak is not a paraboloid). A few Gauss–Newton steps of gain- and bias-normalised Lucas–Kanade
-// on the template's interior (its gradients fixed: the inverse formulation) bring that to a few
-// hundredths; they start from the fit and must stay within a pixel of the integer peak.
-void PointTracker::RefineTranslation(const cv::Mat& grey, NccPeak* peak) {
-  const int n = m_side, h = n / 2, inner = n - 2;
+// The warped template's interior gradients (kept for the refinement) and their structure
+// tensor G = Σ ∇T ∇Tᵀ, (grey levels)² summed over the (side − 2)² interior.
+void PointTracker::TemplateGradients() {
+  const int n = m_side, inner = n - 2;
   const std::size_t m = static_cast<std::size_t>(inner) * inner;
   double gxx = 0, gxy = 0, gyy = 0, t_mean = 0, t_sq = 0;
   for (int r = 1; r < n - 1; ++r) {
@@ -112,8 +110,20 @@ void PointTracker::RefineTranslation(const cv::Mat& grey, NccPeak* peak) {
       t_sq += double{*p} * double{*p};
     }
   }
-  t_mean /= static_cast<double>(m);
-  const double t_sd = std::sqrt(std::max(t_sq / static_cast<double>(m) - t_mean * t_mean, 0.0));
+  m_structure << gxx, gxy, gxy, gyy;
+  m_t_mean = t_mean / static_cast<double>(m);
+  m_t_sd = std::sqrt(std::max(t_sq / static_cast<double>(m) - m_t_mean * m_t_mean, 0.0));
+}
+
+// The NCC peak's quadratic fit is biased by up to ≈ 0.2 px on real texture (the correlation
+// peak is not a paraboloid). A few Gauss–Newton steps of gain- and bias-normalised Lucas–Kanade
+// on the template's interior (its gradients fixed: the inverse formulation) bring that to a few
+// hundredths; they start from the fit and must stay within a pixel of the integer peak.
+void PointTracker::RefineTranslation(const cv::Mat& grey, NccPeak* peak) {
+  const int n = m_side, h = n / 2, inner = n - 2;
+  const std::size_t m = static_cast<std::size_t>(inner) * inner;
+  const double gxx = m_structure(0, 0), gxy = m_structure(0, 1), gyy = m_structure(1, 1);
+  const double t_mean = m_t_mean, t_sd = m_t_sd;
   const double det = gxx * gyy - gxy * gxy;
   if (!(det > 1e-9 * (gxx + gyy) * (gxx + gyy)) || !(t_sd > 0)) return;
   Eigen::Vector2d c = peak->pixel;
@@ -150,6 +160,7 @@ void PointTracker::RefineTranslation(const cv::Mat& grey, NccPeak* peak) {
 bool PointTracker::Match(const cv::Mat& grey, const Eigen::Vector2d& predicted_px, int search_side,
                          NccPeak* peak) {
   BuildTemplate();
+  TemplateGradients();
   m_matcher.SetTemplate(m_template.data(), m_side);
   // The template centre is where the point's prediction less its warped offset lies.
   const Eigen::Vector2d warped_offset = m_A * m_offset;

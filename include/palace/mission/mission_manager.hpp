@@ -84,10 +84,15 @@ struct CycleOutputs {
 // The tracker as the mission runs it: the navigation predicts each frame's motion, and the
 // search window narrows to 41 px (±10 px of travel) round the prediction while the feature is
 // matched. The campaign's tracker slips were matches 25–40 px from the prediction, whose own
-// error is under 8 px (p99, 640×480) on a good track.
+// error is under 8 px (p99, 640×480) on a good track. The feature and its supports are chosen
+// off the lot's painted lines (isotropy ≥ 0.3), and a match on an edge keeps the prediction
+// along it (edge_eigen_ratio): the campaign's six touchdowns on a hazard were the feature
+// sliding along a north–south stall line in the last glide steps (docs/mission.md).
 inline track::TrackerOptions MissionTrackerOptions() {
   track::TrackerOptions o;
   o.predicted_search_side_px = 41;
+  o.min_isotropy = 0.3;
+  o.edge_eigen_ratio = 0.1;
   return o;
 }
 

@@ -42,6 +42,10 @@ struct TrackerOptions {
   // Shi–Tomasi value of at least min_eigenvalue, (grey levels/px)².
   double max_selection_distance_px = 15;
   double min_eigenvalue = 10;
+  // Features and supports at least this isotropic (λ_min / λ_max, feature_selection.hpp) are
+  // chosen before the others — off a painted line, along which NCC slides. 0: Shi–Tomasi
+  // alone, as the thesis.
+  double min_isotropy = 0;
   // Coherence = max(0, NCC). Below min_coherence a match is not an update (thesis: 0).
   double min_coherence = 0.6;
   TemplatePolicy policy = TemplatePolicy::kHybrid;
@@ -73,6 +77,13 @@ struct TrackerOptions {
   int min_support_consensus = 3;
   double support_agreement_px = 1.5;
   double jump_px = 3;
+  // The aperture problem: along an edge NCC's peak is flat and the match slides (a painted line
+  // that fills the template a few metres up slid the campaign's feature metres along it). With
+  // the caller's prediction (a homography or rotation), a match's displacement from it along
+  // its template's weak axis is kept in proportion min(1, λ_weak / (edge_eigen_ratio ·
+  // λ_strong)), λ the eigenvalues of the template's structure tensor: whole on texture, none on
+  // a clean edge, whose position along itself is then the prediction's. 0: off.
+  double edge_eigen_ratio = 0;
 };
 
 // Every option's domain, the first violation named.
@@ -110,6 +121,9 @@ struct TrackResult {
   Eigen::Vector2d predicted_px{0, 0};
   bool template_refreshed = false;  // the feature's reference was re-taken this frame
   double scale_since_reference = 1;
+  // The share of the match's displacement from the prediction kept along its template's weak
+  // axis (1: all of it; below 1: an edge, see edge_eigen_ratio).
+  double aperture_weight = 1;
 };
 
 class FeatureTracker {

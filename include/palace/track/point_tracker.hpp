@@ -44,10 +44,14 @@ class PointTracker {
   // sqrt|det A|: the scale of the current view over the reference's.
   double ScaleSinceReference() const;
   bool refreshed() const { return m_refreshed; }
+  // The structure tensor Σ ∇T ∇Tᵀ of the template of the last Match (its interior), in the
+  // current image's axes: its eigenvalues say how sharply the match is fixed along each axis.
+  const Eigen::Matrix2d& template_structure() const { return m_structure; }
   int template_side() const { return m_side; }
 
  private:
   void BuildTemplate();
+  void TemplateGradients();
   void RefineTranslation(const cv::Mat& grey, NccPeak* peak);
 
   int m_side = 0, m_patch_side = 0;
@@ -56,6 +60,8 @@ class PointTracker {
   Eigen::Vector2d m_offset{0, 0};  // the point in the patch, from its centre, px
   Eigen::Matrix2d m_A = Eigen::Matrix2d::Identity();
   std::vector<float> m_grad_x, m_grad_y, m_sample;  // refinement, (side − 2)² each
+  Eigen::Matrix2d m_structure = Eigen::Matrix2d::Zero();
+  double m_t_mean = 0, m_t_sd = 0;  // the template interior's mean and deviation
   NccMatcher m_matcher;
   bool m_refreshed = false;
 };

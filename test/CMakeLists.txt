@@ -178,8 +178,19 @@ palace_add_test_suite(bus LABELS unit DEPS palace::bus palace::sim_bus)
 # The mission manager: mission files (unit) and the bundled mission flown in lock-step
 # (rendering: one ctest entry per test, GL's threads).
 palace_add_test_suite(mission LABELS integration GL_THREADS DEPS palace::sim_mission)
+# palace_gcs in the loop of a simulated mission at approve_all, separate processes on udpm://
+# inside a loopback-only network namespace (test/mission/gcs_in_the_loop_test.sh; needs root).
+add_test(NAME mission.gcs_in_the_loop
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mission/gcs_in_the_loop_test.sh
+          $<TARGET_FILE_DIR:palace_gcs> ${PROJECT_SOURCE_DIR}/data/missions/parking_lot.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/gcs_in_the_loop)
+set_tests_properties(mission.gcs_in_the_loop PROPERTIES LABELS "integration" TIMEOUT 600
+  ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}")
 # The mission campaign's trial draws, outcomes, records, summary and merge (unit; no flight).
 palace_add_test_suite(campaign LABELS unit DEPS palace_mission_campaign)
+# Campaign missions that once failed, flown again whole (label regression, ~20 s each).
+palace_add_test_suite(campaign_regression LABELS regression GL_THREADS
+  DEPS palace_mission_campaign)
 # palace_gcs_test.cpp runs palace_gcs on LCM log files (file://); palace_mission_test.cpp runs
 # palace_mission --simulate.
 add_dependencies(palace_mission_tests palace_gcs palace_mission)

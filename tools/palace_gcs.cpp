@@ -3,11 +3,13 @@
 // signing".
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <lcm/lcm-cpp.hpp>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -16,7 +18,9 @@
 #include "cli.hpp"
 #include "cli_args.hpp"
 #include "palace/autonomy_level_t.hpp"
+#include "palace/core/frames.hpp"
 #include "palace/core/time.hpp"
+#include "palace/heading_fuzzy_t.hpp"
 #include "palace/mission/command_auth.hpp"
 #include "palace/mission/mission_plan.hpp"
 #include "palace/mission_command_t.hpp"
@@ -41,6 +45,8 @@ The operator's ground station on the LCM bus (docs/mission.md, "Commands and sig
   abort          climb to the safe altitude and fly to the rally point
   approve        accept the landing site under review
   reject         reject it and keep searching
+  heading        set step 4's fuzzy heading variables: wind, turbulence, sun, rule weights
+                 (signed PALACE_HEADING_FUZZY_SET)
   status         wait for one PALACE_MISSION_STATUS and print it
   watch          print every status until Ctrl-C or --timeout
   keygen FILE    write a new key file (32 random bytes as hex, mode 0600)
@@ -87,6 +93,30 @@ timestamp_us is this machine's clock (palace_mission refuses one more than 30 s 
   --key-id N     the key's id, 0..127 (default 0)
   --timeout S    wait this long for a status first (default 5)
   --utime US     the command's utime instead of the mission's clock (sends without waiting)
+)";
+
+constexpr const char* kHeadingUsage =
+    R"(usage: palace_gcs heading --lcm URL --key FILE [variables] [options]
+
+Send step 4's fuzzy-logic heading variables (thesis Tables 3.1/3.2, "Fuzzy Logic Variables")
+as a signed heading_fuzzy_t on PALACE_HEADING_FUZZY_SET. The mission uses them when the LAND
+waypoint gives no heading: it faces into the wind when windy or turbulent and keeps the
+helicopter's shadow out of the cameras' view (docs/mission.md, step 4). A variable left out is
+not known: without a wind direction the mission reads it from its hover's tilt; without the
+sun, no shadow rule. Each message replaces the last.
+
+  --wind-from-deg D      the direction the wind blows from, degrees from north (east = 90)
+  --wind-mps V           its speed, m/s (windy from 1 to 5 m/s)
+  --turbulence T         0 (calm) .. 1 (severe), default 0
+  --sun-azimuth-deg A    the sun's azimuth, degrees from north
+  --sun-elevation-deg E  its elevation, degrees (<= 0: no shadow)
+  --weights W,T,S        the wind, turbulence and sun rules' weights, each 0..1 (default 1,1,1)
+  --lcm URL              the bus palace_mission is on
+  --key FILE             the operator's key file
+  --key-id N             the key's id, 0..127 (default 0)
+  --timeout S            wait this long for a status first (default 5)
+  --utime US             the message's utime instead of the mission's clock (sends without
+                         waiting)
 )";
 
 constexpr const char* kStatusUsage =
@@ -303,6 +333,55 @@ int RunCommand(const std::string& name, std::int8_t command, int argc, char** ar
   return 0;
 }
 
+int RunHeading(int argc, char** argv) {
+  auto ta =
+      tools::ParseToolArgs(argc, argv, kHeadingUsage,
+                           {"lcm", "key", "key-id", "timeout", "utime", "wind-from-deg", "wind-mps",
+                            "turbulence", "sun-azimuth-deg", "sun-elevation-deg", "weights"},
+                           {"help"});
+  if (ta.exit_code) return *ta.exit_code;
+  const tools::CliArgs& a = ta.args;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  auto wind_from = a.Number("wind-from-deg", kNaN, -360, 360);
+  auto wind = a.Number("wind-mps", kNaN, 0, 99);
+  auto turbulence = a.Number("turbulence", 0, 0, 1);
+  auto sun_az = a.Number("sun-azimuth-deg", kNaN, -360, 360);
+  auto sun_el = a.Number("sun-elevation-deg", kNaN, -90, 90);
+  auto timeout = a.Number("timeout", 5, 0, 1e6);
+  for (const auto* v : {&wind_from, &wind, &turbulence, &sun_az, &sun_el, &timeout})
+    if (!*v) return Fail(v->error(), 2);
+  double weights[3] = {1, 1, 1};
+  if (a.Has("weights")) {
+    const std::string text = a.Get("weights");
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &weights[0], &weights[1], &weights[2], &tail) !=
+            3 ||
+        !std::all_of(weights, weights + 3, [](double w) { return w >= 0 && w <= 1; }))
+      return Fail("--weights: '" + text + "' is not three weights W,T,S each in [0, 1]", 2);
+  }
+  int code = 0;
+  auto sender = OpenSender(a, *timeout, &code);
+  if (!sender) return code;
+  palace::heading_fuzzy_t h{};
+  h.utime = sender->utime;
+  h.seq = 1;
+  h.wind_from_rad = DegToRad(*wind_from);
+  h.wind_speed_mps = *wind;
+  h.turbulence = *turbulence;
+  h.sun_azimuth_rad = DegToRad(*sun_az);
+  h.sun_elevation_rad = DegToRad(*sun_el);
+  h.weight_wind = weights[0];
+  h.weight_turbulence = weights[1];
+  h.weight_sun = weights[2];
+  h.has_result = false;
+  h.best_heading_rad = kNaN;
+  sender->signer.Sign(&h);
+  if (sender->bus->lcm().publish("PALACE_HEADING_FUZZY_SET", &h) != 0)
+    return Fail("publish on " + sender->bus->url() + " failed");
+  std::fprintf(stderr, "palace_gcs: sent the heading variables (key_id %d)\n", h.key_id);
+  return 0;
+}
+
 int RunMission(int argc, char** argv) {
   auto ta = tools::ParseToolArgs(argc, argv, kMissionUsage,
                                  {"lcm", "key", "key-id", "timeout", "utime"}, {"help"}, true);
@@ -407,8 +486,8 @@ int Run(int argc, char** argv) {
     auto ta = tools::ParseToolArgs(argc, argv, kUsage, {}, {"help"});
     if (ta.exit_code) return *ta.exit_code;
     return Fail(
-        "give a command (mission, begin, pause, abort, approve, reject, status, watch, "
-        "keygen; see --help)",
+        "give a command (mission, begin, pause, abort, approve, reject, heading, status, "
+        "watch, keygen; see --help)",
         2);
   }
   const std::string name = argv[1];
@@ -424,6 +503,7 @@ int Run(int argc, char** argv) {
   if (const auto it = kCommands.find(name); it != kCommands.end())
     return RunCommand(name, it->second, sub_argc, sub_argv);
   if (name == "mission") return RunMission(sub_argc, sub_argv);
+  if (name == "heading") return RunHeading(sub_argc, sub_argv);
   if (name == "status") return RunStatus(false, sub_argc, sub_argv);
   if (name == "watch") return RunStatus(true, sub_argc, sub_argv);
   if (name == "keygen") return RunKeygen(sub_argc, sub_argv);

@@ -115,6 +115,46 @@ void FinishResult(const sim::World& world, const sim::Simulation& s,
 
 }  // namespace
 
+namespace {
+
+// MissionRunOptions' operator who answers each review after a delay. One answer a review: the
+// phase stays kReview until the next cycle takes the command, and one review can follow another
+// in the same cycle (a new step is a new review).
+class ReviewOperator {
+ public:
+  explicit ReviewOperator(const MissionRunOptions& options) : m_options(options) {}
+  Status Step(mission::MissionManager& m, TimeUs t_us) {
+    if (m.phase() != mission::Phase::kReview) {
+      m_since_us = -1;
+      return Status::Ok();
+    }
+    if (m_options.review_answer_delay_s < 0) return Status::Ok();
+    if (m_since_us < 0 || m_step != m.step()) {
+      m_since_us = t_us;
+      m_step = m.step();
+      m_answered = false;
+    }
+    if (m_answered || t_us - m_since_us < SecondsToUs(m_options.review_answer_delay_s))
+      return Status::Ok();
+    const mission::Command answer = m_count < m_options.review_answers.size()
+                                        ? m_options.review_answers[m_count]
+                                        : mission::Command::kApprove;
+    PALACE_RETURN_IF_ERROR(m.OnCommand(answer, t_us));
+    ++m_count;
+    m_answered = true;
+    return Status::Ok();
+  }
+
+ private:
+  const MissionRunOptions& m_options;
+  TimeUs m_since_us = -1;  // when the review being timed began; -1: none
+  int m_step = 0;          // its step (1, 5, 7)
+  bool m_answered = false;
+  std::size_t m_count = 0;  // answers given
+};
+
+}  // namespace
+
 Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
                                                const mission::MissionPlan& plan,
                                                const MissionRunOptions& options) {
@@ -162,6 +202,7 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
     return (e - *site_nav_error).head<2>();
   };
   const TimeUs end_us = SecondsToUs(options.timeout_s);
+  ReviewOperator reviewer{options};
   while (true) {
     judge.Record();
     if (truth.is_open()) s.WriteTruthRow(truth);
@@ -172,6 +213,7 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
           r.events.emplace_back(UsToSeconds(s.t_us()),
                                 "command " + std::string(mission::CommandName(command)) +
                                     " refused: " + st.error().message);
+    PALACE_RETURN_IF_ERROR(reviewer.Step(m, s.t_us()));
     PALACE_RETURN_IF_ERROR((*bus)->RunStep());
     if (m.site_inertial_m() && !r.site_true_inertial_m) {
       // Where the chosen site is on the ground: SLAD placed it from the navigation position at

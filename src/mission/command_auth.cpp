@@ -180,6 +180,20 @@ std::vector<std::uint8_t> CanonicalBytes(const palace::autonomy_level_t& m) {
   return c.Take();
 }
 
+std::vector<std::uint8_t> CanonicalBytes(const palace::heading_fuzzy_t& m) {
+  Canonical c("heading_fuzzy_t");
+  c.I64(m.utime);
+  c.I64(m.seq);
+  for (const double v : {m.wind_from_rad, m.wind_speed_mps, m.turbulence, m.sun_azimuth_rad,
+                         m.sun_elevation_rad, m.weight_wind, m.weight_turbulence, m.weight_sun})
+    c.F64(v);
+  c.I8(m.has_result ? 1 : 0);
+  c.F64(m.best_heading_rad);
+  c.I8(m.key_id);
+  c.I64(m.timestamp_us);
+  return c.Take();
+}
+
 void SignCommand(const CommandKey& key, palace::mission_command_t* m) {
   SignWith(key, m);
 }
@@ -187,6 +201,9 @@ void SignCommand(const CommandKey& key, palace::mission_waypoints_t* m) {
   SignWith(key, m);
 }
 void SignCommand(const CommandKey& key, palace::autonomy_level_t* m) {
+  SignWith(key, m);
+}
+void SignCommand(const CommandKey& key, palace::heading_fuzzy_t* m) {
   SignWith(key, m);
 }
 
@@ -227,6 +244,10 @@ Status CommandVerifier::Verify(const palace::mission_waypoints_t& m) {
 }
 
 Status CommandVerifier::Verify(const palace::autonomy_level_t& m) {
+  return Check(m.key_id, m.timestamp_us, CanonicalBytes(m), m.signature);
+}
+
+Status CommandVerifier::Verify(const palace::heading_fuzzy_t& m) {
   return Check(m.key_id, m.timestamp_us, CanonicalBytes(m), m.signature);
 }
 

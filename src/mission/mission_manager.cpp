@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "palace/mission/spiral_descent.hpp"
 #include "palace/mpe/waypoint_geometry.hpp"
@@ -144,7 +145,7 @@ int MissionManager::step() const {
     case Phase::kAnalysing:
       return 5;
     case Phase::kReview:
-      return 5;
+      return m_review == Review::kNominalPoint ? 1 : m_review == Review::kVisionSwitch ? 7 : 5;
     case Phase::kCentre:
       return 7;
     case Phase::kGlide:
@@ -203,6 +204,61 @@ void MissionManager::OnVehicleStatus(const VehicleStatusIn& status) {
 void MissionManager::SetAutonomy(AutonomyLevel level, double approval_timeout_s) {
   m_autonomy = level;
   m_approval_timeout_s = approval_timeout_s;
+}
+
+Status MissionManager::SetHeadingInputs(const HeadingInputs& inputs) {
+  PALACE_RETURN_IF_ERROR(ValidateHeadingInputs(inputs));
+  m_heading_inputs = inputs;
+  return Status::Ok();
+}
+
+// Step 4 (heading_optimiser.hpp) from the operator's variables; a wind direction nobody sent is
+// read from the hover's tilt (the mean attitude of the last 3 s of states slower than 0.5 m/s:
+// a decelerating vehicle leans against its motion, not the wind). The heading flown in on is
+// the preferred one.
+double MissionManager::ChooseLandingHeading(const StateIn& now, CycleOutputs* out) {
+  HeadingInputs in = m_heading_inputs;
+  if (!std::isfinite(in.wind_from_rad)) {
+    EulerAngles mean;
+    int n = 0;
+    const std::size_t count = std::min(m_state_count, m_states.size());
+    for (std::size_t i = 0; i < count; ++i) {
+      const StateIn& s = m_states[(m_state_count - 1 - i) % m_states.size()];
+      if (now.t_us - s.t_us > 3'000'000) break;
+      if (s.v_inertial_mps.head<2>().norm() > 0.5) continue;
+      mean.roll_rad += s.attitude.roll_rad;
+      mean.pitch_rad += s.attitude.pitch_rad;
+      ++n;
+    }
+    if (n > 0) {
+      mean.roll_rad /= n;
+      mean.pitch_rad /= n;
+      mean.yaw_rad = now.attitude.yaw_rad;
+      if (const auto wind = WindFromHoverTilt(mean)) {
+        in.wind_from_rad = wind->from_rad;
+        in.windy = WindyFromTilt(wind->tilt_rad);
+      }
+    }
+  }
+  HeadingView view;
+  view.camera_pitch_rad = m_rig.camera_pitch_rad;
+  view.half_fov_rad = std::atan(std::hypot(std::tan(0.5 * m_hfov_rad), std::tan(0.5 * m_vfov_rad)));
+  view.height_m = m_plan.landing.survey_height_m;
+  const auto choice = OptimiseHeading(in, view, now.attitude.yaw_rad);
+  if (!choice) {  // (inputs validated when set; the view is the rig's)
+    out->events.push_back("step 4: heading optimisation failed (" + choice.error().message +
+                          "); keeping the heading flown in on");
+    return now.attitude.yaw_rad;
+  }
+  out->heading = HeadingOut{m_now_us, in, *choice};
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "step 4: landing heading %.0f deg (into the wind %.2f, shadow out %.2f, wind's "
+                "weight %.2f)",
+                RadToDeg(choice->heading_rad), choice->into_wind, choice->shadow_out,
+                choice->wind_importance);
+  out->events.push_back(text);
+  return choice->heading_rad;
 }
 
 std::optional<StateIn> MissionManager::StateAt(TimeUs t_us) const {
@@ -274,7 +330,7 @@ Status MissionManager::OnCommand(Command command, TimeUs now_us) {
       return Status::Ok();
     case Command::kApprove:
     case Command::kReject:
-      if (m_phase != Phase::kReview) return refuse("no site is under review");
+      if (m_phase != Phase::kReview) return refuse("nothing is under review");
       m_pending_command = command;
       return Status::Ok();
   }
@@ -350,10 +406,10 @@ void MissionManager::SendWaypoint(const Eigen::Vector3d& p, double yaw_rad, doub
 void MissionManager::BeginLanding(CycleOutputs* out) {
   const MissionWaypoint& land = m_plan.waypoints.back();
   const StateIn& s = m_states[(m_state_count - 1) % m_states.size()];
-  // Step 4's heading: the LAND waypoint's, else the heading flown in on (the fuzzy heading
-  // optimisation over wind, turbulence and sun is not built yet: docs/mission.md).
-  m_landing_yaw_rad = std::isfinite(land.yaw_rad) ? land.yaw_rad : s.attitude.yaw_rad;
+  // Step 4's heading: the LAND waypoint's, else the fuzzy optimisation's.
+  m_landing_yaw_rad = std::isfinite(land.yaw_rad) ? land.yaw_rad : ChooseLandingHeading(s, out);
   m_survey_height_m = m_plan.landing.survey_height_m;
+  m_nominal_reviewed = m_vision_approved = false;
   m_search_centre = m_plan.nominal_landing_ne_m();
   m_survey_target = m_search_centre;
   m_search_index = 0;
@@ -466,11 +522,7 @@ void MissionManager::OnAnswer(const SiteAnswer& answer, CycleOutputs* out) {
     }
     m_pending_site = answer;
     if (m_autonomy != AutonomyLevel::kFull) {
-      Enter(Phase::kReview,
-            "site " + NorthEastText(answer.site_inertial_m.head<2>()) +
-                " awaits approval (timeout " + Metres(m_approval_timeout_s).substr(0, 0) +
-                std::to_string(static_cast<int>(m_approval_timeout_s)) + " s)",
-            out);
+      StartReview(Review::kSite, "site " + NorthEastText(answer.site_inertial_m.head<2>()), out);
       return;
     }
     m_site = answer.site_inertial_m;
@@ -662,6 +714,14 @@ void MissionManager::EstimateQueued(TimeUs now_us, CycleOutputs* out) {
     if (!e.valid) continue;  // no estimate for this image (the vehicle dead-reckons)
     if (state)               // the gate's anchor: the laser's accepted height
       m_gate_anchor = GateAnchor{t_us, e.height_m, state->p_inertial_m.z()};
+    if (m_vision_pending && m_autonomy == AutonomyLevel::kApproveAll && !m_vision_approved) {
+      // Step 7 is the operator's at approve_all: over the viewpoint the first gated estimate
+      // asks, the vehicle holds on GPS meanwhile, the estimates are not used.
+      if (m_phase == Phase::kCentre && m_achieved)
+        StartReview(Review::kVisionSwitch,
+                    "the switch to vision navigation (the laser is on the site's plane)", out);
+      continue;
+    }
     if (m_vision_pending) {
       // Step 7 without a jump: the estimates are in the frame of the GPS at the survey
       // picture (the site's); the navigation has followed the GPS since, which wanders by a
@@ -795,14 +855,75 @@ void MissionManager::ApplyCommand(Command c, const StateIn& s, CycleOutputs* out
     SendWaypoint(Eigen::Vector3d(s.p_inertial_m.x(), s.p_inertial_m.y(), GroundD() - h), kNaN, 0,
                  out);
     Enter(Phase::kTakeoff, "take-off to " + Metres(h), out);
-  } else if (c == Command::kApprove && m_pending_site) {
-    m_site = m_pending_site->site_inertial_m;
-    m_site_exposure_t_us = m_pending_site->exposure_t_us;
-    FlyToCentre(out);
-  } else if (c == Command::kReject) {
-    m_tracking = false;
-    out->events.push_back("site rejected by the operator");
-    NextSearchPoint(out);
+  } else if (c == Command::kApprove || c == Command::kReject) {
+    ResolveReview(c == Command::kApprove, "approved by the operator", out);
+  }
+}
+
+// Over a survey viewpoint: at approve_all the first is step 1's review of the nominal point in
+// view (once); then the settle before the picture.
+void MissionManager::ArriveAtSurvey(CycleOutputs* out) {
+  if (m_autonomy == AutonomyLevel::kApproveAll && m_search_index == 0 && !m_nominal_reviewed) {
+    m_nominal_reviewed = true;
+    StartReview(Review::kNominalPoint,
+                "the nominal landing point " + NorthEastText(m_search_centre) + " in view", out);
+    return;
+  }
+  SettleForSurvey(out);
+}
+
+void MissionManager::SettleForSurvey(CycleOutputs* out) {
+  m_settle_until_us = m_now_us + SecondsToUs(m_options.settle_s);
+  Enter(Phase::kSurveySettle, "hovering for the survey picture", out);
+}
+
+void MissionManager::StartReview(Review kind, const std::string& what, CycleOutputs* out) {
+  m_review = kind;
+  Enter(Phase::kReview,
+        what + " awaits approval (" +
+            (m_approval_timeout_s > 0
+                 ? "timeout " + std::to_string(static_cast<int>(m_approval_timeout_s)) + " s"
+                 : std::string("no timeout")) +
+            ")",
+        out);
+}
+
+void MissionManager::ResolveReview(bool approved, const std::string& how, CycleOutputs* out) {
+  const Review review = m_review;
+  m_review = Review::kNone;
+  switch (review) {
+    case Review::kNominalPoint:
+      if (!approved) {
+        Abort("the operator rejected the landing area", out);
+        return;
+      }
+      out->events.push_back("landing area " + how);
+      SettleForSurvey(out);
+      return;
+    case Review::kSite:
+      if (!approved) {
+        m_tracking = false;
+        out->events.push_back("site rejected by the operator");
+        NextSearchPoint(out);
+        return;
+      }
+      out->events.push_back("site " + how);
+      m_site = m_pending_site->site_inertial_m;
+      m_site_exposure_t_us = m_pending_site->exposure_t_us;
+      FlyToCentre(out);
+      return;
+    case Review::kVisionSwitch:
+      if (!approved) {
+        Abort("the operator refused the switch to vision navigation", out);
+        return;
+      }
+      // Back to the centring, on GPS still: the next gated estimate switches.
+      m_vision_approved = true;
+      m_centre_arrived_us.reset();
+      Enter(Phase::kCentre, "switch to vision navigation " + how + "; at the next gated fix", out);
+      return;
+    case Review::kNone:
+      return;
   }
 }
 
@@ -877,9 +998,7 @@ Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
       if (arrived) NextSpiralWaypoint(out);
       break;
     case Phase::kSurveyFly:
-      if (!arrived) break;
-      m_settle_until_us = now_us + SecondsToUs(m_options.settle_s);
-      Enter(Phase::kSurveySettle, "hovering for the survey picture", out);
+      if (arrived) ArriveAtSurvey(out);
       break;
     case Phase::kSurveySettle:
       PALACE_RETURN_IF_ERROR(SubmitSurveyPicture(now_us, out));
@@ -899,12 +1018,8 @@ Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
     }
     case Phase::kReview:
       if (m_approval_timeout_s > 0 &&
-          now_us - m_phase_since_us >= SecondsToUs(m_approval_timeout_s)) {
-        out->events.push_back("no answer from the operator: the site is taken");
-        m_site = m_pending_site->site_inertial_m;
-        m_site_exposure_t_us = m_pending_site->exposure_t_us;
-        FlyToCentre(out);
-      }
+          now_us - m_phase_since_us >= SecondsToUs(m_approval_timeout_s))
+        ResolveReview(true, "taken: no answer from the operator", out);
       break;
     case Phase::kCentre:
       if (!arrived) break;
@@ -957,6 +1072,7 @@ Status MissionManager::Cycle(TimeUs now_us, CycleOutputs* out) {
   out->nav_reason.clear();
   out->slad.reset();
   out->tracker.reset();
+  out->heading.reset();
   out->events.clear();
   m_now_us = now_us;
   if (m_state_count == 0) return Status::Ok();  // nothing known yet

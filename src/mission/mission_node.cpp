@@ -8,6 +8,7 @@
 #include "palace/bus/image_codec.hpp"
 #include "palace/camera_control_t.hpp"
 #include "palace/dynamic_state_t.hpp"
+#include "palace/heading_fuzzy_t.hpp"
 #include "palace/laser_range_t.hpp"
 #include "palace/mission_command_t.hpp"
 #include "palace/mission_waypoints_t.hpp"
@@ -26,10 +27,23 @@ namespace {
 
 constexpr TimeUs kCycleUs = 100'000;  // 10 Hz (§3.2.1)
 
-const char* const kInputChannels[] = {"PALACE_DYNAMIC_STATE",     "PALACE_LASER_RANGE",
-                                      "PALACE_STEREO_IMAGES",     "PALACE_WAYPOINT_ACHIEVED",
-                                      "PALACE_VEHICLE_STATUS",    "PALACE_MISSION_COMMAND",
-                                      "PALACE_MISSION_WAYPOINTS", "PALACE_AUTONOMY_LEVEL"};
+const char* const kInputChannels[] = {
+    "PALACE_DYNAMIC_STATE",     "PALACE_LASER_RANGE",    "PALACE_STEREO_IMAGES",
+    "PALACE_WAYPOINT_ACHIEVED", "PALACE_VEHICLE_STATUS", "PALACE_MISSION_COMMAND",
+    "PALACE_MISSION_WAYPOINTS", "PALACE_AUTONOMY_LEVEL", "PALACE_HEADING_FUZZY_SET"};
+
+// heading_fuzzy_t's inputs to HeadingInputs or back: the fields share their names.
+template <typename From, typename To>
+void CopyHeadingFields(const From& from, To* to) {
+  to->wind_from_rad = from.wind_from_rad;
+  to->wind_speed_mps = from.wind_speed_mps;
+  to->turbulence = from.turbulence;
+  to->sun_azimuth_rad = from.sun_azimuth_rad;
+  to->sun_elevation_rad = from.sun_elevation_rad;
+  to->weight_wind = from.weight_wind;
+  to->weight_turbulence = from.weight_turbulence;
+  to->weight_sun = from.weight_sun;
+}
 
 template <typename T>
 bool Decode(const lcm::ReceiveBuffer* rbuf, T* m) {
@@ -172,6 +186,14 @@ void MissionNode::OnMessage(const lcm::ReceiveBuffer* rbuf, const std::string& c
     palace::autonomy_level_t a;
     if (!Decode(rbuf, &a) || a.level < 0 || a.level > 2 || refused(a, "autonomy level")) return;
     m.SetAutonomy(static_cast<AutonomyLevel>(a.level), a.approval_timeout_s);
+  } else if (channel == "PALACE_HEADING_FUZZY_SET") {
+    palace::heading_fuzzy_t h;
+    if (!Decode(rbuf, &h) || refused(h, "heading variables")) return;
+    HeadingInputs in;
+    CopyHeadingFields(h, &in);
+    const Status st = m.SetHeadingInputs(in);
+    m_events.emplace_back(h.utime, st ? std::string("heading variables set")
+                                      : "heading variables refused: " + st.error().message);
   } else if (channel == "PALACE_MISSION_WAYPOINTS") {
     palace::mission_waypoints_t w;
     if (!Decode(rbuf, &w) || refused(w, "waypoints")) return;
@@ -268,6 +290,7 @@ void MissionNode::Publish(TimeUs now_us) {
     n.reason = m_out.nav_reason;
     m_lcm->publish("PALACE_NAV_SOURCE", &n);
   }
+  if (m_out.heading) PublishHeading(*m_out.heading);
   if (m_out.estimate) {
     palace::position_estimate_t p{};
     p.utime = m_out.estimate->t_us;
@@ -309,6 +332,17 @@ void MissionNode::Publish(TimeUs now_us) {
     t.num_features = 1 + m_out.tracker->result.supports_active;
     m_lcm->publish("PALACE_TRACKER_STATUS", &t);
   }
+}
+
+// Step 4's inputs and result (unsigned: the mission's output, not a command).
+void MissionNode::PublishHeading(const HeadingOut& heading) {
+  palace::heading_fuzzy_t h{};
+  h.utime = heading.t_us;
+  h.seq = ++m_seq;
+  CopyHeadingFields(heading.inputs, &h);
+  h.has_result = true;
+  h.best_heading_rad = heading.choice.heading_rad;
+  m_lcm->publish("PALACE_HEADING_FUZZY", &h);
 }
 
 void MissionNode::PublishStatus(TimeUs now_us) {

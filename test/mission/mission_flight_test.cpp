@@ -3,6 +3,10 @@
 // — on a safe site, near the chosen one, the same to the bit for the same seed.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
 #include "bundled_mission.hpp"
 
 namespace palace::sim_mission {
@@ -56,6 +60,31 @@ TEST_F(MissionFlight, AboveThe61MetreRuleItSpiralsDownBeforeTheSurveyAndLands) {
   std::printf(
       "[mission] spiral descent %.1f–%.1f s, lowest %.1f m, widest %.1f m; touchdown %.3f m\n",
       spiral_from, spiral_to, lowest, farthest, r.touchdown_error_m);
+}
+
+// Step 4: a LAND waypoint without a heading leaves it to the fuzzy optimisation; with no wind
+// sent by the operator, the direction comes from the hover's tilt, and the landing faces it.
+TEST_F(MissionFlight, WithoutAHeadingItLandsFacingTheWindItReadsFromTheHoverTilt) {
+  mission::MissionPlan plan = *s_plan;
+  plan.waypoints.back().yaw_rad = std::numeric_limits<double>::quiet_NaN();
+  MissionRunOptions o;
+  o.simulation.seed = 1;
+  o.simulation.wind.steady_inertial_mps = Eigen::Vector3d(0, -4, 0);  // from the east
+  o.timeout_s = 400;
+  auto run = RunSimulatedMission(*s_world, plan, o);
+  ASSERT_TRUE(run) << run.error().message;
+  const MissionRunResult& r = *run;
+  double heading_deg = NAN;
+  for (const auto& [t, line] : r.events)
+    if (line.find("step 4: landing heading") != std::string::npos)
+      std::sscanf(line.c_str() + line.find("heading") + 8, "%lf", &heading_deg);
+  ASSERT_TRUE(std::isfinite(heading_deg)) << Timeline(r);
+  EXPECT_NEAR(heading_deg, 90, 20) << Timeline(r);  // the hover tilt's direction, ±20°
+  ASSERT_TRUE(r.landed) << Timeline(r);
+  EXPECT_FALSE(r.touchdown_hazard) << Timeline(r);
+  EXPECT_LT(r.touchdown_error_m, 0.5) << Timeline(r);
+  std::printf("[mission] wind from 90 deg: landing heading %.0f deg, touchdown %.3f m\n",
+              heading_deg, r.touchdown_error_m);
 }
 
 TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEveryTime) {

@@ -4,6 +4,7 @@
 // node's wall clock (a vehicle without palace_sim's steps).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <lcm/lcm-cpp.hpp>
 
 #include "palace/core/data_dir.hpp"
@@ -118,6 +119,38 @@ TEST_F(MissionNodeAuth, SignedWaypointsAndAutonomyAreCheckedToo) {
   const auto& e = m_node->events();
   EXPECT_EQ(e[e.size() - 2].second.rfind("autonomy level refused: unsigned:", 0), 0u);
   EXPECT_EQ(e.back().second.rfind("waypoints refused: forged:", 0), 0u);
+}
+
+// Step 4's variables (heading_fuzzy_t on PALACE_HEADING_FUZZY_SET) are the operator's too:
+// signed ones are set, unsigned or forged ones refused, and values out of their domain refused
+// with the variable named.
+TEST_F(MissionNodeAuth, SignedHeadingVariablesAreSetAndBadOnesRefused) {
+  Build(Verifier());
+  ASSERT_TRUE(m_node);
+  auto send = [&](const palace::heading_fuzzy_t& h) {
+    m_lcm.publish("PALACE_HEADING_FUZZY_SET", &h);
+    while (m_lcm.handleTimeout(0) > 0) {
+    }
+    return m_node->events().empty() ? std::string() : m_node->events().back().second;
+  };
+  palace::heading_fuzzy_t h{};
+  h.utime = 7;
+  h.wind_from_rad = 1.5;
+  h.wind_speed_mps = 4;
+  h.turbulence = 0.5;
+  h.sun_azimuth_rad = h.sun_elevation_rad = NAN;
+  h.weight_wind = h.weight_turbulence = h.weight_sun = 1;
+  EXPECT_EQ(send(h).rfind("heading variables refused: unsigned:", 0), 0u);
+  h.timestamp_us = kNodeNowUs;
+  SignCommand(NodeKey(), &h);
+  EXPECT_EQ(send(h), "heading variables set");
+  h.turbulence = 0.9;  // changed after signing
+  EXPECT_EQ(send(h).rfind("heading variables refused: forged:", 0), 0u);
+  h.turbulence = 2;
+  h.timestamp_us = kNodeNowUs + 1;
+  SignCommand(NodeKey(), &h);
+  const std::string bad = send(h);
+  EXPECT_EQ(bad.rfind("heading variables refused: turbulence must be in [0, 1]", 0), 0u) << bad;
 }
 
 TEST_F(MissionNodeAuth, WithoutAVerifierUnsignedCommandsAreAccepted) {

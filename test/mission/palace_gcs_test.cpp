@@ -5,6 +5,7 @@
 #include <cmath>
 #include <lcm/lcm-cpp.hpp>
 
+#include "palace/heading_fuzzy_t.hpp"
 #include "palace/mission/command_auth.hpp"
 #include "palace/mission_command_t.hpp"
 #include "palace/mission_status_t.hpp"
@@ -40,7 +41,7 @@ TEST_F(MissionGcsCli, UsageErrorsExitTwoAndEveryCommandHasHelp) {
   const ToolRun unknown = Tool("palace_gcs frobnicate");
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.output.find("unknown command 'frobnicate'"), std::string::npos);
-  for (const char* c : {"mission", "begin", "abort", "status", "watch", "keygen"}) {
+  for (const char* c : {"mission", "begin", "abort", "heading", "status", "watch", "keygen"}) {
     const ToolRun help = Tool(std::string("palace_gcs ") + c + " --help");
     EXPECT_EQ(help.exit_code, 0) << c;
     EXPECT_NE(help.output.find("usage: palace_gcs"), std::string::npos) << c << help.output;
@@ -107,6 +108,54 @@ TEST_F(MissionGcsCli, AMissionFileIsSentAsSignedWaypointsAndAutonomy) {
   ASSERT_TRUE(v.AddKey(*key));
   EXPECT_TRUE(v.Verify(w));
   EXPECT_TRUE(v.Verify(a));  // after the waypoints: a later timestamp
+}
+
+TEST_F(MissionGcsCli, HeadingVariablesAreSentSignedInRadiansAndBadOnesExitTwo) {
+  ASSERT_EQ(Tool("palace_gcs keygen " + Path("op.key")).exit_code, 0);
+  const std::string log = Path("heading.lcmlog");
+  const ToolRun r = Tool(
+      "palace_gcs heading --utime 9 --wind-from-deg 270 --wind-mps 4 "
+      "--turbulence 0.5 --sun-elevation-deg 40 --sun-azimuth-deg 180 "
+      "--weights 1,0.5,0.25 --key " +
+      Path("op.key") + " --lcm file://" + log + "?mode=w");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto events = Events(log, "PALACE_HEADING_FUZZY_SET");
+  ASSERT_EQ(events.size(), 1u);
+  palace::heading_fuzzy_t h;
+  ASSERT_GE(h.decode(events[0].data(), 0, static_cast<int>(events[0].size())), 0);
+  EXPECT_EQ(h.utime, 9);
+  EXPECT_NEAR(h.wind_from_rad, 1.5 * M_PI, 1e-12);
+  EXPECT_EQ(h.wind_speed_mps, 4);
+  EXPECT_EQ(h.turbulence, 0.5);
+  EXPECT_NEAR(h.sun_azimuth_rad, M_PI, 1e-12);
+  EXPECT_NEAR(h.sun_elevation_rad, 40 * M_PI / 180, 1e-12);
+  EXPECT_EQ(h.weight_turbulence, 0.5);
+  EXPECT_EQ(h.weight_sun, 0.25);
+  EXPECT_FALSE(h.has_result);
+  auto key = LoadKey(Path("op.key"));
+  ASSERT_TRUE(key);
+  CommandVerifier v;
+  ASSERT_TRUE(v.AddKey(*key));
+  EXPECT_TRUE(v.Verify(h));
+  // Left out: not known (NaN).
+  const std::string log2 = Path("heading2.lcmlog");
+  ASSERT_EQ(Tool("palace_gcs heading --utime 9 --key " + Path("op.key") + " --lcm file://" + log2 +
+                 "?mode=w")
+                .exit_code,
+            0);
+  const auto events2 = Events(log2, "PALACE_HEADING_FUZZY_SET");
+  ASSERT_EQ(events2.size(), 1u);
+  ASSERT_GE(h.decode(events2[0].data(), 0, static_cast<int>(events2[0].size())), 0);
+  EXPECT_TRUE(std::isnan(h.wind_from_rad));
+  EXPECT_TRUE(std::isnan(h.sun_elevation_rad));
+  const ToolRun bad = Tool("palace_gcs heading --utime 9 --weights 1,2 --key " + Path("op.key") +
+                           " --lcm file://" + Path("x.lcmlog") + "?mode=w");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--weights"), std::string::npos) << bad.output;
+  EXPECT_EQ(Tool("palace_gcs heading --utime 9 --turbulence 3 --key " + Path("op.key") +
+                 " --lcm file://" + Path("y.lcmlog") + "?mode=w")
+                .exit_code,
+            2);
 }
 
 TEST_F(MissionGcsCli, StatusPrintsOneScreenOrJson) {

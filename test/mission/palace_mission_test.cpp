@@ -2,6 +2,7 @@
 // flies the bundled mission and writes its report (the main job's last step).
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +11,7 @@
 namespace palace::mission {
 namespace {
 
+namespace fs = std::filesystem;
 using test::Tool;
 using test::ToolRun;
 

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "texture.hpp"
+
 namespace palace::track {
 namespace {
 
@@ -22,6 +26,38 @@ TEST(FeatureSelection, PicksTheCornerNotTheEdge) {
   EXPECT_LT(edge->min_eigenvalue, 1e-9);
 }
 
+// Asphalt (a faint grain) with a bright painted line through it: asphalt's grain along the
+// line's edge gives the largest small eigenvalue around, but NCC there is the line's and slides
+// along it. Asked for isotropy, the selection takes the grain off the line instead.
+cv::Mat AsphaltWithALine(int line_x0, int line_x1) {
+  cv::Mat grain = testing::Texture(160, 120, 7), grey;
+  grain.convertTo(grey, CV_8U, 0.15, 70);  // 73..105: a faint texture
+  cv::Mat line = grey(cv::Rect(line_x0, 0, line_x1 - line_x0, 120));
+  line += cv::Scalar(130);
+  return grey;
+}
+
+TEST(FeatureSelection, AskedForIsotropyItTakesTheGrainOffAPaintedLine) {
+  const cv::Mat grey = AsphaltWithALine(62, 66);
+  const Eigen::Vector2d request(64, 60);
+  auto plain = SelectFeature(grey, request, 21, 15);
+  ASSERT_TRUE(plain) << plain.error().message;
+  // Shi–Tomasi alone: a template holding the line (its centre within 10 px + the line's half).
+  EXPECT_LE(std::abs(plain->pixel.x() - 63.5), 12.5);
+  EXPECT_LT(plain->isotropy, 0.1);
+  auto isotropic = SelectFeature(grey, request, 21, 15, 0.3, 1.0);
+  ASSERT_TRUE(isotropic) << isotropic.error().message;
+  EXPECT_GE(isotropic->isotropy, 0.3);
+  EXPECT_GE(isotropic->min_eigenvalue, 1.0);
+  EXPECT_GT(std::abs(isotropic->pixel.x() - 63.5), 12);  // the line is outside its template
+  EXPECT_LE((isotropic->pixel.cast<double>() - request).norm(), 15);
+  EXPECT_LT(isotropic->min_eigenvalue, plain->min_eigenvalue);
+  // Isotropy asked for but too faint (below min_eigenvalue): Shi–Tomasi's best after all.
+  auto faint = SelectFeature(grey, request, 21, 15, 0.3, 1e6);
+  ASSERT_TRUE(faint);
+  EXPECT_EQ(faint->pixel, plain->pixel);
+}
+
 TEST(FeatureSelection, RingFeaturesAreSeparatedAndInTheRing) {
   cv::Mat grey(160, 160, CV_8UC1, cv::Scalar(0));
   for (int y = 0; y < 160; y += 16)
@@ -35,6 +71,20 @@ TEST(FeatureSelection, RingFeaturesAreSeparatedAndInTheRing) {
     EXPECT_LE(d, 40);
     for (std::size_t j = 0; j < i; ++j)
       EXPECT_GE((ring[i].pixel - ring[j].pixel).cast<double>().norm(), 21);
+  }
+}
+
+TEST(FeatureSelection, RingFeaturesOffAPaintedLineComeFirst) {
+  const cv::Mat grey = AsphaltWithALine(78, 82);
+  const Eigen::Vector2d centre(80, 60);
+  const auto plain = SelectRingFeatures(grey, centre, 20, 40, 21, 4, 21, 1.0);
+  const auto isotropic = SelectRingFeatures(grey, centre, 20, 40, 21, 4, 21, 1.0, 0.3);
+  ASSERT_EQ(plain.size(), 4u);
+  ASSERT_EQ(isotropic.size(), 4u);
+  EXPECT_LT(plain[0].isotropy, 0.1);  // the line's edge, the largest λ_min
+  for (const FeatureCandidate& f : isotropic) {
+    EXPECT_GE(f.isotropy, 0.3);
+    EXPECT_GT(std::abs(f.pixel.x() - 79.5), 12);
   }
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "heap_count.hpp"
@@ -52,6 +54,12 @@ TEST(TrackerOptions, DefaultsAreValidAndEachBadValueIsNamed) {
   o = {};
   o.out_of_view_frames = -1;
   expect_bad(o, "out_of_view_frames");
+  o = {};
+  o.min_isotropy = 1.5;
+  expect_bad(o, "min_isotropy");
+  o = {};
+  o.edge_eigen_ratio = -0.1;
+  expect_bad(o, "edge_eigen_ratio");
 }
 
 TEST(FeatureTracker, BadInputsAreClearErrors) {
@@ -277,6 +285,66 @@ TEST(FeatureTracker, ThePredictedSearchWindowIsValidated) {
   EXPECT_FALSE(FeatureTracker::Create(o));
   o.predicted_search_side_px = 41;
   EXPECT_TRUE(FeatureTracker::Create(o));
+}
+
+// A bright vertical edge on a faint grain that is new in every frame (nothing but the edge
+// matches from frame to frame): the match fixes the feature across the edge, and along it
+// NCC's peak is wherever the grain happens to correlate.
+cv::Mat EdgeOnFreshGrain(double edge_x, unsigned grain_seed) {
+  cv::Mat grain = Texture(160, 120, grain_seed), grey;
+  grain.convertTo(grey, CV_32F, 0.03, 60);
+  for (int y = 0; y < grey.rows; ++y)
+    for (int x = 0; x < grey.cols; ++x)  // a 1 px ramp centred on edge_x: a sub-pixel edge
+      grey.at<float>(y, x) += 120.0f * static_cast<float>(std::clamp(x - edge_x + 0.5, 0.0, 1.0));
+  cv::Mat out;
+  grey.convertTo(out, CV_8U);
+  return out;
+}
+
+TEST(FeatureTracker, AMatchOnAnEdgeKeepsThePredictionAlongTheEdge) {
+  const cv::Mat first = EdgeOnFreshGrain(80, 1), second = EdgeOnFreshGrain(82, 2);
+  // The edge moved 2 px across (x); along it (y) the caller predicts 5 px, and predicts 1 px
+  // across: the match must correct the one and keep the other.
+  TrackPrediction prediction;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H(0, 2) = 1;
+  H(1, 2) = 5;
+  prediction.H_cur_from_prev = H;
+  for (const double ratio : {0.0, 0.1}) {
+    TrackerOptions o;
+    o.support_points = 0;
+    o.min_eigenvalue = 0;
+    o.edge_eigen_ratio = ratio;
+    auto t = FeatureTracker::Create(o);
+    ASSERT_TRUE(t);
+    ASSERT_TRUE(t->Initialize(first, Eigen::Vector2d(80, 60)));
+    const Eigen::Vector2d p0 = t->initial_px();
+    auto r = t->Update(second, &prediction);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->state, TrackState::kTracking) << ratio;
+    EXPECT_NEAR(r->pixel.x(), p0.x() + 2, 0.3) << ratio;  // across: the match
+    if (ratio == 0) {
+      EXPECT_EQ(r->aperture_weight, 1);
+      EXPECT_GT(std::abs(r->pixel.y() - (p0.y() + 5)), 1.0);  // along: the grain's chance peak
+    } else {
+      EXPECT_LT(r->aperture_weight, 0.1);
+      EXPECT_NEAR(r->pixel.y(), p0.y() + 5, 0.5);  // along: the prediction's
+    }
+  }
+  // On texture the weight is 1: the match is taken whole.
+  const cv::Mat image = Texture(160, 120, 3);
+  TrackerOptions o;
+  o.edge_eigen_ratio = 0.1;
+  auto t = FeatureTracker::Create(o);
+  ASSERT_TRUE(t);
+  ASSERT_TRUE(t->Initialize(image, Eigen::Vector2d(80, 60)));
+  H(0, 2) = 2;
+  H(1, 2) = 2;
+  prediction.H_cur_from_prev = H;
+  auto r = t->Update(Shifted(image, 3, 1), &prediction);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->aperture_weight, 1);
+  EXPECT_LT((r->pixel - (t->initial_px() + Eigen::Vector2d(3, 1))).norm(), 0.1);
 }
 
 // R6: the feature alone occluded: the support points' consensus carries it within 1 px.

@@ -20,6 +20,7 @@
 
 #include "palace/autonomy_level_t.hpp"
 #include "palace/core/expected.hpp"
+#include "palace/heading_fuzzy_t.hpp"
 #include "palace/mission_command_t.hpp"
 #include "palace/mission_waypoints_t.hpp"
 
@@ -53,12 +54,14 @@ Status WriteNewKey(const std::string& path);
 std::vector<std::uint8_t> CanonicalBytes(const palace::mission_command_t& m);
 std::vector<std::uint8_t> CanonicalBytes(const palace::mission_waypoints_t& m);
 std::vector<std::uint8_t> CanonicalBytes(const palace::autonomy_level_t& m);
+std::vector<std::uint8_t> CanonicalBytes(const palace::heading_fuzzy_t& m);
 
 // Sets key_id to key.id and signature to the HMAC of the canonical bytes; timestamp_us is the
 // caller's (CommandSigner stamps it).
 void SignCommand(const CommandKey& key, palace::mission_command_t* m);
 void SignCommand(const CommandKey& key, palace::mission_waypoints_t* m);
 void SignCommand(const CommandKey& key, palace::autonomy_level_t* m);
+void SignCommand(const CommandKey& key, palace::heading_fuzzy_t* m);
 
 // µs since the Unix epoch (the system clock): the timestamps' clock.
 std::int64_t WallClockUs();
@@ -100,6 +103,7 @@ class CommandVerifier {
   Status Verify(const palace::mission_command_t& m);
   Status Verify(const palace::mission_waypoints_t& m);
   Status Verify(const palace::autonomy_level_t& m);
+  Status Verify(const palace::heading_fuzzy_t& m);
 
  private:
   Status Check(std::int8_t key_id, std::int64_t timestamp_us,

@@ -18,6 +18,7 @@
 #include "palace/core/expected.hpp"
 #include "palace/core/frames.hpp"
 #include "palace/core/time.hpp"
+#include "palace/mission/heading_optimiser.hpp"
 #include "palace/mission/mission_plan.hpp"
 #include "palace/mission/site_finder.hpp"
 #include "palace/mpe/monocular_estimator.hpp"
@@ -71,8 +72,17 @@ struct TrackerOut {
 };
 
 // What one cycle decided (reused: Cycle clears it).
+// Step 4's heading optimisation: the inputs it used (the operator's, the wind from the hover's
+// tilt where the operator sent none) and its choice (heading_fuzzy_t, PALACE_HEADING_FUZZY).
+struct HeadingOut {
+  TimeUs t_us = 0;
+  HeadingInputs inputs;
+  HeadingChoice choice;
+};
+
 struct CycleOutputs {
   std::vector<VehicleRequest> requests;
+  std::optional<HeadingOut> heading;
   std::optional<PositionEstimateOut> estimate;
   std::optional<bool> vision_navigation;  // set: switch the vehicle's navigation source
   std::string nav_reason;
@@ -175,6 +185,9 @@ class MissionManager {
   // otherwise discarded (the error says so).
   Status OnWaypoints(const std::vector<MissionWaypoint>& waypoints, bool replace, TimeUs now_us);
   void SetAutonomy(AutonomyLevel level, double approval_timeout_s);
+  // Step 4's fuzzy-logic variables (Tables 3.1/3.2, heading_fuzzy_t): used when the LAND
+  // waypoint gives no heading. Refused (named) when out of their domains.
+  Status SetHeadingInputs(const HeadingInputs& inputs);
 
   // The 10 Hz cycle at now_us.
   Status Cycle(TimeUs now_us, CycleOutputs* out);
@@ -233,6 +246,12 @@ class MissionManager {
   mpe::LaserGate GateFor(TimeUs t_us, const std::optional<StateIn>& state) const;
   bool Recentre(TimeUs now_us, CycleOutputs* out);
   void NextSpiralWaypoint(CycleOutputs* out);
+  double ChooseLandingHeading(const StateIn& now, CycleOutputs* out);
+  // The decision under review (Phase::kReview) taken: approved (by the operator, or `how` says
+  // the timeout took it) or rejected.
+  void ResolveReview(bool approved, const std::string& how, CycleOutputs* out);
+  void ArriveAtSurvey(CycleOutputs* out);
+  void SettleForSurvey(CycleOutputs* out);
 
   MissionPlan m_plan;
   RigGeometry m_rig;
@@ -275,6 +294,13 @@ class MissionManager {
   AutonomyLevel m_autonomy = AutonomyLevel::kFull;
   double m_approval_timeout_s = 30;
   double m_landing_yaw_rad = 0, m_survey_height_m = 12;
+  HeadingInputs m_heading_inputs;
+  // The autonomy levels' key decisions (§3.2): approve_site reviews the chosen site;
+  // approve_all also step 1's nominal landing point in view and step 7's switch to vision.
+  enum class Review { kNone, kNominalPoint, kSite, kVisionSwitch };
+  void StartReview(Review kind, const std::string& what, CycleOutputs* out);
+  Review m_review = Review::kNone;
+  bool m_nominal_reviewed = false, m_vision_approved = false;
   Eigen::Vector2d m_search_centre = Eigen::Vector2d::Zero(),
                   m_survey_target = Eigen::Vector2d::Zero();
   int m_search_index = 0;

@@ -67,6 +67,7 @@ class MissionNode {
   void RunCycle(TimeUs now_us);
   void Publish(TimeUs now_us);
   void PublishStatus(TimeUs now_us);
+  void PublishHeading(const HeadingOut& heading);
 
   lcm::LCM* m_lcm;
   std::unique_ptr<MissionManager> m_manager;

@@ -24,6 +24,11 @@ struct MissionRunOptions {
   // The operator's commands, each given at its simulated time (s), as palace_gcs would send
   // them; a refusal is an event ("command abort refused: ...").
   std::vector<std::pair<double, mission::Command>> commands;
+  // An operator who answers each review (Phase::kReview: the autonomy levels' decisions)
+  // review_answer_delay_s after it starts: with review_answers' commands in turn (approve or
+  // reject), then approve. Negative delay: no such operator.
+  double review_answer_delay_s = -1;
+  std::vector<mission::Command> review_answers;
 };
 
 // A vision estimate against the truth at its exposure (estimate − truth).

@@ -79,7 +79,7 @@ TEST_F(MissionApproval, TheTimeoutTakesEachDecisionAndWithoutOneTheMissionWaits)
   ASSERT_TRUE(run->landed) << Timeline(*run);
   EXPECT_FALSE(run->touchdown_hazard);
 
-  o.timeout_s = 120;  // no answer, no timeout: still waiting over the nominal point
+  o.timeout_s = 80;  // no answer, no timeout: still waiting over the nominal point (from 43 s)
   run = RunSimulatedMission(*s_world, ApproveAll(0), o);
   ASSERT_TRUE(run) << run.error().message;
   EXPECT_TRUE(run->timed_out);

@@ -562,6 +562,8 @@ void MissionManager::FlyToCentre(CycleOutputs* out) {
   m_vision_offset_m = Eigen::Vector3d::Zero();
   m_vision_start_p.reset();
   m_glide_height_m = m_survey_height_m;
+  m_verified_height_m = -1;
+  m_reverifying = false;
   const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_site->head<2>(), m_survey_height_m,
                                                      m_landing_yaw_rad, m_rig.camera_pitch_rad);
   SendWaypoint(Eigen::Vector3d(vp.x(), vp.y(), m_site->z() - m_survey_height_m), m_landing_yaw_rad,
@@ -661,6 +663,7 @@ void MissionManager::TrackOne(TimeUs now_us, TimeUs t_us, const cv::Mat& image,
     return;
   }
   out->tracker = TrackerOut{t_us, *result};
+  m_tracked_px[m_tracked_px_end++ % m_tracked_px.size()] = {t_us, result->pixel};
   if (result->state == track::TrackState::kLost) {
     Abort("the tracker lost the landing site", out);
     return;
@@ -860,6 +863,97 @@ void MissionManager::ApplyCommand(Command c, const StateIn& s, CycleOutputs* out
   }
 }
 
+// Steps 8–10 over a glide step's viewpoint (MissionManagerOptions::reverify_glide_steps): the
+// newest pair, once tracked, goes to SLAD with the site to check, the vehicle hovering on
+// vision; true while the glide is held (the analysis, or the move to a new site).
+bool MissionManager::ReverifyAtGlideStep(TimeUs now_us, CycleOutputs* out) {
+  if (!m_options.reverify_glide_steps || m_glide_height_m < m_options.reverify_min_height_m ||
+      m_verified_height_m == m_glide_height_m || !m_site)
+    return false;
+  if (!m_reverifying) {
+    SiteRequest req;
+    if (m_finder->busy() || !TakePicture(now_us, m_phase_since_us, &req)) return true;
+    req.check_inertial_m = *m_site;
+    if (Status st = m_finder->Submit(req); !st) {
+      out->events.push_back("re-verification not started (" + st.error().message + "); gliding on");
+      m_verified_height_m = m_glide_height_m;
+      return false;
+    }
+    m_reverifying = true;
+    m_answer_due_us = now_us + SecondsToUs(m_options.analysis_latency_s);
+    out->events.push_back("SLAD re-verifies the site from " + Metres(m_glide_height_m));
+    return true;
+  }
+  std::optional<SiteAnswer> answer;
+  if (!m_options.deterministic)
+    answer = m_finder->Poll();
+  else if (now_us >= m_answer_due_us)
+    answer = m_finder->Wait(120'000);
+  if (!answer) return true;
+  m_reverifying = false;
+  m_verified_height_m = m_glide_height_m;
+  m_last_slad = *answer;
+  if (m_decisions.size() < 64) m_decisions.push_back(*answer);
+  out->slad = *answer;
+  if (!answer->ok || !answer->check_seen) {
+    out->events.push_back(
+        "re-verification: " +
+        (answer->ok ? std::string("the site is out of SLAD's grid") : answer->error) +
+        "; gliding on");
+    return false;
+  }
+  if (answer->check_safe) {
+    out->events.push_back("SLAD re-verified the site (" + Metres(answer->check_clearance_m) +
+                          " clear)");
+    return false;
+  }
+  if (answer->site.found && MoveToNewSite(*answer, out)) return true;
+  Abort("SLAD from " + Metres(m_glide_height_m) + ": the site is not safe (" +
+            Metres(answer->check_clearance_m) + " clear) and no other can be taken",
+        out, /*vision_ok=*/true);
+  return true;
+}
+
+std::optional<Eigen::Vector2d> MissionManager::TrackedPixelAt(TimeUs t_us) const {
+  const std::size_t n = std::min(m_tracked_px_end, m_tracked_px.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& [t, px] = m_tracked_px[(m_tracked_px_end - 1 - i) % m_tracked_px.size()];
+    if (t == t_us) return px;
+  }
+  return std::nullopt;
+}
+
+// The site judged unsafe from lower down, SLAD's new one taken without a jump: the tracker on
+// its feature in the re-verification picture (catching up through the frame ring), MPE's landing
+// point moved there relative to the vehicle's position from the old one (§3.3), and the vehicle
+// over the new site's viewpoint at the same height before the glide goes on.
+bool MissionManager::MoveToNewSite(const SiteAnswer& answer, CycleOutputs* out) {
+  const auto state = StateAt(answer.exposure_t_us);
+  const auto old_px = TrackedPixelAt(answer.exposure_t_us);
+  if (!state || !old_px) return false;
+  if (!m_tracker->Initialize(answer.left, answer.site_left_px)) {
+    (void)m_tracker->Initialize(answer.left, *old_px);  // back on the old feature
+    return false;
+  }
+  const mpe::MpeEstimate e = m_mpe->ReinitialiseLandingPoint(answer.exposure_t_us, *old_px,
+                                                             m_tracker->initial_px(), m_now_us);
+  if (!e.valid) {
+    (void)m_tracker->Initialize(answer.left, *old_px);
+    return false;
+  }
+  m_tracked_frame_t_us = answer.exposure_t_us;
+  m_previous_frame_state = *state;
+  m_site = answer.site_inertial_m;
+  const Eigen::Vector2d vp = mpe::ViewpointNorthEast(m_site->head<2>(), m_glide_height_m,
+                                                     m_landing_yaw_rad, m_rig.camera_pitch_rad);
+  SendWaypoint(Eigen::Vector3d(vp.x(), vp.y(), m_site->z() - m_glide_height_m), m_landing_yaw_rad,
+               m_options.glide_speed_mps, out);
+  out->events.push_back("SLAD from " + Metres(m_glide_height_m) + ": the site is not safe (" +
+                        Metres(answer.check_clearance_m) + " clear); moving to the new site " +
+                        NorthEastText(m_site->head<2>()) + ", tracker and MPE re-initialised");
+  return true;
+}
+
 // Over a survey viewpoint: at approve_all the first is step 1's review of the nominal point in
 // view (once); then the settle before the picture.
 void MissionManager::ArriveAtSurvey(CycleOutputs* out) {
@@ -947,24 +1041,31 @@ bool MissionManager::cameras_wanted() const {
 // Step 5's picture: after the settle, the newest frame, kept until the state of its exposure has
 // arrived (the state may come later than the images: §3.4) for at most a second, then a newer
 // one; submitted to the site finder.
-Status MissionManager::SubmitSurveyPicture(TimeUs now_us, CycleOutputs* out) {
-  if (now_us < m_settle_until_us) return Status::Ok();
+// A stereo pair exposed at or after not_before_us with the navigation's state of its exposure
+// (which may come later than the images: §3.4), for the site finder. False: not yet.
+bool MissionManager::TakePicture(TimeUs now_us, TimeUs not_before_us, SiteRequest* req) {
   if (m_picture_t_us >= 0 && now_us - m_picture_t_us > 1'000'000) m_picture_t_us = -1;
   if (m_picture_t_us < 0) {
-    if (m_frame_t_us < m_settle_until_us) return Status::Ok();
+    if (m_frame_t_us < not_before_us) return false;
     m_left.copyTo(m_picture_left);
     m_right.copyTo(m_picture_right);
     m_picture_t_us = m_frame_t_us;
   }
   const auto state = StateAt(m_picture_t_us);
-  if (!state) return Status::Ok();
-  SiteRequest req;
-  req.exposure_t_us = m_picture_t_us;
-  req.left = m_picture_left;
-  req.right = m_picture_right;
-  req.attitude = state->attitude;
-  req.p_body_inertial_m = state->p_inertial_m;
+  if (!state) return false;
+  req->exposure_t_us = m_picture_t_us;
+  req->left = m_picture_left;
+  req->right = m_picture_right;
+  req->attitude = state->attitude;
+  req->p_body_inertial_m = state->p_inertial_m;
   m_picture_t_us = -1;
+  return true;
+}
+
+Status MissionManager::SubmitSurveyPicture(TimeUs now_us, CycleOutputs* out) {
+  if (now_us < m_settle_until_us) return Status::Ok();
+  SiteRequest req;
+  if (!TakePicture(now_us, m_settle_until_us, &req)) return Status::Ok();
   if (Status st = m_finder->Submit(req); !st) return st;
   m_answer_due_us = now_us + SecondsToUs(m_options.analysis_latency_s);
   Enter(Phase::kAnalysing, "stereo and SLAD on the picture", out);
@@ -1043,7 +1144,7 @@ Status MissionManager::Advance(TimeUs now_us, CycleOutputs* out) {
       NextGlideStep(out);
       break;
     case Phase::kGlide:
-      if (arrived) NextGlideStep(out);
+      if (arrived && !ReverifyAtGlideStep(now_us, out)) NextGlideStep(out);
       break;
     case Phase::kAbortReverse:
       if (!arrived) break;

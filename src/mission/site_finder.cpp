@@ -52,6 +52,7 @@ Status SiteFinder::Submit(const SiteRequest& request) {
   copy.exposure_t_us = request.exposure_t_us;
   copy.attitude = request.attitude;
   copy.p_body_inertial_m = request.p_body_inertial_m;
+  copy.check_inertial_m = request.check_inertial_m;
   request.left.copyTo(copy.left);
   request.right.copyTo(copy.right);
   if (!m_options.worker_thread) {
@@ -133,11 +134,20 @@ SiteAnswer SiteFinder::Analyse(const SiteRequest& request) {
     a.safe_landing_map = slad::RenderSafeLandingMap(m_slad->elevation(), m_slad->maps(), *site,
                                                     m_options.lander_base_m);
   a.descend = site->descend;  // too high to judge
-  if (!site->found && !(site->descend && site->row >= 0)) return a;
   // point_level: NED axes from the left camera's centre (R_level_from_rig = E · R_body_from_rig).
   const Eigen::Matrix3d R_inertial_from_body = RInertialFromBody(request.attitude);
   const Eigen::Vector3d c_left_inertial =
       request.p_body_inertial_m + R_inertial_from_body * (m_rig.T_body_from_rig * m_rig.left.C());
+  int row = 0, col = 0;
+  if (request.check_inertial_m &&
+      m_slad->elevation().CellAt((*request.check_inertial_m - c_left_inertial).head<2>(), &row,
+                                 &col)) {
+    a.check_seen = true;
+    a.check_clearance_m = m_slad->maps().distance_m.at<float>(row, col);
+    a.check_safe = m_slad->maps().hazard.at<std::uint8_t>(row, col) == 0 &&
+                   a.check_clearance_m >= m_slad->maps().d_min_m;
+  }
+  if (!site->found && !(site->descend && site->row >= 0)) return a;
   if (!site->found) {  // "descend": the roomiest spot, where to look closer
     a.look_inertial_m = c_left_inertial + site->point_level;
     return a;

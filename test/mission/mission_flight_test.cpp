@@ -93,8 +93,10 @@ TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEver
   ASSERT_TRUE(a.landed) << Timeline(a);
   EXPECT_FALSE(a.touchdown_hazard) << Timeline(a);
   ASSERT_TRUE(a.site_inertial_m.has_value());
-  // The requirement's median is 0.3 m; measured 0.12 m.
+  // The requirement's median is 0.3 m; measured 0.11 m.
   EXPECT_LT(a.touchdown_error_m, 0.3) << Timeline(a);
+  // Steps 8–10: from the 6 m glide step SLAD judged the site again and found it clear.
+  EXPECT_TRUE(HasEvent(a, "SLAD re-verified the site")) << Timeline(a);
   EXPECT_LT(a.touchdown_speed_mps, 1.0);
   ASSERT_FALSE(a.estimate_errors.empty()) << "no vision estimate was made";
   // The estimates carry the GPS error of the tracker's start (MPE places the landing point from

@@ -146,6 +146,12 @@ struct MissionManagerOptions {
   // feature (the GPS has wandered since the survey picture) moves the vehicle by the spot's
   // offset, seen in the image, up to this many times before the centring gives up.
   int max_recentres = 3;
+  // Steps 8–10: at each glide height from reverify_min_height_m up (the view must still hold
+  // the lander's footprint with a margin), SLAD judges the site again on a fresh pair while the
+  // vehicle hovers on vision; unsafe, the tracker and MPE move to SLAD's new site without a jump,
+  // or with none in view the descent is reversed (abort).
+  bool reverify_glide_steps = true;
+  double reverify_min_height_m = 5.0;
   // Step 7 shifts the estimates (and the site) by the navigation's drift on GPS since the
   // survey picture, so the switch to vision puts no step into the navigation (false: the
   // estimates in the picture's frame, as the thesis fed them).
@@ -251,6 +257,9 @@ class MissionManager {
   // the timeout took it) or rejected.
   void ResolveReview(bool approved, const std::string& how, CycleOutputs* out);
   void ArriveAtSurvey(CycleOutputs* out);
+  bool ReverifyAtGlideStep(TimeUs now_us, CycleOutputs* out);
+  bool TakePicture(TimeUs now_us, TimeUs not_before_us, SiteRequest* req);
+  bool MoveToNewSite(const SiteAnswer& answer, CycleOutputs* out);
   void SettleForSurvey(CycleOutputs* out);
 
   MissionPlan m_plan;
@@ -335,6 +344,15 @@ class MissionManager {
   std::optional<Command> m_pending_command;
   cv::Mat m_picture_left, m_picture_right;  // the survey picture awaiting its state
   TimeUs m_picture_t_us = -1;
+  // Steps 8–10: the glide height last re-verified, an analysis under way, and the tracked
+  // pixel of its picture (MPE's old point when the site moves).
+  double m_verified_height_m = -1;
+  bool m_reverifying = false;
+  // The tracked pixel of the last frames (exposure, pixel), a ring: MPE's old point in a
+  // re-verification picture.
+  std::array<std::pair<TimeUs, Eigen::Vector2d>, 32> m_tracked_px{};
+  std::size_t m_tracked_px_end = 0;
+  std::optional<Eigen::Vector2d> TrackedPixelAt(TimeUs t_us) const;
   TimeUs m_last_fix_us = 0;
   // Tracked images awaiting their attitude and range (exposure, pixel), a ring.
   std::array<std::pair<TimeUs, Eigen::Vector2d>, 16> m_mpe_queue{};

@@ -34,6 +34,9 @@ struct SiteRequest {
   cv::Mat left, right;   // 8-bit grey, the rig's size (copied by Submit)
   EulerAngles attitude;  // at the exposure
   Eigen::Vector3d p_body_inertial_m = Eigen::Vector3d::Zero();  // navigation, at the exposure
+  // Steps 8–10's re-verification: a site (NED, the navigation's frame) whose footprint SLAD
+  // judges on this picture's maps besides choosing its own best site.
+  std::optional<Eigen::Vector3d> check_inertial_m;
 };
 
 struct SiteAnswer {
@@ -52,6 +55,10 @@ struct SiteAnswer {
   // SLAD's safe-landing map (Fig. 2.7: BGR, N×N cells, north up, unknown black, the site's
   // footprint circled), with SiteFinderOptions::keep_maps only: for the mission's report.
   cv::Mat safe_landing_map;
+  // With a check point: whether SLAD's grid holds it (check_seen) and, if so, its distance to
+  // the nearest hazard or unseen cell and whether that clears the lander (≥ base / 2 + margin).
+  bool check_seen = false, check_safe = false;
+  double check_clearance_m = 0;
 };
 
 struct SiteFinderOptions {

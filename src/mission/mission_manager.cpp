@@ -902,12 +902,14 @@ bool MissionManager::ReverifyAtGlideStep(TimeUs now_us, CycleOutputs* out) {
         "; gliding on");
     return false;
   }
-  if (answer->check_safe) {
+  const double need_m = m_options.reverify_min_clearance_m;
+  if (answer->check_safe && answer->check_clearance_m >= need_m) {
     out->events.push_back("SLAD re-verified the site (" + Metres(answer->check_clearance_m) +
                           " clear)");
     return false;
   }
-  if (answer->site.found && MoveToNewSite(*answer, out)) return true;
+  if (answer->site.found && answer->site.clearance_m >= need_m && MoveToNewSite(*answer, out))
+    return true;
   Abort("SLAD from " + Metres(m_glide_height_m) + ": the site is not safe (" +
             Metres(answer->check_clearance_m) + " clear) and no other can be taken",
         out, /*vision_ok=*/true);

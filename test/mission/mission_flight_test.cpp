@@ -87,6 +87,47 @@ TEST_F(MissionFlight, WithoutAHeadingItLandsFacingTheWindItReadsFromTheHoverTilt
               heading_deg, r.touchdown_error_m);
 }
 
+// Steps 8–10's re-verification (MissionManagerOptions::reverify_glide_steps): from 6 m SLAD
+// finds the bundled site clear (2.2 m); asked for more clearance than that, the mission moves to
+// SLAD's new site without a jump in the estimates and lands there; asked for more than any site
+// in view has, it reverses the descent.
+TEST_F(MissionFlight, ASiteFoundUnsafeFromLowerDownIsLeftForANewOneOrTheDescentReversed) {
+  auto fly = [&](double need_m) {
+    MissionRunOptions o;
+    o.simulation.seed = 1;
+    o.timeout_s = 400;
+    o.manager.reverify_glide_steps = true;
+    o.manager.reverify_min_clearance_m = need_m;
+    return Fly(o);
+  };
+  const MissionRunResult clear = fly(0);
+  EXPECT_TRUE(HasEvent(clear, "SLAD re-verified the site (2.2 m clear)")) << Timeline(clear);
+  EXPECT_TRUE(clear.landed) << Timeline(clear);
+  const MissionRunResult moved = fly(2.3);
+  ASSERT_TRUE(HasEvent(moved, "the site is not safe (2.2 m clear); moving to the new site"))
+      << Timeline(moved);
+  ASSERT_TRUE(moved.landed) << Timeline(moved);
+  EXPECT_FALSE(moved.touchdown_hazard) << Timeline(moved);
+  // No jump: the estimates' error against the truth steps by at most a few centimetres from one
+  // to the next, through the move too.
+  double largest_step = 0;
+  for (std::size_t i = 1; i < moved.estimate_errors.size(); ++i) {
+    const EstimateError &a = moved.estimate_errors[i - 1], &b = moved.estimate_errors[i];
+    largest_step = std::max(largest_step, std::hypot(b.north_m - a.north_m, b.east_m - a.east_m));
+  }
+  EXPECT_LT(largest_step, 0.15) << Timeline(moved);
+
+  const MissionRunResult reversed = fly(6.0);
+  EXPECT_TRUE(HasEvent(reversed, "and no other can be taken")) << Timeline(reversed);
+  EXPECT_TRUE(HasEvent(reversed, "reversing the descent on vision")) << Timeline(reversed);
+  EXPECT_FALSE(reversed.landed);
+  EXPECT_TRUE(reversed.aborted) << Timeline(reversed);
+  std::printf(
+      "[mission] re-verification: moved to a new site (largest estimate step %.3f m), "
+      "touchdown %.3f m; with none clear enough the descent reversed\n",
+      largest_step, moved.touchdown_error_m);
+}
+
 TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEveryTime) {
   const MissionRunResult a = FlySeed(1);
   ASSERT_TRUE(a.failure.empty()) << a.failure << "\n" << Timeline(a);
@@ -95,8 +136,6 @@ TEST_F(MissionFlight, TheBundledMissionLandsSafelyNearItsSiteOnVisionTheSameEver
   ASSERT_TRUE(a.site_inertial_m.has_value());
   // The requirement's median is 0.3 m; measured 0.11 m.
   EXPECT_LT(a.touchdown_error_m, 0.3) << Timeline(a);
-  // Steps 8–10: from the 6 m glide step SLAD judged the site again and found it clear.
-  EXPECT_TRUE(HasEvent(a, "SLAD re-verified the site")) << Timeline(a);
   EXPECT_LT(a.touchdown_speed_mps, 1.0);
   ASSERT_FALSE(a.estimate_errors.empty()) << "no vision estimate was made";
   // The estimates carry the GPS error of the tracker's start (MPE places the landing point from

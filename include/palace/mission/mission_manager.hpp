@@ -149,9 +149,14 @@ struct MissionManagerOptions {
   // Steps 8–10: at each glide height from reverify_min_height_m up (the view must still hold
   // the lander's footprint with a margin), SLAD judges the site again on a fresh pair while the
   // vehicle hovers on vision; unsafe, the tracker and MPE move to SLAD's new site without a jump,
-  // or with none in view the descent is reversed (abort).
-  bool reverify_glide_steps = true;
+  // or with none in view the descent is reversed (abort). Off by default: from 6 m SLAD's view is
+  // too small for its unseen-is-hazard rule, and it judged 17 of 72 sites that land safely
+  // unsafe (0.1–1.0 m "clear": the view's edge) — docs/mission.md, steps 8–10.
+  bool reverify_glide_steps = false;
   double reverify_min_height_m = 5.0;
+  // The clearance (distance to the nearest hazard or unseen cell) the site must still have, and
+  // a new site must have, on the closer look; 0: SLAD's own (base / 2 + margin).
+  double reverify_min_clearance_m = 0;
   // Step 7 shifts the estimates (and the site) by the navigation's drift on GPS since the
   // survey picture, so the switch to vision puts no step into the navigation (false: the
   // estimates in the picture's frame, as the thesis fed them).

@@ -898,7 +898,7 @@ bool MissionManager::ReverifyAtGlideStep(TimeUs now_us, CycleOutputs* out) {
   if (!answer->ok || !answer->check_seen) {
     out->events.push_back(
         "re-verification: " +
-        (answer->ok ? std::string("the site is out of SLAD's grid") : answer->error) +
+        (answer->ok ? std::string("SLAD saw under half of the site's footprint") : answer->error) +
         "; gliding on");
     return false;
   }

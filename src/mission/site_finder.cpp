@@ -1,6 +1,8 @@
 #include "palace/mission/site_finder.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 
 #include "palace/slad/map_images.hpp"
 
@@ -109,6 +111,33 @@ void SiteFinder::WorkerLoop() {
   }
 }
 
+// The check point's footprint and margin (d_min_m round its cell) on SLAD's maps, seen hazards
+// only: from a glide step the view barely holds the footprint, and counting unseen ground as a
+// hazard (as the site search must) made the view's own edge the "hazard" (17 of 75 campaign
+// missions aborted needlessly). Judged when at least half the disk is seen.
+void SiteFinder::JudgeCheckPoint(int row, int col, SiteAnswer* a) const {
+  const slad::HazardMaps& maps = m_slad->maps();
+  const double cell_m = m_slad->elevation().cell_m, reach_m = maps.d_min_m;
+  const int k = static_cast<int>(std::ceil(reach_m / cell_m));
+  const int n = maps.hazard.rows;
+  double nearest_m = std::numeric_limits<double>::infinity();
+  int seen = 0, total = 0;
+  for (int dr = -k; dr <= k; ++dr)
+    for (int dc = -k; dc <= k; ++dc) {
+      const double d_m = std::hypot(dr, dc) * cell_m;
+      if (d_m > reach_m) continue;
+      ++total;
+      const int r = row + dr, c = col + dc;
+      if (r < 0 || c < 0 || r >= n || c >= n || !std::isfinite(maps.filled_m.at<float>(r, c)))
+        continue;
+      ++seen;
+      if (maps.hazard.at<std::uint8_t>(r, c) != 0) nearest_m = std::min(nearest_m, d_m);
+    }
+  a->check_seen = total > 0 && 2 * seen >= total;
+  a->check_clearance_m = std::min(nearest_m, reach_m);
+  a->check_safe = a->check_seen && !(nearest_m <= reach_m);
+}
+
 SiteAnswer SiteFinder::Analyse(const SiteRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
   SiteAnswer a;
@@ -141,12 +170,8 @@ SiteAnswer SiteFinder::Analyse(const SiteRequest& request) {
   int row = 0, col = 0;
   if (request.check_inertial_m &&
       m_slad->elevation().CellAt((*request.check_inertial_m - c_left_inertial).head<2>(), &row,
-                                 &col)) {
-    a.check_seen = true;
-    a.check_clearance_m = m_slad->maps().distance_m.at<float>(row, col);
-    a.check_safe = m_slad->maps().hazard.at<std::uint8_t>(row, col) == 0 &&
-                   a.check_clearance_m >= m_slad->maps().d_min_m;
-  }
+                                 &col))
+    JudgeCheckPoint(row, col, &a);
   if (!site->found && !(site->descend && site->row >= 0)) return a;
   if (!site->found) {  // "descend": the roomiest spot, where to look closer
     a.look_inertial_m = c_left_inertial + site->point_level;

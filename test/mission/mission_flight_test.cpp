@@ -88,9 +88,10 @@ TEST_F(MissionFlight, WithoutAHeadingItLandsFacingTheWindItReadsFromTheHoverTilt
 }
 
 // Steps 8–10's re-verification (MissionManagerOptions::reverify_glide_steps): from 6 m SLAD
-// finds the bundled site clear (2.2 m); asked for more clearance than that, the mission moves to
-// SLAD's new site without a jump in the estimates and lands there; asked for more than any site
-// in view has, it reverses the descent.
+// sees no hazard within the bundled site's footprint and margin (1.67 m: "1.6 m clear", the
+// disk's radius); asked for more clearance than that, the mission moves to SLAD's new site
+// without a jump in the estimates and lands there; asked for more than any site in view has,
+// it reverses the descent.
 TEST_F(MissionFlight, ASiteFoundUnsafeFromLowerDownIsLeftForANewOneOrTheDescentReversed) {
   auto fly = [&](double need_m) {
     MissionRunOptions o;
@@ -101,10 +102,10 @@ TEST_F(MissionFlight, ASiteFoundUnsafeFromLowerDownIsLeftForANewOneOrTheDescentR
     return Fly(o);
   };
   const MissionRunResult clear = fly(0);
-  EXPECT_TRUE(HasEvent(clear, "SLAD re-verified the site (2.2 m clear)")) << Timeline(clear);
+  EXPECT_TRUE(HasEvent(clear, "SLAD re-verified the site (1.6 m clear)")) << Timeline(clear);
   EXPECT_TRUE(clear.landed) << Timeline(clear);
   const MissionRunResult moved = fly(2.3);
-  ASSERT_TRUE(HasEvent(moved, "the site is not safe (2.2 m clear); moving to the new site"))
+  ASSERT_TRUE(HasEvent(moved, "the site is not safe (1.6 m clear); moving to the new site"))
       << Timeline(moved);
   ASSERT_TRUE(moved.landed) << Timeline(moved);
   EXPECT_FALSE(moved.touchdown_hazard) << Timeline(moved);

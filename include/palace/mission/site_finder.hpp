@@ -55,8 +55,9 @@ struct SiteAnswer {
   // SLAD's safe-landing map (Fig. 2.7: BGR, N×N cells, north up, unknown black, the site's
   // footprint circled), with SiteFinderOptions::keep_maps only: for the mission's report.
   cv::Mat safe_landing_map;
-  // With a check point: whether SLAD's grid holds it (check_seen) and, if so, its distance to
-  // the nearest hazard or unseen cell and whether that clears the lander (≥ base / 2 + margin).
+  // With a check point: whether SLAD saw at least half of its footprint and margin (a disk of
+  // base / 2 + margin: check_seen) and, if so, the distance to the nearest seen hazard there
+  // (check_clearance_m, at most the disk's radius) and whether there is none (check_safe).
   bool check_seen = false, check_safe = false;
   double check_clearance_m = 0;
 };
@@ -91,6 +92,7 @@ class SiteFinder {
   SiteFinder(const RigGeometry& rig, const SiteFinderOptions& options)
       : m_rig(rig), m_options(options) {}
   SiteAnswer Analyse(const SiteRequest& request);
+  void JudgeCheckPoint(int row, int col, SiteAnswer* answer) const;
   void WorkerLoop();
 
   RigGeometry m_rig;

@@ -76,24 +76,23 @@ Expected<HeadingChoice> OptimiseHeading(const HeadingInputs& in, const HeadingVi
                                                         : 0;
   const double importance =
       wind_known ? std::max(in.weight_wind * windy, in.weight_turbulence * in.turbulence) : 0;
-  HeadingChoice best;
-  best.score = -1;
-  double best_distance = 0;
-  for (int deg = -179; deg <= 180; ++deg) {
-    const double psi = DegToRad(deg);
+  const auto evaluate = [&](double psi) {
     const double into = wind_known ? 0.5 * (1 + std::cos(psi - in.wind_from_rad)) : 1;
     const double shadow = ShadowOut(in, view, psi);
     const double score = (1 - in.weight_sun * (1 - shadow)) * (1 - importance * (1 - into));
-    const double distance = std::abs(WrapPi(psi - preferred_heading_rad));
-    // Equal within 1e-9 (calm, no sun: all 1): the nearest to the preferred heading.
-    if (score > best.score + 1e-9 || (score > best.score - 1e-9 && distance < best_distance)) {
-      best = {psi, score, into, shadow, importance};
+    return HeadingChoice{WrapPi(psi), score, into, shadow, importance};
+  };
+  // The preferred heading first: it wins every tie (calm, no sun: all score 1), and among the
+  // grid's equal scores the nearest to it.
+  HeadingChoice best = evaluate(preferred_heading_rad);
+  double best_distance = 0;
+  for (int deg = -179; deg <= 180; ++deg) {
+    const HeadingChoice c = evaluate(DegToRad(deg));
+    const double distance = std::abs(WrapPi(c.heading_rad - preferred_heading_rad));
+    if (c.score > best.score + 1e-9 || (c.score > best.score - 1e-9 && distance < best_distance)) {
+      best = c;
       best_distance = distance;
     }
-  }
-  // Nothing to choose between: the preferred heading itself, not its nearest degree.
-  if (importance == 0 && best.shadow_out == 1 && ShadowOut(in, view, preferred_heading_rad) == 1) {
-    best.heading_rad = WrapPi(preferred_heading_rad);
   }
   return best;
 }

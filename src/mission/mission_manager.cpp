@@ -864,8 +864,8 @@ void MissionManager::ApplyCommand(Command c, const StateIn& s, CycleOutputs* out
 }
 
 // Steps 8–10 over a glide step's viewpoint (MissionManagerOptions::reverify_glide_steps): the
-// newest pair, once tracked, goes to SLAD with the site to check, the vehicle hovering on
-// vision; true while the glide is held (the analysis, or the move to a new site).
+// newest pair (with the state of its exposure) goes to SLAD with the site to check, the vehicle
+// hovering on vision; true while the glide is held (the analysis, or the move to a new site).
 bool MissionManager::ReverifyAtGlideStep(TimeUs now_us, CycleOutputs* out) {
   if (!m_options.reverify_glide_steps || m_glide_height_m < m_options.reverify_min_height_m ||
       m_verified_height_m == m_glide_height_m || !m_site)
@@ -1040,11 +1040,9 @@ bool MissionManager::cameras_wanted() const {
   }
 }
 
-// Step 5's picture: after the settle, the newest frame, kept until the state of its exposure has
-// arrived (the state may come later than the images: §3.4) for at most a second, then a newer
-// one; submitted to the site finder.
-// A stereo pair exposed at or after not_before_us with the navigation's state of its exposure
-// (which may come later than the images: §3.4), for the site finder. False: not yet.
+// A stereo pair exposed at or after not_before_us with the navigation's state of its exposure,
+// for the site finder: the newest frame, kept until its state has arrived (the state may come
+// later than the images: §3.4) for at most a second, then a newer one. False: not yet.
 bool MissionManager::TakePicture(TimeUs now_us, TimeUs not_before_us, SiteRequest* req) {
   if (m_picture_t_us >= 0 && now_us - m_picture_t_us > 1'000'000) m_picture_t_us = -1;
   if (m_picture_t_us < 0) {
@@ -1064,6 +1062,7 @@ bool MissionManager::TakePicture(TimeUs now_us, TimeUs not_before_us, SiteReques
   return true;
 }
 
+// Step 5's picture: after the settle, submitted to the site finder.
 Status MissionManager::SubmitSurveyPicture(TimeUs now_us, CycleOutputs* out) {
   if (now_us < m_settle_until_us) return Status::Ok();
   SiteRequest req;

@@ -9,8 +9,8 @@ namespace palace::track {
 cv::Mat MinEigenvalueMap(const cv::Mat& grey, const cv::Rect& region, int template_side,
                          cv::Mat* isotropy) {
   cv::Mat out(region.height, region.width, CV_32FC1, cv::Scalar(-1));
-  if (isotropy != nullptr) isotropy->create(region.height, region.width, CV_32FC1);
-  if (isotropy != nullptr) isotropy->setTo(cv::Scalar(-1));
+  if (isotropy != nullptr)
+    *isotropy = cv::Mat(region.height, region.width, CV_32FC1, cv::Scalar(-1));
   const int h = template_side / 2;
   // Gradients over the region grown by the template's half; valid one pixel inside the image.
   const cv::Rect grown(region.x - h, region.y - h, region.width + 2 * h, region.height + 2 * h);

@@ -71,7 +71,6 @@ struct TrackerOut {
   track::TrackResult result;
 };
 
-// What one cycle decided (reused: Cycle clears it).
 // Step 4's heading optimisation: the inputs it used (the operator's, the wind from the hover's
 // tilt where the operator sent none) and its choice (heading_fuzzy_t, PALACE_HEADING_FUZZY).
 struct HeadingOut {
@@ -80,6 +79,7 @@ struct HeadingOut {
   HeadingChoice choice;
 };
 
+// What one cycle decided (reused: Cycle clears it).
 struct CycleOutputs {
   std::vector<VehicleRequest> requests;
   std::optional<HeadingOut> heading;
@@ -149,13 +149,14 @@ struct MissionManagerOptions {
   // Steps 8–10: at each glide height from reverify_min_height_m up (the view must still hold
   // the lander's footprint with a margin), SLAD judges the site again on a fresh pair while the
   // vehicle hovers on vision; unsafe, the tracker and MPE move to SLAD's new site without a jump,
-  // or with none in view the descent is reversed (abort). Off by default: from 6 m SLAD's view is
-  // too small for its unseen-is-hazard rule, and it judged 17 of 72 sites that land safely
-  // unsafe (0.1–1.0 m "clear": the view's edge) — docs/mission.md, steps 8–10.
+  // or with none in view the descent is reversed (abort). Off by default until a whole campaign
+  // with it on: its first check (unseen ground as a hazard) aborted 17 of 75 campaign missions
+  // needlessly; the check on seen hazards only landed those 17 safely (docs/mission.md, 8–10).
   bool reverify_glide_steps = false;
   double reverify_min_height_m = 5.0;
-  // The clearance (distance to the nearest hazard or unseen cell) the site must still have, and
-  // a new site must have, on the closer look; 0: SLAD's own (base / 2 + margin).
+  // The clearance the site must still have on the closer look (the check measures the distance
+  // to a seen hazard within base / 2 + margin only, so a value above that refuses every site
+  // and moves to SLAD's new one if its own clearance reaches it); 0: SLAD's own margin.
   double reverify_min_clearance_m = 0;
   // Step 7 shifts the estimates (and the site) by the navigation's drift on GPS since the
   // survey picture, so the switch to vision puts no step into the navigation (false: the

@@ -863,11 +863,12 @@ void MissionManager::ApplyCommand(Command c, const StateIn& s, CycleOutputs* out
   }
 }
 
-// Steps 8–10 over a glide step's viewpoint (MissionManagerOptions::reverify_glide_steps): the
+// Steps 8–10 over a glide step's viewpoint (LandingSettings::reverify_glide_steps): the
 // newest pair (with the state of its exposure) goes to SLAD with the site to check, the vehicle
 // hovering on vision; true while the glide is held (the analysis, or the move to a new site).
 bool MissionManager::ReverifyAtGlideStep(TimeUs now_us, CycleOutputs* out) {
-  if (!m_options.reverify_glide_steps || m_glide_height_m < m_options.reverify_min_height_m ||
+  if (!m_plan.landing.reverify_glide_steps ||
+      m_glide_height_m < m_plan.landing.reverify_min_height_m ||
       m_verified_height_m == m_glide_height_m || !m_site)
     return false;
   if (!m_reverifying) {
@@ -902,7 +903,7 @@ bool MissionManager::ReverifyAtGlideStep(TimeUs now_us, CycleOutputs* out) {
         "; gliding on");
     return false;
   }
-  const double need_m = m_options.reverify_min_clearance_m;
+  const double need_m = m_plan.landing.reverify_min_clearance_m;
   if (answer->check_safe && answer->check_clearance_m >= need_m) {
     out->events.push_back("SLAD re-verified the site (" + Metres(answer->check_clearance_m) +
                           " clear)");

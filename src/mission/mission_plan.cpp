@@ -114,10 +114,20 @@ Status ParseLanding(const std::string& name, const YAML::Node& node, LandingSett
                           {"high_review_m", &s->high_review_m, 10, 1000},
                           {"descend_to_m", &s->descend_to_m, 3, 1000},
                           {"spiral_radius_m", &s->spiral_radius_m, 2, 200},
-                          {"spiral_drop_per_turn_m", &s->spiral_drop_per_turn_m, 2, 200}};
+                          {"spiral_drop_per_turn_m", &s->spiral_drop_per_turn_m, 2, 200},
+                          {"reverify_min_height_m", &s->reverify_min_height_m, 1, 100},
+                          {"reverify_min_clearance_m", &s->reverify_min_clearance_m, 0, 50}};
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();
     bool known = false;
+    if (key == "reverify_glide_steps") {
+      known = true;
+      try {
+        s->reverify_glide_steps = kv.second.as<bool>();
+      } catch (const YAML::Exception&) {
+        return PlanError(name, kv.second, "landing." + key, "must be true or false");
+      }
+    }
     for (const Field& f : fields) {
       if (key != f.key) continue;
       known = true;

@@ -87,19 +87,22 @@ TEST_F(MissionFlight, WithoutAHeadingItLandsFacingTheWindItReadsFromTheHoverTilt
               heading_deg, r.touchdown_error_m);
 }
 
-// Steps 8–10's re-verification (MissionManagerOptions::reverify_glide_steps): from 6 m SLAD
+// Steps 8–10's re-verification (LandingSettings::reverify_glide_steps): from 6 m SLAD
 // sees no hazard within the bundled site's footprint and margin (1.67 m: "1.6 m clear", the
 // disk's radius); asked for more clearance than that, the mission moves to SLAD's new site
 // without a jump in the estimates and lands there; asked for more than any site in view has,
 // it reverses the descent.
 TEST_F(MissionFlight, ASiteFoundUnsafeFromLowerDownIsLeftForANewOneOrTheDescentReversed) {
   auto fly = [&](double need_m) {
+    mission::MissionPlan plan = *s_plan;
+    plan.landing.reverify_glide_steps = true;
+    plan.landing.reverify_min_clearance_m = need_m;
     MissionRunOptions o;
     o.simulation.seed = 1;
     o.timeout_s = 400;
-    o.manager.reverify_glide_steps = true;
-    o.manager.reverify_min_clearance_m = need_m;
-    return Fly(o);
+    auto run = RunSimulatedMission(*s_world, plan, o);
+    EXPECT_TRUE(run) << run.error().message;
+    return run ? *run : MissionRunResult{};
   };
   const MissionRunResult clear = fly(0);
   EXPECT_TRUE(HasEvent(clear, "SLAD re-verified the site (1.6 m clear)")) << Timeline(clear);

@@ -80,6 +80,27 @@ TEST(MissionPlan, LandingSettingsOverrideOnlyTheFieldsNamed) {
   }
 }
 
+// Steps 8–10's re-verification: switched on and tuned from the landing map; a switch that is
+// not a boolean is refused by name and leaves the settings as they were.
+TEST(MissionPlan, TheReverificationIsSetFromTheLandingMap) {
+  LandingSettings s;
+  EXPECT_FALSE(s.reverify_glide_steps);
+  ASSERT_TRUE(ParseLandingSettings(
+      "reverify_glide_steps: true, reverify_min_height_m: 8, reverify_min_clearance_m: 2",
+      "--landing", &s));
+  EXPECT_TRUE(s.reverify_glide_steps);
+  EXPECT_DOUBLE_EQ(s.reverify_min_height_m, 8);
+  EXPECT_DOUBLE_EQ(s.reverify_min_clearance_m, 2);
+  for (const char* bad : {"reverify_glide_steps: perhaps", "reverify_min_clearance_m: -1"}) {
+    const Status st = ParseLandingSettings(bad, "--landing", &s);
+    ASSERT_FALSE(st) << bad;
+    EXPECT_NE(st.error().message.find("landing.reverify_"), std::string::npos)
+        << st.error().message;
+    EXPECT_TRUE(s.reverify_glide_steps) << bad;
+    EXPECT_DOUBLE_EQ(s.reverify_min_clearance_m, 2) << bad;
+  }
+}
+
 // Step 3's settings: the 61 m rule, the spiral's end height, radius and drop per turn; an end
 // height below the survey height or at the rule's is refused by name.
 TEST(MissionPlan, TheSpiralDescentsSettingsReadAndAreChecked) {

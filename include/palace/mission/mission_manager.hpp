@@ -146,18 +146,6 @@ struct MissionManagerOptions {
   // feature (the GPS has wandered since the survey picture) moves the vehicle by the spot's
   // offset, seen in the image, up to this many times before the centring gives up.
   int max_recentres = 3;
-  // Steps 8–10: at each glide height from reverify_min_height_m up (the view must still hold
-  // the lander's footprint with a margin), SLAD judges the site again on a fresh pair while the
-  // vehicle hovers on vision; unsafe, the tracker and MPE move to SLAD's new site without a jump,
-  // or with none in view the descent is reversed (abort). Off by default until a whole campaign
-  // with it on: its first check (unseen ground as a hazard) aborted 17 of 75 campaign missions
-  // needlessly; the check on seen hazards only landed those 17 safely (docs/mission.md, 8–10).
-  bool reverify_glide_steps = false;
-  double reverify_min_height_m = 5.0;
-  // The clearance the site must still have on the closer look (the check measures the distance
-  // to a seen hazard within base / 2 + margin only, so a value above that refuses every site
-  // and moves to SLAD's new one if its own clearance reaches it); 0: SLAD's own margin.
-  double reverify_min_clearance_m = 0;
   // Step 7 shifts the estimates (and the site) by the navigation's drift on GPS since the
   // survey picture, so the switch to vision puts no step into the navigation (false: the
   // estimates in the picture's frame, as the thesis fed them).

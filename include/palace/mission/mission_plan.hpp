@@ -48,6 +48,16 @@ struct LandingSettings {
   double spiral_drop_per_turn_m = 20;    // … and the height it loses a turn
   double min_survey_height_m = 6;        // a "descend" answer below this is an abort
   double overlap = 0.10;                 // step 5(d): image overlap of the search spiral
+  // Steps 8–10: at each glide height from reverify_min_height_m up (the view must still hold
+  // the lander's footprint with a margin), SLAD judges the site again on a fresh pair while the
+  // vehicle hovers on vision; unsafe, the tracker and MPE move to SLAD's new site without a jump,
+  // or with none in view the descent is reversed (abort). docs/mission.md, steps 8–10.
+  bool reverify_glide_steps = false;
+  double reverify_min_height_m = 5;
+  // The clearance the site must still have on the closer look (the check measures the distance
+  // to a seen hazard within base / 2 + margin only, so a value above that refuses every site
+  // and moves to SLAD's new one if its own clearance reaches it); 0: SLAD's own margin.
+  double reverify_min_clearance_m = 0;
 
   Status Validate() const;
 };

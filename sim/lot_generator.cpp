@@ -56,6 +56,8 @@ Status ValidateOptions(const LotOptions& o) {
   if (!o.view_center_ne_m.allFinite()) return Bad("view_center_ne_m", "must be finite");
   PALACE_RETURN_IF_ERROR(CheckRange("lighting_level", o.lighting_level, 0.0, 1.0));
   PALACE_RETURN_IF_ERROR(CheckRange("car_fraction", o.car_fraction, 0.0, 1.0));
+  PALACE_RETURN_IF_ERROR(
+      CheckRange("ground_texture_m_per_px", o.ground_texture_m_per_px, 1e-4, 10.0));
   const double reach_m = o.view_center_ne_m.cwiseAbs().maxCoeff() + o.placement_radius_m +
                          0.5 * o.safe_area_diameter_m;
   if (o.safe_areas > 0 && reach_m > 0.5 * o.field_size_m) {
@@ -311,6 +313,8 @@ Expected<GeneratedLot> GenerateParkingLot(const LotOptions& o) {
   w.ground.texture_seed = 1 + static_cast<int>(rng.Bits() >> 2);
   w.ground.albedo = Round(rng.Uniform(0.3, 0.4), 100.0);
   w.lighting.level = o.lighting_level;
+  w.ground.texture_image = o.ground_texture_image;
+  w.ground.texture_m_per_px = o.ground_texture_m_per_px;
   // The field first, the safe areas after: one seed gives one field whatever safe_areas is,
   // so scenes with 0..6 areas differ only by the obstacles removed (as in Figs 4.13, 4.14).
   AddField(o, rng, &w);

@@ -3,9 +3,11 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "palace/io/image_file.hpp"
 #include "palace/sim/object_ids.hpp"
 #include "scene_mesh.hpp"
 
@@ -55,6 +57,13 @@ uniform vec3 camera_centre;
 uniform vec3 to_sun;
 uniform float light_level;
 uniform float texture_seed;
+// A photograph of ground instead of the procedural texture (GroundSpec::texture_image): sampled
+// with mirrored repeats and trilinear mipmaps (the mipmaps do what the fading octaves do for
+// the procedural texture), its mean scaled to the procedural texture's.
+uniform sampler2D ground_image;
+uniform int use_image;
+uniform vec2 image_scale;
+uniform float image_gain;
 layout(location = 0) out float grey;
 layout(location = 1) out float range_m;
 layout(location = 2) out int object_id;
@@ -91,6 +100,8 @@ void main() {
   float footprint = max(length(dFdx(ne)), length(dFdy(ne)));
   float texture_value = 1.0;
   if (v_material == 0 || v_material == 3) texture_value = Asphalt(ne, footprint);
+  if (v_material == 0 && use_image == 1)
+    texture_value = image_gain * texture(ground_image, vec2(ne.y, ne.x) * image_scale).r;
   if (v_material == 2) texture_value = 0.95 + 0.1 * Asphalt(v_position.xy * 3.0, 3.0 * footprint);
   vec3 n = normalize(v_normal);
   float lambert = abs(dot(n, to_sun));
@@ -121,13 +132,51 @@ Expected<GLuint> Compile(const GlFunctions& gl, GLenum type, const char* source)
 
 struct SceneRenderer::Gl {
   GLuint program = 0, vao = 0, vbo = 0, fbo = 0, grey_rb = 0, range_rb = 0, object_rb = 0,
-         triangle_rb = 0, depth_rb = 0;
+         triangle_rb = 0, depth_rb = 0, ground_texture = 0;
   GLint world_to_clip = -1, camera_centre = -1, to_sun = -1, light_level = -1, seed = -1;
+  GLint ground_image = -1, use_image = -1, image_scale = -1, image_gain = -1;
+  float image_scale_u = 0, image_scale_v = 0, image_gain_value = 1;
   float texture_seed = 0;
   std::vector<unsigned char> grey;
   std::vector<float> range;
   std::vector<int> object, triangle;
 };
+
+namespace {
+
+// The procedural texture's mean (Asphalt: 0.55 + 1.3·(t − 0.5), t's mean ½): a photograph is
+// scaled to it, so the ground's albedo means the same with either.
+constexpr double kProceduralMean = 0.55;
+
+}  // namespace
+
+// The ground photograph as a mipmapped single-channel texture, repeated mirrored.
+Status SceneRenderer::UploadGroundImage(const GlFunctions& gl, const GroundSpec& ground, Gl* g) {
+  auto image = io::ReadImage(ground.texture_image, io::ImageColour::kGrey);
+  if (!image) return image.error().WithContext("ground.texture_image");
+  const double mean = cv::mean(*image)[0] / 255.0;
+  if (!(mean > 1.0 / 255))
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "ground.texture_image: " + ground.texture_image + ": the image is black");
+  cv::Mat rows_up;  // GL's first row is the image's bottom: v grows northwards
+  cv::flip(*image, rows_up, 0);
+  gl.GenTextures(1, &g->ground_texture);
+  gl.BindTexture(GL_TEXTURE_2D, g->ground_texture);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, rows_up.cols, rows_up.rows, 0, GL_RED, GL_UNSIGNED_BYTE,
+                rows_up.isContinuous() ? rows_up.data : rows_up.clone().data);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_MIRRORED_REPEAT);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_MIRRORED_REPEAT);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl.GenerateMipmap(GL_TEXTURE_2D);
+  g->image_scale_u = static_cast<float>(1.0 / (ground.texture_m_per_px * rows_up.cols));
+  g->image_scale_v = static_cast<float>(1.0 / (ground.texture_m_per_px * rows_up.rows));
+  g->image_gain_value = static_cast<float>(kProceduralMean / mean);
+  if (gl.GetError() != GL_NO_ERROR)
+    return MakeError(ErrorCode::kUnsupported, "OpenGL error while loading the ground image");
+  return Status::Ok();
+}
 
 Expected<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(GlContext* context,
                                                                const World& world, int width_px,
@@ -166,6 +215,12 @@ Expected<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(GlContext* contex
   g.to_sun = gl.GetUniformLocation(g.program, "to_sun");
   g.light_level = gl.GetUniformLocation(g.program, "light_level");
   g.seed = gl.GetUniformLocation(g.program, "texture_seed");
+  g.ground_image = gl.GetUniformLocation(g.program, "ground_image");
+  g.use_image = gl.GetUniformLocation(g.program, "use_image");
+  g.image_scale = gl.GetUniformLocation(g.program, "image_scale");
+  g.image_gain = gl.GetUniformLocation(g.program, "image_gain");
+  if (!world.ground.texture_image.empty())
+    PALACE_RETURN_IF_ERROR(UploadGroundImage(gl, world.ground, &g));
 
   const std::vector<internal::Vertex> mesh = internal::BuildSceneMesh(world);
   r->m_triangles = static_cast<int>(mesh.size() / 3);
@@ -229,6 +284,7 @@ SceneRenderer::~SceneRenderer() {
        {&m_gl->grey_rb, &m_gl->range_rb, &m_gl->object_rb, &m_gl->triangle_rb, &m_gl->depth_rb})
     gl.DeleteRenderbuffers(1, rb);
   gl.DeleteBuffers(1, &m_gl->vbo);
+  if (m_gl->ground_texture != 0) gl.DeleteTextures(1, &m_gl->ground_texture);
   gl.DeleteVertexArrays(1, &m_gl->vao);
   gl.DeleteProgram(m_gl->program);
 }
@@ -290,6 +346,14 @@ Status SceneRenderer::RenderInto(const camera::CahvModel& camera, RenderedView* 
                static_cast<float>(std::cos(el) * std::sin(az)), static_cast<float>(-std::sin(el)));
   gl.Uniform1f(g.light_level, static_cast<float>(m_lighting.level * m_exposure_gain));
   gl.Uniform1f(g.seed, g.texture_seed);
+  gl.Uniform1i(g.use_image, g.ground_texture != 0 ? 1 : 0);
+  if (g.ground_texture != 0) {
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, g.ground_texture);
+    gl.Uniform1i(g.ground_image, 0);
+    gl.Uniform2f(g.image_scale, g.image_scale_u, g.image_scale_v);
+    gl.Uniform1f(g.image_gain, g.image_gain_value);
+  }
   gl.BindVertexArray(g.vao);
   gl.DrawArrays(GL_TRIANGLES, 0, 3 * m_triangles);
 

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -224,7 +225,8 @@ Expected<World> ParseRoot(const YAML::Node& root) {
   if (root["name"]) w.name = root["name"].as<std::string>();
   if (const YAML::Node g = root["ground"]) {
     const MapReader gr(g, "ground");
-    PALACE_RETURN_IF_ERROR(gr.CheckKeys({"size_m", "texture_seed", "albedo"}));
+    PALACE_RETURN_IF_ERROR(
+        gr.CheckKeys({"size_m", "texture_seed", "albedo", "texture_image", "texture_m_per_px"}));
     auto size = gr.Numbers("size_m", 2, 0.0, false, w.ground.size_m);
     if (!size) return size.error();
     w.ground.size_m = *size;
@@ -235,6 +237,14 @@ Expected<World> ParseRoot(const YAML::Node& root) {
     auto albedo = gr.Number("albedo", w.ground.albedo, 0.0, 1.0);
     if (!albedo) return albedo.error();
     w.ground.albedo = *albedo;
+    if (const YAML::Node t = g["texture_image"]) {
+      if (!t.IsScalar() || t.as<std::string>().empty())
+        return gr.Fail("texture_image", "must be an image file's path");
+      w.ground.texture_image = t.as<std::string>();
+    }
+    auto scale = gr.Number("texture_m_per_px", w.ground.texture_m_per_px, 1e-4, 10.0);
+    if (!scale) return scale.error();
+    w.ground.texture_m_per_px = *scale;
   }
   if (const YAML::Node l = root["lighting"]) {
     const MapReader lr(l, "lighting");
@@ -397,6 +407,17 @@ Expected<World> ParseWorld(const std::string& yaml_text, const std::string& sour
     return MakeError(ErrorCode::kParseError, source_name + ": " + e.what());
   }
   if (!world) return world.error().WithContext(source_name);
+  // The photograph's path, from the world file's folder; checked here, where the file is named.
+  if (std::string& image = world->ground.texture_image; !image.empty()) {
+    std::filesystem::path p(image);
+    if (p.is_relative()) p = std::filesystem::path(source_name).parent_path() / p;
+    std::error_code ec;
+    p = std::filesystem::absolute(p, ec).lexically_normal();
+    if (ec || !std::filesystem::is_regular_file(p, ec))
+      return MakeError(ErrorCode::kNotFound, source_name + ": ground.texture_image: " + p.string() +
+                                                 ": no such image file");
+    image = p.string();
+  }
   if (Status s = ValidateWorld(*world); !s) return s.error().WithContext(source_name);
   return world;
 }
@@ -419,6 +440,10 @@ std::string ToYaml(const World& w) {
   out << YAML::Key << "ground" << YAML::Value << YAML::BeginMap;
   EmitVector(out, "size_m", w.ground.size_m);
   out << YAML::Key << "texture_seed" << YAML::Value << w.ground.texture_seed;
+  if (!w.ground.texture_image.empty()) {
+    out << YAML::Key << "texture_image" << YAML::Value << w.ground.texture_image;
+    out << YAML::Key << "texture_m_per_px" << YAML::Value << w.ground.texture_m_per_px;
+  }
   out << YAML::Key << "albedo" << YAML::Value << w.ground.albedo << YAML::EndMap;
   out << YAML::Key << "lighting" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "level" << YAML::Value << w.lighting.level;

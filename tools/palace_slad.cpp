@@ -1,4 +1,5 @@
 // palace_slad: safe landing area determination on one range map (thesis §2.1.3). See kUsage.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "palace/camera/model_io.hpp"
 #include "palace/io/image_file.hpp"
 #include "palace/slad/map_images.hpp"
+#include "palace/slad/range_noise_estimate.hpp"
 #include "palace/slad/slad.hpp"
 #include "palace/stereo/range_map.hpp"
 
@@ -58,7 +60,10 @@ the lowest-cost site whose whole footprint passes the constraints, or "no safe s
   --stereo-stats F    palace_stereo's stats.json (a comma list, one per --range frame; or
                       "none"): its disparity_sigma_px, the frame's expected disparity error from
                       its images' noise and texture, raises --disparity-sigma where larger (the
-                      mean over frames). Default: stats.json beside each range file, if there
+                      mean over frames). Default: stats.json beside each range file, if there;
+                      else the disparity noise estimated from the range map itself (residuals
+                      of planes over 9x9-pixel blocks, their lower quartile); "none": only
+                      --disparity-sigma
   --scale N           pixels per cell in the map PNGs (default 1)
   -o, --output DIR    output folder (created)
   -h, --help
@@ -70,7 +75,9 @@ elevation.png, slope.png, roughness.png, safe_distance.png, cost.png, safe_landi
 (Fig. 2.7, site circled), slad_maps.png (the six together), left_site.png (the image with the
 X, Fig. 2.6) when an image is found; site.json's roughness_limit_m is the limit over the site's
 footprint, or for no site the median over the judged ground (null if none was judged); its
-disparity_sigma_px is the noise model's sigma in force; elevation.pfm, slope_deg.pfm,
+disparity_sigma_px is the noise model's sigma in force and noise_source where the measured part
+came from (stereo_stats, range_map or calibrated), with range_map_disparity_sigma_px when
+estimated; elevation.pfm, slope_deg.pfm,
 roughness.pfm, distance.pfm, cost.pfm for scripts.
 Exit status: 0 success (a site or an honest "no safe site"), 1 bad input or failure, 2 bad
 command line.
@@ -154,6 +161,16 @@ struct SladCommand {
   std::string range_path;                // --range as given
   std::vector<std::string> range_paths;  // its frames
   double measured_sigma_px = 0;          // the stereo's own estimate; NaN when none
+  // No stereo estimate and --stereo-stats not "none": the noise is estimated from the range map
+  // itself (EstimateDisparityNoise).
+  bool estimate_noise = false;
+};
+
+// Where the noise model's measured σ_d came from, for site.json.
+struct NoiseUsed {
+  std::string source = "calibrated";  // "stereo_stats", "range_map" or "calibrated"
+  double range_map_sigma_px = std::numeric_limits<double>::quiet_NaN();
+  int range_map_blocks = 0;
 };
 
 // Everything up to the model and the stereo's disparity-error estimate, in the order the
@@ -210,13 +227,39 @@ int ParseSladCommand(const tools::CliArgs& args, SladCommand* c) {
     return Fail(measured.error().message,
                 measured.error().code == ErrorCode::kInvalidArgument ? 2 : 1);
   c->measured_sigma_px = *measured;
+  c->estimate_noise = !std::isfinite(*measured) && args.Get("stereo-stats") != "none";
+  return tools::kExitOk;
+}
+
+// Without the stereo's estimate, the disparity noise of the range map itself (of the average,
+// when frames were averaged: per frame, it is that over the noise model's frame factor) raises
+// the calibrated σ_d where larger, as the stereo's would.
+int EstimateNoiseFromRange(const SladCommand& c, const cv::Mat& range, Slad* slad,
+                           NoiseUsed* noise) {
+  cv::Mat rays;
+  PALACE_TOOL_CHECK(UnitRays(c.model, &rays), tools::kExitFailure);
+  if (rays.size() != range.size()) return tools::kExitOk;  // SLAD names the mismatch
+  PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(
+      const RangeNoiseEstimate estimate,
+      EstimateDisparityNoise(range, rays, c.model.A(),
+                             c.options.noise.focal_px * c.options.noise.baseline_m),
+      tools::kExitFailure, c.range_path);
+  noise->range_map_blocks = estimate.blocks;
+  if (!std::isfinite(estimate.disparity_sigma_px)) return tools::kExitOk;  // too little data
+  noise->source = "range_map";
+  noise->range_map_sigma_px = estimate.disparity_sigma_px;
+  const double per_frame = estimate.disparity_sigma_px / c.options.noise.FrameFactor();
+  // Below a thousandth of a pixel (an exact rendered map) it cannot raise the calibration.
+  if (per_frame >= 1e-3)
+    PALACE_TOOL_CHECK(slad->SetMeasuredDisparitySigma(std::min(per_frame, 10.0)),
+                      tools::kExitFailure);
   return tools::kExitOk;
 }
 
 // SLAD on the range frames (averaged when several), a PLY's points, or one range map;
 // *range_size: the range map's (empty for a point cloud).
 int FindSladSite(const SladCommand& c, const ViewGeometry& view, Slad* slad, SladTimes* times,
-                 cv::Size* range_size, SladSite* site) {
+                 cv::Size* range_size, SladSite* site, NoiseUsed* noise) {
   const std::string ext = fs::path(c.range_paths[0]).extension().string();
   Expected<SladSite> found = SladSite{};
   if (c.range_paths.size() > 1) {
@@ -233,6 +276,9 @@ int FindSladSite(const SladCommand& c, const ViewGeometry& view, Slad* slad, Sla
     cv::Mat mean;
     PALACE_TOOL_CHECK(stereo::AverageRanges(ranges, &mean), tools::kExitFailure);
     *range_size = mean.size();
+    if (c.estimate_noise)
+      if (const int code = EstimateNoiseFromRange(c, mean, slad, noise); code != tools::kExitOk)
+        return code;
     found = slad->Run(mean, c.model, view, times);
   } else if (ext == ".ply") {
     PALACE_TOOL_ASSIGN_OR_FAIL(const cv::Mat lattice, LatticeFromPly(c.range_path, c.model),
@@ -245,6 +291,9 @@ int FindSladSite(const SladCommand& c, const ViewGeometry& view, Slad* slad, Sla
       return Fail(c.range_path + ": a range map has one channel, this has " +
                   std::to_string(range.channels()));
     *range_size = range.size();
+    if (c.estimate_noise)
+      if (const int code = EstimateNoiseFromRange(c, range, slad, noise); code != tools::kExitOk)
+        return code;
     found = slad->Run(range, c.model, view, times);
   }
   PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(*site, std::move(found), tools::kExitFailure, c.range_path);
@@ -280,8 +329,8 @@ int ReadSiteImage(const tools::CliArgs& args, const SladCommand& c, const cv::Si
   return tools::kExitOk;
 }
 
-json SiteJson(const SladCommand& c, const Slad& slad, const SladSite& site,
-              const SladTimes& times) {
+json SiteJson(const SladCommand& c, const Slad& slad, const SladSite& site, const SladTimes& times,
+              const NoiseUsed& noise) {
   json j;
   j["found"] = site.found;
   j["palace_build"] = tools::BuildVersion();
@@ -302,6 +351,12 @@ json SiteJson(const SladCommand& c, const Slad& slad, const SladSite& site,
       std::isfinite(site.roughness_limit_m) ? json(site.roughness_limit_m) : json(nullptr);
   j["disparity_sigma_px"] = site.disparity_sigma_px;
   if (std::isfinite(c.measured_sigma_px)) j["measured_disparity_sigma_px"] = c.measured_sigma_px;
+  j["noise_source"] =
+      std::isfinite(c.measured_sigma_px) ? std::string("stereo_stats") : noise.source;
+  if (std::isfinite(noise.range_map_sigma_px)) {
+    j["range_map_disparity_sigma_px"] = noise.range_map_sigma_px;
+    j["range_map_noise_blocks"] = noise.range_map_blocks;
+  }
   j["frames"] = c.options.noise.frames;
   j["distance_margin_m"] = site.distance_margin_m;
   j["candidates_checked"] = site.candidates_checked;
@@ -376,7 +431,8 @@ int Run(int argc, char** argv) {
   SladTimes times;
   cv::Size range_size;  // empty for a point cloud
   SladSite site;
-  if (const int code = FindSladSite(c, view, &slad, &times, &range_size, &site);
+  NoiseUsed noise;
+  if (const int code = FindSladSite(c, view, &slad, &times, &range_size, &site, &noise);
       code != tools::kExitOk)
     return code;
   cv::Mat site_image;
@@ -387,7 +443,7 @@ int Run(int argc, char** argv) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) return Fail(out.string() + ": cannot create (" + ec.message() + ")");
-  const json j = SiteJson(c, slad, site, times);
+  const json j = SiteJson(c, slad, site, times, noise);
   PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "site.json", j), tools::kExitFailure);
   if (const int code = WriteSladMaps(out, c, slad, site); code != tools::kExitOk) return code;
   if (!site_image.empty()) {

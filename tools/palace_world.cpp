@@ -64,6 +64,9 @@ options:
   --lighting L             lighting level 0..1 (default 0.8)
   --car-fraction F         share of row slots holding a car, the rest boxes (default 0.75;
                            0 gives the box field of Figs 4.13, 4.14)
+  --texture FILE           a photograph of ground for the ground's texture (any image
+                           OpenCV reads, taken as grey; tiled with mirrored repeats)
+  --texture-m-per-px M     its scale on the ground (default 0.02)
   -o FILE                  output YAML (required)
 )";
 
@@ -174,7 +177,9 @@ std::optional<std::string> ParseGenerateArgs(const std::vector<std::string>& arg
                                                "--field-m",
                                                "--placement-radius-m",
                                                "--lighting",
-                                               "--car-fraction"};
+                                               "--car-fraction",
+                                               "--texture",
+                                               "--texture-m-per-px"};
   bool spacing_m_given = false;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& flag = args[i];
@@ -183,6 +188,14 @@ std::optional<std::string> ParseGenerateArgs(const std::vector<std::string>& arg
     const std::string& value = args[++i];
     if (flag == "-o") {
       g->output = value;
+      continue;
+    }
+    if (flag == "--texture") {
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(value, ec))
+        return "generate: --texture: " + value + ": no such image file";
+      g->options.ground_texture_image =
+          std::filesystem::absolute(value, ec).lexically_normal().string();
       continue;
     }
     if (flag == "--seed" || flag == "--safe-areas") {
@@ -217,6 +230,8 @@ std::optional<std::string> ParseGenerateArgs(const std::vector<std::string>& arg
       o.placement_radius_m = *x;
     } else if (flag == "--car-fraction") {
       o.car_fraction = *x;
+    } else if (flag == "--texture-m-per-px") {
+      o.ground_texture_m_per_px = *x;
     } else {
       o.lighting_level = *x;
     }

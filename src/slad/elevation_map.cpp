@@ -155,13 +155,38 @@ struct PointBounds {
   int finite = 0;
 };
 
-PointBounds BoundsWithinCap(const cv::Mat& points, const cv::Mat& ranges, float range_cap) {
+// A speckle: a pixel whose range agrees (within the range jump, a factor) with none of its
+// eight neighbours' — a single wrong disparity, or a surface one pixel wide, which stereo's
+// matching window cannot measure. Blocks of full-resolution neighbours would be cut by the
+// range-jump test anyway; this keeps such a pixel out of the thinned lattice, whose blocks span
+// two pixels, and out of the grid's bounds, which a far outlier would stretch (coarser cells,
+// and a small obstacle averaged away in them).
+bool Speckle(const cv::Mat& ranges, int y, int x, float jump) {
+  const float r = ranges.ptr<float>(y)[x];
+  for (int dy = -1; dy <= 1; ++dy) {
+    if (y + dy < 0 || y + dy >= ranges.rows) continue;
+    const float* row = ranges.ptr<float>(y + dy);
+    for (int dx = -1; dx <= 1; ++dx) {
+      if ((dx == 0 && dy == 0) || x + dx < 0 || x + dx >= ranges.cols) continue;
+      const float n = row[x + dx];
+      if (n > 0 && std::max(n, r) <= std::min(n, r) * jump) return false;  // NaN: no
+    }
+  }
+  return true;
+}
+
+PointBounds BoundsWithinCap(const cv::Mat& points, const cv::Mat& ranges, float range_cap,
+                            float jump) {
   PointBounds bounds;
   for (int y = 0; y < points.rows; ++y) {
     const cv::Vec3f* p = points.ptr<cv::Vec3f>(y);
     const float* r = ranges.ptr<float>(y);
     for (int x = 0; x < points.cols; ++x) {
       if (!Finite(p[x]) || !(r[x] <= range_cap)) continue;
+      // Only a point that would widen the bounds is tested for a speckle (few are).
+      const double n = p[x][0], e = p[x][1];
+      const bool widens = n < bounds.n_lo || n > bounds.n_hi || e < bounds.e_lo || e > bounds.e_hi;
+      if (widens && Speckle(ranges, y, x, jump)) continue;
       ++bounds.finite;
       bounds.n_lo = std::min(bounds.n_lo, static_cast<double>(p[x][0]));
       bounds.n_hi = std::max(bounds.n_hi, static_cast<double>(p[x][0]));
@@ -174,7 +199,9 @@ PointBounds BoundsWithinCap(const cv::Mat& points, const cv::Mat& ranges, float 
 
 // Grid coordinates of every stride-th point once (u = column, v = row, cell centres at
 // integers) into out->uv_scratch.
-void GridCoordinates(const cv::Mat& points, int stride, ElevationMap* out) {
+// A speckle (above) gets no coordinates: it is no point of the lattice.
+void GridCoordinates(const cv::Mat& points, const cv::Mat& ranges, int stride, float jump,
+                     ElevationMap* out) {
   const double inv_cell = 1.0 / out->cell_m;
   out->uv_scratch.create(points.size(), CV_32FC2);
   for (int y = 0; y < points.rows; y += stride) {
@@ -182,7 +209,7 @@ void GridCoordinates(const cv::Mat& points, int stride, ElevationMap* out) {
     cv::Vec2f* uv = out->uv_scratch.ptr<cv::Vec2f>(y);
     for (int x = 0; x < points.cols; x += stride) {
       const double north = p[x][0], east = p[x][1];
-      uv[x] = Finite(p[x])
+      uv[x] = Finite(p[x]) && !Speckle(ranges, y, x, jump)
                   ? cv::Vec2f(static_cast<float>((east - out->east_min_m) * inv_cell - 0.5),
                               static_cast<float>((out->north_max_m - north) * inv_cell - 0.5))
                   : cv::Vec2f(kNoData, kNoData);
@@ -269,7 +296,8 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
                    sample.end());
   const float range_cap =
       static_cast<float>(options.max_range_factor * double{sample[sample.size() / 2]});
-  const PointBounds bounds = BoundsWithinCap(points, ranges, range_cap);
+  const auto jump = static_cast<float>(1.0 + options.max_range_jump);
+  const PointBounds bounds = BoundsWithinCap(points, ranges, range_cap, jump);
   if (bounds.finite < 3) return MakeError(ErrorCode::kNotFound, "elevation map: no range data");
   double side = std::max(bounds.n_hi - bounds.n_lo, bounds.e_hi - bounds.e_lo);
   if (!(side > 1e-6))
@@ -295,7 +323,7 @@ Status BuildElevationMap(const cv::Mat& points, const cv::Mat& ranges,
       std::fill_n(m->ptr<float>(r), N, kNoData);
   }
 
-  GridCoordinates(points, stride, out);
+  GridCoordinates(points, ranges, stride, jump, out);
   RasterLattice(points, ranges, stride, range_cap, options.max_range_jump, out);
   return Status::Ok();
 }

@@ -17,27 +17,51 @@ Status HazardError(const std::string& message) {
   return MakeError(ErrorCode::kInvalidArgument, message);
 }
 
-// Closes one-cell gaps: an unknown cell with ≥ 5 known neighbours of 8 takes their mean.
-void FillGaps(const cv::Mat& z, cv::Mat* filled) {
-  z.copyTo(*filled);
+// Unknown ground that can hide a hazard, and the rest judged from its neighbours. SLAD resolves
+// obstacles down to its Z̄ window (half: its half-width, cells): a narrower one is averaged over
+// the window by its share of it even where it is seen. So an unknown cell no (2·half + 1)² square
+// of wholly unknown cells covers lies in a gap narrower than the smallest obstacle SLAD guards
+// against (isolated invalid pixels, removed speckles, thin slivers): it takes the mean of the
+// known cells in its own window (some are known there, or that window would be such a square)
+// and is judged as ground. The cells such squares cover (an opening of the unknown cells) stay
+// unknown: hazard. Cells beyond the grid count as unknown.
+void FillSmallGaps(const cv::Mat& z, int half, HazardMaps* out) {
   const int N = z.rows;
-  for (int r = 1; r + 1 < N; ++r) {
-    const float* up = z.ptr<float>(r - 1);
-    const float* mid = z.ptr<float>(r);
-    const float* down = z.ptr<float>(r + 1);
-    float* out = filled->ptr<float>(r);
-    for (int c = 1; c + 1 < N; ++c) {
-      if (std::isfinite(mid[c])) continue;
-      const float n[8] = {up[c - 1],  up[c],       up[c + 1], mid[c - 1],
-                          mid[c + 1], down[c - 1], down[c],   down[c + 1]};
-      int known = 0;
+  z.copyTo(out->filled_m);
+  cv::Mat& known = out->fringe_source;  // scratch here; FitPlanesAndMarkHazards writes it later
+  known.create(N, N, CV_8UC1);
+  for (int r = 0; r < N; ++r) {
+    const float* zr = z.ptr<float>(r);
+    std::uint8_t* k = known.ptr<std::uint8_t>(r);
+    for (int c = 0; c < N; ++c)
+      k[c] = std::isfinite(zr[c]) ? 1 : 0;
+  }
+  // Squares of wholly unknown cells: their centres have no known cell within ±half.
+  detail::DilateSquare(known, half, &out->near_source, &out->row_any, &out->column_counts);
+  for (int r = 0; r < N; ++r) {
+    std::uint8_t* core = out->near_source.ptr<std::uint8_t>(r);
+    for (int c = 0; c < N; ++c)
+      core[c] = core[c] ? 0 : 1;
+  }
+  detail::DilateSquare(out->near_source, half, &out->hides_hazard, &out->row_any,
+                       &out->column_counts);
+  for (int r = 0; r < N; ++r) {
+    const std::uint8_t* k = known.ptr<std::uint8_t>(r);
+    const std::uint8_t* hides = out->hides_hazard.ptr<std::uint8_t>(r);
+    float* f = out->filled_m.ptr<float>(r);
+    for (int c = 0; c < N; ++c) {
+      if (k[c] || hides[c]) continue;
       float sum = 0;
-      for (float v : n)
-        if (std::isfinite(v)) {
-          ++known;
-          sum += v;
-        }
-      if (known >= 5) out[c] = sum / static_cast<float>(known);
+      int n = 0;
+      for (int rr = std::max(0, r - half); rr <= std::min(N - 1, r + half); ++rr) {
+        const float* zr = z.ptr<float>(rr);
+        for (int cc = std::max(0, c - half); cc <= std::min(N - 1, c + half); ++cc)
+          if (std::isfinite(zr[cc])) {
+            sum += zr[cc];
+            ++n;
+          }
+      }
+      if (n > 0) f[c] = sum / static_cast<float>(n);
     }
   }
 }
@@ -256,7 +280,7 @@ Status ComputeHazardMaps(const ElevationMap& map, const HazardOptions& o, const 
       (limit_map.size() != map.elevation_m.size() || limit_map.type() != CV_32FC1))
     return HazardError("hazard maps: the roughness limit map must be CV_32FC1 of the grid's size");
   const double cell = map.cell_m;
-  FillGaps(map.elevation_m, &out->filled_m);
+  FillSmallGaps(map.elevation_m, o.smoothing_cells / 2, out);
   const cv::Mat& z = out->filled_m;
   if (limit_map.empty()) {
     out->roughness_limit_m.create(N, N, CV_32FC1);

@@ -94,6 +94,42 @@ TEST_P(SceneRendererTest, RendersTheBundledParkingLotWithTexture) {
   EXPECT_LT(max_range, 40.0);        // the whole view is ground, nothing is sky
 }
 
+// A photograph on the ground (here the shared aerial frame): the grey image is the
+// photograph's, tiled and mirrored, at the procedural texture's mean; the range (the truth) is
+// the same to the bit.
+TEST_P(SceneRendererTest, SharedDataAPhotographOnTheGroundChangesTheImageNotTheRange) {
+  auto photo = ReadWorld(std::string(PALACE_SOURCE_DIR) + "/data/worlds/open_ground_aero3.yaml");
+  ASSERT_TRUE(photo) << photo.error().message;
+  World procedural = *photo;
+  procedural.ground.texture_image.clear();
+  cv::Mat grey[2], range[2];
+  for (int k = 0; k < 2; ++k) {
+    auto renderer = SceneRenderer::Create(m_context.get(), k == 0 ? procedural : *photo, 640, 480);
+    ASSERT_TRUE(renderer) << renderer.error().message;
+    auto view = (*renderer)->Render(DownwardCamera(20.0));
+    ASSERT_TRUE(view) << view.error().message;
+    grey[k] = view->grey_u8.clone();
+    range[k] = view->range_m.clone();
+  }
+  EXPECT_EQ(cv::norm(range[0], range[1], cv::NORM_INF), 0.0);
+  cv::Mat diff;
+  cv::absdiff(grey[0], grey[1], diff);
+  EXPECT_GT(cv::mean(diff)[0], 5.0);  // a different texture
+  // The photograph has texture, and the procedural ground's brightness (means within a fifth).
+  cv::Scalar mean[2], sd[2];
+  for (int k = 0; k < 2; ++k)
+    cv::meanStdDev(grey[k], mean[k], sd[k]);
+  EXPECT_GT(sd[1][0], 8.0);
+  EXPECT_NEAR(mean[1][0] / mean[0][0], 1.0, 0.2);
+  // A world whose photograph cannot be decoded is refused by name.
+  World bad = *photo;
+  bad.ground.texture_image = std::string(PALACE_SOURCE_DIR) + "/data/worlds/parking_lot.yaml";
+  auto refused = SceneRenderer::Create(m_context.get(), bad, 64, 48);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("ground.texture_image"), std::string::npos)
+      << refused.error().message;
+}
+
 TEST_P(SceneRendererTest, RefusesAMismatchedCamera) {
   auto renderer = SceneRenderer::Create(m_context.get(), World{}, 320, 240);
   ASSERT_TRUE(renderer);

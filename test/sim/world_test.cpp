@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <ostream>
 
 #include "palace/core/frames.hpp"
@@ -87,6 +88,33 @@ INSTANTIATE_TEST_SUITE_P(
         BadWorld{"cars: {a: 1}\n", "cars: must be a list"}, BadWorld{"[1, 2]\n", "not a map"},
         BadWorld{"name: [unclosed\n", "lot.yaml"},
         BadWorld{"boxes:\n  - {center_ne_m: [nan, 0]}\n", "boxes[0].center_ne_m: element 0"}));
+
+// The bundled worlds on photographic ground name the shared aerial frames relative to their
+// own folder; the path is resolved from there, survives a round trip, and a missing image is
+// an error naming the field and the path.
+TEST(World, SharedDataPhotographicGroundIsFoundFromTheWorldFilesFolder) {
+  for (const char* name : {"parking_lot_aero1", "open_ground_aero3"}) {
+    auto w = ReadWorld(kWorldsDir + "/" + name + ".yaml");
+    ASSERT_TRUE(w) << w.error().message;
+    const std::filesystem::path image = w->ground.texture_image;
+    EXPECT_TRUE(image.is_absolute()) << image;
+    EXPECT_TRUE(std::filesystem::is_regular_file(image)) << image;
+    EXPECT_EQ(image.parent_path().filename(), "opencv_aero_pair");
+    EXPECT_DOUBLE_EQ(w->ground.texture_m_per_px, 0.02);
+    auto again = ParseWorld(ToYaml(*w), "round trip");
+    ASSERT_TRUE(again) << again.error().message;
+    EXPECT_EQ(again->ground.texture_image, w->ground.texture_image);
+  }
+  auto missing = ParseWorld("ground: {texture_image: no_such.png}\n", "/tmp/lot.yaml");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("ground.texture_image: /tmp/no_such.png: no such image"),
+            std::string::npos)
+      << missing.error().message;
+  auto scale = ParseWorld("ground: {texture_m_per_px: 0}\n", "lot.yaml");
+  ASSERT_FALSE(scale);
+  EXPECT_NE(scale.error().message.find("ground.texture_m_per_px"), std::string::npos)
+      << scale.error().message;
+}
 
 TEST(World, MissingFileIsAnIoError) {
   auto w = ReadWorld("/nonexistent/lot.yaml");

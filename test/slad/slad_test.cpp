@@ -449,6 +449,110 @@ TEST(Slad, AMeasuredDisparityErrorAboveTheCalibrationRaisesTheLimit) {
   EXPECT_FALSE(Slad::Create(o));
 }
 
+// A real stereo range map's imperfections, drawn per pixel: isolated invalid pixels (what
+// uniqueness and left–right checks leave) and outliers, single wrong disparities off by
+// 0.5–8 px either way (the rig's f·b = 520 px·m), independent of one another.
+cv::Mat Imperfect(const cv::Mat& range, double invalid_fraction, double outlier_fraction,
+                  std::uint32_t seed) {
+  cv::Mat out = range.clone();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1), offset_px(0.5, 8);
+  constexpr double kFocalBaseline = 520;
+  for (int y = 0; y < out.rows; ++y)
+    for (int x = 0; x < out.cols; ++x) {
+      float& r = out.at<float>(y, x);
+      const double draw = u(rng);
+      if (!std::isfinite(r)) continue;
+      if (draw < invalid_fraction) {
+        r = std::numeric_limits<float>::quiet_NaN();
+      } else if (draw < invalid_fraction + outlier_fraction) {
+        const double d = kFocalBaseline / double{r} + (u(rng) < 0.5 ? -1 : 1) * offset_px(rng);
+        r = d > 1 ? static_cast<float>(kFocalBaseline / d)
+                  : std::numeric_limits<float>::quiet_NaN();
+      }
+    }
+  return out;
+}
+
+// The distance from the footprint's edge (base 3 m) at the site to the nearest box's edge.
+double FootprintToNearestBox(const std::vector<Box>& boxes, const Eigen::Vector2d& ne) {
+  double nearest = 1e9;
+  for (const Box& b : boxes) {
+    const double dn = std::max({b.lo.x() - ne.x(), 0.0, ne.x() - b.hi.x()});
+    const double de = std::max({b.lo.y() - ne.y(), 0.0, ne.y() - b.hi.y()});
+    nearest = std::min(nearest, std::hypot(dn, de) - 1.5);
+  }
+  return nearest;
+}
+
+// Issue 24's family: 0–5 % isolated invalid pixels and 0–2 % outliers over flat ground from 12 m
+// and 20 m, with and without boxes. Open ground keeps its site at every level; a field of 0.3 m
+// cubes every 2.6 m with one clearing still has every cube kept out of the footprint, and one
+// 0.3 m cube on the otherwise best ground is refused.
+TEST(Slad, ImperfectRangeMapsKeepOpenGroundAndStillRefuseEveryBox) {
+  const auto rig = sim::DefaultStereoRig();
+  const ViewGeometry view = Nominal();
+  auto slad = Slad::Create(SladOptions{});
+  ASSERT_TRUE(slad);
+  for (const double height : {12.0, 20.0}) {
+    const Eigen::Vector2d centre = AxisOnGround(rig.left, view, height);
+    Scene open;
+    open.height = height;
+    Scene field = open;
+    const Eigen::Vector2d clearing = centre + Eigen::Vector2d(1.5, -2.0);
+    for (double n = -12; n <= 12; n += 2.6)
+      for (double e = -12; e <= 12; e += 2.6) {
+        const Eigen::Vector2d p = centre + Eigen::Vector2d(n, e);
+        if ((p - clearing).norm() < 3.5 + 0.3) continue;
+        field.boxes.push_back(BoxAt(p, 0.3, 0.3, height));
+      }
+    const cv::Mat open_range = RangeImage(open, rig.left, view);
+    const cv::Mat field_range = RangeImage(field, rig.left, view);
+    // Where open ground's site lands with a perfect map: one cube is put there.
+    auto best = slad->Run(open_range, rig.left, view);
+    ASSERT_TRUE(best && best->found) << (best ? best->reason : best.error().message);
+    Scene lone = open;
+    lone.boxes.push_back(BoxAt(best->point_level.head<2>(), 0.3, 0.3, height));
+    const cv::Mat lone_range = RangeImage(lone, rig.left, view);
+    // The cube seen as nothing at all (every pixel on it invalid, and its occlusion shadow):
+    // unknown ground that wide still hides a hazard.
+    cv::Mat unseen_cube = lone_range.clone();
+    for (int y = 0; y < unseen_cube.rows; ++y)
+      for (int x = 0; x < unseen_cube.cols; ++x)
+        if (std::abs(lone_range.at<float>(y, x) - open_range.at<float>(y, x)) > 0.01f)
+          unseen_cube.at<float>(y, x) = std::numeric_limits<float>::quiet_NaN();
+    auto hidden = slad->Run(unseen_cube, rig.left, view);
+    ASSERT_TRUE(hidden);
+    if (hidden->found) {
+      EXPECT_GT(FootprintToNearestBox(lone.boxes, hidden->point_level.head<2>()), 0) << height;
+    }
+    for (const double invalid : {0.0, 0.01, 0.025, 0.05})
+      for (const double outliers : {0.0, 0.01, 0.02}) {
+        const std::string level = "height " + std::to_string(height) + " m, invalid " +
+                                  std::to_string(invalid) + ", outliers " +
+                                  std::to_string(outliers);
+        const auto seed = static_cast<std::uint32_t>(1000 * invalid + 100 * outliers + height);
+        auto a = slad->Run(Imperfect(open_range, invalid, outliers, seed), rig.left, view);
+        ASSERT_TRUE(a) << level;
+        EXPECT_TRUE(a->found) << level << ": " << a->reason;
+        EXPECT_NEAR(a->point_level.z(), height, 0.1) << level;
+        auto b = slad->Run(Imperfect(field_range, invalid, outliers, seed + 1), rig.left, view);
+        ASSERT_TRUE(b) << level;
+        if (b->found) {
+          EXPECT_GT(FootprintToNearestBox(field.boxes, b->point_level.head<2>()), 0) << level;
+        }
+        auto c = slad->Run(Imperfect(lone_range, invalid, outliers, seed + 2), rig.left, view);
+        ASSERT_TRUE(c) << level;
+        if (c->found) {
+          EXPECT_GT(FootprintToNearestBox(lone.boxes, c->point_level.head<2>()), 0) << level;
+        }
+        std::printf("[slad] %s: open %s, field %s, lone cube %s\n", level.c_str(),
+                    a->found ? "site" : "none", b->found ? "site" : "none",
+                    c->found ? "site" : "none");
+      }
+  }
+}
+
 TEST(Slad, EmptyOrHoleOnlyMapsGiveNoSiteNeverOne) {
   const auto rig = sim::DefaultStereoRig();
   auto slad = Slad::Create(SladOptions{});

@@ -221,6 +221,35 @@ TEST_F(CampaignTool, NoiseModelIsRecordedAndNotMixed) {
   EXPECT_DOUBLE_EQ(measured.at("disparity_sigma_px").get<double>(), std::max(0.1, estimate));
 }
 
+// --texture puts a photograph on every lot's ground (here the shared aerial frame, read in
+// place): recorded by file name, not merged with procedural lots. Every record carries the
+// truth's margin from SLAD's decision boundary and SLAD's "descend", and the summary splits
+// success into the trials the rig can resolve and the rest.
+TEST_F(CampaignTool, SharedDataPhotographicGroundIsRecordedAndNotMixed) {
+  const std::string aero =
+      std::string(PALACE_SHARED_DATA_DIR) + "/track/opencv_aero_pair/aero1.jpg";
+  ExpectRecordedAndNotMixed("--texture " + aero, "ground_texture", "aero1.jpg", "",
+                            "ground texture '' differs from 'aero1.jpg'");
+  for (const char* dir : {"set", "default"}) {
+    const json trial = ReadLines(Path(std::string(dir) + "/trials.jsonl")).at(0);
+    ASSERT_TRUE(trial.at("descend").is_boolean()) << trial.dump();
+    // 12 m up; safe_areas=0 has no safe site, safe_areas=1 a 6 m area: both clear answers.
+    ASSERT_TRUE(trial.at("truth_margin_m").is_number()) << trial.dump();
+    const json summary = ReadJson(Path(std::string(dir) + "/summary.json"));
+    const json& totals = summary.at("totals");
+    EXPECT_EQ(totals.at("resolvable").at("trials").get<int>() +
+                  totals.at("unresolvable").at("trials").get<int>(),
+              1);
+    EXPECT_EQ(totals.at("resolvable").at("trials").get<int>(),
+              trial.at("truth_margin_m").get<double>() >= 0.3 ? 1 : 0)
+        << trial.dump();
+  }
+  const ToolRun missing = Slad("--texture " + Path("none.png"), "x");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find("none.png: no such image file"), std::string::npos)
+      << missing.output;
+}
+
 // Every record names the sources the campaign was built from; shards of different builds are
 // merged with a warning that names both, and the summary lists every build.
 TEST_F(CampaignTool, BuildsAreRecordedAndMixedOnesNamed) {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,11 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
   EXPECT_TRUE(Site("truth")["found"].get<bool>());
   EXPECT_FALSE(Site("truth").contains("measured_disparity_sigma_px"));  // no stats.json there
   EXPECT_DOUBLE_EQ(Site("truth")["disparity_sigma_px"].get<double>(), 0.1);
+  // Without stats.json the noise is estimated from the map itself: the exact one has none, so
+  // the calibration stands.
+  EXPECT_EQ(Site("truth")["noise_source"], "range_map") << Site("truth").dump();
+  EXPECT_LT(Site("truth")["range_map_disparity_sigma_px"].get<double>(), 0.01);
+  EXPECT_EQ(site["noise_source"], "stereo_stats");
 
   // A dim frame's stats raise the model's σ_d and with it the limit; "none" reads nothing.
   Write("dim.json", R"({"disparity_sigma_px": 0.2})");
@@ -112,6 +118,33 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
   const ToolRun off = Tool(on_stereo + " --stereo-stats none -o " + Path("off"));
   ASSERT_EQ(off.exit_code, 0) << off.output;
   EXPECT_DOUBLE_EQ(Site("off")["disparity_sigma_px"].get<double>(), 0.1);
+  EXPECT_EQ(Site("off")["noise_source"], "calibrated");
+
+  // The stereo's range map made noisier (0.4 px of disparity noise on every pixel, f·b = 520)
+  // and left without its stats.json: the estimate from the map raises the model's σ_d.
+  {
+    auto stereo = palace::ReadPfm(Path("s/range.pfm"));
+    ASSERT_TRUE(stereo) << stereo.error().message;
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0, 0.4);
+    for (float& r : stereo->data)
+      if (std::isfinite(r) && r > 0) {
+        const double disparity = 520.0 / double{r};
+        r = static_cast<float>(double{r} * disparity / (disparity + noise(rng)));
+      }
+    palace::test::fs::create_directories(Path("noisy"));
+    ASSERT_TRUE(palace::WritePfm(Path("noisy/range.pfm"), stereo->data.data(), stereo->width,
+                                 stereo->height, 1));
+  }
+  const ToolRun noisy = Tool("palace_slad --range " + Path("noisy/range.pfm") + " --model " +
+                             Path("s/left_rect.cahvor") +
+                             " --attitude 0,0,0 --camera-pitch -60 -o " + Path("noisy_out"));
+  ASSERT_EQ(noisy.exit_code, 0) << noisy.output;
+  const auto from_map = Site("noisy_out");
+  EXPECT_EQ(from_map["noise_source"], "range_map") << from_map.dump();
+  EXPECT_NEAR(from_map["range_map_disparity_sigma_px"].get<double>(), 0.4, 0.06);
+  EXPECT_DOUBLE_EQ(from_map["disparity_sigma_px"].get<double>(),
+                   from_map["range_map_disparity_sigma_px"].get<double>());
   Write("bare.json", R"({"density": 0.9})");
   const ToolRun bare =
       Tool(on_stereo + " --stereo-stats " + Path("bare.json") + " -o " + Path("o"));
@@ -138,6 +171,30 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
            Path("s/left_rect.cahvor") + " --attitude 0,0,0 --camera-pitch -60 -o " + Path("mixed"));
   EXPECT_EQ(mixed.exit_code, 2) << mixed.output;
   EXPECT_NE(mixed.output.find("range.ply"), std::string::npos) << mixed.output;
+}
+
+// The bundled open ground on a real aerial photograph (shared data, read in place; its river
+// band has little texture): rendered, ranged and judged, the site keeps its footprint clear of
+// all six 0.3–0.5 m boxes.
+TEST_F(SladTool, SharedDataPhotographicGroundGivesASiteClearOfTheBoxes) {
+  const std::string world = std::string(PALACE_SOURCE_DIR) + "/data/worlds/open_ground_aero3.yaml";
+  ASSERT_EQ(Tool("palace_render --world " + world + " -o " + Path("r")).exit_code, 0);
+  ASSERT_EQ(Tool("palace_stereo --left " + Path("r/left.png") + " --right " + Path("r/right.png") +
+                 " --left-model " + Path("r/left.cahvor") + " --right-model " +
+                 Path("r/right.cahvor") + " -o " + Path("s"))
+                .exit_code,
+            0);
+  const ToolRun run =
+      Tool("palace_slad --range " + Path("s/range.pfm") + " --model " + Path("s/left_rect.cahvor") +
+           " --attitude 0,0,0 --camera-pitch -60 -o " + Path("out"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto site = Site("out");
+  ASSERT_TRUE(site["found"].get<bool>()) << site.dump();
+  const double n = site["point"][0], e = site["point"][1];
+  EXPECT_NEAR(site["point"][2].get<double>(), 12.0, 0.15);
+  const double boxes[][2] = {{4, -3.5}, {7, -4}, {10, -3}, {5.5, -6.5}, {8.5, -7}, {12, -5.5}};
+  for (const auto& b : boxes)  // footprint radius + the largest box's half-diagonal
+    EXPECT_GT(std::hypot(n - b[0], e - b[1]), 1.5 + 0.36) << b[0] << ", " << b[1];
 }
 
 TEST_F(SladTool, AnEmptyRangeMapIsNoSiteNotAnError) {

@@ -91,6 +91,28 @@ TEST_F(PalaceWorldTool, GenerateWritesAFileThatCheckAccepts) {
   EXPECT_EQ(a.str().substr(a.str().find('\n')), b.str().substr(b.str().find('\n')));
 }
 
+// generate --texture: the lot's ground takes the photograph (the shared aerial frame, read in
+// place), which check accepts; a missing file is named.
+TEST_F(PalaceWorldTool, SharedDataGenerateTakesAGroundPhotograph) {
+  const std::string aero =
+      std::string(PALACE_SHARED_DATA_DIR) + "/track/opencv_aero_pair/aero3.jpg";
+  const WorldToolRun gen = PalaceWorld("generate --seed 5 --field-m 40 --texture " + aero +
+                                       " --texture-m-per-px 0.01 -o " + Path("photo.yaml"));
+  ASSERT_EQ(gen.exit_code, 0) << gen.output;
+  std::stringstream text;
+  text << std::ifstream(Path("photo.yaml")).rdbuf();
+  EXPECT_NE(
+      text.str().find("texture_image: " + std::filesystem::path(aero).lexically_normal().string()),
+      std::string::npos)
+      << text.str().substr(0, 400);
+  EXPECT_NE(text.str().find("texture_m_per_px: 0.01"), std::string::npos);
+  EXPECT_EQ(PalaceWorld("check " + Path("photo.yaml")).exit_code, 0);
+  const WorldToolRun missing =
+      PalaceWorld("generate --texture " + Path("none.png") + " -o " + Path("x.yaml"));
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_TRUE(Has(missing, "none.png: no such image file")) << missing.output;
+}
+
 TEST_F(PalaceWorldTool, ThesisScenesListAndWrite) {
   const WorldToolRun list = PalaceWorld("thesis --list");
   ASSERT_EQ(list.exit_code, 0);

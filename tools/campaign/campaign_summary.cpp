@@ -38,6 +38,8 @@ struct Stats {
 struct Counts {
   int trials = 0, found = 0, visible = 0;
   int outcome[4] = {0, 0, 0, 0};
+  int resolvable = 0, resolvable_success = 0;
+  int unresolvable = 0, unresolvable_success = 0, unresolvable_descend = 0;
   Stats slad, stereo;
 };
 
@@ -62,7 +64,15 @@ json CountsJson(const Counts& c) {
           {"found", c.found},
           {"truth_safe_visible", c.visible},
           {"slad_ms", c.slad.ToJson()},
-          {"stereo_ms", c.stereo.ToJson()}};
+          {"stereo_ms", c.stereo.ToJson()},
+          {"resolvable",
+           {{"trials", c.resolvable},
+            {"success", c.resolvable_success},
+            {"success_rate", Rate(c.resolvable_success, c.resolvable)}}},
+          {"unresolvable",
+           {{"trials", c.unresolvable},
+            {"success", c.unresolvable_success},
+            {"descend", c.unresolvable_descend}}}};
 }
 
 void Add(const TrialRecord& r, Counts* c) {
@@ -71,6 +81,15 @@ void Add(const TrialRecord& r, Counts* c) {
   if (r.outcome == Outcome::kError) return;
   c->found += r.found ? 1 : 0;
   c->visible += r.truth_safe_visible ? 1 : 0;
+  const bool success = r.outcome == Outcome::kSuccess;
+  if (Resolvable(r)) {
+    ++c->resolvable;
+    c->resolvable_success += success ? 1 : 0;
+  } else {
+    ++c->unresolvable;
+    c->unresolvable_success += success ? 1 : 0;
+    c->unresolvable_descend += r.descend ? 1 : 0;
+  }
   c->slad.Add(r.slad_ms);
   c->stereo.Add(r.stereo_ms);
 }
@@ -83,6 +102,12 @@ std::string Percent(const json& rate) {
 }
 
 }  // namespace
+
+bool Resolvable(const TrialRecord& r) {
+  constexpr double kMinMarginM = 0.3, kMaxHeightM = 20.0;
+  return r.truth_margin_m && *r.truth_margin_m >= kMinMarginM &&
+         MakeCondition(r.experiment, r.value).height_m <= kMaxHeightM;
+}
 
 json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info) {
   std::map<std::string, Counts> per_condition;
@@ -118,6 +143,7 @@ json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info
                    {"frames", info.frames},
                    {"paths", info.paths},
                    {"noise_model", info.noise_model},
+                   {"ground_texture", info.ground_texture},
                    {"palace_builds", info.palace_builds},
                    {"shard", info.shard.empty() ? json(nullptr) : json(info.shard)},
                    {"experiments", info.experiments}};
@@ -134,11 +160,23 @@ json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info
   return summary;
 }
 
+namespace {
+
+// "success/trials" of the resolvable trials, and the unresolvable ones' "descend" answers.
+std::string ResolvableText(const json& c) {
+  const json& r = c.at("resolvable");
+  return std::to_string(r.at("success").get<int>()) + "/" +
+         std::to_string(r.at("trials").get<int>());
+}
+
+}  // namespace
+
 std::string FormatTable(const json& summary) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-16s %6s %8s %6s %6s %5s %9s  %s\n", "condition", "trials",
-                "success%", "FP%", "FN%", "error", "SLAD_ms", "thesis");
+  std::snprintf(line, sizeof(line), "%-16s %6s %8s %6s %6s %5s %9s %9s %7s  %s\n", "condition",
+                "trials", "success%", "FP%", "FN%", "error", "SLAD_ms", "resolved", "descend",
+                "thesis");
   out += line;
   for (const json& e : summary.at("experiments")) {
     for (const json& id : e.at("conditions")) {
@@ -146,19 +184,27 @@ std::string FormatTable(const json& summary) {
       const json& ms = c.at("slad_ms").at("mean");
       char ms_text[32] = "-";
       if (ms.is_number()) std::snprintf(ms_text, sizeof(ms_text), "%.1f", ms.get<double>());
-      std::snprintf(line, sizeof(line), "%-16s %6d %8s %6s %6s %5d %9s  %s\n",
+      std::snprintf(line, sizeof(line), "%-16s %6d %8s %6s %6s %5d %9s %9s %7d  %s\n",
                     id.get<std::string>().c_str(), c.at("trials").get<int>(),
                     Percent(c.at("success_rate")).c_str(),
                     Percent(c.at("false_positive_rate")).c_str(),
                     Percent(c.at("false_negative_rate")).c_str(), c.at("error").get<int>(), ms_text,
+                    ResolvableText(c).c_str(), c.at("unresolvable").at("descend").get<int>(),
                     c.at("thesis").get<std::string>().c_str());
       out += line;
     }
   }
   const json& t = summary.at("totals");
-  std::snprintf(line, sizeof(line), "%-16s %6d %8s %6s %6s %5d\n", "all", t.at("trials").get<int>(),
-                Percent(t.at("success_rate")).c_str(), Percent(t.at("false_positive_rate")).c_str(),
-                Percent(t.at("false_negative_rate")).c_str(), t.at("error").get<int>());
+  std::snprintf(line, sizeof(line), "%-16s %6d %8s %6s %6s %5d %9s %9s %7d\n", "all",
+                t.at("trials").get<int>(), Percent(t.at("success_rate")).c_str(),
+                Percent(t.at("false_positive_rate")).c_str(),
+                Percent(t.at("false_negative_rate")).c_str(), t.at("error").get<int>(), "",
+                ResolvableText(t).c_str(), t.at("unresolvable").at("descend").get<int>());
+  out += line;
+  std::snprintf(line, sizeof(line),
+                "resolved: successes of the trials this rig can resolve (the truth >= 0.3 m from "
+                "the boundary, from <= 20 m): %s %%; descend: the rest's \"descend\" answers\n",
+                Percent(t.at("resolvable").at("success_rate")).c_str());
   out += line;
   return out;
 }
@@ -216,6 +262,11 @@ Status CheckSameCampaign(const TrialRecord& r, const std::string& where, const S
     return differs("pyramid level", r.pyramid_level, info.pyramid_level);
   if (r.frames != info.frames) return differs("frames", r.frames, info.frames);
   if (r.paths != info.paths) return differs("semi-global paths", r.paths, info.paths);
+  if (r.ground_texture != info.ground_texture)
+    return MakeError(ErrorCode::kInvalidArgument, where + ": ground texture '" + r.ground_texture +
+                                                      "' differs from '" + info.ground_texture +
+                                                      "' in " + s.first_file +
+                                                      " (merge only shards of one campaign)");
   if (r.noise_model != info.noise_model)
     return MakeError(ErrorCode::kInvalidArgument, where + ": noise model '" + r.noise_model +
                                                       "' differs from '" + info.noise_model +
@@ -241,6 +292,7 @@ Status AddShardRecord(TrialRecord r, const std::string& file, const std::string&
     info.frames = r.frames;
     info.paths = r.paths;
     info.noise_model = r.noise_model;
+    info.ground_texture = r.ground_texture;
   } else {
     PALACE_RETURN_IF_ERROR(CheckSameCampaign(r, where, *s));
   }

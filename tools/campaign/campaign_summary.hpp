@@ -20,6 +20,7 @@ struct CampaignInfo {
   int frames = 1;                          // stereo frames averaged per trial
   int paths = 5;                           // semi-global matching paths of the stereo
   std::string noise_model = "measured";    // SLAD's noise model (TrialRecord::noise_model)
+  std::string ground_texture;              // the lots' photograph ("": procedural)
   std::vector<std::string> palace_builds;  // the sources the trials were built from, distinct
   std::string shard;                       // "2/4"; "" when the run covers every trial
   std::vector<std::string> sources;        // merge: the shard folders
@@ -30,8 +31,14 @@ struct CampaignInfo {
 // condition ids and values) and "conditions" (per condition id: experiment, value, trials,
 // success, false_positive, false_negative, error, the four rates (fractions of trials, null
 // without trials), found, truth_safe_visible, slad_ms and stereo_ms {mean, min, max} over the
-// trials that ran, and the thesis's finding). Every condition of the info's experiments is
-// listed, with zero trials where none ran.
+// trials that ran, and the thesis's finding), and "resolvable" / "unresolvable" (below). Every
+// condition of the info's experiments is listed, with zero trials where none ran.
+//
+// Resolvable trials (issue 24): the truth at least 0.3 m from SLAD's decision boundary
+// (TrialRecord::truth_margin_m) seen from at most 20 m: what this rig can be asked to get right.
+// The rest may be answered "descend and look again" correctly; those answers are counted
+// ("descend") beside their success.
+bool Resolvable(const TrialRecord& record);
 nlohmann::json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info);
 
 // The table printed to stdout: condition, trials, success %, FP %, FN %, errors, mean SLAD ms

@@ -74,6 +74,10 @@ a safe one is in full view).
   --calibrated-noise    SLAD's stereo noise model at its calibrated 0.1 px in every frame
                         (default: raised to the stereo's own estimate of the frame's
                         disparity error, from its images' noise and texture, where larger)
+  --texture FILE        every lot's ground textured with this photograph (any image OpenCV
+                        reads, as grey, tiled with mirrored repeats) instead of the
+                        procedural texture; recorded as its file name
+  --texture-m-per-px M  the photograph's scale on the ground (default 0.02)
   --gl-backend auto|egl|osmesa   (default auto; also PALACE_GL_BACKEND)
   --save-failures       pictures of every false positive and false negative, in
                         DIR/pictures/<condition>_<trial>/: left_site.png (SLAD's answer),
@@ -233,6 +237,16 @@ int ParseSladCampaignOptions(const tools::CliArgs& args, SladCampaignOptions* o)
   o->truth_cell_m = *cell;
   o->fixed_roughness = args.Has("fixed-roughness");
   o->calibrated_noise = args.Has("calibrated-noise");
+  if (args.Has("texture")) {
+    std::error_code ec;
+    const fs::path texture = args.Get("texture");
+    if (!fs::is_regular_file(texture, ec))
+      return Fail("slad: --texture: " + texture.string() + ": no such image file", 1);
+    o->ground_texture = fs::absolute(texture, ec).lexically_normal().string();
+  }
+  auto texture_scale = args.Number("texture-m-per-px", 0.02, 1e-4, 10);
+  if (!texture_scale) return Fail("slad: " + texture_scale.error().message, 2);
+  o->ground_texture_m_per_px = *texture_scale;
   if (args.Has("only")) {
     PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(o->only,
                                        ParseTrialList(args.Get("only"), o->experiments, o->trials),
@@ -279,6 +293,7 @@ CampaignInfo SladCampaignInfo(const SladCampaignOptions& o, bool sharded) {
   info.frames = o.frames;
   info.paths = o.stereo_paths;
   info.noise_model = o.NoiseModelName();
+  info.ground_texture = fs::path(o.ground_texture).filename().string();
   info.palace_builds = {tools::BuildVersion()};
   if (sharded) info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
   info.experiments = o.experiments;
@@ -291,7 +306,8 @@ int RunSlad(int argc, char** argv) {
       tools::CliArgs::Parse(
           argc, argv,
           {"trials", "experiments", "seed", "shard", "pyramid-level", "threads", "noise-sigma",
-           "supersample", "truth-cell", "gl-backend", "only", "frames", "paths", "output"},
+           "supersample", "truth-cell", "gl-backend", "only", "frames", "paths", "texture",
+           "texture-m-per-px", "output"},
           {"help", "fixed-roughness", "calibrated-noise", "save-failures", "save-trials"}),
       tools::kExitUsage, "slad");
   if (const auto code = CheckRunArgs(args, "slad")) return *code;

@@ -53,8 +53,11 @@ sim::VehiclePose TrialPose(const Condition& c, const Eigen::Vector2d& target_ne,
 }
 
 // The parking lot of a trial.
-sim::LotOptions TrialLotOptions(const Condition& c, std::uint32_t lot_seed) {
+sim::LotOptions TrialLotOptions(const Condition& c, std::uint32_t lot_seed,
+                                const SladCampaignOptions& options) {
   sim::LotOptions lot_options;
+  lot_options.ground_texture_image = options.ground_texture;
+  lot_options.ground_texture_m_per_px = options.ground_texture_m_per_px;
   lot_options.seed = lot_seed;
   lot_options.safe_areas = c.safe_areas;
   lot_options.lander_base_m = Nominal::kBaseM;
@@ -149,6 +152,7 @@ Status SladCampaign::RangeFrames(sim::StereoRenderer* renderer, const sim::Vehic
   rec->frames = frames;
   rec->paths = m_options.stereo_paths;
   rec->noise_model = m_options.NoiseModelName();
+  rec->ground_texture = std::filesystem::path(m_options.ground_texture).filename().string();
   if (std::isfinite(*measured_sigma)) rec->measured_disparity_sigma_px = *measured_sigma;
   rec->palace_build = tools::BuildVersion();
   if (frames > 1) {
@@ -180,6 +184,7 @@ Expected<slad::SladSite> SladCampaign::FindSite(slad::Slad* slad, int grid_cells
   if (!site) return site.error().WithContext("SLAD");
   rec->found = site->found;
   rec->reason = site->reason;
+  rec->descend = site->descend;
   rec->confidence = site->confidence;
   rec->roughness_limit_m = site->roughness_limit_m;
   rec->disparity_sigma_px = site->disparity_sigma_px;
@@ -208,6 +213,10 @@ Status SladCampaign::JudgeAgainstTruth(const sim::World& world, const sim::Stere
   if (!visible) return visible.error().WithContext("truth");
   if (*visible) rec->truth_visible_clearance_m = (*visible)->clearance_m;
   rec->truth_safe_visible = rec->truth_visible_clearance_m.has_value();
+  const double half_base = 0.5 * Nominal::kBaseM;
+  rec->truth_margin_m = rec->truth_safe_visible
+                            ? *rec->truth_visible_clearance_m - half_base
+                            : std::max(0.0, half_base - truth->best_clearance_m());
   rec->truth_ms = MsSince(t0);
 
   // The verdict.
@@ -277,7 +286,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   // The scene and the viewpoint.
   SplitMix rng(rec.seed);
   rec.lot_seed = static_cast<std::uint32_t>(rng.Next() >> 32);
-  const sim::LotOptions lot_options = TrialLotOptions(c, rec.lot_seed);
+  const sim::LotOptions lot_options = TrialLotOptions(c, rec.lot_seed, m_options);
   auto lot = sim::GenerateParkingLot(lot_options);
   if (!lot) return fail(lot.error().WithContext("parking lot"));
   const sim::VehiclePose pose = TrialPose(c, lot_options.view_center_ne_m, &rng);

@@ -48,6 +48,9 @@ struct SladCampaignOptions {
   bool calibrated_noise = false;
   // TrialRecord::noise_model's name of that choice: "calibrated" or "measured".
   const char* NoiseModelName() const { return calibrated_noise ? "calibrated" : "measured"; }
+  // A photograph for every lot's ground (sim::GroundSpec::texture_image); empty: procedural.
+  std::string ground_texture;
+  double ground_texture_m_per_px = 0.02;
   sim::GlBackend backend = sim::GlBackend::kAuto;
   // When set, trials leave their pictures in pictures_dir/<condition>_<trial>/
   // (trial_pictures.hpp): the false positives and negatives, or all with pictures_of_all

@@ -39,6 +39,7 @@ json ToJson(const TrialRecord& r) {
             {"site_down_m", r.site_down_m ? json(*r.site_down_m) : json(nullptr)},
             {"confidence", r.confidence},
             {"reason", r.reason},
+            {"descend", r.descend},
             {"roughness_limit_m",
              std::isfinite(r.roughness_limit_m) ? json(r.roughness_limit_m) : json(nullptr)},
             {"disparity_sigma_px", r.disparity_sigma_px},
@@ -52,6 +53,7 @@ json ToJson(const TrialRecord& r) {
             {"truth_visible_clearance_m",
              r.truth_visible_clearance_m ? json(*r.truth_visible_clearance_m) : json(nullptr)},
             {"truth_safe_cells", r.truth_safe_cells},
+            {"truth_margin_m", r.truth_margin_m ? json(*r.truth_margin_m) : json(nullptr)},
             {"render_ms", r.render_ms},
             {"truth_ms", r.truth_ms},
             {"lot_seed", r.lot_seed},
@@ -63,6 +65,7 @@ json ToJson(const TrialRecord& r) {
             {"frames", r.frames},
             {"paths", r.paths},
             {"noise_model", r.noise_model},
+            {"ground_texture", r.ground_texture},
             {"palace_build", r.palace_build}};
   if (r.outcome == Outcome::kError) j["error"] = r.error;
   return j;
@@ -92,6 +95,8 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.paths = j.value("paths", 5);    // records from before --paths used five
     r.noise_model = j.value("noise_model", std::string("calibrated"));  // before the estimate
     r.palace_build = j.value("palace_build", std::string());
+    r.ground_texture = j.value("ground_texture", std::string());  // before photographs: none
+    r.descend = j.value("descend", false);
     r.found = j.value("found", false);
     const auto pair = [&j](const char* key) -> std::optional<Eigen::Vector2d> {
       const auto it = j.find(key);
@@ -125,6 +130,8 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     if (j.contains("truth_visible_clearance_m") && j["truth_visible_clearance_m"].is_number())
       r.truth_visible_clearance_m = j["truth_visible_clearance_m"].get<double>();
     r.truth_safe_cells = j.value("truth_safe_cells", 0);
+    if (j.contains("truth_margin_m") && j["truth_margin_m"].is_number())
+      r.truth_margin_m = j["truth_margin_m"].get<double>();
     if (j.contains("site_down_m") && j["site_down_m"].is_number())
       r.site_down_m = j["site_down_m"].get<double>();
     r.error = j.value("error", std::string());

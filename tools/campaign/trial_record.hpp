@@ -33,6 +33,8 @@ struct TrialRecord {
   // SLAD's stereo noise model: "measured" (raised to the stereo's per-frame estimate where
   // larger) or "calibrated" (0.1 px always; every record from before the estimate existed).
   std::string noise_model = "measured";
+  // The lots' ground texture: the photograph's file name, or "" for the procedural texture.
+  std::string ground_texture;
   // The sources the campaign was built from ("palace 0.1.0+<git describe>", build_info.hpp;
   // empty in records written before it was recorded).
   std::string palace_build;
@@ -43,7 +45,8 @@ struct TrialRecord {
   std::optional<Eigen::Vector2d> world_ne;  // the site, inertial north-east metres
   std::optional<double> site_down_m;        // its down (0 on the ground): a sanity check
   double confidence = 0;
-  std::string reason;  // SLAD's "no safe site" reason
+  std::string reason;    // SLAD's "no safe site" reason
+  bool descend = false;  // SLAD's "no safe site" was "descend": the ground too far to judge
   // SladSite's; NaN (null in JSON) when nothing was judged, as in a trial that failed before SLAD.
   double roughness_limit_m = std::numeric_limits<double>::quiet_NaN();
   double disparity_sigma_px = 0;                      // the noise model's σ_d in force
@@ -57,7 +60,12 @@ struct TrialRecord {
   // value just over base / 2 is a site safe by centimetres.
   std::optional<double> truth_visible_clearance_m;
   int truth_safe_cells = 0;  // safe cells of the truth grid
-  std::string error;         // outcome "error": the message
+  // How far the truth is from SLAD's decision boundary: with a safe site in full view, its
+  // clearance beyond base / 2; without, how far the roomiest ground of the truth grid falls
+  // short of base / 2 (0 when a safe site is there but not in full view). Issue 24's
+  // "resolvable" trials have ≥ 0.3 m of it from ≤ 20 m (campaign_summary.hpp).
+  std::optional<double> truth_margin_m;
+  std::string error;  // outcome "error": the message
   // How the trial was set up (to reproduce it).
   std::uint32_t lot_seed = 0;
   Eigen::Vector3d position_ned_m = Eigen::Vector3d::Zero();

@@ -82,7 +82,16 @@ Expected<GlBackend> ParseGlBackend(const std::string& text);
   X(PFNGLCLEARBUFFERFVPROC, ClearBufferfv)                     \
   X(PFNGLCLEARBUFFERIVPROC, ClearBufferiv)                     \
   X(PFNGLUNIFORM1FPROC, Uniform1f)                             \
-  X(PFNGLUNIFORM3FPROC, Uniform3f)
+  X(PFNGLUNIFORM3FPROC, Uniform3f)                             \
+  X(PFNGLUNIFORM1IPROC, Uniform1i)                             \
+  X(PFNGLUNIFORM2FPROC, Uniform2f)                             \
+  X(PFNGLGENTEXTURESPROC, GenTextures)                         \
+  X(PFNGLDELETETEXTURESPROC, DeleteTextures)                   \
+  X(PFNGLBINDTEXTUREPROC, BindTexture)                         \
+  X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                     \
+  X(PFNGLTEXIMAGE2DPROC, TexImage2D)                           \
+  X(PFNGLTEXPARAMETERIPROC, TexParameteri)                     \
+  X(PFNGLGENERATEMIPMAPPROC, GenerateMipmap)
 
 struct GlFunctions {
 #define PALACE_GL_DECLARE(type, name) type name = nullptr;

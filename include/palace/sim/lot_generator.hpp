@@ -48,6 +48,9 @@ struct LotOptions {
   Eigen::Vector2d view_center_ne_m{0.0, 0.0};
   double lighting_level = 0.8;  // §4.1.3's nominal 80 %
   double car_fraction = 0.75;   // share of row slots holding a car; the rest hold boxes
+  // A photograph for the ground (GroundSpec::texture_image; empty: the procedural texture).
+  std::string ground_texture_image;
+  double ground_texture_m_per_px = 0.02;
 };
 
 struct SafeAreaTruth {

@@ -55,6 +55,7 @@ class SceneRenderer {
 
  private:
   SceneRenderer() = default;
+  static Status UploadGroundImage(const GlFunctions& gl, const GroundSpec& ground, Gl* g);
   GlContext* m_context = nullptr;
   std::unique_ptr<Gl> m_gl;
   int m_width = 0, m_height = 0, m_triangles = 0;

@@ -7,7 +7,12 @@
 // File form (YAML, data/worlds/*.yaml); every key is checked and an unknown one is an error
 // naming its path (e.g. "cars[2].colour"):
 //   name: string
-//   ground:   {size_m: [north, east], texture_seed: int, albedo: 0..1}
+//   ground:   {size_m: [north, east], texture_seed: int, albedo: 0..1,
+//              texture_image: PATH, texture_m_per_px: M}
+//             texture_image: a photograph of ground (any image OpenCV reads, taken as grey)
+//             instead of the procedural texture, tiled across the ground with mirrored
+//             repeats at texture_m_per_px (default 0.02); a relative path is from the world
+//             file's folder. The truth (range, objects, safe ground) does not depend on it.
 //   lighting: {level: 0..1, sun_azimuth_deg, sun_elevation_deg: 0..90}
 //   lines:    [{from_ne_m: [n, e], to_ne_m: [n, e], width_m, albedo}]          painted lines
 //   curbs:    [{from_ne_m, to_ne_m, width_m, height_m, albedo}]
@@ -32,7 +37,9 @@ namespace palace::sim {
 struct GroundSpec {
   Eigen::Vector2d size_m{240.0, 240.0};  // north × east extent, centred on the origin
   int texture_seed = 1;
-  double albedo = 0.35;  // asphalt
+  double albedo = 0.35;            // asphalt
+  std::string texture_image;       // empty: the procedural texture; else an absolute path
+  double texture_m_per_px = 0.02;  // the photograph's scale on the ground
 };
 
 struct LightingSpec {

@@ -12,8 +12,10 @@
 // over it (the bilinear resampling of §2.1.3, exact on planes). Where triangles overlap (a
 // surface seen above another) the highest wins. A block whose ranges differ by more than
 // max_range_jump is an occlusion edge, not a surface: it is left out, so the ground hidden behind
-// an obstacle stays unknown rather than bridged. Cells no triangle covers are unknown (NaN):
-// SLAD treats unknown as hazard.
+// an obstacle stays unknown rather than bridged. A speckle — a pixel whose range agrees with none
+// of its eight neighbours' within that jump (a single wrong disparity) — is no point: it neither
+// enters the lattice nor stretches the grid's bounds. Cells no triangle covers are unknown (NaN);
+// the hazard maps judge which unknown ground could hide a hazard (hazard_maps.hpp).
 #pragma once
 
 #include <Eigen/Core>

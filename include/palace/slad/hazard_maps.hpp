@@ -1,9 +1,12 @@
 // SLAD's hazard maps on an elevation map (thesis §2.1.3, eqs. 2.4–2.5, Fig. 2.7).
 //
-//   filled Z          the elevation with one-cell gaps closed: an unknown cell with at least 5
-//                      known neighbours of 8 takes their mean (a gap that small, inside seen
-//                      surface, cannot hide what the roughness test looks for); larger gaps stay
-//                      unknown;
+//   filled Z          the elevation with the gaps that cannot hide a hazard closed. SLAD
+//                      resolves obstacles down to its Z̄ window (smoothing_cells): a narrower one
+//                      is averaged over the window by its share of it even where seen. Unknown
+//                      cells that no wholly unknown window-sized square covers (isolated invalid
+//                      pixels, speckles, slivers) take the mean of the known cells in their
+//                      window; the rest (an opening of the unknown cells by that square) stay
+//                      unknown, hazard (hides_hazard);
 //   slope A(r, c)      angle from vertical of the normal of the least-squares plane through the
 //                      known cells of the lander-sized square window centred on the cell;
 //   roughness R(r, c)  |Z̄(r, c) − plane(r, c)|, Z̄ the elevation averaged over a small window
@@ -59,7 +62,8 @@ struct HazardOptions {
 Status ValidateHazardOptions(const HazardOptions& options);
 
 struct HazardMaps {
-  cv::Mat filled_m;           // CV_32FC1, the elevation with one-cell gaps closed, NaN unknown
+  cv::Mat filled_m;           // CV_32FC1, the elevation with small gaps closed, NaN unknown
+  cv::Mat hides_hazard;       // CV_8UC1, 1 where unknown ground is wide enough to hide a hazard
   cv::Mat smoothed_m;         // CV_32FC1, Z̄
   cv::Mat roughness_limit_m;  // CV_32FC1, the limit in force per cell
   cv::Mat slope_rad;          // CV_32FC1, NaN unknown

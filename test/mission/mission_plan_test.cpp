@@ -84,11 +84,11 @@ TEST(MissionPlan, LandingSettingsOverrideOnlyTheFieldsNamed) {
 // not a boolean is refused by name and leaves the settings as they were.
 TEST(MissionPlan, TheReverificationIsSetFromTheLandingMap) {
   LandingSettings s;
-  EXPECT_FALSE(s.reverify_glide_steps);
+  EXPECT_TRUE(s.reverify_glide_steps);  // the thesis's steps 8–10
   ASSERT_TRUE(ParseLandingSettings(
-      "reverify_glide_steps: true, reverify_min_height_m: 8, reverify_min_clearance_m: 2",
+      "reverify_glide_steps: false, reverify_min_height_m: 8, reverify_min_clearance_m: 2",
       "--landing", &s));
-  EXPECT_TRUE(s.reverify_glide_steps);
+  EXPECT_FALSE(s.reverify_glide_steps);
   EXPECT_DOUBLE_EQ(s.reverify_min_height_m, 8);
   EXPECT_DOUBLE_EQ(s.reverify_min_clearance_m, 2);
   for (const char* bad : {"reverify_glide_steps: perhaps", "reverify_min_clearance_m: -1"}) {
@@ -96,7 +96,7 @@ TEST(MissionPlan, TheReverificationIsSetFromTheLandingMap) {
     ASSERT_FALSE(st) << bad;
     EXPECT_NE(st.error().message.find("landing.reverify_"), std::string::npos)
         << st.error().message;
-    EXPECT_TRUE(s.reverify_glide_steps) << bad;
+    EXPECT_FALSE(s.reverify_glide_steps) << bad;
     EXPECT_DOUBLE_EQ(s.reverify_min_clearance_m, 2) << bad;
   }
 }

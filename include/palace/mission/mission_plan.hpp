@@ -51,8 +51,9 @@ struct LandingSettings {
   // Steps 8–10: at each glide height from reverify_min_height_m up (the view must still hold
   // the lander's footprint with a margin), SLAD judges the site again on a fresh pair while the
   // vehicle hovers on vision; unsafe, the tracker and MPE move to SLAD's new site without a jump,
-  // or with none in view the descent is reversed (abort). docs/mission.md, steps 8–10.
-  bool reverify_glide_steps = false;
+  // or with none in view the descent is reversed (abort). docs/mission.md, steps 8–10: on by
+  // default since a 200-mission campaign with it held every figure (3 sites left for new ones).
+  bool reverify_glide_steps = true;
   double reverify_min_height_m = 5;
   // The clearance the site must still have on the closer look (the check measures the distance
   // to a seen hazard within base / 2 + margin only, so a value above that refuses every site

@@ -221,6 +221,19 @@ TEST_F(CampaignTool, NoiseModelIsRecordedAndNotMixed) {
   EXPECT_DOUBLE_EQ(measured.at("disparity_sigma_px").get<double>(), std::max(0.1, estimate));
 }
 
+// The cameras' auto-exposure settles at each trial's pose by default (the gain recorded);
+// --fixed-exposure keeps the nominal exposure, and the two are not merged.
+TEST_F(CampaignTool, ExposureIsRecordedAndNotMixed) {
+  ExpectRecordedAndNotMixed("--fixed-exposure", "exposure", "fixed", "auto",
+                            "exposure 'auto' differs from 'fixed'");
+  EXPECT_DOUBLE_EQ(ReadLines(Path("set/trials.jsonl")).at(0).at("exposure_gain").get<double>(), 1);
+  const double settled =
+      ReadLines(Path("default/trials.jsonl")).at(0).at("exposure_gain").get<double>();
+  EXPECT_GE(settled, 0.25);  // within the shutter limits, and moved from nominal
+  EXPECT_LE(settled, 8.0);
+  EXPECT_NE(settled, 1.0);
+}
+
 // --texture puts a photograph on every lot's ground (here the shared aerial frame, read in
 // place): recorded by file name, not merged with procedural lots. Every record carries the
 // truth's margin from SLAD's decision boundary and SLAD's "descend", and the summary splits

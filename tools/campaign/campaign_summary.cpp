@@ -144,6 +144,7 @@ json Summarise(const std::vector<TrialRecord>& records, const CampaignInfo& info
                    {"paths", info.paths},
                    {"noise_model", info.noise_model},
                    {"ground_texture", info.ground_texture},
+                   {"exposure", info.exposure},
                    {"palace_builds", info.palace_builds},
                    {"shard", info.shard.empty() ? json(nullptr) : json(info.shard)},
                    {"experiments", info.experiments}};
@@ -262,6 +263,10 @@ Status CheckSameCampaign(const TrialRecord& r, const std::string& where, const S
     return differs("pyramid level", r.pyramid_level, info.pyramid_level);
   if (r.frames != info.frames) return differs("frames", r.frames, info.frames);
   if (r.paths != info.paths) return differs("semi-global paths", r.paths, info.paths);
+  if (r.exposure != info.exposure)
+    return MakeError(ErrorCode::kInvalidArgument,
+                     where + ": exposure '" + r.exposure + "' differs from '" + info.exposure +
+                         "' in " + s.first_file + " (merge only shards of one campaign)");
   if (r.ground_texture != info.ground_texture)
     return MakeError(ErrorCode::kInvalidArgument, where + ": ground texture '" + r.ground_texture +
                                                       "' differs from '" + info.ground_texture +
@@ -293,6 +298,7 @@ Status AddShardRecord(TrialRecord r, const std::string& file, const std::string&
     info.paths = r.paths;
     info.noise_model = r.noise_model;
     info.ground_texture = r.ground_texture;
+    info.exposure = r.exposure;
   } else {
     PALACE_RETURN_IF_ERROR(CheckSameCampaign(r, where, *s));
   }

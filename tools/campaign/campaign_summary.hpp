@@ -21,6 +21,7 @@ struct CampaignInfo {
   int paths = 5;                           // semi-global matching paths of the stereo
   std::string noise_model = "measured";    // SLAD's noise model (TrialRecord::noise_model)
   std::string ground_texture;              // the lots' photograph ("": procedural)
+  std::string exposure = "auto";           // the cameras' exposure (TrialRecord::exposure)
   std::vector<std::string> palace_builds;  // the sources the trials were built from, distinct
   std::string shard;                       // "2/4"; "" when the run covers every trial
   std::vector<std::string> sources;        // merge: the shard folders

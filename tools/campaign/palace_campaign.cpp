@@ -74,6 +74,9 @@ a safe one is in full view).
   --calibrated-noise    SLAD's stereo noise model at its calibrated 0.1 px in every frame
                         (default: raised to the stereo's own estimate of the frame's
                         disparity error, from its images' noise and texture, where larger)
+  --fixed-exposure      the cameras at their nominal exposure, as the thesis's images (default:
+                        each trial's exposure settled by the flight simulator's auto-exposure
+                        at its pose: a dim lot brightened up to the shutter limit)
   --texture FILE        every lot's ground textured with this photograph (any image OpenCV
                         reads, as grey, tiled with mirrored repeats) instead of the
                         procedural texture; recorded as its file name
@@ -237,6 +240,7 @@ int ParseSladCampaignOptions(const tools::CliArgs& args, SladCampaignOptions* o)
   o->truth_cell_m = *cell;
   o->fixed_roughness = args.Has("fixed-roughness");
   o->calibrated_noise = args.Has("calibrated-noise");
+  o->auto_exposure = !args.Has("fixed-exposure");
   if (args.Has("texture")) {
     std::error_code ec;
     const fs::path texture = args.Get("texture");
@@ -294,6 +298,7 @@ CampaignInfo SladCampaignInfo(const SladCampaignOptions& o, bool sharded) {
   info.paths = o.stereo_paths;
   info.noise_model = o.NoiseModelName();
   info.ground_texture = fs::path(o.ground_texture).filename().string();
+  info.exposure = o.ExposureName();
   info.palace_builds = {tools::BuildVersion()};
   if (sharded) info.shard = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
   info.experiments = o.experiments;
@@ -303,12 +308,12 @@ CampaignInfo SladCampaignInfo(const SladCampaignOptions& o, bool sharded) {
 int RunSlad(int argc, char** argv) {
   PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(
       const tools::CliArgs args,
-      tools::CliArgs::Parse(
-          argc, argv,
-          {"trials", "experiments", "seed", "shard", "pyramid-level", "threads", "noise-sigma",
-           "supersample", "truth-cell", "gl-backend", "only", "frames", "paths", "texture",
-           "texture-m-per-px", "output"},
-          {"help", "fixed-roughness", "calibrated-noise", "save-failures", "save-trials"}),
+      tools::CliArgs::Parse(argc, argv,
+                            {"trials", "experiments", "seed", "shard", "pyramid-level", "threads",
+                             "noise-sigma", "supersample", "truth-cell", "gl-backend", "only",
+                             "frames", "paths", "texture", "texture-m-per-px", "output"},
+                            {"help", "fixed-roughness", "calibrated-noise", "fixed-exposure",
+                             "save-failures", "save-trials"}),
       tools::kExitUsage, "slad");
   if (const auto code = CheckRunArgs(args, "slad")) return *code;
   SladCampaignOptions o;

@@ -13,6 +13,7 @@
 #include "palace/eval/truth_grid.hpp"
 #include "palace/eval/visibility.hpp"
 #include "palace/eval/visible_safe_site.hpp"
+#include "palace/sim/auto_exposure.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/lot_generator.hpp"
 #include "palace/stereo/pyramid.hpp"
@@ -124,6 +125,34 @@ Expected<slad::Slad*> SladCampaign::SladFor(int grid_cells) {
   auto s = slad::Slad::Create(o);
   if (!s) return s.error().WithContext("SLAD");
   return &m_slad.emplace(grid_cells, std::move(*s)).first->second;
+}
+
+// A camera hovering over the trial's pose has long since settled its auto-exposure: its steady
+// state is what the trial's frames are taken at. The controller corrects the whole error of
+// each metering frame here (adaptation 1, its shutter limits as in flight), so two metering
+// frames settle it: the second corrects what clipping and quantisation left of the first.
+Status SladCampaign::SettleExposure(sim::StereoRenderer* renderer, const sim::VehiclePose& pose,
+                                    TrialRecord* rec) {
+  constexpr int kMeteringFrames = 2;
+  constexpr std::uint64_t kFirstMeteringFrame = 1000;  // sensor noise apart from the frames'
+  const auto in_context = [](const Status& st) {
+    return st ? st : Status(st.error().WithContext("exposure"));
+  };
+  rec->exposure = m_options.ExposureName();
+  rec->exposure_gain = 1;
+  if (!m_options.auto_exposure) return in_context(renderer->SetExposureGain(1));
+  sim::AutoExposureOptions o;
+  o.adaptation = 1;
+  auto exposure = sim::AutoExposure::Create(o);
+  if (!exposure) return exposure.error().WithContext("exposure");
+  for (int k = 0; k < kMeteringFrames; ++k) {
+    PALACE_RETURN_IF_ERROR(in_context(renderer->SetExposureGain(exposure->gain())));
+    PALACE_RETURN_IF_ERROR(in_context(
+        renderer->RenderInto(pose, kFirstMeteringFrame + static_cast<std::uint64_t>(k), &m_frame)));
+    exposure->Update(m_frame.left.grey_u8);
+  }
+  rec->exposure_gain = exposure->gain();
+  return in_context(renderer->SetExposureGain(exposure->gain()));
 }
 
 Status SladCampaign::RangeFrames(sim::StereoRenderer* renderer, const sim::VehiclePose& pose,
@@ -306,6 +335,7 @@ Expected<TrialRecord> SladCampaign::Run(const TrialTask& task) {
   auto renderer = sim::StereoRenderer::Create(lot->world, m_rig, render_options);
   if (!renderer) return renderer.error().WithContext("renderer");  // no GL: nothing will run
   double measured_sigma = 0;
+  if (Status st = SettleExposure(renderer->get(), pose, &rec); !st) return fail(st.error());
   if (Status st = RangeFrames(renderer->get(), pose, render_start, &rec, &measured_sigma); !st)
     return fail(st.error());
   auto slad = SladFor(c.grid_cells);

@@ -48,6 +48,11 @@ struct SladCampaignOptions {
   bool calibrated_noise = false;
   // TrialRecord::noise_model's name of that choice: "calibrated" or "measured".
   const char* NoiseModelName() const { return calibrated_noise ? "calibrated" : "measured"; }
+  // The cameras' auto-exposure (sim::AutoExposure, the flight simulator's controller) settled at
+  // the trial's pose before its frames; false: the nominal exposure, as the thesis's RIPTIDE
+  // images were rendered (dim lots dark).
+  bool auto_exposure = true;
+  const char* ExposureName() const { return auto_exposure ? "auto" : "fixed"; }
   // A photograph for every lot's ground (sim::GroundSpec::texture_image); empty: procedural.
   std::string ground_texture;
   double ground_texture_m_per_px = 0.02;
@@ -97,6 +102,10 @@ class SladCampaign {
   // Run's stages; each error names its stage ("render: ...").
   // The trial's frames rendered and ranged into m_frame, m_stereo and m_range (their average);
   // *measured_sigma: the stereo's mean disparity-error estimate (NaN if a frame has none).
+  // The exposure a hovering camera's auto-exposure settles at over the trial's pose (metering
+  // frames into m_frame), set on the renderer; rec->exposure_gain.
+  Status SettleExposure(sim::StereoRenderer* renderer, const sim::VehiclePose& pose,
+                        TrialRecord* rec);
   Status RangeFrames(sim::StereoRenderer* renderer, const sim::VehiclePose& pose,
                      std::chrono::steady_clock::time_point render_start, TrialRecord* rec,
                      double* measured_sigma);

@@ -66,6 +66,8 @@ json ToJson(const TrialRecord& r) {
             {"paths", r.paths},
             {"noise_model", r.noise_model},
             {"ground_texture", r.ground_texture},
+            {"exposure", r.exposure},
+            {"exposure_gain", r.exposure_gain},
             {"palace_build", r.palace_build}};
   if (r.outcome == Outcome::kError) j["error"] = r.error;
   return j;
@@ -96,6 +98,8 @@ Expected<TrialRecord> TrialFromJson(const json& j) {
     r.noise_model = j.value("noise_model", std::string("calibrated"));  // before the estimate
     r.palace_build = j.value("palace_build", std::string());
     r.ground_texture = j.value("ground_texture", std::string());  // before photographs: none
+    r.exposure = j.value("exposure", std::string("fixed"));       // before auto-exposure
+    r.exposure_gain = j.value("exposure_gain", 1.0);
     r.descend = j.value("descend", false);
     r.found = j.value("found", false);
     const auto pair = [&j](const char* key) -> std::optional<Eigen::Vector2d> {

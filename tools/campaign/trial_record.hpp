@@ -33,6 +33,10 @@ struct TrialRecord {
   // SLAD's stereo noise model: "measured" (raised to the stereo's per-frame estimate where
   // larger) or "calibrated" (0.1 px always; every record from before the estimate existed).
   std::string noise_model = "measured";
+  // The cameras' exposure: "auto" (settled by the auto-exposure at the pose) or "fixed" (nominal;
+  // every record from before auto-exposure), and the gain it settled at.
+  std::string exposure = "auto";
+  double exposure_gain = 1;
   // The lots' ground texture: the photograph's file name, or "" for the procedural texture.
   std::string ground_texture;
   // The sources the campaign was built from ("palace 0.1.0+<git describe>", build_info.hpp;

@@ -39,19 +39,24 @@ class SladTool : public CliTest {
     std::ifstream in(Path(dir + "/site.json"));
     return nlohmann::json::parse(in);
   }
+  // The world's nominal view rendered into r/, ranged by palace_stereo into s/, judged by
+  // palace_slad into out/ (level, θc −60°).
+  void RenderRangeAndJudge(const std::string& world) {
+    ASSERT_EQ(Tool("palace_render --world " + world + " -o " + Path("r")).exit_code, 0);
+    ASSERT_EQ(Tool("palace_stereo --left " + Path("r/left.png") + " --right " +
+                   Path("r/right.png") + " --left-model " + Path("r/left.cahvor") +
+                   " --right-model " + Path("r/right.cahvor") + " -o " + Path("s"))
+                  .exit_code,
+              0);
+    const ToolRun run =
+        Tool("palace_slad --range " + Path("s/range.pfm") + " --model " +
+             Path("s/left_rect.cahvor") + " --attitude 0,0,0 --camera-pitch -60 -o " + Path("out"));
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
 };
 
 TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
-  ASSERT_EQ(Tool("palace_render --world " + Path("lot.yaml") + " -o " + Path("r")).exit_code, 0);
-  ASSERT_EQ(Tool("palace_stereo --left " + Path("r/left.png") + " --right " + Path("r/right.png") +
-                 " --left-model " + Path("r/left.cahvor") + " --right-model " +
-                 Path("r/right.cahvor") + " -o " + Path("s"))
-                .exit_code,
-            0);
-  const ToolRun run =
-      Tool("palace_slad --range " + Path("s/range.pfm") + " --model " + Path("s/left_rect.cahvor") +
-           " --attitude 0,0,0 --camera-pitch -60 -o " + Path("out"));
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_NO_FATAL_FAILURE(RenderRangeAndJudge(Path("lot.yaml")));
   const auto site = Site("out");
   ASSERT_TRUE(site["found"].get<bool>()) << site.dump();
   // The contract: found, pixel [u, v], point [n, e, d], confidence.
@@ -178,16 +183,7 @@ TEST_F(SladTool, ChoosesASiteAwayFromTheBoxOnStereoRange) {
 // all six 0.3–0.5 m boxes.
 TEST_F(SladTool, SharedDataPhotographicGroundGivesASiteClearOfTheBoxes) {
   const std::string world = std::string(PALACE_SOURCE_DIR) + "/data/worlds/open_ground_aero3.yaml";
-  ASSERT_EQ(Tool("palace_render --world " + world + " -o " + Path("r")).exit_code, 0);
-  ASSERT_EQ(Tool("palace_stereo --left " + Path("r/left.png") + " --right " + Path("r/right.png") +
-                 " --left-model " + Path("r/left.cahvor") + " --right-model " +
-                 Path("r/right.cahvor") + " -o " + Path("s"))
-                .exit_code,
-            0);
-  const ToolRun run =
-      Tool("palace_slad --range " + Path("s/range.pfm") + " --model " + Path("s/left_rect.cahvor") +
-           " --attitude 0,0,0 --camera-pitch -60 -o " + Path("out"));
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_NO_FATAL_FAILURE(RenderRangeAndJudge(world));
   const auto site = Site("out");
   ASSERT_TRUE(site["found"].get<bool>()) << site.dump();
   const double n = site["point"][0], e = site["point"][1];

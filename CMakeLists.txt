@@ -91,7 +91,10 @@ target_link_libraries(palace_palace INTERFACE ${_palace_libraries})
 install(TARGETS palace_palace EXPORT palaceTargets)
 
 install(DIRECTORY include/palace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY data/worlds data/missions DESTINATION ${PALACE_INSTALL_DATADIR})
+# The worlds on photographic ground (*_aero*.yaml) read ../shared/data in place from the source
+# tree (its data is not palace's to ship): they are not installed.
+install(DIRECTORY data/worlds data/missions DESTINATION ${PALACE_INSTALL_DATADIR}
+  PATTERN "*_aero*.yaml" EXCLUDE)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/palaceConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/palaceConfig.cmake

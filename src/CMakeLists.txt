@@ -52,6 +52,13 @@ palace_add_library(mpe
   SOURCES ${PALACE_MPE_SOURCES}
   PUBLIC_DEPS palace::core)
 
+# Hardware drivers' protocol logic (the laser rangefinder's serial output); the device I/O and
+# tools come with them (issue 23).
+file(GLOB PALACE_DRIVERS_SOURCES CONFIGURE_DEPENDS drivers/*.cpp)
+palace_add_library(drivers
+  SOURCES ${PALACE_DRIVERS_SOURCES}
+  PUBLIC_DEPS palace::core)
+
 # The feature tracker (thesis §2.2): Shi–Tomasi selection, NCC matching, template policies.
 file(GLOB PALACE_TRACK_SOURCES CONFIGURE_DEPENDS track/*.cpp)
 palace_add_library(track

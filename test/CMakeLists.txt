@@ -99,6 +99,7 @@ palace_add_test_suite(slad LABELS unit DEPS palace::slad palace::sim opencv_imgp
 # The judging of landing answers against the truth (palace::eval): exact ray casts, no GL.
 palace_add_test_suite(eval LABELS unit DEPS palace::eval palace::sim)
 # MPE: palace::mpe alone is flight code; its tests take truth from the simulator's rig.
+palace_add_test_suite(drivers LABELS unit DEPS palace::drivers)
 palace_add_test_suite(mpe LABELS unit DEPS palace::mpe palace::sim palace_heap_count)
 
 palace_add_test_suite(track LABELS unit DEPS palace::track opencv_imgproc opencv_imgcodecs

@@ -70,7 +70,7 @@ palace_add_test_suite(camera LABELS unit DEPS palace::core)
 palace_add_test_suite(io LABELS unit DEPS palace::io opencv_imgcodecs)
 palace_add_test_suite(calib LABELS unit DEPS palace::calib opencv_imgcodecs)
 palace_add_test_suite(tools LABELS integration
-  DEPS palace::core opencv_imgcodecs opencv_core nlohmann_json::nlohmann_json)
+  DEPS palace::core palace::msgs opencv_imgcodecs opencv_core nlohmann_json::nlohmann_json)
 palace_add_test_suite(sim LABELS unit GL_THREADS DEPS palace::sim opencv_core)
 # Vehicle dynamics, wind, the CLAW stand-in and touchdown (no rendering).
 palace_add_test_suite(vehicle LABELS unit DEPS palace::sim)
@@ -117,7 +117,7 @@ palace_add_test_suite(regression_track LABELS regression WHOLE
 add_dependencies(palace_regression_track_tests palace_trajectory palace_render palace_track)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
   palace_trajectory palace_stereo palace_slad palace_campaign palace_track palace_sim palace_fly
-  palace_gcs)
+  palace_gcs palace_rangefinder)
 # Every tool on hostile input (label hostile): lying headers, absurd sizes, NaN, directories.
 # One ctest entry (WHOLE): gtest_discover_tests would drop the second label of a list.
 palace_add_test_suite(hostile LABELS integration hostile WHOLE

@@ -72,6 +72,9 @@ foreach(tool palace_sim palace_fly)
     DEPS palace::sim_bus palace::io nlohmann_json::nlohmann_json)
 endforeach()
 # The operator's ground station: mission files, signed commands, status (docs/mission.md).
+# The laser rangefinder on its serial line, publishing on LCM (docs/drivers.md).
+palace_add_tool(palace_rangefinder SOURCES palace_rangefinder.cpp
+  DEPS palace::drivers palace::msgs nlohmann_json::nlohmann_json)
 palace_add_tool(palace_gcs SOURCES palace_gcs.cpp
   DEPS palace::mission palace::msgs nlohmann_json::nlohmann_json)
 # The mission manager: the daemon on LCM, or a whole simulated mission with its report

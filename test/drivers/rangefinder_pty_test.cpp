@@ -39,6 +39,16 @@ struct PtyDevice {
   }
 };
 
+// The driver on the device's slave (an error when the pty could not be made).
+Expected<RangefinderDriver> OpenOn(const PtyDevice& device, double stall_s, double latency_s) {
+  if (device.path.empty()) return Error{ErrorCode::kIoError, "openpty failed"};
+  RangefinderDriverOptions o;
+  o.device = device.path;
+  o.stall_s = stall_s;
+  o.latency_s = latency_s;
+  return RangefinderDriver::Open(o);
+}
+
 // Polls the driver until `until` and keeps every reading.
 std::vector<StampedRangeReading> Drain(RangefinderDriver* driver,
                                        std::chrono::steady_clock::time_point until) {
@@ -55,11 +65,7 @@ std::vector<StampedRangeReading> Drain(RangefinderDriver* driver,
 // joined into one, and each class is counted.
 TEST(RangefinderPty, EveryMalformedInputIsCountedAndOnlyGoodRangesPublished) {
   PtyDevice device;
-  ASSERT_FALSE(device.path.empty());
-  RangefinderDriverOptions o;
-  o.device = device.path;
-  o.stall_s = 0.3;
-  auto driver = RangefinderDriver::Open(o);
+  auto driver = OpenOn(device, /*stall_s=*/0.3, /*latency_s=*/0);
   ASSERT_TRUE(driver) << driver.error().message;
   std::thread laser([&] {
     using namespace std::chrono_literals;
@@ -103,11 +109,7 @@ TEST(RangefinderPty, EveryMalformedInputIsCountedAndOnlyGoodRangesPublished) {
 // wire (13 bytes at 9600 baud: 13.5 ms).
 TEST(RangefinderPty, AReadingIsStampedAtMeasurementNotAtArrival) {
   PtyDevice device;
-  ASSERT_FALSE(device.path.empty());
-  RangefinderDriverOptions o;
-  o.device = device.path;
-  o.latency_s = 0.002;
-  auto driver = RangefinderDriver::Open(o);
+  auto driver = OpenOn(device, /*stall_s=*/0.5, /*latency_s=*/0.002);
   ASSERT_TRUE(driver) << driver.error().message;
   const TimeUs sent = MonotonicNowUs();
   device.Send("r12.345;a138\r");

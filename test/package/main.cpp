@@ -1,6 +1,6 @@
 // A downstream program built against the installed package through palace::palace alone: it
-// calls into every component (core, camera, calib, sim, stereo, slad, msgs) and checks the
-// answers, so a component missing from palace::palace, or a dependency missing from
+// calls into every component (core, camera, calib, sim, stereo, slad, msgs, drivers, ...) and
+// checks the answers, so a component missing from palace::palace, or a dependency missing from
 // palaceConfig.cmake, fails to build or link here. Exits 1 on the first wrong answer, naming it.
 #include <cmath>
 #include <cstdio>
@@ -17,6 +17,7 @@
 #include "palace/core/data_dir.hpp"
 #include "palace/core/expected.hpp"
 #include "palace/core/frames.hpp"
+#include "palace/drivers/rangefinder_protocol.hpp"
 #include "palace/dynamic_state_t.hpp"
 #include "palace/mission/command_auth.hpp"
 #include "palace/mission/mission_plan.hpp"
@@ -212,6 +213,18 @@ bool CheckMission(const fs::path& data_dir) {
   return true;
 }
 
+// drivers: the rangefinder's result string parses.
+bool CheckDrivers() {
+  auto parser = drivers::RangefinderParser::Create();
+  if (!parser) return Fail(parser.error().message);
+  const std::string line = "r12.5;a100\r\n";
+  std::vector<drivers::RangefinderReading> readings;
+  parser->Feed(reinterpret_cast<const std::uint8_t*>(line.data()), line.size(), &readings);
+  if (readings.size() != 1 || !readings[0].valid || readings[0].range_m != 12.5)
+    return Fail("the rangefinder parser did not read r12.5");
+  return true;
+}
+
 }  // namespace
 
 int main() {
@@ -220,7 +233,7 @@ int main() {
   sim::StereoFrame frame;
   if (!CheckCore(&data_dir) || !CheckCamera() || !CheckCalib() ||
       !CheckSim(data_dir, &rig, &frame) || !CheckStereo(rig, frame) || !CheckSlad(rig) ||
-      !CheckMsgs() || !CheckBus() || !CheckMission(data_dir))
+      !CheckMsgs() || !CheckBus() || !CheckMission(data_dir) || !CheckDrivers())
     return 1;
   std::printf("palace consumer: every component answered (data: %s)\n", data_dir.c_str());
   return 0;

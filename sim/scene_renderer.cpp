@@ -158,13 +158,13 @@ Status SceneRenderer::UploadGroundImage(const GlFunctions& gl, const GroundSpec&
   if (!(mean > 1.0 / 255))
     return MakeError(ErrorCode::kInvalidArgument,
                      "ground.texture_image: " + ground.texture_image + ": the image is black");
-  cv::Mat rows_up;  // GL's first row is the image's bottom: v grows northwards
+  cv::Mat rows_up;  // GL's first row is the image's bottom: v grows northwards (continuous)
   cv::flip(*image, rows_up, 0);
   gl.GenTextures(1, &g->ground_texture);
   gl.BindTexture(GL_TEXTURE_2D, g->ground_texture);
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
   gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, rows_up.cols, rows_up.rows, 0, GL_RED, GL_UNSIGNED_BYTE,
-                rows_up.isContinuous() ? rows_up.data : rows_up.clone().data);
+                rows_up.data);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_MIRRORED_REPEAT);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_MIRRORED_REPEAT);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);

@@ -409,14 +409,10 @@ Expected<World> ParseWorld(const std::string& yaml_text, const std::string& sour
   if (!world) return world.error().WithContext(source_name);
   // The photograph's path, from the world file's folder; checked here, where the file is named.
   if (std::string& image = world->ground.texture_image; !image.empty()) {
-    std::filesystem::path p(image);
-    if (p.is_relative()) p = std::filesystem::path(source_name).parent_path() / p;
-    std::error_code ec;
-    p = std::filesystem::absolute(p, ec).lexically_normal();
-    if (ec || !std::filesystem::is_regular_file(p, ec))
-      return MakeError(ErrorCode::kNotFound, source_name + ": ground.texture_image: " + p.string() +
-                                                 ": no such image file");
-    image = p.string();
+    auto resolved =
+        ResolveGroundImagePath(image, std::filesystem::path(source_name).parent_path().string());
+    if (!resolved) return resolved.error().WithContext(source_name + ": ground.texture_image");
+    image = *resolved;
   }
   if (Status s = ValidateWorld(*world); !s) return s.error().WithContext(source_name);
   return world;
@@ -430,6 +426,16 @@ Expected<World> ReadWorld(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return ParseWorld(text.str(), path);
+}
+
+Expected<std::string> ResolveGroundImagePath(const std::string& path, const std::string& base_dir) {
+  std::filesystem::path p(path);
+  if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+  std::error_code ec;
+  p = std::filesystem::absolute(p, ec).lexically_normal();
+  if (ec || !std::filesystem::is_regular_file(p, ec))
+    return MakeError(ErrorCode::kNotFound, p.string() + ": no such image file");
+  return p.string();
 }
 
 std::string ToYaml(const World& w) {

@@ -191,11 +191,9 @@ std::optional<std::string> ParseGenerateArgs(const std::vector<std::string>& arg
       continue;
     }
     if (flag == "--texture") {
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(value, ec))
-        return "generate: --texture: " + value + ": no such image file";
-      g->options.ground_texture_image =
-          std::filesystem::absolute(value, ec).lexically_normal().string();
+      auto image = palace::sim::ResolveGroundImagePath(value);
+      if (!image) return "generate: --texture: " + image.error().message;
+      g->options.ground_texture_image = *image;
       continue;
     }
     if (flag == "--seed" || flag == "--safe-areas") {

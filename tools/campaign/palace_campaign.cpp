@@ -21,6 +21,7 @@
 #include "experiments.hpp"
 #include "mission_campaign.hpp"
 #include "palace/io/image_file.hpp"
+#include "palace/sim/world.hpp"
 #include "sim_args.hpp"
 #include "slad_campaign.hpp"
 
@@ -242,11 +243,9 @@ int ParseSladCampaignOptions(const tools::CliArgs& args, SladCampaignOptions* o)
   o->calibrated_noise = args.Has("calibrated-noise");
   o->auto_exposure = !args.Has("fixed-exposure");
   if (args.Has("texture")) {
-    std::error_code ec;
-    const fs::path texture = args.Get("texture");
-    if (!fs::is_regular_file(texture, ec))
-      return Fail("slad: --texture: " + texture.string() + ": no such image file", 1);
-    o->ground_texture = fs::absolute(texture, ec).lexically_normal().string();
+    PALACE_TOOL_ASSIGN_OR_FAIL_CONTEXT(o->ground_texture,
+                                       sim::ResolveGroundImagePath(args.Get("texture")),
+                                       tools::kExitFailure, "slad: --texture");
   }
   auto texture_scale = args.Number("texture-m-per-px", 0.02, 1e-4, 10);
   if (!texture_scale) return Fail("slad: " + texture_scale.error().message, 2);

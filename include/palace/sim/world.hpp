@@ -110,6 +110,11 @@ struct World {
 // Parses a world; source_name prefixes every message ("lot.yaml: cars[2].size_m: ...").
 Expected<World> ParseWorld(const std::string& yaml_text, const std::string& source_name);
 Expected<World> ReadWorld(const std::string& path);
+// A ground photograph's path (GroundSpec::texture_image) as the world keeps it: a relative one
+// taken from base_dir (the world file's folder; empty: the working directory), absolute and
+// normalised; an error "<path>: no such image file" when it names no regular file.
+Expected<std::string> ResolveGroundImagePath(const std::string& path,
+                                             const std::string& base_dir = "");
 // The YAML form of a world; ParseWorld(ToYaml(w)) == w up to rounding of degrees.
 std::string ToYaml(const World& world);
 

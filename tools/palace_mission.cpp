@@ -17,6 +17,7 @@
 #include "mission/mission_report.hpp"
 #include "palace/core/data_dir.hpp"
 #include "palace/mission/command_auth.hpp"
+#include "palace/mission/mission_replay.hpp"
 #include "palace/msgs/lcm_url.hpp"
 #include "palace/sim/stereo_rig.hpp"
 #include "palace/sim_mission/mission_run.hpp"
@@ -30,6 +31,7 @@ namespace fs = std::filesystem;
 
 constexpr const char* kUsage = R"(usage: palace_mission --simulate [--mission FILE] [options] -o DIR
        palace_mission --lcm URL [--mission FILE] [options]
+       palace_mission --replay LOG [--mission FILE] [--image-size WxH] [-o DIR]
 
 The mission manager: take off, fly the mission's waypoints, survey the nominal landing point,
 find a safe site with stereo and SLAD (a worker thread), switch to vision navigation and glide
@@ -47,6 +49,8 @@ docs/mission.md).
   --turbulence LEVEL    none|light|moderate|severe (default none)
   --timeout S           simulated seconds before the mission counts as timed out (default 600)
   --truth-log FILE      the simulation's truth CSV
+  --log FILE            an LCM log of the whole bus, each message at its simulated time (the
+                        same seed writes the same log; replays with --replay, lcm-logplayer)
   -o, --output DIR      the report's folder (created)
 --lcm URL: the daemon, on palace_sim's (or a vehicle's) bus; udpm:// must be loopback-only
   (ttl=0); ends at touchdown or at the rally point
@@ -56,11 +60,19 @@ docs/mission.md).
   --no-begin            wait for the operator's BEGIN (mission_command_t); default: begin at once
   --key FILE            accept only operator messages signed with this key (palace_gcs --key;
                         HMAC-SHA256, docs/mission.md "Commands and signing"); refusals are logged
+  --follow              follow the bus's steps without answering them and wait for each SLAD
+                        answer in its due cycle, as in lock-step: the mode for a recorded
+                        lock-step mission played back by lcm-logplayer (docs/logs.md)
   --wall-timeout S      wall-clock limit (default 3600)
+--replay LOG: a recorded mission (--simulate --log, or lcm-logger beside a lock-step flight)
+  through the mission manager again, its inputs in the log's order on a private bus; every
+  output compared with the recorded one (docs/logs.md); writes DIR/replay.json with -o
+  --replay-log FILE     the replay's own outputs as an LCM log
 other:
   -q                    no progress on stderr
-Exit status: 0 landed (safely, in --simulate), 1 the mission failed, aborted or landed on a
-hazard, 2 bad arguments.
+Exit status: 0 landed (safely, in --simulate; --replay: every output the same as recorded),
+1 the mission failed, aborted or landed on a hazard (--replay: an output differs), 2 bad
+arguments.
 )";
 
 Expected<fs::path> Bundled(const std::string& relative) {
@@ -108,6 +120,7 @@ int Simulate(const tools::CliArgs& args, const mission::MissionPlan& plan,
   o.timeout_s = *timeout;
   o.verbose = !args.Has("quiet");
   o.truth_csv = args.Get("truth-log");
+  o.lcm_log = args.Get("log");
   const fs::path out = args.Get("output");
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -131,6 +144,78 @@ int Simulate(const tools::CliArgs& args, const mission::MissionPlan& plan,
   return 0;
 }
 
+Expected<std::unique_ptr<mission::MissionManager>> MakeManager(const mission::MissionPlan& plan,
+                                                               const sim::StereoRig& rig,
+                                                               bool deterministic) {
+  const mission::RigGeometry geometry{rig.left, rig.right, sim::TBodyFromRig(rig),
+                                      rig.camera_pitch_rad};
+  mission::MissionManagerOptions mo;
+  mo.deterministic = deterministic;
+  return mission::MissionManager::Create(plan, geometry, mo);
+}
+
+nlohmann::json ReplayJson(const mission::ReplayResult& r, const std::string& log_path) {
+  nlohmann::json channels = nlohmann::json::array();
+  for (const mission::ReplayChannel& c : r.channels)
+    channels.push_back({{"channel", c.channel},
+                        {"recorded", c.recorded},
+                        {"replayed", c.replayed},
+                        {"identical", c.identical},
+                        {"first_difference", c.first_difference},
+                        {"difference", c.difference}});
+  nlohmann::json events = nlohmann::json::array();
+  for (const auto& [t_us, line] : r.node_events)
+    events.push_back({{"t_s", UsToSeconds(t_us)}, {"event", line}});
+  return {{"version", tools::BuildVersion()},
+          {"log", log_path},
+          {"identical", r.identical},
+          {"events_read", r.events},
+          {"inputs_replayed", r.inputs},
+          {"steps", r.steps},
+          {"cycles", r.cycles},
+          {"duration_s", UsToSeconds(r.last_event_us - r.first_event_us)},
+          {"log_problem", r.log_problem},
+          {"phase", mission::PhaseName(r.phase)},
+          {"text", r.text},
+          {"failure", r.failure},
+          {"channels", channels},
+          {"events", events}};
+}
+
+int Replay(const tools::CliArgs& args, const mission::MissionPlan& plan,
+           const sim::StereoRig& rig) {
+  auto manager = MakeManager(plan, rig, true);
+  if (!manager) return Fail(manager.error());
+  fs::path out;
+  if (args.Has("output")) {
+    out = args.Get("output");
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec || !fs::is_directory(out)) return Fail(out.string() + ": cannot create the folder");
+  }
+  mission::ReplayOptions options;
+  options.verbose = !args.Has("quiet");
+  options.output_log = args.Get("replay-log");
+  const std::string log_path = args.Get("replay");
+  auto replayed = mission::ReplayMissionLog(log_path, std::move(*manager), options);
+  if (!replayed) return Fail(replayed.error());
+  const mission::ReplayResult& r = *replayed;
+  const nlohmann::json report = ReplayJson(r, log_path);
+  if (!out.empty())
+    PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "replay.json", report), tools::kExitFailure);
+  nlohmann::json brief = report;
+  brief.erase("events");
+  std::printf("%s\n", brief.dump(2).c_str());
+  if (!r.log_problem.empty()) std::fprintf(stderr, "palace_mission: %s\n", r.log_problem.c_str());
+  if (!r.failure.empty()) return Fail("the replayed mission failed: " + r.failure);
+  if (!r.identical) {
+    for (const mission::ReplayChannel& c : r.channels)
+      if (c.first_difference >= 0)
+        return Fail("the replay differs from the log on " + c.channel + ": " + c.difference);
+  }
+  return 0;
+}
+
 int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
            const sim::StereoRig& rig) {
   const std::string url = args.Get("lcm");
@@ -139,20 +224,18 @@ int Daemon(const tools::CliArgs& args, const mission::MissionPlan& plan,
   if (const std::string problem = msgs::LcmUrlProblem(url); !problem.empty())
     return Fail("--lcm: " + problem, 2);
   const bool wall = args.Has("wall-clock");
-  if (args.Has("lockstep") + args.Has("realtime") + wall > 1)
-    return Fail("give one of --lockstep, --realtime and --wall-clock", 2);
+  const bool follow = args.Has("follow");
+  if (args.Has("lockstep") + args.Has("realtime") + wall + follow > 1)
+    return Fail("give one of --lockstep, --realtime, --follow and --wall-clock", 2);
   auto wall_timeout = args.Number("wall-timeout", 3600, 1, 1e6);
   if (!wall_timeout) return Fail(wall_timeout.error().message, 2);
   lcm::LCM lcm(url);
   if (!lcm.good()) return Fail("--lcm " + url + ": LCM could not open the provider");
-  const mission::RigGeometry geometry{rig.left, rig.right, sim::TBodyFromRig(rig),
-                                      rig.camera_pitch_rad};
-  mission::MissionManagerOptions mo;
-  mo.deterministic = !args.Has("realtime") && !wall;
-  auto manager = mission::MissionManager::Create(plan, geometry, mo);
+  // --follow: SLAD's answers waited for as in lock-step.
+  auto manager = MakeManager(plan, rig, !args.Has("realtime") && !wall);
   if (!manager) return Fail(manager.error());
   mission::MissionNodeOptions no;
-  no.lockstep = !args.Has("realtime") && !wall;
+  no.lockstep = !args.Has("realtime") && !wall && !follow;
   no.wall_clock = wall;
   no.begin_at_start = !args.Has("no-begin");
   no.verbose = !args.Has("quiet");
@@ -197,12 +280,15 @@ int Run(int argc, char** argv) {
   auto tool_args = tools::ParseToolArgs(
       argc, argv, kUsage,
       {"mission", "image-size", "world", "seed", "start", "wind", "turbulence", "timeout",
-       "truth-log", "output", "lcm", "wall-timeout", "key"},
-      {"help", "quiet", "simulate", "lockstep", "realtime", "wall-clock", "no-begin"});
+       "truth-log", "output", "lcm", "wall-timeout", "key", "log", "replay", "replay-log"},
+      {"help", "quiet", "simulate", "lockstep", "realtime", "wall-clock", "no-begin", "follow"});
   if (tool_args.exit_code) return *tool_args.exit_code;
   const tools::CliArgs& args = tool_args.args;
-  if (args.Has("simulate") == args.Has("lcm"))
-    return Fail("give one of --simulate and --lcm URL", 2);
+  if (args.Has("simulate") + args.Has("lcm") + args.Has("replay") != 1)
+    return Fail("give one of --simulate, --lcm URL and --replay LOG", 2);
+  if (args.Has("log") && !args.Has("simulate"))
+    return Fail("--log records --simulate's bus; beside a flight on LCM use lcm-logger", 2);
+  if (args.Has("replay-log") && !args.Has("replay")) return Fail("--replay-log needs --replay", 2);
   std::string mission_path = args.Get("mission");
   if (mission_path.empty()) {
     auto bundled = Bundled("missions/parking_lot.yaml");
@@ -213,6 +299,7 @@ int Run(int argc, char** argv) {
   if (!plan) return Fail(plan.error(), 2);
   auto rig = tools::ParseImageSize(args.Get("image-size", "320x240"));
   if (!rig) return Fail(rig.error(), 2);
+  if (args.Has("replay")) return Replay(args, *plan, *rig);
   return args.Has("simulate") ? Simulate(args, *plan, *rig) : Daemon(args, *plan, *rig);
 }
 

@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include "palace/bus/log_recorder.hpp"
 #include "palace/position_estimate_t.hpp"
 #include "palace/sim/landing_truth.hpp"
 #include "palace/sim/stereo_rig.hpp"
@@ -181,6 +182,12 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
   if (!manager) return manager.error();
   mission::MissionNodeOptions no;
   no.verbose = options.verbose;
+  std::unique_ptr<bus::LogRecorder> recorder;
+  if (!options.lcm_log.empty()) {
+    auto created = bus::LogRecorder::Create(&lcm, options.lcm_log, [&s] { return s.t_us(); });
+    if (!created) return created.error();
+    recorder = std::move(*created);
+  }
   auto node = mission::MissionNode::Create(&lcm, std::move(*manager), no);
   if (!node) return node.error();
   PALACE_RETURN_IF_ERROR((*bus)->server().WaitForClients(1, 5'000'000));
@@ -249,6 +256,8 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
     r.touchdown_control_ne_m = (s.navigation().p_inertial_m - *m.site_inertial_m()).head<2>();
   }
   FinishResult(world, s, **node, &r);
+  if (recorder && !recorder->failure().empty() && r.failure.empty())
+    r.failure = recorder->failure();
   return r;
 }
 

@@ -27,11 +27,6 @@ namespace {
 
 constexpr TimeUs kCycleUs = 100'000;  // 10 Hz (§3.2.1)
 
-const char* const kInputChannels[] = {
-    "PALACE_DYNAMIC_STATE",     "PALACE_LASER_RANGE",    "PALACE_STEREO_IMAGES",
-    "PALACE_WAYPOINT_ACHIEVED", "PALACE_VEHICLE_STATUS", "PALACE_MISSION_COMMAND",
-    "PALACE_MISSION_WAYPOINTS", "PALACE_AUTONOMY_LEVEL", "PALACE_HEADING_FUZZY_SET"};
-
 // heading_fuzzy_t's inputs to HeadingInputs or back: the fields share their names.
 template <typename From, typename To>
 void CopyHeadingFields(const From& from, To* to) {
@@ -91,7 +86,7 @@ Expected<std::unique_ptr<MissionNode>> MissionNode::Create(lcm::LCM* lcm,
     return MakeError(ErrorCode::kInvalidArgument, "mission node: LCM is not usable");
   std::unique_ptr<MissionNode> n(new MissionNode(lcm, std::move(manager), options));
   MissionNode* self = n.get();
-  for (const char* channel : kInputChannels)
+  for (const char* channel : kMissionInputChannels)
     n->m_subscriptions.push_back(lcm->subscribe(channel, &MissionNode::OnMessage, self));
   if (options.wall_clock && options.lockstep)
     return MakeError(ErrorCode::kInvalidArgument,

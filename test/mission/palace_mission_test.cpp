@@ -20,7 +20,8 @@ class MissionCli : public test::CliTest {};
 TEST_F(MissionCli, BadCommandLinesExitTwoNamingTheProblem) {
   const ToolRun none = Tool("palace_mission");
   EXPECT_EQ(none.exit_code, 2);
-  EXPECT_NE(none.output.find("give one of --simulate and --lcm URL"), std::string::npos)
+  EXPECT_NE(none.output.find("give one of --simulate, --lcm URL and --replay LOG"),
+            std::string::npos)
       << none.output;
   const ToolRun no_out = Tool("palace_mission --simulate");
   EXPECT_EQ(no_out.exit_code, 2);

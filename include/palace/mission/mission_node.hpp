@@ -5,6 +5,7 @@
 // cycle over 100 ms of wall time), reported in mission_status_t.
 #pragma once
 
+#include <array>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <optional>
@@ -17,6 +18,17 @@
 #include "palace/mission_status_t.hpp"
 
 namespace palace::mission {
+
+// What the node hears (besides palace_sim's steps, bus/lockstep.hpp) and what it publishes
+// (docs/messages.md): a replay (mission_replay.hpp) feeds the first and compares the second.
+inline constexpr std::array<const char*, 9> kMissionInputChannels = {
+    "PALACE_DYNAMIC_STATE",     "PALACE_LASER_RANGE",    "PALACE_STEREO_IMAGES",
+    "PALACE_WAYPOINT_ACHIEVED", "PALACE_VEHICLE_STATUS", "PALACE_MISSION_COMMAND",
+    "PALACE_MISSION_WAYPOINTS", "PALACE_AUTONOMY_LEVEL", "PALACE_HEADING_FUZZY_SET"};
+inline constexpr std::array<const char*, 9> kMissionOutputChannels = {
+    "PALACE_VEHICLE_WAYPOINT", "PALACE_VEHICLE_COMMAND", "PALACE_CAMERA_CONTROL",
+    "PALACE_NAV_SOURCE",       "PALACE_HEADING_FUZZY",   "PALACE_POSITION_ESTIMATE",
+    "PALACE_SLAD_RESULT",      "PALACE_TRACKER_STATUS",  "PALACE_MISSION_STATUS"};
 
 struct MissionNodeOptions {
   std::string client_id = "palace_mission";

@@ -21,6 +21,10 @@ struct MissionRunOptions {
   double timeout_s = 600;  // simulated
   bool verbose = false;
   std::string truth_csv;  // the simulation's truth log, if named
+  // An LCM event log of every message on the run's bus (bus/log_recorder.hpp), each stamped at
+  // its simulated time: the same seed writes the same log to the byte. It replays with
+  // palace_mission --replay (mission/mission_replay.hpp) and lcm-logplayer. Empty: none.
+  std::string lcm_log;
   // The operator's commands, each given at its simulated time (s), as palace_gcs would send
   // them; a refusal is an event ("command abort refused: ...").
   std::vector<std::pair<double, mission::Command>> commands;

@@ -1,0 +1,242 @@
+#include "palace/mission/mission_replay.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <optional>
+
+#include "palace/bus/lockstep.hpp"
+#include "palace/bus/log_recorder.hpp"
+#include "palace/mission/mission_node.hpp"
+#include "palace/mission_status_t.hpp"
+#include "palace/sim_step_t.hpp"
+#include "palace/slad_result_t.hpp"
+
+namespace palace::mission {
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+
+// Re-encodes a message with its wall-clock fields cleared (the header's list), or returns it as
+// it is when it is not one of those types or does not decode.
+template <typename T, typename Clear>
+Bytes Cleared(const Bytes& bytes, Clear clear) {
+  T m;
+  if (m.decode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0) return bytes;
+  clear(&m);
+  Bytes out(static_cast<std::size_t>(m.getEncodedSize()));
+  if (m.encode(out.data(), 0, static_cast<int>(out.size())) < 0) return bytes;
+  return out;
+}
+
+Bytes WithoutWallClock(const std::string& channel, const Bytes& bytes) {
+  if (channel == "PALACE_SLAD_RESULT")
+    return Cleared<palace::slad_result_t>(bytes,
+                                          [](palace::slad_result_t* m) { m->processing_s = 0; });
+  if (channel == "PALACE_MISSION_STATUS")
+    return Cleared<palace::mission_status_t>(bytes, [](palace::mission_status_t* m) {
+      m->text = m->text.substr(0, m->text.find(" | cycle"));
+    });
+  return bytes;
+}
+
+// Every palace message starts with its 8-byte fingerprint and then utime (big-endian).
+std::optional<std::int64_t> UtimeOf(const Bytes& bytes) {
+  if (bytes.size() < 16) return std::nullopt;
+  std::uint64_t v = 0;
+  for (int i = 8; i < 16; ++i)
+    v = (v << 8) | bytes[static_cast<std::size_t>(i)];
+  return static_cast<std::int64_t>(v);
+}
+
+std::string Describe(const Bytes& recorded, const Bytes& replayed) {
+  const auto a = UtimeOf(recorded), b = UtimeOf(replayed);
+  std::string s = "recorded " + std::to_string(recorded.size()) + " bytes";
+  if (a) s += " (utime " + std::to_string(*a) + ")";
+  s += ", replayed " + std::to_string(replayed.size()) + " bytes";
+  if (b) s += " (utime " + std::to_string(*b) + ")";
+  return s;
+}
+
+ReplayChannel Compare(const std::string& channel, const std::vector<Bytes>& recorded,
+                      const std::vector<Bytes>& replayed) {
+  ReplayChannel c;
+  c.channel = channel;
+  c.recorded = static_cast<std::int64_t>(recorded.size());
+  c.replayed = static_cast<std::int64_t>(replayed.size());
+  const std::size_t n = std::min(recorded.size(), replayed.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (WithoutWallClock(channel, recorded[i]) == WithoutWallClock(channel, replayed[i])) {
+      ++c.identical;
+    } else if (c.first_difference < 0) {
+      c.first_difference = static_cast<std::int64_t>(i);
+      c.difference =
+          "message " + std::to_string(i) + " differs: " + Describe(recorded[i], replayed[i]);
+    }
+  }
+  if (c.first_difference < 0 && recorded.size() != replayed.size()) {
+    c.first_difference = static_cast<std::int64_t>(n);
+    c.difference = std::to_string(c.recorded) + " recorded, " + std::to_string(c.replayed) +
+                   " replayed: the first " + std::to_string(n) + " are the same";
+  }
+  return c;
+}
+
+// The outputs the replayed node publishes, per channel, in order.
+class OutputCapture {
+ public:
+  explicit OutputCapture(lcm::LCM* lcm) : m_lcm(lcm) {
+    for (const char* channel : kMissionOutputChannels)
+      m_subscriptions.push_back(lcm->subscribe(channel, &OutputCapture::OnMessage, this));
+  }
+  ~OutputCapture() {
+    for (lcm::Subscription* s : m_subscriptions)
+      m_lcm->unsubscribe(s);
+  }
+  OutputCapture(const OutputCapture&) = delete;
+  OutputCapture& operator=(const OutputCapture&) = delete;
+  std::map<std::string, std::vector<Bytes>>& messages() { return m_messages; }
+
+ private:
+  void OnMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
+    m_messages[channel].emplace_back(p, p + rbuf->data_size);
+  }
+  lcm::LCM* m_lcm;
+  std::vector<lcm::Subscription*> m_subscriptions;
+  std::map<std::string, std::vector<Bytes>> m_messages;
+};
+
+bool IsInput(const std::string& channel) {
+  if (channel == bus::kSimStepChannel) return true;
+  for (const char* c : kMissionInputChannels)
+    if (channel == c) return true;
+  return false;
+}
+
+bool IsOutput(const std::string& channel) {
+  for (const char* c : kMissionOutputChannels)
+    if (channel == c) return true;
+  return false;
+}
+
+// Where the log's events lie in the file: LCM's reader skips bytes it cannot parse to the next
+// sync word and says only "no more" at a cut, so the gaps and the tail are found here.
+class LogExtent {
+ public:
+  LogExtent(lcm::LogFile* log, const std::string& path) : m_file(log->getFilePtr()), m_path(path) {
+    std::error_code ec;
+    m_size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
+    if (ec) m_size = -1;
+  }
+  // After each event read.
+  void Event(const lcm::LogEvent& e, std::int64_t index) {
+    if (m_file == nullptr) return;
+    const std::int64_t at = std::ftell(m_file);
+    // sync word, event number, timestamp, channel length, data length: 28 bytes, then both.
+    const std::int64_t start =
+        at - 28 - static_cast<std::int64_t>(e.channel.size()) - std::int64_t{e.datalen};
+    if (start != m_end && m_problem.empty())
+      m_problem = m_path + ": " + std::to_string(start - m_end) +
+                  " bytes that are no event before event " + std::to_string(index) + " (byte " +
+                  std::to_string(m_end) + "), skipped";
+    m_end = at;
+  }
+  // Empty when every byte of the file was an event.
+  std::string Problem(std::int64_t events) const {
+    if (m_size >= 0 && m_end < m_size) {
+      const std::string tail = m_path + ": the log is cut short or corrupt after event " +
+                               std::to_string(events) + " (byte " + std::to_string(m_end) + " of " +
+                               std::to_string(m_size) + "); replayed what came before";
+      return m_problem.empty() ? tail : m_problem + "; " + tail;
+    }
+    return m_problem;
+  }
+
+ private:
+  std::FILE* m_file;
+  std::string m_path;
+  std::int64_t m_size = -1, m_end = 0;
+  std::string m_problem;
+};
+
+}  // namespace
+
+Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
+                                        std::unique_ptr<MissionManager> manager,
+                                        const ReplayOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(log_path, ec))
+    return MakeError(ErrorCode::kNotFound, log_path + ": no such log file");
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) return MakeError(ErrorCode::kIoError, log_path + ": cannot open the log");
+  lcm::LCM lcm("memq://");
+  if (!lcm.good()) return MakeError(ErrorCode::kFailedPrecondition, "memq:// LCM failed");
+  MissionNodeOptions no;
+  no.lockstep = false;  // follows the recorded steps; nobody waits for its answers
+  no.verbose = options.verbose;
+  auto node = MissionNode::Create(&lcm, std::move(manager), no);
+  if (!node) return node.error();
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  OutputCapture capture(&lcm);
+  TimeUs event_us = 0;
+  std::unique_ptr<bus::LogRecorder> recorder;
+  if (!options.output_log.empty()) {
+    std::string outputs;  // LCM anchors the pattern: (A|B|…)
+    for (const char* c : kMissionOutputChannels)
+      outputs += std::string(outputs.empty() ? "(" : "|") + c;
+    outputs += ")";
+    auto created = bus::LogRecorder::Create(
+        &lcm, options.output_log, [&event_us] { return event_us; }, outputs);
+    if (!created) return created.error();
+    recorder = std::move(*created);
+  }
+
+  ReplayResult r;
+  std::map<std::string, std::vector<Bytes>> recorded;
+  LogExtent extent(&log, log_path);
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    extent.Event(*e, r.events);
+    if (r.events++ == 0) r.first_event_us = e->timestamp;
+    r.last_event_us = event_us = e->timestamp;
+    const auto* p = static_cast<const std::uint8_t*>(e->data);
+    if (IsOutput(e->channel)) {
+      recorded[e->channel].emplace_back(p, p + e->datalen);
+      continue;
+    }
+    if (!IsInput(e->channel)) continue;
+    if (e->channel == bus::kSimStepChannel) {
+      palace::sim_step_t step;
+      if (step.decode(e->data, 0, e->datalen) >= 0 && step.seq >= 0) ++r.steps;
+    }
+    ++r.inputs;
+    lcm.publish(e->channel, e->data, static_cast<unsigned int>(e->datalen));
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    if (!(*node)->failure().empty()) break;
+  }
+  r.log_problem = extent.Problem(r.events);
+  if (r.steps == 0)
+    return MakeError(ErrorCode::kInsufficientData,
+                     log_path + ": no palace_sim step (" + bus::kSimStepChannel +
+                         ") in the log: nothing drives the mission's cycle" +
+                         (r.log_problem.empty() ? "" : "; " + r.log_problem));
+  r.identical = true;
+  for (const char* channel : kMissionOutputChannels) {
+    r.channels.push_back(Compare(channel, recorded[channel], capture.messages()[channel]));
+    r.identical = r.identical && r.channels.back().first_difference < 0;
+  }
+  const MissionManager& m = (*node)->manager();
+  r.phase = m.phase();
+  r.text = m.text();
+  r.failure = (*node)->failure();
+  r.cycles = (*node)->timing().cycles;
+  r.node_events = (*node)->events();
+  if (recorder && !recorder->failure().empty() && r.failure.empty())
+    r.failure = recorder->failure();
+  return r;
+}
+
+}  // namespace palace::mission

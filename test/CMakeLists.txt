@@ -187,6 +187,15 @@ add_test(NAME mission.gcs_in_the_loop
           ${CMAKE_CURRENT_BINARY_DIR}/gcs_in_the_loop)
 set_tests_properties(mission.gcs_in_the_loop PROPERTIES LABELS "integration" TIMEOUT 600
   ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}")
+# Record → replay → compare on the bus: a lock-step flight in separate processes recorded by
+# lcm-logger, replayed by palace_mission --replay and by lcm-logplayer to palace_mission
+# --follow (test/mission/replay_in_the_loop_test.sh; loopback-only namespaces, needs root).
+add_test(NAME mission.replay_in_the_loop
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mission/replay_in_the_loop_test.sh
+          $<TARGET_FILE_DIR:palace_mission> ${PROJECT_SOURCE_DIR}/scripts
+          ${CMAKE_CURRENT_BINARY_DIR}/replay_in_the_loop)
+set_tests_properties(mission.replay_in_the_loop PROPERTIES LABELS "integration" TIMEOUT 600
+  ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}")
 # The mission campaign's trial draws, outcomes, records, summary and merge (unit; no flight).
 palace_add_test_suite(campaign LABELS unit DEPS palace_mission_campaign)
 # Campaign missions that once failed, flown again whole (label regression, ~20 s each).

@@ -68,6 +68,8 @@ docs/mission.md).
   through the mission manager again, its inputs in the log's order on a private bus; every
   output compared with the recorded one (docs/logs.md); writes DIR/replay.json with -o
   --replay-log FILE     the replay's own outputs as an LCM log
+  --replayed FILE       compare LOG's outputs with FILE's instead (a replay recorded beside
+                        --follow under lcm-logplayer: scripts/replay.sh)
 other:
   -q                    no progress on stderr
 Exit status: 0 landed (safely, in --simulate; --replay: every output the same as recorded),
@@ -154,7 +156,8 @@ Expected<std::unique_ptr<mission::MissionManager>> MakeManager(const mission::Mi
   return mission::MissionManager::Create(plan, geometry, mo);
 }
 
-nlohmann::json ReplayJson(const mission::ReplayResult& r, const std::string& log_path) {
+nlohmann::json ReplayJson(const mission::ReplayResult& r, const std::string& log_path,
+                          const std::string& replayed_log) {
   nlohmann::json channels = nlohmann::json::array();
   for (const mission::ReplayChannel& c : r.channels)
     channels.push_back({{"channel", c.channel},
@@ -166,20 +169,26 @@ nlohmann::json ReplayJson(const mission::ReplayResult& r, const std::string& log
   nlohmann::json events = nlohmann::json::array();
   for (const auto& [t_us, line] : r.node_events)
     events.push_back({{"t_s", UsToSeconds(t_us)}, {"event", line}});
-  return {{"version", tools::BuildVersion()},
-          {"log", log_path},
-          {"identical", r.identical},
-          {"events_read", r.events},
-          {"inputs_replayed", r.inputs},
-          {"steps", r.steps},
-          {"cycles", r.cycles},
-          {"duration_s", UsToSeconds(r.last_event_us - r.first_event_us)},
-          {"log_problem", r.log_problem},
-          {"phase", mission::PhaseName(r.phase)},
-          {"text", r.text},
-          {"failure", r.failure},
-          {"channels", channels},
-          {"events", events}};
+  nlohmann::json j = {{"version", tools::BuildVersion()},
+                      {"log", log_path},
+                      {"mode", replayed_log.empty() ? "replay" : "compare"},
+                      {"identical", r.identical},
+                      {"events_read", r.events},
+                      {"duration_s", UsToSeconds(r.last_event_us - r.first_event_us)},
+                      {"log_problem", r.log_problem},
+                      {"channels", channels}};
+  if (!replayed_log.empty()) {
+    j["replayed_log"] = replayed_log;
+    return j;
+  }
+  j.update({{"inputs_replayed", r.inputs},
+            {"steps", r.steps},
+            {"cycles", r.cycles},
+            {"phase", mission::PhaseName(r.phase)},
+            {"text", r.text},
+            {"failure", r.failure},
+            {"events", events}});
+  return j;
 }
 
 int Replay(const tools::CliArgs& args, const mission::MissionPlan& plan,
@@ -197,10 +206,12 @@ int Replay(const tools::CliArgs& args, const mission::MissionPlan& plan,
   options.verbose = !args.Has("quiet");
   options.output_log = args.Get("replay-log");
   const std::string log_path = args.Get("replay");
-  auto replayed = mission::ReplayMissionLog(log_path, std::move(*manager), options);
+  auto replayed = args.Has("replayed")
+                      ? mission::CompareMissionLogs(log_path, args.Get("replayed"))
+                      : mission::ReplayMissionLog(log_path, std::move(*manager), options);
   if (!replayed) return Fail(replayed.error());
   const mission::ReplayResult& r = *replayed;
-  const nlohmann::json report = ReplayJson(r, log_path);
+  const nlohmann::json report = ReplayJson(r, log_path, args.Get("replayed"));
   if (!out.empty())
     PALACE_TOOL_CHECK(tools::WriteJsonFile(out / "replay.json", report), tools::kExitFailure);
   nlohmann::json brief = report;
@@ -280,7 +291,7 @@ int Run(int argc, char** argv) {
   auto tool_args = tools::ParseToolArgs(
       argc, argv, kUsage,
       {"mission", "image-size", "world", "seed", "start", "wind", "turbulence", "timeout",
-       "truth-log", "output", "lcm", "wall-timeout", "key", "log", "replay", "replay-log"},
+       "truth-log", "output", "lcm", "wall-timeout", "key", "log", "replay", "replay-log", "replayed"},
       {"help", "quiet", "simulate", "lockstep", "realtime", "wall-clock", "no-begin", "follow"});
   if (tool_args.exit_code) return *tool_args.exit_code;
   const tools::CliArgs& args = tool_args.args;
@@ -288,7 +299,9 @@ int Run(int argc, char** argv) {
     return Fail("give one of --simulate, --lcm URL and --replay LOG", 2);
   if (args.Has("log") && !args.Has("simulate"))
     return Fail("--log records --simulate's bus; beside a flight on LCM use lcm-logger", 2);
-  if (args.Has("replay-log") && !args.Has("replay")) return Fail("--replay-log needs --replay", 2);
+  for (const char* option : {"replay-log", "replayed"})
+    if (args.Has(option) && !args.Has("replay"))
+      return Fail(std::string("--") + option + " needs --replay LOG", 2);
   std::string mission_path = args.Get("mission");
   if (mission_path.empty()) {
     auto bundled = Bundled("missions/parking_lot.yaml");

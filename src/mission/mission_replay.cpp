@@ -161,14 +161,70 @@ class LogExtent {
   std::string m_problem;
 };
 
+Status CheckLogFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return MakeError(ErrorCode::kNotFound, path + ": no such log file");
+  return {};
+}
+
+void CompareChannels(const std::map<std::string, std::vector<Bytes>>& recorded,
+                     const std::map<std::string, std::vector<Bytes>>& replayed, ReplayResult* r) {
+  static const std::vector<Bytes> kNone;
+  const auto of = [](const auto& map, const char* channel) -> const std::vector<Bytes>& {
+    const auto it = map.find(channel);
+    return it == map.end() ? kNone : it->second;
+  };
+  r->identical = true;
+  r->channels.clear();
+  for (const char* channel : kMissionOutputChannels) {
+    r->channels.push_back(Compare(channel, of(recorded, channel), of(replayed, channel)));
+    r->identical = r->identical && r->channels.back().first_difference < 0;
+  }
+}
+
+// A log's mission outputs, per channel in order; its problems appended to r->log_problem, its
+// events counted in r->events and, if `times`, its first and last event times kept.
+Expected<std::map<std::string, std::vector<Bytes>>> ReadOutputs(const std::string& path,
+                                                                  bool times, ReplayResult* r) {
+  PALACE_RETURN_IF_ERROR(CheckLogFile(path));
+  lcm::LogFile log(path, "r");
+  if (!log.good()) return MakeError(ErrorCode::kIoError, path + ": cannot open the log");
+  std::map<std::string, std::vector<Bytes>> outputs;
+  LogExtent extent(&log, path);
+  std::int64_t events = 0;
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    extent.Event(*e, events);
+    if (times && events == 0) r->first_event_us = e->timestamp;
+    if (times) r->last_event_us = e->timestamp;
+    ++events;
+    ++r->events;
+    if (!IsOutput(e->channel)) continue;
+    const auto* p = static_cast<const std::uint8_t*>(e->data);
+    outputs[e->channel].emplace_back(p, p + e->datalen);
+  }
+  if (const std::string problem = extent.Problem(events); !problem.empty())
+    r->log_problem += (r->log_problem.empty() ? "" : "; ") + problem;
+  return outputs;
+}
+
 }  // namespace
+
+Expected<ReplayResult> CompareMissionLogs(const std::string& recorded_log,
+                                          const std::string& replayed_log) {
+  ReplayResult r;
+  auto recorded = ReadOutputs(recorded_log, true, &r);
+  if (!recorded) return recorded.error();
+  auto replayed = ReadOutputs(replayed_log, false, &r);
+  if (!replayed) return replayed.error();
+  CompareChannels(*recorded, *replayed, &r);
+  return r;
+}
 
 Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
                                         std::unique_ptr<MissionManager> manager,
                                         const ReplayOptions& options) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(log_path, ec))
-    return MakeError(ErrorCode::kNotFound, log_path + ": no such log file");
+  PALACE_RETURN_IF_ERROR(CheckLogFile(log_path));
   lcm::LogFile log(log_path, "r");
   if (!log.good()) return MakeError(ErrorCode::kIoError, log_path + ": cannot open the log");
   lcm::LCM lcm("memq://");
@@ -206,7 +262,10 @@ Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
       recorded[e->channel].emplace_back(p, p + e->datalen);
       continue;
     }
-    if (!IsInput(e->channel)) continue;
+    // As palace_mission on the bus, the replay ends with the mission: what the log holds after
+    // that (palace_sim flying on, the logger's tail) is not the mission's.
+    const Phase phase = (*node)->manager().phase();
+    if (!IsInput(e->channel) || phase == Phase::kLanded || phase == Phase::kAborted) continue;
     if (e->channel == bus::kSimStepChannel) {
       palace::sim_step_t step;
       if (step.decode(e->data, 0, e->datalen) >= 0 && step.seq >= 0) ++r.steps;
@@ -223,11 +282,7 @@ Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
                      log_path + ": no palace_sim step (" + bus::kSimStepChannel +
                          ") in the log: nothing drives the mission's cycle" +
                          (r.log_problem.empty() ? "" : "; " + r.log_problem));
-  r.identical = true;
-  for (const char* channel : kMissionOutputChannels) {
-    r.channels.push_back(Compare(channel, recorded[channel], capture.messages()[channel]));
-    r.identical = r.identical && r.channels.back().first_difference < 0;
-  }
+  CompareChannels(recorded, capture.messages(), &r);
   const MissionManager& m = (*node)->manager();
   r.phase = m.phase();
   r.text = m.text();

@@ -3,7 +3,7 @@
 // the log's order, to a MissionNode on a private memq:// bus, one 10 Hz cycle per recorded
 // step, each SLAD answer waited for in the cycle it was due (MissionManagerOptions::
 // deterministic), and every output it publishes is compared with the one recorded on the same
-// channel, in order.
+// channel, in order, until the mission lands or aborts (where palace_mission ends).
 //
 // A log of a lock-step or --simulate mission (the node answered each step, so SLAD's answers
 // came in their due cycles) replays to the same bytes on every output channel except two
@@ -61,5 +61,12 @@ struct ReplayResult {
 Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
                                         std::unique_ptr<MissionManager> manager,
                                         const ReplayOptions& options);
+
+// The outputs of two logs of one mission compared as ReplayMissionLog compares them: the
+// recorded flight's against a replay's recorded beside palace_mission --follow (lcm-logplayer
+// on a bus; scripts/replay.sh). Only `channels`, `identical`, `events` (both logs'), the event
+// times (the recorded log's) and `log_problem` are filled. Errors: a log cannot be opened.
+Expected<ReplayResult> CompareMissionLogs(const std::string& recorded_log,
+                                          const std::string& replayed_log);
 
 }  // namespace palace::mission

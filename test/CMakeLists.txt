@@ -175,6 +175,10 @@ include(tools_compare.cmake)
 
 # LCM messages: every type round-trips through lcm::LCM on memq (unit).
 palace_add_test_suite(msgs LABELS unit DEPS palace::msgs)
+# palace_log on logs the tests write (lcm::LogFile, file://), hostile ones among them.
+palace_add_test_suite(log LABELS integration
+  DEPS palace::msgs palace::bus nlohmann_json::nlohmann_json opencv_imgcodecs)
+add_dependencies(palace_log_tests palace_log)
 palace_add_test_suite(bus LABELS unit DEPS palace::bus palace::sim_bus)
 # The mission manager: mission files (unit) and the bundled mission flown in lock-step
 # (rendering: one ctest entry per test, GL's threads).

@@ -52,12 +52,23 @@ palace_add_library(mpe
   SOURCES ${PALACE_MPE_SOURCES}
   PUBLIC_DEPS palace::core)
 
-# Hardware drivers' protocol logic (the laser rangefinder's serial output); the device I/O and
-# tools come with them (issue 23).
+# Hardware drivers' logic, pure and testable without hardware: the laser rangefinder's protocol
+# and serial port, the cameras' clock mapping, stereo pairing, frame validation (a fuzz
+# target), V4L2 bookkeeping and the ground stream's policy (docs/drivers.md).
 file(GLOB PALACE_DRIVERS_SOURCES CONFIGURE_DEPENDS drivers/*.cpp)
 palace_add_library(drivers
   SOURCES ${PALACE_DRIVERS_SOURCES}
   PUBLIC_DEPS palace::core)
+# The cameras' device I/O (Aravis for GigE Vision / USB3 Vision, V4L2): a library of its own so
+# that palace::drivers and what links it (the unit tests, the fuzzers) need no camera library
+# and no GLib. Aravis is private (no Aravis type in palace's headers); the installed package
+# finds it again for the static library's link (cmake/palaceConfig.cmake.in), as it does LCM.
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET GLOBAL aravis-0.8)
+file(GLOB PALACE_CAMERA_IO_SOURCES CONFIGURE_DEPENDS drivers/camera_io/*.cpp)
+palace_add_library(camera_io
+  SOURCES ${PALACE_CAMERA_IO_SOURCES}
+  PUBLIC_DEPS palace::drivers
+  PRIVATE_DEPS PkgConfig::ARAVIS)
 
 # The feature tracker (thesis §2.2): Shi–Tomasi selection, NCC matching, template policies.
 file(GLOB PALACE_TRACK_SOURCES CONFIGURE_DEPENDS track/*.cpp)

@@ -100,6 +100,19 @@ palace_add_test_suite(slad LABELS unit DEPS palace::slad palace::sim opencv_imgp
 palace_add_test_suite(eval LABELS unit DEPS palace::eval palace::sim)
 # MPE: palace::mpe alone is flight code; its tests take truth from the simulator's rig.
 palace_add_test_suite(drivers LABELS unit DEPS palace::drivers)
+# palace_rangefinder against a simulated laser on a pseudo-terminal pair: every malformed input
+# class, stalls and a device reset, the published ranges read back with palace_log (~25 s).
+add_test(NAME drivers.rangefinder_pty_check
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/rangefinder_pty_check.py
+          --tools $<TARGET_FILE_DIR:palace_rangefinder>)
+set_tests_properties(drivers.rangefinder_pty_check PROPERTIES LABELS "integration" TIMEOUT 300)
+# palace_camera against two of Aravis's simulated GigE Vision cameras, a camera killed and
+# restarted mid-run, inside a loopback-only network namespace (test/drivers/fake_gige_test.sh;
+# needs root and aravis-tools).
+add_test(NAME drivers.fake_gige_stereo
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/drivers/fake_gige_test.sh $<TARGET_FILE:palace_camera>
+          ${CMAKE_CURRENT_BINARY_DIR}/fake_gige)
+set_tests_properties(drivers.fake_gige_stereo PROPERTIES LABELS "integration" TIMEOUT 120)
 palace_add_test_suite(mpe LABELS unit DEPS palace::mpe palace::sim palace_heap_count)
 
 palace_add_test_suite(track LABELS unit DEPS palace::track opencv_imgproc opencv_imgcodecs
@@ -117,7 +130,7 @@ palace_add_test_suite(regression_track LABELS regression WHOLE
 add_dependencies(palace_regression_track_tests palace_trajectory palace_render palace_track)
 add_dependencies(palace_tools_tests palace_cmod palace_calibrate palace_world palace_render
   palace_trajectory palace_stereo palace_slad palace_campaign palace_track palace_sim palace_fly
-  palace_gcs palace_rangefinder)
+  palace_gcs palace_rangefinder palace_camera palace_log palace_mission)
 # Every tool on hostile input (label hostile): lying headers, absurd sizes, NaN, directories.
 # One ctest entry (WHOLE): gtest_discover_tests would drop the second label of a list.
 palace_add_test_suite(hostile LABELS integration hostile WHOLE

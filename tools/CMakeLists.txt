@@ -75,6 +75,10 @@ endforeach()
 # The laser rangefinder on its serial line, publishing on LCM (docs/drivers.md).
 palace_add_tool(palace_rangefinder SOURCES palace_rangefinder.cpp
   DEPS palace::drivers palace::msgs nlohmann_json::nlohmann_json)
+# The stereo cameras (Aravis or V4L2), publishing stereo pairs and the ground's JPEG stream on
+# LCM (docs/drivers.md).
+palace_add_tool(palace_camera SOURCES palace_camera.cpp
+  DEPS palace::camera_io palace::bus palace::msgs opencv_imgproc nlohmann_json::nlohmann_json)
 palace_add_tool(palace_gcs SOURCES palace_gcs.cpp
   DEPS palace::mission palace::msgs nlohmann_json::nlohmann_json)
 # The flight-log tool: LCM logs listed, exported as CSV and PNG, cut and compared (docs/logs.md).

@@ -154,6 +154,13 @@ class ReviewOperator {
   std::size_t m_count = 0;  // answers given
 };
 
+// The run's bus as an LCM log, each message at its simulated time; null without a path.
+Expected<std::unique_ptr<bus::LogRecorder>> Recorder(lcm::LCM* lcm, const std::string& path,
+                                                     const sim::Simulation& s) {
+  if (path.empty()) return std::unique_ptr<bus::LogRecorder>();
+  return bus::LogRecorder::Create(lcm, path, [&s] { return s.t_us(); });
+}
+
 }  // namespace
 
 Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
@@ -182,12 +189,8 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
   if (!manager) return manager.error();
   mission::MissionNodeOptions no;
   no.verbose = options.verbose;
-  std::unique_ptr<bus::LogRecorder> recorder;
-  if (!options.lcm_log.empty()) {
-    auto created = bus::LogRecorder::Create(&lcm, options.lcm_log, [&s] { return s.t_us(); });
-    if (!created) return created.error();
-    recorder = std::move(*created);
-  }
+  auto recorder = Recorder(&lcm, options.lcm_log, s);
+  if (!recorder) return recorder.error();
   auto node = mission::MissionNode::Create(&lcm, std::move(*manager), no);
   if (!node) return node.error();
   PALACE_RETURN_IF_ERROR((*bus)->server().WaitForClients(1, 5'000'000));
@@ -256,8 +259,8 @@ Expected<MissionRunResult> RunSimulatedMission(const sim::World& world,
     r.touchdown_control_ne_m = (s.navigation().p_inertial_m - *m.site_inertial_m()).head<2>();
   }
   FinishResult(world, s, **node, &r);
-  if (recorder && !recorder->failure().empty() && r.failure.empty())
-    r.failure = recorder->failure();
+  if (*recorder && !(*recorder)->failure().empty() && r.failure.empty())
+    r.failure = (*recorder)->failure();
   return r;
 }
 

@@ -18,6 +18,7 @@
 #include "palace/core/expected.hpp"
 #include "palace/core/frames.hpp"
 #include "palace/drivers/rangefinder_protocol.hpp"
+#include "palace/drivers/v4l2_camera.hpp"
 #include "palace/dynamic_state_t.hpp"
 #include "palace/mission/command_auth.hpp"
 #include "palace/mission/mission_plan.hpp"
@@ -213,7 +214,7 @@ bool CheckMission(const fs::path& data_dir) {
   return true;
 }
 
-// drivers: the rangefinder's result string parses.
+// drivers: the rangefinder's result string parses; camera_io links.
 bool CheckDrivers() {
   auto parser = drivers::RangefinderParser::Create();
   if (!parser) return Fail(parser.error().message);
@@ -222,6 +223,14 @@ bool CheckDrivers() {
   parser->Feed(reinterpret_cast<const std::uint8_t*>(line.data()), line.size(), &readings);
   if (readings.size() != 1 || !readings[0].valid || readings[0].range_m != 12.5)
     return Fail("the rangefinder parser did not read r12.5");
+  // camera_io (Aravis and V4L2, static, their libraries found by the package): a device that
+  // is not there is an error naming it (V4L2: no network, unlike Aravis's discovery).
+  drivers::CameraConfig camera;
+  camera.id = "/dev/palace-package-test-no-such-video";
+  camera.trigger = drivers::TriggerMode::kFreeRun;  // V4L2 has no trigger
+  auto v4l2 = drivers::V4l2Camera::Open(camera);
+  if (v4l2 || v4l2.error().message.find(camera.id) == std::string::npos)
+    return Fail("V4L2 opened a device that does not exist, or did not name it");
   return true;
 }
 

@@ -24,10 +24,10 @@ constexpr const char* kGoodCahvor =
 // Every tool names the sources it was built from, the same string its JSON records carry as
 // palace_build, and exits 0 (--version wins over any other argument).
 TEST_F(CliTest, EveryToolAnswersVersion) {
-  for (const char* tool :
-       {"palace_cmod", "palace_calibrate", "palace_world", "palace_render", "palace_trajectory",
-        "palace_stereo", "palace_slad", "palace_campaign", "palace_track", "palace_sim",
-        "palace_fly", "palace_gcs", "palace_rangefinder"}) {
+  for (const char* tool : {"palace_cmod", "palace_calibrate", "palace_world", "palace_render",
+                           "palace_trajectory", "palace_stereo", "palace_slad", "palace_campaign",
+                           "palace_track", "palace_sim", "palace_fly", "palace_gcs",
+                           "palace_rangefinder", "palace_camera", "palace_log", "palace_mission"}) {
     const ToolRun r = Tool(std::string(tool) + " --version");
     EXPECT_EQ(r.exit_code, 0) << tool << ": " << r.output;
     EXPECT_EQ(r.output.rfind(std::string(tool) + " (palace ", 0), 0u) << r.output;

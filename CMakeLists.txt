@@ -18,6 +18,8 @@ option(PALACE_PORTABLE_SIMD
   OFF)
 set(PALACE_SANITIZERS "" CACHE STRING
   "Comma-separated sanitizers to build with, e.g. address,undefined (empty = none)")
+option(PALACE_FUZZ
+  "Build the libFuzzer targets of test/fuzz (Clang only; adds address,undefined sanitizers)" OFF)
 
 include(GNUInstallDirs)
 # The bundled data (data/worlds), installed here; palace::core's DataDir() finds it from the
@@ -112,4 +114,9 @@ if(PALACE_BUILD_TESTS)
 endif()
 if(PALACE_BUILD_BENCHMARKS)
   add_subdirectory(tools/bench)
+endif()
+# The libFuzzer targets (PALACE_FUZZ), or, in the normal build, their replay of the committed
+# seeds and crash regressions (docs/fuzzing.md).
+if(PALACE_FUZZ OR PALACE_BUILD_TESTS)
+  add_subdirectory(test/fuzz)
 endif()

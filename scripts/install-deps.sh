@@ -24,6 +24,8 @@ PACKAGES=(
   libaravis-dev aravis-tools aravis-tools-cli libusb-1.0-0-dev libv4l-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # libFuzzer targets (scripts/fuzz.sh, PALACE_FUZZ: Clang 14 and its fuzzer runtime)
+  clang libclang-rt-14-dev
   # campaigns on Slurm job arrays (scripts/slurm_campaign.sh; its test starts a one-node Slurm)
   slurmctld slurmd slurm-client munge
   # oracle for the CAHVOR tests (mrcal's Python bindings, needs /usr/bin/python3)

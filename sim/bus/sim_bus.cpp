@@ -9,6 +9,7 @@
 #include "palace/dynamic_state_t.hpp"
 #include "palace/gps_fix_t.hpp"
 #include "palace/laser_range_t.hpp"
+#include "palace/msgs/decode.hpp"
 #include "palace/nav_source_t.hpp"
 #include "palace/position_estimate_t.hpp"
 #include "palace/skid_switches_t.hpp"
@@ -59,10 +60,11 @@ int8_t ModeCode(const sim::VehicleStatus& s) {
   return palace::vehicle_status_t::MODE_HOLD;
 }
 
+// The whole message, through msgs::DecodeMessage (lcm-gen's decode throws on hostile lengths).
 template <typename T>
 bool Decode(const std::vector<std::uint8_t>& bytes, T* msg) {
-  return msg->decode(bytes.data(), 0, static_cast<int>(bytes.size())) ==
-         static_cast<int>(bytes.size());
+  std::size_t used = 0;
+  return msgs::DecodeMessage(bytes.data(), bytes.size(), msg, &used) && used == bytes.size();
 }
 
 }  // namespace

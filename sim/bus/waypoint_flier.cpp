@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "palace/msgs/decode.hpp"
 #include "palace/vehicle_command_t.hpp"
 #include "palace/vehicle_waypoint_t.hpp"
 
@@ -139,8 +140,10 @@ void WaypointFlier::OnAchieved(const lcm::ReceiveBuffer*, const std::string&,
   }
 }
 
-void WaypointFlier::OnStatus(const lcm::ReceiveBuffer*, const std::string&,
-                             const palace::vehicle_status_t* m) {
+void WaypointFlier::OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  palace::vehicle_status_t status;
+  if (!msgs::DecodeMessage(rbuf->data, rbuf->data_size, &status)) return;
+  const palace::vehicle_status_t* m = &status;
   if (m_rejected_at_start < 0) m_rejected_at_start = m->rejected_count;
   m_rejected = m->rejected_count;
   m_last_rejection = m->last_rejection;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "palace/msgs/decode.hpp"
+
 namespace palace::bus {
 namespace {
 
@@ -40,8 +42,10 @@ LockstepServer::~LockstepServer() {
     m_lcm->unsubscribe(sub);
 }
 
-void LockstepServer::OnClient(const lcm::ReceiveBuffer*, const std::string&,
-                              const palace::sim_client_t* msg) {
+void LockstepServer::OnClient(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  palace::sim_client_t m;
+  if (!msgs::DecodeMessage(rbuf->data, rbuf->data_size, &m)) return;
+  const palace::sim_client_t* msg = &m;
   const auto it = std::find(m_clients.begin(), m_clients.end(), msg->client_id);
   if (msg->action == palace::sim_client_t::ACTION_REGISTER) {
     if (it == m_clients.end() && !msg->client_id.empty()) m_clients.push_back(msg->client_id);
@@ -50,8 +54,10 @@ void LockstepServer::OnClient(const lcm::ReceiveBuffer*, const std::string&,
   }
 }
 
-void LockstepServer::OnAck(const lcm::ReceiveBuffer*, const std::string&,
-                           const palace::sim_step_ack_t* msg) {
+void LockstepServer::OnAck(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  palace::sim_step_ack_t m;
+  if (!msgs::DecodeMessage(rbuf->data, rbuf->data_size, &m)) return;
+  const palace::sim_step_ack_t* msg = &m;
   if (msg->step == m_waiting_for) m_answered.insert(msg->client_id);
 }
 
@@ -164,8 +170,10 @@ void LockstepClient::Unregister() {
   Send(palace::sim_client_t::ACTION_UNREGISTER);
 }
 
-void LockstepClient::OnStep(const lcm::ReceiveBuffer*, const std::string&,
-                            const palace::sim_step_t* msg) {
+void LockstepClient::OnStep(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  palace::sim_step_t m;
+  if (!msgs::DecodeMessage(rbuf->data, rbuf->data_size, &m)) return;
+  const palace::sim_step_t* msg = &m;
   const bool listed =
       std::find(msg->clients.begin(), msg->clients.end(), m_id) != msg->clients.end();
   if (listed && !m_left) m_registered = true;

@@ -52,6 +52,15 @@ Status WritePfm(const std::string& path, const float* data, int width, int heigh
 Expected<PfmImage> ReadPfm(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{ErrorCode::kIoError, path + ": cannot open"};
+  return ReadPfm(in, path);
+}
+
+Expected<PfmImage> ParsePfm(const std::string& bytes, const std::string& source_name) {
+  std::istringstream in(bytes, std::ios::binary);
+  return ReadPfm(in, source_name);
+}
+
+Expected<PfmImage> ReadPfm(std::istream& in, const std::string& path) {
   std::string magic;
   in >> magic;
   if (magic != "Pf" && magic != "PF")

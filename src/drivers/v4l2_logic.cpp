@@ -3,6 +3,7 @@
 #include <linux/videodev2.h>
 
 #include <cstdio>
+#include <limits>
 #include <string>
 
 namespace palace::drivers {
@@ -93,7 +94,9 @@ Expected<TimeUs> V4l2StampToUs(std::int64_t tv_sec, std::int64_t tv_usec, std::u
           std::snprintf(hex, sizeof hex, "%x", flags);
           return std::string(hex);
         }() + ")");
-  if (tv_sec < 0 || tv_usec < 0 || tv_usec >= 1'000'000)
+  // A driver's (or a hostile buffer's) seconds beyond what µs in 64 bits hold are no stamp.
+  if (tv_sec < 0 || tv_usec < 0 || tv_usec >= 1'000'000 ||
+      tv_sec > (std::numeric_limits<TimeUs>::max() - tv_usec) / kMicrosecondsPerSecond)
     return MakeError(ErrorCode::kParseError, "V4L2 timestamp " + std::to_string(tv_sec) + " s " +
                                                  std::to_string(tv_usec) + " µs is not valid");
   TimeUs t_us = tv_sec * kMicrosecondsPerSecond + tv_usec;

@@ -270,7 +270,9 @@ Status CommandVerifier::Check(std::int8_t key_id, std::int64_t timestamp_us,
                   std::to_string(last->second) + " µs, the last accepted with key_id " +
                   std::to_string(key_id));
   if (m_options.clock) {
-    const double skew_s = static_cast<double>(timestamp_us - m_options.clock()) * 1e-6;
+    // In double: a hostile timestamp (INT64_MIN) minus the clock overflows int64_t.
+    const double skew_s =
+        (static_cast<double>(timestamp_us) - static_cast<double>(m_options.clock())) * 1e-6;
     if (std::abs(skew_s) > m_options.max_skew_s) {
       char text[160];
       std::snprintf(text, sizeof text,

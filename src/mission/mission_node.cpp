@@ -12,6 +12,7 @@
 #include "palace/laser_range_t.hpp"
 #include "palace/mission_command_t.hpp"
 #include "palace/mission_waypoints_t.hpp"
+#include "palace/msgs/decode.hpp"
 #include "palace/nav_source_t.hpp"
 #include "palace/position_estimate_t.hpp"
 #include "palace/slad_result_t.hpp"
@@ -40,9 +41,10 @@ void CopyHeadingFields(const From& from, To* to) {
   to->weight_sun = from.weight_sun;
 }
 
+// Through msgs::DecodeMessage: lcm-gen's decode throws on hostile lengths (msgs/decode.hpp).
 template <typename T>
 bool Decode(const lcm::ReceiveBuffer* rbuf, T* m) {
-  return m->decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) >= 0;
+  return msgs::DecodeMessage(rbuf->data, rbuf->data_size, m);
 }
 
 std::int8_t StatusState(Phase p) {

@@ -19,6 +19,13 @@ Error PlanError(const std::string& name, const YAML::Node& node, const std::stri
                name + (line > 0 ? ":" + std::to_string(line) : "") + ": " + field + ": " + what};
 }
 
+// A map key as text. YAML allows any node as a key ("[0, 0]: 1"), on which as<std::string>()
+// throws: such a key is named by its kind, and is then an unknown field like any other.
+std::string KeyName(const YAML::Node& key) {
+  if (key.IsScalar()) return key.Scalar();
+  return key.IsSequence() ? "[a list]" : key.IsMap() ? "{a map}" : "(an empty key)";
+}
+
 Expected<double> Number(const std::string& name, const YAML::Node& map, const std::string& key,
                         const std::string& field, double fallback, double lo, double hi) {
   const YAML::Node node = map[key];
@@ -89,7 +96,7 @@ Expected<MissionWaypoint> ParseWaypoint(const std::string& name, const YAML::Nod
     }
   }
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = KeyName(kv.first);
     if (key != "ne_m" && key != "height_m" && key != "yaw_deg" && key != "hover_s" &&
         key != "speed_mps" && key != "land")
       return PlanError(name, kv.first, field + "." + key, "unknown field");
@@ -118,7 +125,7 @@ Status ParseLanding(const std::string& name, const YAML::Node& node, LandingSett
                           {"reverify_min_height_m", &s->reverify_min_height_m, 1, 100},
                           {"reverify_min_clearance_m", &s->reverify_min_clearance_m, 0, 50}};
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = KeyName(kv.first);
     bool known = false;
     if (key == "reverify_glide_steps") {
       known = true;
@@ -237,7 +244,7 @@ Expected<MissionPlan> ParseMissionPlan(const std::string& yaml_text, const std::
   plan.approval_timeout_s = *timeout;
   PALACE_RETURN_IF_ERROR(ParseLanding(name, root["landing"], &plan.landing));
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = KeyName(kv.first);
     if (key != "waypoints" && key != "rally" && key != "autonomy" && key != "approval_timeout_s" &&
         key != "landing")
       return PlanError(name, kv.first, key, "unknown field");

@@ -10,6 +10,7 @@
 #include "palace/bus/log_recorder.hpp"
 #include "palace/mission/mission_node.hpp"
 #include "palace/mission_status_t.hpp"
+#include "palace/msgs/decode.hpp"
 #include "palace/sim_step_t.hpp"
 #include "palace/slad_result_t.hpp"
 
@@ -23,7 +24,7 @@ using Bytes = std::vector<std::uint8_t>;
 template <typename T, typename Clear>
 Bytes Cleared(const Bytes& bytes, Clear clear) {
   T m;
-  if (m.decode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0) return bytes;
+  if (!msgs::DecodeMessage(bytes.data(), bytes.size(), &m)) return bytes;
   clear(&m);
   Bytes out(static_cast<std::size_t>(m.getEncodedSize()));
   if (m.encode(out.data(), 0, static_cast<int>(out.size())) < 0) return bytes;
@@ -268,7 +269,9 @@ Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
     if (!IsInput(e->channel) || phase == Phase::kLanded || phase == Phase::kAborted) continue;
     if (e->channel == bus::kSimStepChannel) {
       palace::sim_step_t step;
-      if (step.decode(e->data, 0, e->datalen) >= 0 && step.seq >= 0) ++r.steps;
+      if (msgs::DecodeMessage(e->data, static_cast<std::size_t>(e->datalen), &step) &&
+          step.seq >= 0)
+        ++r.steps;
     }
     ++r.inputs;
     lcm.publish(e->channel, e->data, static_cast<unsigned int>(e->datalen));

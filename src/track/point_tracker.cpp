@@ -1,5 +1,6 @@
 #include "palace/track/point_tracker.hpp"
 
+#include <Eigen/LU>  // Matrix2d::inverse(): Clang emits no copy of it elsewhere to link to
 #include <algorithm>
 #include <cmath>
 

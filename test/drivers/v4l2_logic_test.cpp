@@ -70,6 +70,9 @@ TEST(V4l2Logic, OnlyMonotonicStampsAreTakenAndEndOfFrameOnesMovedToTheStart) {
   EXPECT_FALSE(V4l2StampToUs(12, 0, V4L2_BUF_FLAG_TIMESTAMP_COPY, 0));
   EXPECT_FALSE(V4l2StampToUs(12, 1'000'000, mono_soe, 0));
   EXPECT_FALSE(V4l2StampToUs(-1, 0, mono_soe, 0));
+  // Seconds whose µs overflow 64 bits (the fuzzer's find): refused, not wrapped.
+  EXPECT_FALSE(V4l2StampToUs(std::int64_t{10'000'000'000'000}, 0, mono_soe, 0));
+  EXPECT_TRUE(V4l2StampToUs(std::int64_t{9'000'000'000'000}, 999'999, mono_soe, 0));
 }
 
 }  // namespace

@@ -58,8 +58,9 @@ class LockstepServer {
 
  private:
   LockstepServer(lcm::LCM* lcm, const Options& options) : m_lcm(lcm), m_options(options) {}
-  void OnClient(const lcm::ReceiveBuffer*, const std::string&, const palace::sim_client_t* msg);
-  void OnAck(const lcm::ReceiveBuffer*, const std::string&, const palace::sim_step_ack_t* msg);
+  // Raw subscriptions, decoded by msgs::DecodeMessage (LCM's typed ones throw on hostile bytes).
+  void OnClient(const lcm::ReceiveBuffer* rbuf, const std::string&);
+  void OnAck(const lcm::ReceiveBuffer* rbuf, const std::string&);
   Status Publish(std::int64_t seq, TimeUs t_us, TimeUs step_us);
 
   lcm::LCM* m_lcm;
@@ -90,7 +91,7 @@ class LockstepClient {
  private:
   LockstepClient(lcm::LCM* lcm, std::string client_id, StepHandler on_step)
       : m_lcm(lcm), m_id(std::move(client_id)), m_on_step(std::move(on_step)) {}
-  void OnStep(const lcm::ReceiveBuffer*, const std::string&, const palace::sim_step_t* msg);
+  void OnStep(const lcm::ReceiveBuffer* rbuf, const std::string&);  // raw, as the server's
   void Send(std::int8_t action);
 
   lcm::LCM* m_lcm;

@@ -6,6 +6,7 @@
 // holds rows top-down (palace's image convention); the I/O flips them. NaN and ±inf survive.
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -31,5 +32,9 @@ struct PfmImage {
 Status WritePfm(const std::string& path, const float* data, int width, int height, int channels);
 // Reads either byte order; errors name the file and what is wrong (header, size, truncation).
 Expected<PfmImage> ReadPfm(const std::string& path);
+// The same from a stream (a file's bytes, or a string's for ParsePfm); source_name prefixes
+// every message.
+Expected<PfmImage> ReadPfm(std::istream& in, const std::string& source_name);
+Expected<PfmImage> ParsePfm(const std::string& bytes, const std::string& source_name);
 
 }  // namespace palace

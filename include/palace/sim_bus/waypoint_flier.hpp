@@ -73,7 +73,8 @@ class WaypointFlier {
   void OnState(const lcm::ReceiveBuffer*, const std::string&, const palace::dynamic_state_t* m);
   void OnAchieved(const lcm::ReceiveBuffer*, const std::string&,
                   const palace::waypoint_achieved_t* m);
-  void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const palace::vehicle_status_t* m);
+  // Raw, decoded by msgs::DecodeMessage: its string would make LCM's typed decode throw.
+  void OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string&);
   void Act(TimeUs now_us);
   void SendWaypoint(int id, const FlightWaypoint& wp, TimeUs now_us);
   void SendLand(TimeUs now_us);

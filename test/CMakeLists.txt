@@ -212,7 +212,7 @@ add_test(NAME mission.replay_in_the_loop
           $<TARGET_FILE_DIR:palace_mission> ${PROJECT_SOURCE_DIR}/scripts
           ${CMAKE_CURRENT_BINARY_DIR}/replay_in_the_loop)
 set_tests_properties(mission.replay_in_the_loop PROPERTIES LABELS "integration" TIMEOUT 600
-  ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}")
+  ENVIRONMENT "${PALACE_GL_TEST_ENVIRONMENT}" RUN_SERIAL TRUE)
 # The mission campaign's trial draws, outcomes, records, summary and merge (unit; no flight).
 palace_add_test_suite(campaign LABELS unit DEPS palace_mission_campaign)
 # Campaign missions that once failed, flown again whole (label regression, ~20 s each).

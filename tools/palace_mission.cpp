@@ -182,6 +182,7 @@ nlohmann::json ReplayJson(const mission::ReplayResult& r, const std::string& log
     return j;
   }
   j.update({{"inputs_replayed", r.inputs},
+            {"input_seq_gaps", r.input_seq_gaps},
             {"steps", r.steps},
             {"cycles", r.cycles},
             {"phase", mission::PhaseName(r.phase)},
@@ -218,6 +219,14 @@ int Replay(const tools::CliArgs& args, const mission::MissionPlan& plan,
   brief.erase("events");
   std::printf("%s\n", brief.dump(2).c_str());
   if (!r.log_problem.empty()) std::fprintf(stderr, "palace_mission: %s\n", r.log_problem.c_str());
+  std::string lost;  // the log's own losses, which a difference may come from
+  for (const auto& [channel, missing] : r.input_seq_gaps)
+    lost += (lost.empty() ? "" : ", ") + std::to_string(missing) + " " + channel;
+  if (!lost.empty())
+    std::fprintf(stderr,
+                 "palace_mission: the log misses inputs by their seq (%s): a logger that could "
+                 "not keep up; the replay cannot be the flight's where they mattered\n",
+                 lost.c_str());
   if (!r.failure.empty()) return Fail("the replayed mission failed: " + r.failure);
   if (!r.identical) {
     for (const mission::ReplayChannel& c : r.channels)

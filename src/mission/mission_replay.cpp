@@ -51,6 +51,31 @@ std::optional<std::int64_t> UtimeOf(const Bytes& bytes) {
   return static_cast<std::int64_t>(v);
 }
 
+// The seq that follows utime in every palace message.
+std::optional<std::int64_t> SeqOf(const std::uint8_t* data, std::size_t size) {
+  if (size < 24) return std::nullopt;
+  std::uint64_t v = 0;
+  for (std::size_t i = 16; i < 24; ++i)
+    v = (v << 8) | data[i];
+  return static_cast<std::int64_t>(v);
+}
+
+// Missing messages per channel, from the gaps in their seq (a step's waiting seq −1 aside).
+class SeqGaps {
+ public:
+  void Add(const std::string& channel, const std::uint8_t* data, std::size_t size) {
+    const auto seq = SeqOf(data, size);
+    if (!seq || *seq < 0) return;
+    auto [it, first] = m_last.try_emplace(channel, *seq);
+    if (!first && *seq > it->second + 1) m_gaps[channel] += *seq - it->second - 1;
+    if (!first) it->second = std::max(it->second, *seq);
+  }
+  const std::map<std::string, std::int64_t>& gaps() const { return m_gaps; }
+
+ private:
+  std::map<std::string, std::int64_t> m_last, m_gaps;
+};
+
 std::string Describe(const Bytes& recorded, const Bytes& replayed) {
   const auto a = UtimeOf(recorded), b = UtimeOf(replayed);
   std::string s = "recorded " + std::to_string(recorded.size()) + " bytes";
@@ -254,6 +279,7 @@ Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
   ReplayResult r;
   std::map<std::string, std::vector<Bytes>> recorded;
   LogExtent extent(&log, log_path);
+  SeqGaps gaps;
   while (const lcm::LogEvent* e = log.readNextEvent()) {
     extent.Event(*e, r.events);
     if (r.events++ == 0) r.first_event_us = e->timestamp;
@@ -274,12 +300,14 @@ Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
         ++r.steps;
     }
     ++r.inputs;
+    gaps.Add(e->channel, p, static_cast<std::size_t>(e->datalen));
     lcm.publish(e->channel, e->data, static_cast<unsigned int>(e->datalen));
     while (lcm.handleTimeout(0) > 0) {
     }
     if (!(*node)->failure().empty()) break;
   }
   r.log_problem = extent.Problem(r.events);
+  r.input_seq_gaps = gaps.gaps();
   if (r.steps == 0)
     return MakeError(ErrorCode::kInsufficientData,
                      log_path + ": no palace_sim step (" + bus::kSimStepChannel +

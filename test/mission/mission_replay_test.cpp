@@ -55,6 +55,23 @@ int AlterLaserRanges(const std::string& from, const std::string& to, std::int64_
   return altered;
 }
 
+// Copies a log without the n-th message on `channel` (a logger's loss); returns whether found.
+bool DropMessage(const std::string& from, const std::string& to, const std::string& channel,
+                 int n) {
+  lcm::LogFile in(from, "r"), out(to, "w");
+  int seen = 0;
+  bool dropped = false;
+  while (const lcm::LogEvent* e = in.readNextEvent()) {
+    if (e->channel == channel && seen++ == n) {
+      dropped = true;
+      continue;
+    }
+    lcm::LogEvent copy = *e;
+    out.writeEvent(&copy);
+  }
+  return dropped;
+}
+
 TEST_F(MissionReplay, ARecordedMissionReplaysToTheSameOutputsAndAnAlteredOneDoesNot) {
   const std::string log = Path("mission.lcmlog");
   const ToolRun sim = Tool("palace_mission --simulate -q -o " + Path("sim") + " --log " + log);
@@ -97,6 +114,20 @@ TEST_F(MissionReplay, ARecordedMissionReplaysToTheSameOutputsAndAnAlteredOneDoes
   const nlohmann::json a = ReadJson("alt/replay.json");
   EXPECT_FALSE(a["identical"].get<bool>());
   EXPECT_GE(Channel(a, "PALACE_POSITION_ESTIMATE")["first_difference"].get<int>(), 0);
+
+  EXPECT_TRUE(a["input_seq_gaps"].empty());
+
+  // A lost input (the second waypoint's "achieved", as a logger on a busy udpm bus loses one):
+  // named by its channel's seq gap, and the replay differs.
+  const std::string lossy = Path("lossy.lcmlog");
+  ASSERT_TRUE(DropMessage(log, lossy, "PALACE_WAYPOINT_ACHIEVED", 1));
+  const ToolRun lost = Tool("palace_mission --replay " + lossy + " -q -o " + Path("lossy"));
+  EXPECT_EQ(lost.exit_code, 1) << lost.output;
+  EXPECT_NE(lost.output.find("the log misses inputs by their seq (1 PALACE_WAYPOINT_ACHIEVED)"),
+            std::string::npos)
+      << lost.output;
+  EXPECT_EQ(ReadJson("lossy/replay.json")["input_seq_gaps"]["PALACE_WAYPOINT_ACHIEVED"], 1);
+  EXPECT_TRUE(r["input_seq_gaps"].empty());
 
   // Cut short in the middle of an event: what is there replays, and the cut is named.
   const std::string cut = Path("cut.lcmlog");

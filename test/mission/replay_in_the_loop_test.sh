@@ -14,13 +14,26 @@ export PALACE_TOOLS_DIR=$bin
 rm -rf "$work"
 mkdir -p "$work"
 
-bash "$scripts/fly.sh" --lockstep --log "$work/flight.lcmlog" -o "$work/fly" > "$work/fly.out" 2>&1 ||
-  { tail -20 "$work/fly.out" >&2; echo "replay test: the recorded flight failed" >&2; exit 1; }
-grep -q '"landed":true' "$work/fly/mission.json" || { echo "replay test: not landed" >&2; exit 1; }
-
-# (1) In one process, from the file.
-"$bin/palace_mission" --replay "$work/flight.lcmlog" -q -o "$work/replay" > /dev/null ||
-  { echo "replay test: palace_mission --replay differs or failed" >&2; exit 1; }
+# lcm-logger on udpm loses messages when the machine is busy (the lock-step flight sends ~3000
+# a second): a log with gaps in its inputs' seq cannot replay to the flight, which is not what
+# this test is about, so such a recording is made again (at most 3 times; ctest runs this test
+# alone, RUN_SERIAL). palace_mission --replay names the gaps (input_seq_gaps).
+for attempt in 1 2 3; do
+  rm -rf "$work/flight.lcmlog" "$work/fly" "$work/replay"
+  bash "$scripts/fly.sh" --lockstep --log "$work/flight.lcmlog" -o "$work/fly" > "$work/fly.out" 2>&1 ||
+    { tail -20 "$work/fly.out" >&2; echo "replay test: the recorded flight failed" >&2; exit 1; }
+  grep -q '"landed":true' "$work/fly/mission.json" || { echo "replay test: not landed" >&2; exit 1; }
+  # (1) In one process, from the file.
+  status=0
+  "$bin/palace_mission" --replay "$work/flight.lcmlog" -q -o "$work/replay" > /dev/null 2>&1 ||
+    status=$?
+  gaps=$(python3 -c 'import json,sys; print(sum(json.load(open(sys.argv[1]))["input_seq_gaps"].values()))' \
+    "$work/replay/replay.json")
+  [[ $gaps -eq 0 ]] && break
+  echo "replay test: the recording lost $gaps inputs (attempt $attempt)"
+  [[ $attempt -lt 3 ]] || { echo "replay test: every recording lost inputs" >&2; exit 1; }
+done
+[[ $status -eq 0 ]] || { echo "replay test: palace_mission --replay differs or failed" >&2; exit 1; }
 grep -q '"identical": true' "$work/replay/replay.json"
 
 # (2) On the bus, from lcm-logplayer.

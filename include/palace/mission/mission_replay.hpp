@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -48,6 +49,10 @@ struct ReplayResult {
   TimeUs first_event_us = 0, last_event_us = 0;
   // Why the log's reading stopped before its end (a cut or corrupt file), empty if it did not.
   std::string log_problem;
+  // Input messages the log misses, by the gaps in each input channel's seq (every palace
+  // message counts its own; one publisher per input channel): a logger on udpm that could not
+  // keep up. The replay cannot be the flight's where those mattered. Only channels with gaps.
+  std::map<std::string, std::int64_t> input_seq_gaps;
   std::vector<ReplayChannel> channels;  // every kMissionOutputChannels entry, in that order
   bool identical = false;               // every channel: the same count and every pair equal
   Phase phase = Phase::kIdle;           // where the replayed mission ended

@@ -11,6 +11,9 @@
 #   3. the stereo and tracker suites once more with the portable kernels alone (build/portable,
 #      PALACE_PORTABLE_SIMD: what an aarch64 or any non-x86 flight computer builds and runs;
 #      src/stereo/simd_targets.hpp), the Middlebury accuracy included; about a minute
+#   4. every libFuzzer target for 5 s (scripts/fuzz.sh: build/fuzz, Clang + ASan + UBSan, only
+#      the targets' libraries, unity, -O1; about 3.5 minutes from nothing; docs/fuzzing.md):
+#      fails on any crash. The crashes once found replay in both suites above (ctest fuzz.*)
 # and fails if any build or any test fails. Both are unity builds (CMAKE_UNITY_BUILD: each
 # target compiled from a few combined sources, which parses the heavy headers once per batch):
 # on two cores that cut the two builds from ~14 to ~9 minutes. A file-local name defined twice
@@ -46,4 +49,5 @@ cmake -S . -B build/portable -G Ninja -DCMAKE_UNITY_BUILD=ON -DCMAKE_BUILD_TYPE=
 cmake --build build/portable -j "${jobs}" --target palace_stereo_tests palace_track_tests
 build/portable/test/palace_stereo_tests --gtest_brief=1  # every test, SharedData* included
 build/portable/test/palace_track_tests --gtest_brief=1
-echo "=== palace: Release, ASan+UBSan and portable suites passed ==="
+bash scripts/fuzz.sh 5
+echo "=== palace: Release, ASan+UBSan and portable suites and the fuzzers passed ==="

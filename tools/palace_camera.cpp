@@ -27,6 +27,7 @@
 #include "palace/drivers/ground_stream.hpp"
 #include "palace/drivers/stereo_pairing.hpp"
 #include "palace/drivers/v4l2_camera.hpp"
+#include "palace/msgs/decode.hpp"
 #include "palace/msgs/lcm_url.hpp"
 #include "palace/stereo_image_pair_t.hpp"
 
@@ -271,8 +272,12 @@ class CameraRig {
   Status Open();
   void Run();
   json CountsJson(double wall_s) const;
-  void OnControl(const lcm::ReceiveBuffer*, const std::string&, const palace::camera_control_t* m) {
-    m_want_streaming = m->streaming;
+  // Raw, decoded by msgs::DecodeMessage: LCM's typed decode throws on a hostile string length
+  // (docs/fuzzing.md), which would end the capture.
+  void OnControl(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    palace::camera_control_t m;
+    if (!msgs::DecodeMessage(rbuf->data, rbuf->data_size, &m)) return;
+    m_want_streaming = m.streaming;
     ++m_control_messages;
   }
 

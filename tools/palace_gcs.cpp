@@ -26,6 +26,7 @@
 #include "palace/mission_command_t.hpp"
 #include "palace/mission_status_t.hpp"
 #include "palace/mission_waypoints_t.hpp"
+#include "palace/msgs/decode.hpp"
 #include "palace/msgs/lcm_url.hpp"
 
 namespace {
@@ -241,9 +242,11 @@ class Bus {
   static Error Usage(const std::string& message) {
     return Error{ErrorCode::kInvalidArgument, message};
   }
-  static void OnStatus(const lcm::ReceiveBuffer*, const std::string&,
-                       const palace::mission_status_t* s, Bus* self) {
-    self->m_last = *s;
+  // Raw, decoded by msgs::DecodeMessage: LCM's typed decode throws on a hostile string length.
+  static void OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string&, Bus* self) {
+    palace::mission_status_t s;
+    if (!msgs::DecodeMessage(rbuf->data, rbuf->data_size, &s)) return;
+    self->m_last = std::move(s);
     self->m_fresh = true;
   }
   std::string m_url;

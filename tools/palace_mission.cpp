@@ -300,7 +300,8 @@ int Run(int argc, char** argv) {
   auto tool_args = tools::ParseToolArgs(
       argc, argv, kUsage,
       {"mission", "image-size", "world", "seed", "start", "wind", "turbulence", "timeout",
-       "truth-log", "output", "lcm", "wall-timeout", "key", "log", "replay", "replay-log", "replayed"},
+       "truth-log", "output", "lcm", "wall-timeout", "key", "log", "replay", "replay-log",
+       "replayed"},
       {"help", "quiet", "simulate", "lockstep", "realtime", "wall-clock", "no-begin", "follow"});
   if (tool_args.exit_code) return *tool_args.exit_code;
   const tools::CliArgs& args = tool_args.args;

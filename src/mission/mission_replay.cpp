@@ -211,8 +211,8 @@ void CompareChannels(const std::map<std::string, std::vector<Bytes>>& recorded,
 
 // A log's mission outputs, per channel in order; its problems appended to r->log_problem, its
 // events counted in r->events and, if `times`, its first and last event times kept.
-Expected<std::map<std::string, std::vector<Bytes>>> ReadOutputs(const std::string& path,
-                                                                  bool times, ReplayResult* r) {
+Expected<std::map<std::string, std::vector<Bytes>>> ReadOutputs(const std::string& path, bool times,
+                                                                ReplayResult* r) {
   PALACE_RETURN_IF_ERROR(CheckLogFile(path));
   lcm::LogFile log(path, "r");
   if (!log.good()) return MakeError(ErrorCode::kIoError, path + ": cannot open the log");

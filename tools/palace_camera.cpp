@@ -77,8 +77,8 @@ both images for the ground, at most --ground-rate Hz and --ground-max-bytes a me
   --counts FILE        write the counts as JSON when stopping (they go to stdout too)
   -q, --quiet          no messages on stderr
   -h, --help
-Exit status: 0 stopped as asked, 1 a camera or the bus could not be opened, 2 bad command
-line.
+Exit status: 0 stopped as asked, 1 a camera or the bus could not be opened, or 2 s or more
+without a single pair published (and no camera control heard), 2 bad command line.
 )";
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -673,6 +673,13 @@ int Run(int argc, char** argv) {
   if (!c.counts_path.empty())
     PALACE_TOOL_CHECK(tools::WriteJsonFile(c.counts_path, counts), tools::kExitFailure);
   std::cout << counts.dump(2) << "\n";
+  // A run that streamed for seconds, never told to stop, and published nothing has failed
+  // (wrong ids, no trigger reaching the cameras, a blocked network), whatever its counts say.
+  const double wall_s = counts["wall_s"].get<double>();
+  if (counts["pairs_published"].get<long>() == 0 && counts["control_messages"].get<long>() == 0 &&
+      wall_s >= 2)
+    return Fail("no stereo pair in " + std::to_string(static_cast<int>(wall_s)) +
+                " s: see the counts (frames received, unpaired, incomplete)");
   return tools::kExitOk;
 }
 

@@ -8,7 +8,8 @@
 # counts (≥ 300 pairs, the loss and the reconnect counted, no pair with an incomplete frame
 # published) and the log read back: exactly the pairs counted, each 320×240 gray8 of both
 # cameras' serials, seq consecutive, stamps increasing. Then 5 s with both cameras losing 1 %
-# of their packets: incomplete frames counted, pairs holding one refused, never published.
+# of their packets: incomplete frames counted, pairs holding one refused, never published. Last
+# a hardware trigger that never comes: no frame in 3 s is a failure (exit 1) that says so.
 #
 #   fake_gige_test.sh PALACE_CAMERA WORK_DIR
 # Re-executes itself inside `unshare -n` first (needs root). Fails, never skips, when the fake
@@ -171,3 +172,16 @@ print(f"fake gige test (1 % packet loss): {left['received']} + {right['received'
       f"{refused} refused for an incomplete frame")
 EOF
 rm -f "$work/lossy.lcmlog"
+
+# Phase 3: a hardware trigger that never comes (nothing drives Line0): no frame, so after 3 s
+# palace_camera fails (exit 1) naming it, instead of ending as if it had streamed.
+status=0
+"$camera" --backend aravis --left 127.0.0.1 --right 127.0.0.2 \
+  --lcm "file://$work/silent.lcmlog?mode=w" --trigger hardware --duration 3 -q \
+  > /dev/null 2> "$work/silent.err" || status=$?
+if [[ $status -ne 1 ]] || ! grep -q "no stereo pair in 3 s" "$work/silent.err"; then
+  echo "fake gige test: a silent run exited $status: $(cat "$work/silent.err")" >&2
+  exit 1
+fi
+echo "fake gige test: no trigger, no frame: exit 1 ($(cat "$work/silent.err"))"
+rm -f "$work/silent.lcmlog"

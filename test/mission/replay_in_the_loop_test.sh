@@ -14,10 +14,11 @@ export PALACE_TOOLS_DIR=$bin
 rm -rf "$work"
 mkdir -p "$work"
 
-# lcm-logger on udpm loses messages when the machine is busy (the lock-step flight sends ~3000
-# a second): a log with gaps in its inputs' seq cannot replay to the flight, which is not what
-# this test is about, so such a recording is made again (at most 3 times; ctest runs this test
-# alone, RUN_SERIAL). palace_mission --replay names the gaps (input_seq_gaps).
+# lcm-logger on udpm loses a few messages even on an idle machine (the lock-step flight sends
+# ~3000 a second; 1–4 of ~25 000 here, and hundreds when busy: ctest runs this test alone,
+# RUN_SERIAL). A replay that differs from a log with gaps in its inputs' seq (input_seq_gaps) is
+# the logger's loss, not the replay's: that recording is made again, at most 3 times. A replay
+# that differs from a complete log fails at once; one that is identical passes, gaps or not.
 for attempt in 1 2 3; do
   rm -rf "$work/flight.lcmlog" "$work/fly" "$work/replay"
   bash "$scripts/fly.sh" --lockstep --log "$work/flight.lcmlog" -o "$work/fly" > "$work/fly.out" 2>&1 ||
@@ -25,20 +26,29 @@ for attempt in 1 2 3; do
   grep -q '"landed":true' "$work/fly/mission.json" || { echo "replay test: not landed" >&2; exit 1; }
   # (1) In one process, from the file.
   status=0
-  "$bin/palace_mission" --replay "$work/flight.lcmlog" -q -o "$work/replay" > /dev/null 2>&1 ||
-    status=$?
+  "$bin/palace_mission" --replay "$work/flight.lcmlog" -q -o "$work/replay" > /dev/null \
+    2> "$work/replay.err" || status=$?
+  [[ $status -eq 0 ]] && break
   gaps=$(python3 -c 'import json,sys; print(sum(json.load(open(sys.argv[1]))["input_seq_gaps"].values()))' \
     "$work/replay/replay.json")
-  [[ $gaps -eq 0 ]] && break
-  echo "replay test: the recording lost $gaps inputs (attempt $attempt)"
-  [[ $attempt -lt 3 ]] || { echo "replay test: every recording lost inputs" >&2; exit 1; }
+  cat "$work/replay.err" >&2
+  [[ $gaps -gt 0 ]] || { echo "replay test: a complete log replays differently" >&2; exit 1; }
+  echo "replay test: the recording lost $gaps inputs and the replay differs (attempt $attempt)"
+  [[ $attempt -lt 3 ]] || { echo "replay test: every recording lost inputs that mattered" >&2; exit 1; }
 done
-[[ $status -eq 0 ]] || { echo "replay test: palace_mission --replay differs or failed" >&2; exit 1; }
 grep -q '"identical": true' "$work/replay/replay.json"
 
-# (2) On the bus, from lcm-logplayer.
-bash "$scripts/replay.sh" "$work/flight.lcmlog" --speed 0.5 -o "$work/bus" > "$work/bus.out" 2>&1 ||
-  { tail -20 "$work/bus.out" >&2; echo "replay test: the replay on the bus differs" >&2; exit 1; }
+# (2) On the bus, from lcm-logplayer, at half speed. Here udpm can lose an input on its way to
+# palace_mission --follow (a difference the comparison cannot tell from a bug) or an output on
+# its way to the logger: a differing replay is tried again, at most 3 times, each difference shown.
+for attempt in 1 2 3; do
+  rm -rf "$work/bus"
+  bash "$scripts/replay.sh" "$work/flight.lcmlog" --speed 0.5 -o "$work/bus" > "$work/bus.out" 2>&1 &&
+    break
+  tail -3 "$work/bus.out" >&2
+  echo "replay test: the replay on the bus differs (attempt $attempt)"
+  [[ $attempt -lt 3 ]] || { echo "replay test: every replay on the bus differs" >&2; exit 1; }
+done
 grep -q '"identical": true' "$work/bus/replay.json"
 grep -q '"landed":true' "$work/bus/mission.json"
 # The comparison saw the mission's estimates and SLAD's answers, not empty logs.

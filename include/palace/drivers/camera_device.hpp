@@ -52,6 +52,12 @@ struct GrabbedFrame {
   std::uint64_t dropped_before = 0;  // frames the counter skipped since the previous one
 };
 
+// A backend's received bytes as grey into *gray8 (resized: after start-up it keeps its size)
+// and frame->width/height, when ValidateFrame takes the header; otherwise frame->status says
+// the frame is unusable (kOther) and *gray8 is left as it is.
+void TakeGray8(const FrameHeader& header, const std::uint8_t* data, std::size_t size,
+               GrabbedFrame* frame, std::vector<std::uint8_t>* gray8);
+
 struct CameraDeviceCounts {
   long received = 0;    // frames handed over (complete or not)
   long incomplete = 0;  // of those, not complete (never published)

@@ -339,15 +339,7 @@ void AravisCamera::Impl::TakeBuffer(ArvBuffer* buffer, GrabbedFrame* frame,
     const std::int64_t bpp = h.format == CameraPixelFormat::kMono8 ? 1 : 2;
     h.stride_bytes = h.width * bpp + x_padding;
     h.payload_bytes = static_cast<std::int64_t>(size);
-    if (auto layout = ValidateFrame(h, data, size)) {
-      gray8->resize(static_cast<std::size_t>(layout->width) *
-                    static_cast<std::size_t>(layout->height));
-      CopyGray8(*layout, data, gray8->data());
-      frame->width = layout->width;
-      frame->height = layout->height;
-    } else {
-      frame->status = FrameStatus::kOther;
-    }
+    TakeGray8(h, data, size, frame, gray8);
   }
   // Dropped: the block ids a complete frame skipped since the last complete one, less the
   // incomplete frames received between (counted as such; their own ids are not trusted).

@@ -235,15 +235,7 @@ Expected<bool> V4l2Camera::Grab(int timeout_ms, GrabbedFrame* frame,
                   m.format.format, FrameStatus::kComplete};
     const V4l2MappedBuffer& mb = m.buffers[b.index];
     const auto* data = static_cast<const std::uint8_t*>(mb.start);
-    if (auto layout = ValidateFrame(h, data, mb.length)) {
-      gray8->resize(static_cast<std::size_t>(layout->width) *
-                    static_cast<std::size_t>(layout->height));
-      CopyGray8(*layout, data, gray8->data());
-      frame->width = layout->width;
-      frame->height = layout->height;
-    } else {
-      frame->status = FrameStatus::kOther;
-    }
+    TakeGray8(h, data, mb.length, frame, gray8);
   }
   ++m.counts.received;
   if (frame->status != FrameStatus::kComplete) ++m.counts.incomplete;

@@ -83,7 +83,7 @@ palace_add_tool(palace_gcs SOURCES palace_gcs.cpp
   DEPS palace::mission palace::msgs nlohmann_json::nlohmann_json)
 # The flight-log tool: LCM logs listed, exported as CSV and PNG, cut and compared (docs/logs.md).
 palace_add_tool(palace_log
-  SOURCES palace_log.cpp log/event_log.cpp log/message_types.cpp log/log_cli.cpp
+  SOURCES palace_log.cpp log/message_types.cpp log/log_cli.cpp
           log/log_export.cpp log/log_compare.cpp
   DEPS palace::msgs palace::bus palace::io opencv_imgcodecs nlohmann_json::nlohmann_json)
 # The mission manager: the daemon on LCM, or a whole simulated mission with its report

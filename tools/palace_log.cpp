@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "log/event_log.hpp"
 #include "log/log_cli.hpp"
 #include "log/log_commands.hpp"
 #include "log/message_types.hpp"

@@ -1,5 +1,6 @@
 # palace::bus: what every process on the LCM bus shares — the simulator's lock-step protocol,
-# stereo-image encoding for stereo_image_pair_t, and the loopback-only network check.
+# stereo-image encoding for stereo_image_pair_t, the loopback-only network check, and LCM event
+# logs (read as untrusted bytes, recorded from a bus).
 file(GLOB PALACE_BUS_SOURCES CONFIGURE_DEPENDS *.cpp)
 palace_add_library(bus
   SOURCES ${PALACE_BUS_SOURCES}

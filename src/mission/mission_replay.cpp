@@ -1,11 +1,11 @@
 #include "palace/mission/mission_replay.hpp"
 
-#include <cstdio>
 #include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <optional>
 
+#include "palace/bus/event_log.hpp"
 #include "palace/bus/lockstep.hpp"
 #include "palace/bus/log_recorder.hpp"
 #include "palace/mission/mission_node.hpp"
@@ -147,51 +147,24 @@ bool IsOutput(const std::string& channel) {
   return false;
 }
 
-// Where the log's events lie in the file: LCM's reader skips bytes it cannot parse to the next
-// sync word and says only "no more" at a cut, so the gaps and the tail are found here.
-class LogExtent {
- public:
-  LogExtent(lcm::LogFile* log, const std::string& path) : m_file(log->getFilePtr()), m_path(path) {
-    std::error_code ec;
-    m_size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
-    if (ec) m_size = -1;
-  }
-  // After each event read.
-  void Event(const lcm::LogEvent& e, std::int64_t index) {
-    if (m_file == nullptr) return;
-    const std::int64_t at = std::ftell(m_file);
-    // sync word, event number, timestamp, channel length, data length: 28 bytes, then both.
-    const std::int64_t start =
-        at - 28 - static_cast<std::int64_t>(e.channel.size()) - std::int64_t{e.datalen};
-    if (start != m_end && m_problem.empty())
-      m_problem = m_path + ": " + std::to_string(start - m_end) +
-                  " bytes that are no event before event " + std::to_string(index) + " (byte " +
-                  std::to_string(m_end) + "), skipped";
-    m_end = at;
-  }
-  // Empty when every byte of the file was an event.
-  std::string Problem(std::int64_t events) const {
-    if (m_size >= 0 && m_end < m_size) {
-      const std::string tail = m_path + ": the log is cut short or corrupt after event " +
-                               std::to_string(events) + " (byte " + std::to_string(m_end) + " of " +
-                               std::to_string(m_size) + "); replayed what came before";
-      return m_problem.empty() ? tail : m_problem + "; " + tail;
-    }
-    return m_problem;
-  }
-
- private:
-  std::FILE* m_file;
-  std::string m_path;
-  std::int64_t m_size = -1, m_end = 0;
-  std::string m_problem;
-};
-
-Status CheckLogFile(const std::string& path) {
+// The log opened with palace's own reader (bus/event_log.hpp): LCM's stops without a word at
+// damage and drops the last good event before it.
+Expected<bus::EventLogReader> OpenLog(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     return MakeError(ErrorCode::kNotFound, path + ": no such log file");
-  return {};
+  return bus::EventLogReader::Open(path);
+}
+
+// The damage the reader skipped, as one sentence (empty: none).
+std::string LogProblem(const bus::EventLogReader& log, std::int64_t events) {
+  if (log.problems().empty()) return "";
+  std::string where;
+  for (const bus::LogProblem& p : log.problems())
+    where +=
+        (where.empty() ? "" : "; ") + ("offset " + std::to_string(p.offset) + ": ") + p.message;
+  return log.path() + ": the log is cut short or corrupt (" + where + "); the " +
+         std::to_string(events) + " events read were replayed";
 }
 
 void CompareChannels(const std::map<std::string, std::vector<Bytes>>& recorded,
@@ -213,23 +186,19 @@ void CompareChannels(const std::map<std::string, std::vector<Bytes>>& recorded,
 // events counted in r->events and, if `times`, its first and last event times kept.
 Expected<std::map<std::string, std::vector<Bytes>>> ReadOutputs(const std::string& path, bool times,
                                                                 ReplayResult* r) {
-  PALACE_RETURN_IF_ERROR(CheckLogFile(path));
-  lcm::LogFile log(path, "r");
-  if (!log.good()) return MakeError(ErrorCode::kIoError, path + ": cannot open the log");
+  auto log = OpenLog(path);
+  if (!log) return log.error();
   std::map<std::string, std::vector<Bytes>> outputs;
-  LogExtent extent(&log, path);
   std::int64_t events = 0;
-  while (const lcm::LogEvent* e = log.readNextEvent()) {
-    extent.Event(*e, events);
-    if (times && events == 0) r->first_event_us = e->timestamp;
-    if (times) r->last_event_us = e->timestamp;
+  bus::LogEvent e;
+  while (log->Next(&e)) {
+    if (times && events == 0) r->first_event_us = e.utime;
+    if (times) r->last_event_us = e.utime;
     ++events;
     ++r->events;
-    if (!IsOutput(e->channel)) continue;
-    const auto* p = static_cast<const std::uint8_t*>(e->data);
-    outputs[e->channel].emplace_back(p, p + e->datalen);
+    if (IsOutput(e.channel)) outputs[e.channel].push_back(e.data);
   }
-  if (const std::string problem = extent.Problem(events); !problem.empty())
+  if (const std::string problem = LogProblem(*log, events); !problem.empty())
     r->log_problem += (r->log_problem.empty() ? "" : "; ") + problem;
   return outputs;
 }
@@ -250,9 +219,8 @@ Expected<ReplayResult> CompareMissionLogs(const std::string& recorded_log,
 Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
                                         std::unique_ptr<MissionManager> manager,
                                         const ReplayOptions& options) {
-  PALACE_RETURN_IF_ERROR(CheckLogFile(log_path));
-  lcm::LogFile log(log_path, "r");
-  if (!log.good()) return MakeError(ErrorCode::kIoError, log_path + ": cannot open the log");
+  auto log = OpenLog(log_path);
+  if (!log) return log.error();
   lcm::LCM lcm("memq://");
   if (!lcm.good()) return MakeError(ErrorCode::kFailedPrecondition, "memq:// LCM failed");
   MissionNodeOptions no;
@@ -278,35 +246,31 @@ Expected<ReplayResult> ReplayMissionLog(const std::string& log_path,
 
   ReplayResult r;
   std::map<std::string, std::vector<Bytes>> recorded;
-  LogExtent extent(&log, log_path);
   SeqGaps gaps;
-  while (const lcm::LogEvent* e = log.readNextEvent()) {
-    extent.Event(*e, r.events);
-    if (r.events++ == 0) r.first_event_us = e->timestamp;
-    r.last_event_us = event_us = e->timestamp;
-    const auto* p = static_cast<const std::uint8_t*>(e->data);
-    if (IsOutput(e->channel)) {
-      recorded[e->channel].emplace_back(p, p + e->datalen);
+  bus::LogEvent e;  // reused: its data vector grows to the largest message, then stays
+  while (log->Next(&e)) {
+    if (r.events++ == 0) r.first_event_us = e.utime;
+    r.last_event_us = event_us = e.utime;
+    if (IsOutput(e.channel)) {
+      recorded[e.channel].push_back(e.data);
       continue;
     }
     // As palace_mission on the bus, the replay ends with the mission: what the log holds after
     // that (palace_sim flying on, the logger's tail) is not the mission's.
     const Phase phase = (*node)->manager().phase();
-    if (!IsInput(e->channel) || phase == Phase::kLanded || phase == Phase::kAborted) continue;
-    if (e->channel == bus::kSimStepChannel) {
+    if (!IsInput(e.channel) || phase == Phase::kLanded || phase == Phase::kAborted) continue;
+    if (e.channel == bus::kSimStepChannel) {
       palace::sim_step_t step;
-      if (msgs::DecodeMessage(e->data, static_cast<std::size_t>(e->datalen), &step) &&
-          step.seq >= 0)
-        ++r.steps;
+      if (msgs::DecodeMessage(e.data.data(), e.data.size(), &step) && step.seq >= 0) ++r.steps;
     }
     ++r.inputs;
-    gaps.Add(e->channel, p, static_cast<std::size_t>(e->datalen));
-    lcm.publish(e->channel, e->data, static_cast<unsigned int>(e->datalen));
+    gaps.Add(e.channel, e.data.data(), e.data.size());
+    lcm.publish(e.channel, e.data.data(), static_cast<unsigned int>(e.data.size()));
     while (lcm.handleTimeout(0) > 0) {
     }
     if (!(*node)->failure().empty()) break;
   }
-  r.log_problem = extent.Problem(r.events);
+  r.log_problem = LogProblem(*log, r.events);
   r.input_seq_gaps = gaps.gaps();
   if (r.steps == 0)
     return MakeError(ErrorCode::kInsufficientData,

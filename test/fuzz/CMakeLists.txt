@@ -60,7 +60,7 @@ palace_add_fuzz_target(stereo_image DEPS palace::bus opencv_core)
 palace_add_fuzz_target(lcm_messages DEPS palace::bus palace::mission palace::msgs opencv_core)
 palace_add_fuzz_target(mission_node DEPS palace::mission palace::sim)
 palace_add_fuzz_target(sim_bus DEPS palace::sim_bus)
-# palace_log's reader and decoders are the tool's own sources, compiled in (tools/log/).
+# palace_log's reader (palace::bus) and decoders (the tool's own, tools/log/, compiled in).
 palace_add_fuzz_target(lcm_log DEPS palace::msgs palace::bus opencv_core
-  SOURCES ${PROJECT_SOURCE_DIR}/tools/log/event_log.cpp ${PROJECT_SOURCE_DIR}/tools/log/message_types.cpp
+  SOURCES ${PROJECT_SOURCE_DIR}/tools/log/message_types.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/tools)

@@ -128,7 +128,7 @@ T Sample() {
   return m;
 }
 
-// One event of an LCM log file (tools/log/event_log.hpp has the layout), big-endian.
+// One event of an LCM log file (bus/event_log.hpp has the layout), big-endian.
 std::string LogEvent(std::int64_t eventnum, const std::string& channel, const std::string& data) {
   std::string bytes;
   const auto put = [&bytes](std::uint64_t v, int n) {

@@ -1,4 +1,4 @@
-// LCM event logs as palace_log reads them: its own bounded reader (tools/log/event_log.hpp) on
+// LCM event logs as palace_log reads them: its own bounded reader (bus/event_log.hpp) on
 // the input as a log file's bytes, and every event's message through palace_log's decoders
 // (tools/log/message_types.hpp: each type's fields walked before lcm-gen's decode, then
 // flattened to CSV cells; a stereo pair's images decoded). The bytes go to a memfd, which the
@@ -10,12 +10,14 @@
 #include <string>
 
 #include "fuzz_support.hpp"
-#include "log/event_log.hpp"
 #include "log/message_types.hpp"
+#include "palace/bus/event_log.hpp"
 #include "palace/bus/image_codec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace palace::tools::log;
+  using palace::bus::EventLogReader;
+  using palace::bus::LogEvent;
   static const int fd = memfd_create("palace_fuzz_lcm_log", 0);
   PALACE_FUZZ_CHECK(fd >= 0);
   PALACE_FUZZ_CHECK(ftruncate(fd, 0) == 0);

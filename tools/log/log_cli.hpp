@@ -10,10 +10,15 @@
 #include <vector>
 
 #include "cli_args.hpp"
-#include "event_log.hpp"
+#include "palace/bus/event_log.hpp"
 #include "palace/core/expected.hpp"
 
 namespace palace::tools::log {
+
+using bus::EventLogReader;
+using bus::EventLogWriter;
+using bus::LogEvent;
+using bus::LogProblem;
 
 // A command's command line, args[0] its name: options and flags as cli.hpp's ParseToolArgs
 // takes them (--help answered), exactly `positionals` positional arguments (else exit 2 with

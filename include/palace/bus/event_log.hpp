@@ -1,7 +1,8 @@
 // LCM event logs (the files lcm-logger, lcm::LogFile and file:// LCM write) read as untrusted
 // bytes, and written. LCM 1.3's own reader stops without a word at the first damage, and drops
 // the last good event when anything follows it that is not an event; this one says where the
-// damage is, skips it and goes on, and never allocates more than the file holds.
+// damage is, skips it and goes on, and never allocates more than the file holds. palace_log and
+// palace_mission --replay read logs with it.
 //
 // An event on disk (big-endian): the marker 0xEDA1DA01, event number int64, timestamp int64
 // (µs since the epoch, when it was received), channel length int32, data length int32, the
@@ -16,7 +17,7 @@
 
 #include "palace/core/expected.hpp"
 
-namespace palace::tools::log {
+namespace palace::bus {
 
 struct LogEvent {
   std::int64_t eventnum = 0;
@@ -79,4 +80,4 @@ class EventLogWriter {
   std::int64_t m_next_eventnum = 0;
 };
 
-}  // namespace palace::tools::log
+}  // namespace palace::bus

@@ -1,11 +1,11 @@
-#include "event_log.hpp"
+#include "palace/bus/event_log.hpp"
 
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <system_error>
 
-namespace palace::tools::log {
+namespace palace::bus {
 namespace {
 
 constexpr std::uint32_t kEventMarker = 0xEDA1DA01u;
@@ -162,4 +162,4 @@ Status EventLogWriter::Close() {
   return Status::Ok();
 }
 
-}  // namespace palace::tools::log
+}  // namespace palace::bus
